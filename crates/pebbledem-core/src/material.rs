@@ -1,0 +1,198 @@
+//! Materials: particle density plus the micro-parameters of the linear contact
+//! and the linear parallel bond (SPEC section 2, paper Table 2).
+//!
+//! A contact between two particles of the same material uses that material's
+//! parameters. A contact between two different materials uses the *pair*
+//! parameters set with [`MaterialTable::set_pair`]; without one it uses the
+//! parameters of the lower material id (material 0 is the matrix by
+//! convention, so the matrix–gravel interface defaults to the matrix, as the
+//! SPEC asks).
+
+use crate::error::{check_non_negative, check_positive, check_range, Error, Result};
+
+/// Micro-parameters of one contact type. All SI; angles in radians.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactProps {
+    /// Effective modulus E* of the linear part (Pa). k_n = A·E*/L.
+    pub emod: f64,
+    /// Normal-to-shear stiffness ratio κ* (k_s = k_n/κ*).
+    pub kratio: f64,
+    /// Coulomb friction coefficient μ of the linear part.
+    pub fric: f64,
+    /// Normal critical-damping ratio β_n of the dashpot (0 = none).
+    pub damp_n: f64,
+    /// Shear critical-damping ratio β_s of the dashpot (0 = none).
+    pub damp_s: f64,
+    /// Bond effective modulus Ē* (Pa). k̄_n = Ē*/L (stress per metre).
+    pub pb_emod: f64,
+    /// Bond normal-to-shear stiffness ratio κ̄*.
+    pub pb_kratio: f64,
+    /// Bond tensile strength σ̄_c (Pa).
+    pub pb_ten: f64,
+    /// Bond cohesion c̄ (Pa).
+    pub pb_coh: f64,
+    /// Bond friction angle φ̄ (rad).
+    pub pb_fa: f64,
+    /// Bond radius multiplier λ̄ (R̄ = λ̄·min(R_A, R_B)); default 1.
+    pub pb_rmul: f64,
+    /// Moment-contribution factor β̄ ∈ [0, 1] in σ̄ = F̄_n/Ā + β̄|M̄|R̄/Ī; default 1.
+    pub pb_mcf: f64,
+}
+
+impl ContactProps {
+    /// Validates every field, naming it as `prefix.field` in the error.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        check_positive(format!("{prefix}.emod"), self.emod)?;
+        check_positive(format!("{prefix}.kratio"), self.kratio)?;
+        check_non_negative(format!("{prefix}.fric"), self.fric)?;
+        check_range(format!("{prefix}.damp_n"), self.damp_n, 0.0, 1.0)?;
+        check_range(format!("{prefix}.damp_s"), self.damp_s, 0.0, 1.0)?;
+        check_non_negative(format!("{prefix}.pb_emod"), self.pb_emod)?;
+        check_positive(format!("{prefix}.pb_kratio"), self.pb_kratio)?;
+        check_non_negative(format!("{prefix}.pb_ten"), self.pb_ten)?;
+        check_non_negative(format!("{prefix}.pb_coh"), self.pb_coh)?;
+        check_range(format!("{prefix}.pb_fa"), self.pb_fa, 0.0, std::f64::consts::FRAC_PI_2 - 1e-9)?;
+        check_positive(format!("{prefix}.pb_rmul"), self.pb_rmul)?;
+        check_range(format!("{prefix}.pb_mcf"), self.pb_mcf, 0.0, 1.0)?;
+        Ok(())
+    }
+}
+
+/// A particle material: density and the contact parameters used between two
+/// particles of this material.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Material {
+    /// Name (for reports and break logs).
+    pub name: String,
+    /// Particle density (kg/m³).
+    pub density: f64,
+    /// Contact and bond micro-parameters.
+    pub props: ContactProps,
+}
+
+impl Material {
+    /// Paper Table 2, matrix (sandstone).
+    pub fn sandstone() -> Self {
+        Material {
+            name: "sandstone".into(),
+            density: 2000.0,
+            props: ContactProps {
+                emod: 4.33e9,
+                kratio: 1.50,
+                fric: 0.65,
+                damp_n: 0.0,
+                damp_s: 0.0,
+                pb_emod: 4.33e9,
+                pb_kratio: 1.50,
+                pb_ten: 9.98e6,
+                pb_coh: 11.96e6,
+                pb_fa: 32f64.to_radians(),
+                pb_rmul: 1.0,
+                pb_mcf: 1.0,
+            },
+        }
+    }
+
+    /// Paper Table 2, gravel.
+    pub fn gravel() -> Self {
+        Material {
+            name: "gravel".into(),
+            density: 2650.0,
+            props: ContactProps {
+                emod: 33.82e9,
+                kratio: 1.58,
+                fric: 0.65,
+                damp_n: 0.0,
+                damp_s: 0.0,
+                pb_emod: 33.82e9,
+                pb_kratio: 1.58,
+                pb_ten: 67.20e6,
+                pb_coh: 78.33e6,
+                pb_fa: 25f64.to_radians(),
+                pb_rmul: 1.0,
+                pb_mcf: 1.0,
+            },
+        }
+    }
+
+    /// Validates density and contact parameters.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        check_positive(format!("{prefix}.density"), self.density)?;
+        self.props.validate(prefix)
+    }
+}
+
+/// The material table: per-material parameters and the symmetric table of
+/// pair parameters derived from them.
+#[derive(Debug, Clone)]
+pub struct MaterialTable {
+    materials: Vec<Material>,
+    pairs: Vec<ContactProps>,
+    /// tan φ̄ of each pair, cached for the bond kernel.
+    tans: Vec<f64>,
+}
+
+impl MaterialTable {
+    /// Builds a table; mixed pairs default to the lower id's parameters.
+    pub fn new(materials: Vec<Material>) -> Result<Self> {
+        if materials.is_empty() {
+            return Err(Error::input("materials", "[]", "at least one material"));
+        }
+        if materials.len() > 255 {
+            return Err(Error::input("materials", materials.len(), "at most 255 materials"));
+        }
+        for (k, m) in materials.iter().enumerate() {
+            m.validate(&format!("materials[{k}]"))?;
+        }
+        let n = materials.len();
+        let mut pairs = Vec::with_capacity(n * n);
+        for a in 0..n {
+            for b in 0..n {
+                pairs.push(materials[a.min(b)].props);
+            }
+        }
+        let tans = pairs.iter().map(|p| p.pb_fa.tan()).collect();
+        Ok(MaterialTable { materials, pairs, tans })
+    }
+
+    /// Sets the parameters of contacts between materials `a` and `b` (both orders).
+    pub fn set_pair(&mut self, a: usize, b: usize, props: ContactProps) -> Result<()> {
+        let n = self.materials.len();
+        if a >= n || b >= n {
+            return Err(Error::input("pair", format!("({a}, {b})"), format!("material ids < {n}")));
+        }
+        props.validate(&format!("pair({a},{b})"))?;
+        self.pairs[a * n + b] = props;
+        self.pairs[b * n + a] = props;
+        self.tans[a * n + b] = props.pb_fa.tan();
+        self.tans[b * n + a] = props.pb_fa.tan();
+        Ok(())
+    }
+
+    /// Number of materials.
+    pub fn len(&self) -> usize {
+        self.materials.len()
+    }
+
+    /// True when the table is empty (never, once built).
+    pub fn is_empty(&self) -> bool {
+        self.materials.is_empty()
+    }
+
+    /// The materials.
+    pub fn materials(&self) -> &[Material] {
+        &self.materials
+    }
+
+    /// Parameters of a contact between materials `a` and `b`.
+    #[inline]
+    pub fn pair(&self, a: u8, b: u8) -> &ContactProps {
+        &self.pairs[a as usize * self.materials.len() + b as usize]
+    }
+
+    /// tan φ̄ of the pair (`a`, `b`).
+    #[inline]
+    pub fn pair_tan_fa(&self, a: u8, b: u8) -> f64 {
+        self.tans[a as usize * self.materials.len() + b as usize]
+    }
+}

@@ -1,0 +1,118 @@
+//! O(N) neighbour search on a uniform cell grid.
+//!
+//! Cells are at least `2·R_max + skin` wide, so every pair closer than
+//! `R_i + R_j + skin` lies in the same or an adjacent cell. Particles are
+//! binned with a counting sort; each particle scans the 3 × 3 block of cells
+//! around its own and keeps partners with a larger index. The result is
+//! sorted by (i, j), which makes the history merge a linear two-pointer walk.
+
+/// Candidate pairs (i < j) with `|x_i − x_j| < R_i + R_j + skin`, as sorted
+/// keys `(i << 32) | j`.
+pub fn candidate_pairs(pos: &[[f64; 2]], radius: &[f64], skin: f64) -> Vec<u64> {
+    let n = pos.len();
+    if n < 2 {
+        return Vec::new();
+    }
+    let rmax = radius.iter().cloned().fold(0.0, f64::max);
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in pos {
+        for d in 0..2 {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    }
+    let mut cell = 2.0 * rmax + skin;
+    // Keep the number of cells O(N) even for a very spread-out cloud.
+    let span = [(hi[0] - lo[0]).max(cell), (hi[1] - lo[1]).max(cell)];
+    let max_cells = (4 * n).max(16) as f64;
+    if (span[0] / cell) * (span[1] / cell) > max_cells {
+        cell = (span[0] * span[1] / max_cells).sqrt();
+    }
+    let nx = ((span[0] / cell) as usize + 1).max(1);
+    let ny = ((span[1] / cell) as usize + 1).max(1);
+    let cell_of = |p: &[f64; 2]| -> (usize, usize) {
+        let cx = (((p[0] - lo[0]) / cell) as usize).min(nx - 1);
+        let cy = (((p[1] - lo[1]) / cell) as usize).min(ny - 1);
+        (cx, cy)
+    };
+    let mut start = vec![0u32; nx * ny + 1];
+    let mut cid = Vec::with_capacity(n);
+    for p in pos {
+        let (cx, cy) = cell_of(p);
+        let c = cy * nx + cx;
+        cid.push(c as u32);
+        start[c + 1] += 1;
+    }
+    for c in 0..nx * ny {
+        start[c + 1] += start[c];
+    }
+    let mut fill = start.clone();
+    let mut sorted = vec![0u32; n];
+    for (i, &c) in cid.iter().enumerate() {
+        sorted[fill[c as usize] as usize] = i as u32;
+        fill[c as usize] += 1;
+    }
+    let mut keys = Vec::with_capacity(3 * n);
+    let mut mine: Vec<u32> = Vec::with_capacity(32);
+    for i in 0..n {
+        let c = cid[i] as usize;
+        let (cx, cy) = (c % nx, c / nx);
+        mine.clear();
+        let (pi, ri) = (pos[i], radius[i]);
+        for yy in cy.saturating_sub(1)..(cy + 2).min(ny) {
+            for xx in cx.saturating_sub(1)..(cx + 2).min(nx) {
+                let cc = yy * nx + xx;
+                for &j in &sorted[start[cc] as usize..start[cc + 1] as usize] {
+                    if j as usize <= i {
+                        continue;
+                    }
+                    let pj = pos[j as usize];
+                    let reach = ri + radius[j as usize] + skin;
+                    let (dx, dy) = (pj[0] - pi[0], pj[1] - pi[1]);
+                    if dx * dx + dy * dy < reach * reach {
+                        mine.push(j);
+                    }
+                }
+            }
+        }
+        mine.sort_unstable();
+        keys.extend(mine.iter().map(|&j| ((i as u64) << 32) | j as u64));
+    }
+    keys
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn brute(pos: &[[f64; 2]], radius: &[f64], skin: f64) -> Vec<u64> {
+        let mut out = Vec::new();
+        for i in 0..pos.len() {
+            for j in i + 1..pos.len() {
+                let d = ((pos[i][0] - pos[j][0]).powi(2) + (pos[i][1] - pos[j][1]).powi(2)).sqrt();
+                if d < radius[i] + radius[j] + skin {
+                    out.push(((i as u64) << 32) | j as u64);
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn grid_matches_brute_force() {
+        let mut s = 12345u64;
+        let mut rnd = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let n = 600;
+        let pos: Vec<[f64; 2]> = (0..n).map(|_| [rnd() * 0.02, rnd() * 0.03]).collect();
+        let radius: Vec<f64> = (0..n).map(|_| 3e-4 + 2e-4 * rnd()).collect();
+        assert_eq!(candidate_pairs(&pos, &radius, 1e-4), brute(&pos, &radius, 1e-4));
+        // A spread-out cloud exercises the cell-count cap.
+        let far: Vec<[f64; 2]> = pos.iter().map(|p| [p[0] * 1e4, p[1]]).collect();
+        assert_eq!(candidate_pairs(&far, &radius, 1e-4), brute(&far, &radius, 1e-4));
+    }
+}

@@ -1,0 +1,76 @@
+//! Walls: line segments with a prescribed velocity and a measured force.
+//!
+//! A wall contact treats the wall as body `i` of the pair kernel (no rotation)
+//! and the disk as `j`: the normal points from the closest point of the
+//! segment to the disk centre. Stiffness `k_n = 2·t·E*` (SPEC: A = 2Rt, L = R),
+//! with the disk's material; friction is the wall's own coefficient.
+
+/// A wall segment from `a` to `b`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Wall {
+    /// First end point (m).
+    pub a: [f64; 2],
+    /// Second end point (m).
+    pub b: [f64; 2],
+    /// Prescribed translational velocity (m/s).
+    pub vel: [f64; 2],
+    /// Friction coefficient between wall and disks (0 = frictionless platen).
+    pub fric: f64,
+    /// Measured force exerted **on the wall** by the disks in the last step (N).
+    pub force: [f64; 2],
+}
+
+impl Wall {
+    /// A wall at rest, frictionless.
+    pub fn new(a: [f64; 2], b: [f64; 2]) -> Self {
+        Wall { a, b, vel: [0.0; 2], fric: 0.0, force: [0.0; 2] }
+    }
+
+    /// Closest point of the segment to `p` and the distance to it.
+    #[inline]
+    pub fn closest(&self, p: [f64; 2]) -> ([f64; 2], f64) {
+        let ab = [self.b[0] - self.a[0], self.b[1] - self.a[1]];
+        let ap = [p[0] - self.a[0], p[1] - self.a[1]];
+        let len2 = ab[0] * ab[0] + ab[1] * ab[1];
+        let s = ((ap[0] * ab[0] + ap[1] * ab[1]) / len2).clamp(0.0, 1.0);
+        let c = [self.a[0] + s * ab[0], self.a[1] + s * ab[1]];
+        let d = ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2)).sqrt();
+        (c, d)
+    }
+
+    /// Length of the segment (m).
+    pub fn length(&self) -> f64 {
+        ((self.b[0] - self.a[0]).powi(2) + (self.b[1] - self.a[1]).powi(2)).sqrt()
+    }
+}
+
+/// A candidate wall–disk contact with its history.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallContact {
+    /// Particle index.
+    pub p: u32,
+    /// Wall index.
+    pub w: u32,
+    /// Reference gap (m, ≤ 0).
+    pub gref: f64,
+    /// Shear force on the disk along t (N).
+    pub fs: f64,
+    /// Output: linear normal force (N).
+    pub lin_fn: f64,
+    /// Output: force on the disk (N).
+    pub f: [f64; 2],
+    /// Output: moment on the disk (N·m).
+    pub t: f64,
+}
+
+impl WallContact {
+    pub(crate) fn new(p: u32, w: u32) -> Self {
+        WallContact { p, w, gref: 0.0, fs: 0.0, lin_fn: 0.0, f: [0.0; 2], t: 0.0 }
+    }
+
+    /// Sort key (particle, wall).
+    #[inline]
+    pub fn key(&self) -> u64 {
+        ((self.p as u64) << 32) | self.w as u64
+    }
+}
