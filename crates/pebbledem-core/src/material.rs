@@ -51,7 +51,12 @@ impl ContactProps {
         check_positive(format!("{prefix}.pb_kratio"), self.pb_kratio)?;
         check_non_negative(format!("{prefix}.pb_ten"), self.pb_ten)?;
         check_non_negative(format!("{prefix}.pb_coh"), self.pb_coh)?;
-        check_range(format!("{prefix}.pb_fa"), self.pb_fa, 0.0, std::f64::consts::FRAC_PI_2 - 1e-9)?;
+        check_range(
+            format!("{prefix}.pb_fa"),
+            self.pb_fa,
+            0.0,
+            std::f64::consts::FRAC_PI_2 - 1e-9,
+        )?;
         check_positive(format!("{prefix}.pb_rmul"), self.pb_rmul)?;
         check_range(format!("{prefix}.pb_mcf"), self.pb_mcf, 0.0, 1.0)?;
         Ok(())
@@ -139,7 +144,11 @@ impl MaterialTable {
             return Err(Error::input("materials", "[]", "at least one material"));
         }
         if materials.len() > 255 {
-            return Err(Error::input("materials", materials.len(), "at most 255 materials"));
+            return Err(Error::input(
+                "materials",
+                materials.len(),
+                "at most 255 materials",
+            ));
         }
         for (k, m) in materials.iter().enumerate() {
             m.validate(&format!("materials[{k}]"))?;
@@ -152,14 +161,22 @@ impl MaterialTable {
             }
         }
         let tans = pairs.iter().map(|p| p.pb_fa.tan()).collect();
-        Ok(MaterialTable { materials, pairs, tans })
+        Ok(MaterialTable {
+            materials,
+            pairs,
+            tans,
+        })
     }
 
     /// Sets the parameters of contacts between materials `a` and `b` (both orders).
     pub fn set_pair(&mut self, a: usize, b: usize, props: ContactProps) -> Result<()> {
         let n = self.materials.len();
         if a >= n || b >= n {
-            return Err(Error::input("pair", format!("({a}, {b})"), format!("material ids < {n}")));
+            return Err(Error::input(
+                "pair",
+                format!("({a}, {b})"),
+                format!("material ids < {n}"),
+            ));
         }
         props.validate(&format!("pair({a},{b})"))?;
         self.pairs[a * n + b] = props;

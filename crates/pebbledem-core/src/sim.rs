@@ -82,7 +82,11 @@ impl Params {
         }
         check_range("skin_factor", self.skin_factor, 0.01, 2.0)?;
         if self.threads == 0 || self.threads > 256 {
-            return Err(Error::input("threads", self.threads, "an integer in [1, 256]"));
+            return Err(Error::input(
+                "threads",
+                self.threads,
+                "an integer in [1, 256]",
+            ));
         }
         check_positive("density_scale", self.density_scale)?;
         Ok(())
@@ -151,10 +155,18 @@ impl Simulation {
             return Err(Error::input("positions", n, "fewer than 2^31 particles"));
         }
         if radius.len() != n {
-            return Err(Error::input("radii", format!("length {}", radius.len()), format!("length {n} (one per position)")));
+            return Err(Error::input(
+                "radii",
+                format!("length {}", radius.len()),
+                format!("length {n} (one per position)"),
+            ));
         }
         if mat.len() != n {
-            return Err(Error::input("material_ids", format!("length {}", mat.len()), format!("length {n} (one per position)")));
+            return Err(Error::input(
+                "material_ids",
+                format!("length {}", mat.len()),
+                format!("length {n} (one per position)"),
+            ));
         }
         for (k, p) in pos.iter().enumerate() {
             check_finite(format!("positions[{k}][0]"), p[0])?;
@@ -217,7 +229,11 @@ impl Simulation {
         self.skin = self.params.skin_factor * rmin;
         for k in 0..self.pos.len() {
             let r = self.radius[k];
-            let m = self.mats.materials()[self.mat[k] as usize].density * std::f64::consts::PI * r * r * t;
+            let m = self.mats.materials()[self.mat[k] as usize].density
+                * std::f64::consts::PI
+                * r
+                * r
+                * t;
             self.mass[k] = m;
             if self.fixed[k] {
                 self.inv_mass[k] = 0.0;
@@ -234,18 +250,45 @@ impl Simulation {
     // ------------------------------------------------------------------
 
     /// Adds a wall segment; returns its index.
-    pub fn add_wall(&mut self, a: [f64; 2], b: [f64; 2], vel: [f64; 2], fric: f64) -> Result<usize> {
+    pub fn add_wall(
+        &mut self,
+        a: [f64; 2],
+        b: [f64; 2],
+        vel: [f64; 2],
+        fric: f64,
+    ) -> Result<usize> {
         let k = self.walls.len();
-        for (name, v) in [("a[0]", a[0]), ("a[1]", a[1]), ("b[0]", b[0]), ("b[1]", b[1]), ("vel[0]", vel[0]), ("vel[1]", vel[1])] {
+        for (name, v) in [
+            ("a[0]", a[0]),
+            ("a[1]", a[1]),
+            ("b[0]", b[0]),
+            ("b[1]", b[1]),
+            ("vel[0]", vel[0]),
+            ("vel[1]", vel[1]),
+        ] {
             check_finite(format!("walls[{k}].{name}"), v)?;
         }
         check_non_negative(format!("walls[{k}].fric"), fric)?;
-        let w = Wall { a, b, vel, fric, force: [0.0; 2] };
+        let w = Wall {
+            a,
+            b,
+            vel,
+            fric,
+            force: [0.0; 2],
+        };
         if !(w.length() > 0.0) {
-            return Err(Error::input(format!("walls[{k}].length"), w.length(), "a segment of non-zero length (a != b)"));
+            return Err(Error::input(
+                format!("walls[{k}].length"),
+                w.length(),
+                "a segment of non-zero length (a != b)",
+            ));
         }
         if self.walls.len() >= 255 {
-            return Err(Error::input("walls", self.walls.len() + 1, "at most 255 walls"));
+            return Err(Error::input(
+                "walls",
+                self.walls.len() + 1,
+                "at most 255 walls",
+            ));
         }
         self.walls.push(w);
         self.wall_ref.push(a);
@@ -264,7 +307,11 @@ impl Simulation {
     /// Sets the velocity of wall `w` (m/s).
     pub fn set_wall_velocity(&mut self, w: usize, vel: [f64; 2]) -> Result<()> {
         if w >= self.walls.len() {
-            return Err(Error::input("wall", w, format!("a wall index < {}", self.walls.len())));
+            return Err(Error::input(
+                "wall",
+                w,
+                format!("a wall index < {}", self.walls.len()),
+            ));
         }
         check_finite("vel[0]", vel[0])?;
         check_finite("vel[1]", vel[1])?;
@@ -274,7 +321,11 @@ impl Simulation {
 
     fn check_index(&self, field: &str, k: usize) -> Result<()> {
         if k >= self.pos.len() {
-            Err(Error::input(field, k, format!("a particle index < {}", self.pos.len())))
+            Err(Error::input(
+                field,
+                k,
+                format!("a particle index < {}", self.pos.len()),
+            ))
         } else {
             Ok(())
         }
@@ -293,7 +344,11 @@ impl Simulation {
     pub fn set_velocities(&mut self, vel: &[[f64; 2]], omega: &[f64]) -> Result<()> {
         let n = self.pos.len();
         if vel.len() != n || omega.len() != n {
-            return Err(Error::input("velocities", format!("lengths {}/{}", vel.len(), omega.len()), format!("length {n}")));
+            return Err(Error::input(
+                "velocities",
+                format!("lengths {}/{}", vel.len(), omega.len()),
+                format!("length {n}"),
+            ));
         }
         for k in 0..n {
             check_finite(format!("velocities[{k}][0]"), vel[k][0])?;
@@ -319,7 +374,11 @@ impl Simulation {
     /// Replaces positions (m), e.g. after a geometric relaxation.
     pub fn set_positions(&mut self, pos: &[[f64; 2]]) -> Result<()> {
         if pos.len() != self.pos.len() {
-            return Err(Error::input("positions", format!("length {}", pos.len()), format!("length {}", self.pos.len())));
+            return Err(Error::input(
+                "positions",
+                format!("length {}", pos.len()),
+                format!("length {}", self.pos.len()),
+            ));
         }
         for (k, p) in pos.iter().enumerate() {
             check_finite(format!("positions[{k}][0]"), p[0])?;
@@ -333,7 +392,11 @@ impl Simulation {
     /// Replaces radii (m), e.g. for radius expansion; masses follow.
     pub fn set_radii(&mut self, radius: &[f64]) -> Result<()> {
         if radius.len() != self.pos.len() {
-            return Err(Error::input("radii", format!("length {}", radius.len()), format!("length {}", self.pos.len())));
+            return Err(Error::input(
+                "radii",
+                format!("length {}", radius.len()),
+                format!("length {}", self.pos.len()),
+            ));
         }
         for (k, &r) in radius.iter().enumerate() {
             check_positive(format!("radii[{k}]"), r)?;
@@ -348,7 +411,11 @@ impl Simulation {
     pub fn set_materials(&mut self, mats: MaterialTable) -> Result<()> {
         if let Some(&m) = self.mat.iter().max() {
             if m as usize >= mats.len() {
-                return Err(Error::input("materials", mats.len(), format!("at least {} materials (ids in use)", m as usize + 1)));
+                return Err(Error::input(
+                    "materials",
+                    mats.len(),
+                    format!("at least {} materials (ids in use)", m as usize + 1),
+                ));
             }
         }
         self.mats = mats;
@@ -361,7 +428,11 @@ impl Simulation {
     pub fn set_material(&mut self, k: usize, m: u8) -> Result<()> {
         self.check_index("material", k)?;
         if m as usize >= self.mats.len() {
-            return Err(Error::input("material_id", m, format!("an id < {}", self.mats.len())));
+            return Err(Error::input(
+                "material_id",
+                m,
+                format!("an id < {}", self.mats.len()),
+            ));
         }
         self.mat[k] = m;
         self.update_masses();
@@ -413,8 +484,15 @@ impl Simulation {
         for p in &mut self.pairs {
             let (i, j) = (p.i as usize, p.j as usize);
             let g = dist(self.pos[i], self.pos[j]) - self.radius[i] - self.radius[j];
-            if g <= gap && p.bond != BOND_INTACT && self.mats.pair(self.mat[i], self.mat[j]).pb_emod > 0.0 {
-                *p = Pair { gref: p.gref, fs: p.fs, ..Pair::new(p.i, p.j) };
+            if g <= gap
+                && p.bond != BOND_INTACT
+                && self.mats.pair(self.mat[i], self.mat[j]).pb_emod > 0.0
+            {
+                *p = Pair {
+                    gref: p.gref,
+                    fs: p.fs,
+                    ..Pair::new(p.i, p.j)
+                };
                 p.bond = BOND_INTACT;
                 count += 1;
             }
@@ -430,11 +508,18 @@ impl Simulation {
             self.check_index(&format!("pairs[{k}][0]"), a)?;
             self.check_index(&format!("pairs[{k}][1]"), b)?;
             if a == b {
-                return Err(Error::input(format!("pairs[{k}]"), format!("({a}, {b})"), "two different particles"));
+                return Err(Error::input(
+                    format!("pairs[{k}]"),
+                    format!("({a}, {b})"),
+                    "two different particles",
+                ));
             }
         }
         self.rebuild()?;
-        let mut keys: Vec<u64> = pairs.iter().map(|&(a, b)| ((a.min(b) as u64) << 32) | a.max(b) as u64).collect();
+        let mut keys: Vec<u64> = pairs
+            .iter()
+            .map(|&(a, b)| ((a.min(b) as u64) << 32) | a.max(b) as u64)
+            .collect();
         keys.sort_unstable();
         keys.dedup();
         let mut count = 0;
@@ -449,7 +534,11 @@ impl Simulation {
             };
             let p = &mut self.pairs[k];
             if p.bond != BOND_INTACT {
-                *p = Pair { gref: p.gref, fs: p.fs, ..Pair::new(p.i, p.j) };
+                *p = Pair {
+                    gref: p.gref,
+                    fs: p.fs,
+                    ..Pair::new(p.i, p.j)
+                };
                 p.bond = BOND_INTACT;
                 count += 1;
             }
@@ -557,7 +646,10 @@ impl Simulation {
             if a < old_w.len() && old_w[a].key() == key {
                 wcs.push(old_w[a]);
             } else {
-                wcs.push(WallContact::new((key >> 32) as u32, (key & 0xffff_ffff) as u32));
+                wcs.push(WallContact::new(
+                    (key >> 32) as u32,
+                    (key & 0xffff_ffff) as u32,
+                ));
             }
         }
         self.wcs = wcs;
@@ -575,7 +667,10 @@ impl Simulation {
         self.dirty = false;
         self.stable_dt = self.critical_dt() * self.params.safety;
         match self.params.dt {
-            Some(dt) if dt > self.stable_dt => Err(Error::UnstableTimeStep { dt, stable: self.stable_dt }),
+            Some(dt) if dt > self.stable_dt => Err(Error::UnstableTimeStep {
+                dt,
+                stable: self.stable_dt,
+            }),
             Some(dt) => {
                 self.dt = dt;
                 Ok(())
@@ -667,7 +762,10 @@ impl Simulation {
     /// rebuild; returns the number of steps done.
     fn segment(&mut self, max_steps: u64) -> Result<u64> {
         let n = self.pos.len();
-        let nthr = self.params.threads.min((n / MIN_PARTICLES_PER_THREAD).max(1));
+        let nthr = self
+            .params
+            .threads
+            .min((n / MIN_PARTICLES_PER_THREAD).max(1));
         let dt = self.dt;
         let alpha = self.params.local_damping;
         let thick = self.params.thickness;
@@ -702,7 +800,8 @@ impl Simulation {
         let npairs = unsafe { pairs.all().len() };
 
         let barrier = SpinBarrier::new(nthr);
-        let thread_breaks: Vec<Mutex<Vec<BreakEvent>>> = (0..nthr).map(|_| Mutex::new(Vec::new())).collect();
+        let thread_breaks: Vec<Mutex<Vec<BreakEvent>>> =
+            (0..nthr).map(|_| Mutex::new(Vec::new())).collect();
         let disp: Vec<AtomicU64> = (0..nthr).map(|_| AtomicU64::new(0)).collect();
         let bad = AtomicU64::new(u64::MAX);
         let stop = AtomicBool::new(false);
@@ -716,7 +815,9 @@ impl Simulation {
             let chunk = unsafe { pairs.chunk_mut(r) };
             let mut local = Vec::new();
             for p in chunk.iter_mut() {
-                if let Some(ev) = pair_kernel(p, pos, vel, omega, radius, mat, inv_mass, mats, thick, dt) {
+                if let Some(ev) =
+                    pair_kernel(p, pos, vel, omega, radius, mat, inv_mass, mats, thick, dt)
+                {
                     local.push(ev);
                 }
             }
@@ -733,7 +834,10 @@ impl Simulation {
             let (fo, mo) = unsafe { (force.chunk_mut(r.clone()), moment.chunk_mut(r.clone())) };
             let mut first_bad = u64::MAX;
             for (o, k) in r.enumerate() {
-                let mut f = [gravity[0] * mass[k] + ext_force[k][0], gravity[1] * mass[k] + ext_force[k][1]];
+                let mut f = [
+                    gravity[0] * mass[k] + ext_force[k][0],
+                    gravity[1] * mass[k] + ext_force[k][1],
+                ];
                 let mut m = ext_moment[k];
                 for &e in &adj[adj_off[k] as usize..adj_off[k + 1] as usize] {
                     let p = &pairs[(e >> 1) as usize];
@@ -773,7 +877,12 @@ impl Simulation {
             // the kinematic state.
             let (fo, mo) = unsafe { (force.all(), moment.all()) };
             let (x, v, th, w) = unsafe {
-                (pos.chunk_mut(r.clone()), vel.chunk_mut(r.clone()), rot.chunk_mut(r.clone()), omega.chunk_mut(r.clone()))
+                (
+                    pos.chunk_mut(r.clone()),
+                    vel.chunk_mut(r.clone()),
+                    rot.chunk_mut(r.clone()),
+                    omega.chunk_mut(r.clone()),
+                )
             };
             let mut dmax2 = 0.0f64;
             for (o, k) in r.enumerate() {
@@ -826,7 +935,19 @@ impl Simulation {
                     let (p, v, w) = unsafe { (pos.all(), vel.all(), omega.all()) };
                     let wc = unsafe { wcs.chunk_mut(0..wcs.all().len()) };
                     for c in wc.iter_mut() {
-                        wall_kernel(c, &walls[c.w as usize], p, v, w, radius, mat, inv_mass, mats, thick, dt);
+                        wall_kernel(
+                            c,
+                            &walls[c.w as usize],
+                            p,
+                            v,
+                            w,
+                            radius,
+                            mat,
+                            inv_mass,
+                            mats,
+                            thick,
+                            dt,
+                        );
                     }
                 }
                 barrier.wait();
@@ -871,7 +992,11 @@ impl Simulation {
                 *step_ctr += 1;
                 *time_ctr += dt;
                 done += 1;
-                let dmax = disp.iter().map(|d| f64::from_bits(d.load(Ordering::Relaxed))).fold(0.0, f64::max).sqrt();
+                let dmax = disp
+                    .iter()
+                    .map(|d| f64::from_bits(d.load(Ordering::Relaxed)))
+                    .fold(0.0, f64::max)
+                    .sqrt();
                 let rebuild = 2.0 * dmax > skin || dmax + wmax > skin;
                 if rebuild || done == max_steps {
                     stop.store(true, Ordering::Relaxed);
@@ -890,8 +1015,18 @@ impl Simulation {
         } else {
             // The segment ended on the step count; still rebuild next time if
             // the skin is used up.
-            let dmax = self.pos.iter().zip(&self.pos_ref).map(|(a, b)| dist(*a, *b)).fold(0.0, f64::max);
-            let wmax = self.walls.iter().zip(&self.wall_ref).map(|(w, r)| dist(w.a, *r)).fold(0.0, f64::max);
+            let dmax = self
+                .pos
+                .iter()
+                .zip(&self.pos_ref)
+                .map(|(a, b)| dist(*a, *b))
+                .fold(0.0, f64::max);
+            let wmax = self
+                .walls
+                .iter()
+                .zip(&self.wall_ref)
+                .map(|(w, r)| dist(w.a, *r))
+                .fold(0.0, f64::max);
             if 2.0 * dmax > self.skin || dmax + wmax > self.skin {
                 self.dirty = true;
             }
@@ -998,7 +1133,10 @@ impl Simulation {
     }
     /// Pairs that carry force now: linear part active or bond intact.
     pub fn active_contacts(&self) -> usize {
-        self.pairs.iter().filter(|p| p.bond == BOND_INTACT || p.lin_fn > 0.0).count()
+        self.pairs
+            .iter()
+            .filter(|p| p.bond == BOND_INTACT || p.lin_fn > 0.0)
+            .count()
     }
     /// Intact bonds.
     pub fn intact_bonds(&self) -> usize {
@@ -1026,7 +1164,8 @@ impl Simulation {
         for k in 0..self.pos.len() {
             let m = self.mass[k];
             let r = self.radius[k];
-            e += 0.5 * m * (self.vel[k][0].powi(2) + self.vel[k][1].powi(2)) + 0.25 * m * r * r * self.omega[k].powi(2);
+            e += 0.5 * m * (self.vel[k][0].powi(2) + self.vel[k][1].powi(2))
+                + 0.25 * m * r * r * self.omega[k].powi(2);
         }
         e
     }
@@ -1127,13 +1266,24 @@ fn pair_kernel(
     let kn = linear_kn(props, ri, rj, thick);
     let imsum = inv_mass[i] + inv_mass[j];
     let mc = if imsum > 0.0 { 1.0 / imsum } else { 0.0 };
-    let (lin_fn, mut fnt, mut fst) = linear_law(&mut p.gref, &mut p.fs, &kin, dt, kn, props, mc, bonded);
+    let (lin_fn, mut fnt, mut fst) =
+        linear_law(&mut p.gref, &mut p.fs, &kin, dt, kn, props, mc, bonded);
     p.lin_fn = lin_fn;
     let mut m = 0.0;
     let mut event = None;
     if bonded {
         let tan_fa = mats.pair_tan_fa(mi, mj);
-        if let Some(mode) = bond_law(p, &kin, omega[j] - omega[i], dt, props, tan_fa, ri, rj, thick) {
+        if let Some(mode) = bond_law(
+            p,
+            &kin,
+            omega[j] - omega[i],
+            dt,
+            props,
+            tan_fa,
+            ri,
+            rj,
+            thick,
+        ) {
             event = Some(BreakEvent {
                 step: 0,
                 time: 0.0,
@@ -1187,11 +1337,19 @@ fn wall_kernel(
     let t = [-n[1], n[0]];
     let aj = r + 0.5 * g;
     let dv = [vel[k][0] - wall.vel[0], vel[k][1] - wall.vel[1]];
-    let kin = Kin { g, vn: dv[0] * n[0] + dv[1] * n[1], vs: dv[0] * t[0] + dv[1] * t[1] - aj * omega[k] };
+    let kin = Kin {
+        g,
+        vn: dv[0] * n[0] + dv[1] * n[1],
+        vs: dv[0] * t[0] + dv[1] * t[1] - aj * omega[k],
+    };
     let mut props = *mats.pair(mat[k], mat[k]);
     props.fric = wall.fric;
     let kn = 2.0 * thick * props.emod;
-    let mc = if inv_mass[k] > 0.0 { 1.0 / inv_mass[k] } else { 0.0 };
+    let mc = if inv_mass[k] > 0.0 {
+        1.0 / inv_mass[k]
+    } else {
+        0.0
+    };
     let (lin_fn, fnt, fst) = linear_law(&mut c.gref, &mut c.fs, &kin, dt, kn, &props, mc, false);
     c.lin_fn = lin_fn;
     c.f = [fnt * n[0] + fst * t[0], fnt * n[1] + fst * t[1]];
@@ -1215,14 +1373,20 @@ impl Simulation {
         let mut s = [0.0; 3];
         for p in &self.pairs {
             let (i, j) = (p.i as usize, p.j as usize);
-            let l = [self.pos[j][0] - self.pos[i][0], self.pos[j][1] - self.pos[i][1]];
+            let l = [
+                self.pos[j][0] - self.pos[i][0],
+                self.pos[j][1] - self.pos[i][1],
+            ];
             s[0] += p.f[0] * l[0];
             s[1] += 0.5 * (p.f[0] * l[1] + p.f[1] * l[0]);
             s[2] += p.f[1] * l[1];
         }
         for c in &self.wcs {
             let (cp, _) = self.walls[c.w as usize].closest(self.pos[c.p as usize]);
-            let l = [self.pos[c.p as usize][0] - cp[0], self.pos[c.p as usize][1] - cp[1]];
+            let l = [
+                self.pos[c.p as usize][0] - cp[0],
+                self.pos[c.p as usize][1] - cp[1],
+            ];
             s[0] += c.f[0] * l[0];
             s[1] += 0.5 * (c.f[0] * l[1] + c.f[1] * l[0]);
             s[2] += c.f[1] * l[1];
