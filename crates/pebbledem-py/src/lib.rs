@@ -1,1 +1,579 @@
+//! `pebbledem._core`: the thin PyO3 binding of `pebbledem-core`. It converts
+//! arrays and errors and releases the GIL while stepping; all physics lives
+//! in the core, all workflow in the Python package.
 
+mod convert;
+mod errors;
+
+use numpy::{IntoPyArray, PyArray1, PyArray2};
+use pebbledem_core as core;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use convert::{material, pairs_i64, props, props_dict, vec1, vec1_i64, vec2};
+use errors::{input, to_py};
+
+fn arr2<'py>(py: Python<'py>, v: &[[f64; 2]]) -> Bound<'py, PyArray2<f64>> {
+    let flat: Vec<f64> = v.iter().flat_map(|p| [p[0], p[1]]).collect();
+    numpy::ndarray::Array2::from_shape_vec((v.len(), 2), flat)
+        .expect("shape")
+        .into_pyarray(py)
+}
+
+fn arr1<'py, T: numpy::Element + Copy>(py: Python<'py>, v: Vec<T>) -> Bound<'py, PyArray1<T>> {
+    PyArray1::from_vec(py, v)
+}
+
+/// A bonded-particle simulation. See `pebbledem.Simulation` for the
+/// documented Python API built on top of this class.
+#[pyclass(module = "pebbledem._core")]
+struct Simulation {
+    inner: core::Simulation,
+}
+
+fn material_table(materials: &Bound<'_, PyList>) -> PyResult<core::MaterialTable> {
+    let mut mats = Vec::new();
+    for (k, m) in materials.iter().enumerate() {
+        let d = m
+            .cast::<PyDict>()
+            .map_err(|_| input(format!("`materials[{k}]` must be a dict")))?;
+        mats.push(material(d, &format!("materials[{k}]"))?);
+    }
+    core::MaterialTable::new(mats).map_err(to_py)
+}
+
+#[pymethods]
+impl Simulation {
+    #[new]
+    #[pyo3(signature = (positions, radii, material_ids, materials, *, thickness=1.0, local_damping=0.7,
+                        gravity=(0.0, 0.0), safety=0.8, dt=None, threads=1, density_scale=1.0, skin_factor=0.4))]
+    fn new(
+        positions: &Bound<'_, PyAny>,
+        radii: &Bound<'_, PyAny>,
+        material_ids: &Bound<'_, PyAny>,
+        materials: &Bound<'_, PyList>,
+        thickness: f64,
+        local_damping: f64,
+        gravity: (f64, f64),
+        safety: f64,
+        dt: Option<f64>,
+        threads: usize,
+        density_scale: f64,
+        skin_factor: f64,
+    ) -> PyResult<Self> {
+        let pos = vec2(positions, "positions")?;
+        let rad = vec1(radii, "radii")?;
+        let ids = vec1_i64(material_ids, "material_ids")?;
+        let table = material_table(materials)?;
+        let mut mat = Vec::with_capacity(ids.len());
+        for (k, &m) in ids.iter().enumerate() {
+            if m < 0 || m as usize >= table.len() {
+                return Err(input(format!(
+                    "invalid input `material_ids[{k}]` = {m}: an id of the material table, 0..{}",
+                    table.len() - 1
+                )));
+            }
+            mat.push(m as u8);
+        }
+        let params = core::Params {
+            thickness,
+            local_damping,
+            gravity: [gravity.0, gravity.1],
+            safety,
+            dt,
+            skin_factor,
+            threads,
+            density_scale,
+        };
+        let inner = core::Simulation::new(pos, rad, mat, table, params).map_err(to_py)?;
+        Ok(Simulation { inner })
+    }
+
+    /// Sets the contact parameters between materials `a` and `b` (a dict with
+    /// the keys of a material minus `name` and `density`).
+    fn set_pair(&mut self, a: usize, b: usize, params: &Bound<'_, PyDict>) -> PyResult<()> {
+        let p = props(params, &format!("pair({a},{b})"))?;
+        let mut table = self.inner.materials().clone();
+        table.set_pair(a, b, p).map_err(to_py)?;
+        self.inner.set_materials(table).map_err(to_py)
+    }
+
+    /// Parameters of contacts between materials `a` and `b`, as a dict.
+    fn pair_params<'py>(&self, py: Python<'py>, a: u8, b: u8) -> PyResult<Bound<'py, PyDict>> {
+        let n = self.inner.materials().len();
+        if a as usize >= n || b as usize >= n {
+            return Err(input(format!("material ids ({a}, {b}) must be < {n}")));
+        }
+        props_dict(py, self.inner.materials().pair(a, b))
+    }
+
+    #[pyo3(signature = (a, b, velocity=(0.0, 0.0), friction=0.0))]
+    fn add_wall(
+        &mut self,
+        a: (f64, f64),
+        b: (f64, f64),
+        velocity: (f64, f64),
+        friction: f64,
+    ) -> PyResult<usize> {
+        self.inner
+            .add_wall([a.0, a.1], [b.0, b.1], [velocity.0, velocity.1], friction)
+            .map_err(to_py)
+    }
+
+    fn clear_walls(&mut self) {
+        self.inner.clear_walls();
+    }
+
+    fn set_wall_velocity(&mut self, wall: usize, velocity: (f64, f64)) -> PyResult<()> {
+        self.inner
+            .set_wall_velocity(wall, [velocity.0, velocity.1])
+            .map_err(to_py)
+    }
+
+    /// Forces on the walls (W, 2), N.
+    fn wall_forces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let f: Vec<[f64; 2]> = self.inner.walls().iter().map(|w| w.force).collect();
+        arr2(py, &f)
+    }
+
+    /// Wall end points (W, 4): ax, ay, bx, by (m).
+    fn wall_segments<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let w = self.inner.walls();
+        let flat: Vec<f64> = w
+            .iter()
+            .flat_map(|w| [w.a[0], w.a[1], w.b[0], w.b[1]])
+            .collect();
+        numpy::ndarray::Array2::from_shape_vec((w.len(), 4), flat)
+            .expect("shape")
+            .into_pyarray(py)
+    }
+
+    fn set_fixed(&mut self, indices: &Bound<'_, PyAny>, fixed: bool) -> PyResult<()> {
+        for (k, &i) in vec1_i64(indices, "indices")?.iter().enumerate() {
+            if i < 0 {
+                return Err(input(format!("`indices[{k}]` = {i}: must be >= 0")));
+            }
+            self.inner.set_fixed(i as usize, fixed).map_err(to_py)?;
+        }
+        Ok(())
+    }
+
+    fn set_velocities(
+        &mut self,
+        velocities: &Bound<'_, PyAny>,
+        angular_velocities: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let v = vec2(velocities, "velocities")?;
+        let w = vec1(angular_velocities, "angular_velocities")?;
+        self.inner.set_velocities(&v, &w).map_err(to_py)
+    }
+
+    fn set_external_loads(
+        &mut self,
+        forces: &Bound<'_, PyAny>,
+        moments: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let f = vec2(forces, "forces")?;
+        let m = vec1(moments, "moments")?;
+        if f.len() != self.inner.len() || m.len() != self.inner.len() {
+            return Err(input(format!(
+                "`forces`/`moments` must have {} rows; got {}/{}",
+                self.inner.len(),
+                f.len(),
+                m.len()
+            )));
+        }
+        // Validate everything before changing anything.
+        for k in 0..f.len() {
+            if !(f[k][0].is_finite() && f[k][1].is_finite() && m[k].is_finite()) {
+                return Err(input(format!(
+                    "`forces[{k}]`/`moments[{k}]` must be finite"
+                )));
+            }
+        }
+        for k in 0..f.len() {
+            self.inner.set_external_load(k, f[k], m[k]).map_err(to_py)?;
+        }
+        Ok(())
+    }
+
+    fn set_positions(&mut self, positions: &Bound<'_, PyAny>) -> PyResult<()> {
+        let p = vec2(positions, "positions")?;
+        self.inner.set_positions(&p).map_err(to_py)
+    }
+
+    fn set_radii(&mut self, radii: &Bound<'_, PyAny>) -> PyResult<()> {
+        let r = vec1(radii, "radii")?;
+        self.inner.set_radii(&r).map_err(to_py)
+    }
+
+    fn set_material_ids(&mut self, material_ids: &Bound<'_, PyAny>) -> PyResult<()> {
+        let ids = vec1_i64(material_ids, "material_ids")?;
+        let n = self.inner.materials().len();
+        if ids.len() != self.inner.len() {
+            return Err(input(format!(
+                "`material_ids` must have {} rows; got {}",
+                self.inner.len(),
+                ids.len()
+            )));
+        }
+        for (k, &m) in ids.iter().enumerate() {
+            if m < 0 || m as usize >= n {
+                return Err(input(format!(
+                    "invalid input `material_ids[{k}]` = {m}: an id < {n}"
+                )));
+            }
+        }
+        for (k, &m) in ids.iter().enumerate() {
+            self.inner.set_material(k, m as u8).map_err(to_py)?;
+        }
+        Ok(())
+    }
+
+    fn set_local_damping(&mut self, alpha: f64) -> PyResult<()> {
+        self.inner.set_local_damping(alpha).map_err(to_py)
+    }
+
+    fn set_threads(&mut self, threads: usize) -> PyResult<()> {
+        self.inner.set_threads(threads).map_err(to_py)
+    }
+
+    #[pyo3(signature = (dt=None))]
+    fn set_dt(&mut self, dt: Option<f64>) -> PyResult<()> {
+        self.inner.set_dt(dt).map_err(to_py)
+    }
+
+    fn install_bonds(&mut self, gap: f64) -> PyResult<usize> {
+        self.inner.install_bonds(gap).map_err(to_py)
+    }
+
+    fn bond_pairs(&mut self, pairs: &Bound<'_, PyAny>) -> PyResult<usize> {
+        let p = pairs_i64(pairs, "pairs")?;
+        self.inner.bond_pairs(&p).map_err(to_py)
+    }
+
+    fn reset_contact_forces(&mut self) {
+        self.inner.reset_contact_forces();
+    }
+
+    fn zero_velocities(&mut self) {
+        self.inner.zero_velocities();
+    }
+
+    /// Steps `steps` times with the GIL released, in chunks of `chunk` steps;
+    /// between chunks it checks for Ctrl-C (raising KeyboardInterrupt with the
+    /// state consistent at a chunk boundary) and calls `callback(done)`.
+    #[pyo3(signature = (steps, chunk=None, callback=None))]
+    fn run(
+        &mut self,
+        py: Python<'_>,
+        steps: u64,
+        chunk: Option<u64>,
+        callback: Option<Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let chunk =
+            chunk.unwrap_or_else(|| (2_000_000 / self.inner.len() as u64).clamp(1, 100_000));
+        if chunk == 0 {
+            return Err(input("`chunk` = 0: must be >= 1"));
+        }
+        let mut done = 0;
+        while done < steps {
+            let k = chunk.min(steps - done);
+            let inner = &mut self.inner;
+            py.detach(move || inner.run(k)).map_err(to_py)?;
+            done += k;
+            py.check_signals()?;
+            if let Some(cb) = &callback {
+                cb.call1((done,))?;
+            }
+        }
+        Ok(())
+    }
+
+    fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        arr2(py, self.inner.positions())
+    }
+    fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        arr2(py, self.inner.velocities())
+    }
+    fn rotations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arr1(py, self.inner.rotations().to_vec())
+    }
+    fn angular_velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arr1(py, self.inner.angular_velocities().to_vec())
+    }
+    fn forces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        arr2(py, self.inner.forces())
+    }
+    fn moments<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arr1(py, self.inner.moments().to_vec())
+    }
+    fn radii<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arr1(py, self.inner.radii().to_vec())
+    }
+    fn masses<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arr1(py, self.inner.masses().to_vec())
+    }
+    fn material_ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        arr1(
+            py,
+            self.inner
+                .material_ids()
+                .iter()
+                .map(|&m| m as i64)
+                .collect(),
+        )
+    }
+    fn fixed<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        arr1(py, self.inner.fixed().to_vec())
+    }
+    fn coordination<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        arr1(
+            py,
+            self.inner
+                .coordination()
+                .iter()
+                .map(|&c| c as i64)
+                .collect(),
+        )
+    }
+
+    /// Pairs carrying force now (linear part active or bond intact):
+    /// dict of arrays i, j, normal_force (N, compression +, linear part),
+    /// force_x, force_y (total force on j, N), gap (m), bonded (bool).
+    fn contacts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let (mut i, mut j, mut fnl, mut fx, mut fy, mut gap, mut bonded) =
+            (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
+        for p in self.inner.pairs() {
+            if p.bond == core::BOND_INTACT || p.lin_fn > 0.0 {
+                i.push(p.i as i64);
+                j.push(p.j as i64);
+                fnl.push(p.lin_fn);
+                fx.push(p.f[0]);
+                fy.push(p.f[1]);
+                gap.push(self.inner.pair_gap(p));
+                bonded.push(p.bond == core::BOND_INTACT);
+            }
+        }
+        let d = PyDict::new(py);
+        d.set_item("i", arr1(py, i))?;
+        d.set_item("j", arr1(py, j))?;
+        d.set_item("normal_force", arr1(py, fnl))?;
+        d.set_item("force_x", arr1(py, fx))?;
+        d.set_item("force_y", arr1(py, fy))?;
+        d.set_item("gap", arr1(py, gap))?;
+        d.set_item("bonded", arr1(py, bonded))?;
+        Ok(d)
+    }
+
+    /// Bonds, intact and broken: dict of arrays i, j, state (1 intact,
+    /// 2 broken), normal_force (N, tension +), shear_force (N), moment (N·m).
+    fn bonds<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let (mut i, mut j, mut st, mut fnb, mut fsb, mut mb) =
+            (vec![], vec![], vec![], vec![], vec![], vec![]);
+        for p in self.inner.pairs() {
+            if p.bond != core::BOND_NONE {
+                i.push(p.i as i64);
+                j.push(p.j as i64);
+                st.push(p.bond as i64);
+                fnb.push(p.bond_fn);
+                fsb.push(p.bond_fs);
+                mb.push(p.bond_m);
+            }
+        }
+        let d = PyDict::new(py);
+        d.set_item("i", arr1(py, i))?;
+        d.set_item("j", arr1(py, j))?;
+        d.set_item("state", arr1(py, st))?;
+        d.set_item("normal_force", arr1(py, fnb))?;
+        d.set_item("shear_force", arr1(py, fsb))?;
+        d.set_item("moment", arr1(py, mb))?;
+        Ok(d)
+    }
+
+    /// The break log: dict of arrays step, time (s), x, y (m), mode
+    /// (0 tension, 1 shear), i, j, mat_i, mat_j.
+    fn breaks<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let b = self.inner.breaks();
+        let d = PyDict::new(py);
+        d.set_item("step", arr1(py, b.iter().map(|e| e.step as i64).collect()))?;
+        d.set_item("time", arr1(py, b.iter().map(|e| e.time).collect()))?;
+        d.set_item("x", arr1(py, b.iter().map(|e| e.pos[0]).collect()))?;
+        d.set_item("y", arr1(py, b.iter().map(|e| e.pos[1]).collect()))?;
+        d.set_item(
+            "mode",
+            arr1(
+                py,
+                b.iter()
+                    .map(|e| core::sim::break_mode_code(e.mode) as i64)
+                    .collect(),
+            ),
+        )?;
+        d.set_item("i", arr1(py, b.iter().map(|e| e.i as i64).collect()))?;
+        d.set_item("j", arr1(py, b.iter().map(|e| e.j as i64).collect()))?;
+        d.set_item(
+            "mat_i",
+            arr1(py, b.iter().map(|e| e.mat_i as i64).collect()),
+        )?;
+        d.set_item(
+            "mat_j",
+            arr1(py, b.iter().map(|e| e.mat_j as i64).collect()),
+        )?;
+        Ok(d)
+    }
+
+    fn average_stress(&self, area: f64) -> PyResult<(f64, f64, f64)> {
+        if !(area.is_finite() && area > 0.0) {
+            return Err(input(format!(
+                "invalid input `area` = {area}: a finite number > 0"
+            )));
+        }
+        let s = self.inner.average_stress(area);
+        Ok((s[0], s[1], s[2]))
+    }
+
+    #[getter]
+    fn particles(&self) -> usize {
+        self.inner.len()
+    }
+    #[getter]
+    fn step_count(&self) -> u64 {
+        self.inner.step_count()
+    }
+    #[getter]
+    fn time(&self) -> f64 {
+        self.inner.time()
+    }
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.inner.dt()
+    }
+    #[getter]
+    fn stable_dt(&self) -> f64 {
+        self.inner.stable_dt()
+    }
+    #[getter]
+    fn thickness(&self) -> f64 {
+        self.inner.params().thickness
+    }
+    #[getter]
+    fn density_scale(&self) -> f64 {
+        self.inner.params().density_scale
+    }
+    #[getter]
+    fn local_damping(&self) -> f64 {
+        self.inner.params().local_damping
+    }
+    #[getter]
+    fn threads(&self) -> usize {
+        self.inner.params().threads
+    }
+    fn kinetic_energy(&self) -> f64 {
+        self.inner.kinetic_energy()
+    }
+    fn state_checksum(&self) -> u64 {
+        self.inner.state_checksum()
+    }
+    fn bytes_per_particle(&self) -> f64 {
+        self.inner.bytes_per_particle()
+    }
+    fn active_contacts(&self) -> usize {
+        self.inner.active_contacts()
+    }
+    fn intact_bonds(&self) -> usize {
+        self.inner.intact_bonds()
+    }
+}
+
+/// Runs the engine benchmark; returns a dict (see `pebbledem bench`).
+#[pyfunction]
+#[pyo3(signature = (particles, steps, threads=1, seed=1))]
+#[pyo3(name = "bench")]
+fn run_bench<'py>(
+    py: Python<'py>,
+    particles: usize,
+    steps: u64,
+    threads: usize,
+    seed: u64,
+) -> PyResult<Bound<'py, PyDict>> {
+    if particles < 10 {
+        return Err(input(format!(
+            "invalid input `particles` = {particles}: at least 10"
+        )));
+    }
+    if threads == 0 {
+        return Err(input("invalid input `threads` = 0: at least 1"));
+    }
+    let r = py
+        .detach(move || core::bench::run(particles, steps, threads, seed))
+        .map_err(to_py)?;
+    let d = PyDict::new(py);
+    d.set_item("particles", r.particles)?;
+    d.set_item("steps", r.steps)?;
+    d.set_item("threads", r.threads)?;
+    d.set_item("seconds", r.seconds)?;
+    d.set_item("particle_steps_per_s", r.particle_steps_per_s)?;
+    d.set_item("bytes_per_particle", r.bytes_per_particle)?;
+    d.set_item("contacts", r.contacts)?;
+    d.set_item("bonds", r.bonds)?;
+    d.set_item("breaks", r.breaks)?;
+    d.set_item("state_checksum", format!("{:016x}", r.state_checksum))?;
+    d.set_item("setup_seconds", r.setup_seconds)?;
+    d.set_item("dt", r.dt)?;
+    Ok(d)
+}
+
+/// Packs a rectangle by radius expansion; returns (positions, radii, report).
+#[pyfunction]
+#[pyo3(signature = (width, height, rmin, rmax, porosity=0.10, seed=1, threads=1))]
+fn pack<'py>(
+    py: Python<'py>,
+    width: f64,
+    height: f64,
+    rmin: f64,
+    rmax: f64,
+    porosity: f64,
+    seed: u64,
+    threads: usize,
+) -> PyResult<(
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyDict>,
+)> {
+    let pp = core::packing::PackParams {
+        width,
+        height,
+        rmin,
+        rmax,
+        porosity,
+        seed,
+        threads,
+        ..Default::default()
+    };
+    pp.validate().map_err(to_py)?;
+    let p = py.detach(move || core::packing::pack(&pp)).map_err(to_py)?;
+    let d = PyDict::new(py);
+    d.set_item("particles", p.report.particles)?;
+    d.set_item("porosity", p.report.porosity)?;
+    d.set_item("coordination", p.report.coordination)?;
+    d.set_item("locked_in_stress_pa", p.report.locked_in_stress)?;
+    d.set_item("floaters", p.report.floaters)?;
+    d.set_item("packing_steps", p.report.steps)?;
+    Ok((arr2(py, &p.pos), arr1(py, p.radius), d))
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add_class::<Simulation>()?;
+    m.add_function(wrap_pyfunction!(run_bench, m)?)?;
+    m.add_function(wrap_pyfunction!(pack, m)?)?;
+    m.add("PebbledemError", py.get_type::<errors::PebbledemError>())?;
+    m.add("InputError", py.get_type::<errors::InputError>())?;
+    m.add("TimeStepError", py.get_type::<errors::TimeStepError>())?;
+    m.add("NonFiniteError", py.get_type::<errors::NonFiniteError>())?;
+    m.add("__version__", core::VERSION)?;
+    m.add("BOND_GAP_FACTOR", core::bench::BOND_GAP_FACTOR)?;
+    m.add("PROPS_KEYS", convert::PROPS_KEYS.to_vec())?;
+    Ok(())
+}

@@ -1,0 +1,45 @@
+# The two commands of the README:
+#   make demo   build the package into .venv and run the main job
+#   make test   cargo tests of the core, then pytest against a freshly built
+#               wheel installed into a fresh virtual environment
+PYTHON ?= python3
+VENV := .venv
+TESTVENV := .venv-test
+THREADS ?= 2
+
+.PHONY: demo test cargo-test wheel pytest bench clean
+
+$(VENV)/.ready: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install -q --upgrade pip
+	$(VENV)/bin/pip install -q "maturin>=1.5,<2"
+	touch $@
+
+$(VENV)/.installed: $(VENV)/.ready $(shell find crates python -type f \( -name '*.rs' -o -name '*.py' -o -name '*.toml' -o -name '*.pyi' \)) Cargo.toml pyproject.toml
+	$(VENV)/bin/pip install -q .
+	touch $@
+
+demo: $(VENV)/.installed
+	$(VENV)/bin/pebbledem demo --out out/demo --threads $(THREADS)
+
+cargo-test:
+	cargo test --release
+
+wheel: $(VENV)/.ready
+	rm -rf dist
+	$(VENV)/bin/maturin build --release --out dist
+
+pytest: wheel
+	rm -rf $(TESTVENV)
+	$(PYTHON) -m venv $(TESTVENV)
+	$(TESTVENV)/bin/pip install -q --upgrade pip
+	$(TESTVENV)/bin/pip install -q "$$(ls dist/pebbledem-*.whl)[test]"
+	$(TESTVENV)/bin/pytest
+
+test: cargo-test pytest
+
+bench: $(VENV)/.installed
+	$(VENV)/bin/python benches/engine.py
+
+clean:
+	rm -rf target dist $(VENV) $(TESTVENV) out

@@ -1,0 +1,110 @@
+"""Self-describing output files: HDF5 with units, inputs, seed and version,
+and small JSON summaries. Every file is written to a temporary name in the
+same folder and renamed into place, so a failing or interrupted run never
+leaves a half-written file or destroys an earlier result.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Mapping
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+from ._core import __version__
+
+__all__ = ["atomic_path", "write_json", "write_h5", "read_h5_group"]
+
+FORMAT_VERSION = 1
+
+
+@contextmanager
+def atomic_path(path: str | Path):
+    """Yields a temporary path beside ``path``; renames it to ``path`` on success."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _jsonable(x: Any) -> Any:
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, Path):
+        return str(x)
+    return x
+
+
+def write_json(path: str | Path, data: Mapping[str, Any]) -> None:
+    """Writes ``data`` as indented JSON, atomically."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(_jsonable(dict(data)), indent=2, sort_keys=False) + "\n", encoding="utf-8")
+
+
+def _write_group(g: h5py.Group, data: Mapping[str, Any], units: Mapping[str, str]) -> None:
+    for key, value in data.items():
+        if isinstance(value, Mapping):
+            _write_group(g.create_group(key), value, units)
+            continue
+        arr = np.asarray(value)
+        if arr.dtype.kind == "U":
+            g.attrs[key] = str(value) if arr.ndim == 0 else json.dumps(_jsonable(value))
+            continue
+        ds = g.create_dataset(key, data=arr, compression="gzip" if arr.size > 1024 else None)
+        unit = units.get(key)
+        if unit is not None:
+            ds.attrs["units"] = unit
+
+
+def write_h5(
+    path: str | Path,
+    *,
+    kind: str,
+    inputs: Mapping[str, Any],
+    seed: int | None,
+    groups: Mapping[str, Mapping[str, Any]],
+    units: Mapping[str, str],
+    attrs: Mapping[str, Any] | None = None,
+) -> None:
+    """Writes one run file atomically.
+
+    Root attributes: ``kind``, ``pebbledem_version``, ``format_version``,
+    ``seed``, ``units_system`` = "SI", ``inputs`` (JSON). Every dataset whose
+    name is in ``units`` carries a ``units`` attribute.
+    """
+    with atomic_path(path) as tmp:
+        with h5py.File(tmp, "w") as f:
+            f.attrs["kind"] = kind
+            f.attrs["pebbledem_version"] = __version__
+            f.attrs["format_version"] = FORMAT_VERSION
+            f.attrs["units_system"] = "SI"
+            f.attrs["seed"] = -1 if seed is None else int(seed)
+            f.attrs["inputs"] = json.dumps(_jsonable(dict(inputs)), sort_keys=True)
+            for k, v in (attrs or {}).items():
+                f.attrs[k] = json.dumps(_jsonable(v)) if isinstance(v, (dict, list, tuple)) else v
+            for name, data in groups.items():
+                _write_group(f.create_group(name), data, units)
+
+
+def read_h5_group(path: str | Path, group: str) -> dict[str, np.ndarray]:
+    """Every dataset of one group, as arrays."""
+    with h5py.File(path, "r") as f:
+        return {k: v[()] for k, v in f[group].items() if isinstance(v, h5py.Dataset)}

@@ -1,0 +1,48 @@
+"""A small progress bar on stderr (no dependency): fraction, rate and ETA."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+__all__ = ["Progress"]
+
+
+class Progress:
+    """Progress over ``total`` units; ``update(done, note)`` redraws at most 5×/s."""
+
+    def __init__(self, total: float, label: str, enabled: bool = True) -> None:
+        self.total = max(float(total), 1e-300)
+        self.label = label
+        self.enabled = enabled and sys.stderr is not None
+        self.t0 = time.perf_counter()
+        self._last = 0.0
+        self._tty = self.enabled and sys.stderr.isatty()
+        self._decile = -1
+
+    def update(self, done: float, note: str = "") -> None:
+        if not self.enabled:
+            return
+        now = time.perf_counter()
+        frac = min(done / self.total, 1.0)
+        if self._tty:
+            if now - self._last < 0.2 and done < self.total:
+                return
+        else:
+            # Not a terminal (a log file, CI): one line per 10%.
+            decile = int(10 * frac)
+            if decile == self._decile:
+                return
+            self._decile = decile
+        self._last = now
+        el = now - self.t0
+        eta = el / frac - el if frac > 0 else float("nan")
+        bar = "#" * int(30 * frac)
+        line = f"{self.label} [{bar:<30}] {100 * frac:5.1f}%  {el:6.1f}s  ETA {eta:6.1f}s  {note}"
+        sys.stderr.write(f"\r{line}   " if self._tty else line + "\n")
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        if self._tty:
+            sys.stderr.write("\n")
+            sys.stderr.flush()

@@ -1,0 +1,41 @@
+"""The command line as a user runs it."""
+
+import json
+import subprocess
+import sys
+
+import h5py
+
+from pebbledem.demo import DemoConfig, run_demo
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "pebbledem.cli", *args], capture_output=True, text=True, timeout=600)
+
+
+def test_bench_prints_one_json_line():
+    r = run("bench", "--particles", "600", "--steps", "50", "--threads", "2")
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout.strip().splitlines()[-1])
+    for k in ("particles", "steps", "threads", "seconds", "particle_steps_per_s", "bytes_per_particle", "contacts", "bonds", "state_checksum"):
+        assert k in d
+    assert d["threads"] == 2 and d["steps"] == 50 and d["bonds"] > d["particles"]
+
+
+def test_bench_bad_input_exits_2():
+    r = run("bench", "--particles", "3")
+    assert r.returncode == 2 and "particles" in r.stderr
+
+
+def test_demo_writes_self_describing_files(tmp_path):
+    s = run_demo(tmp_path, DemoConfig(width=0.01, height=0.02, threads=1), progress=False)
+    assert s["peak_stress_pa"] > 1e6
+    assert s["cracks_tensile"] + s["cracks_shear"] > 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["seed"] == 1
+    with h5py.File(tmp_path / "demo.h5") as f:
+        assert f.attrs["units_system"] == "SI"
+        assert f.attrs["pebbledem_version"]
+        assert f["curve/axial_stress"].attrs["units"] == "Pa"
+        assert f["final/positions"].attrs["units"] == "m"
+        assert "width" in json.loads(f.attrs["inputs"])

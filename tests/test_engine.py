@@ -1,0 +1,162 @@
+"""The Python API of the engine: arrays in and out, named errors, GIL and Ctrl-C."""
+
+import _thread
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import pebbledem as pd
+from pebbledem import _core
+
+R = 0.5e-3
+
+
+def test_installed_package_is_not_the_source_tree():
+    # The compiled module exists only in the wheel; its package must not be python/.
+    assert "site-packages" in pd.__file__, pd.__file__
+
+
+def test_build_step_and_read_back(pair):
+    pair.set_velocities(np.array([[0.0, 0.0], [1e-3, 0.0]]))
+    pair.run(10)
+    st = pair.state()
+    assert st["positions"].shape == (2, 2) and st["positions"].dtype == np.float64
+    assert st["velocities"].shape == (2, 2)
+    for k in ("rotations", "angular_velocities", "moments", "radii"):
+        assert st[k].shape == (2,)
+    assert st["material_ids"].dtype == np.int64
+    assert pair.step_count == 10
+    assert pair.time == pytest.approx(10 * pair.dt)
+    assert pair.dt <= pair.stable_dt
+
+
+def test_pulled_bond_breaks_in_tension_and_is_logged(pair, sandstone):
+    assert pair.install_bonds(1e-9) == 1
+    pair.set_fixed([0, 1])
+    pair.set_velocities(np.array([[0.0, 0.0], [1e-2, 0.0]]))
+    pair.run(200_000)
+    b = pair.breaks()
+    assert len(b["step"]) == 1
+    assert b["mode"][0] == 0  # tension
+    assert (b["i"][0], b["j"][0], b["mat_i"][0], b["mat_j"][0]) == (0, 1, 0, 0)
+    # Broken at σ̄_c·Ā: the bond stretch at the break is σ̄_c·Ā/(k̄_n·Ā), k̄_n = Ē/(2R).
+    stretch = b["time"][0] * 1e-2
+    assert stretch == pytest.approx(sandstone.pb_ten * 2 * R / sandstone.pb_emod, rel=0.01)
+    # The separated pair left the neighbour list; no bond is intact.
+    assert pair.intact_bonds() == 0
+    assert 1 not in set(pair.bonds()["state"])
+
+
+def test_contacts_and_wall_forces(sandstone):
+    sim = pd.Simulation(np.array([[0.0, R]]), np.array([R]), np.array([0]), [sandstone], gravity=(0.0, -9.81))
+    sim.add_wall((-1e-3, 0.0), (1e-3, 0.0))
+    sim.run(20_000)
+    f = sim.wall_forces()
+    assert f.shape == (1, 2)
+    # The wall carries the disk's weight (0.5%).
+    assert f[0, 1] == pytest.approx(-sim.masses()[0] * 9.81, rel=5e-3)
+    c = sim.contacts()
+    assert set(c) >= {"i", "j", "normal_force", "gap", "bonded"}
+
+
+@pytest.mark.parametrize(
+    "kwargs, needle",
+    [
+        (dict(positions=np.array([["a", "b"]])), "positions"),
+        (dict(positions=np.zeros((2, 3))), "shape (N, 2)"),
+        (dict(radii=np.array([R, -1.0])), "radii[1]"),
+        (dict(radii=np.array([R, np.nan])), "radii[1]"),
+        (dict(radii=np.array([R])), "radii"),
+        (dict(material_ids=np.array([0, 5])), "material_ids[1]"),
+        (dict(material_ids=np.array([0.0, 1.0])), "integer"),
+        (dict(positions=np.array([[0.0, np.inf], [1.0, 0.0]])), "positions[0][1]"),
+        (dict(thickness=-1.0), "thickness"),
+        (dict(local_damping=1.5), "local_damping"),
+    ],
+)
+def test_bad_input_is_refused_naming_the_field(sandstone, kwargs, needle):
+    args = dict(positions=np.array([[0.0, 0.0], [2 * R, 0.0]]), radii=np.array([R, R]), material_ids=np.array([0, 0]))
+    args.update(kwargs)
+    extra = {k: v for k, v in args.items() if k not in ("positions", "radii", "material_ids")}
+    with pytest.raises(pd.InputError) as e:
+        pd.Simulation(args["positions"], args["radii"], args["material_ids"], [sandstone], **extra)
+    assert needle in str(e.value)
+
+
+def test_zero_length_wall_and_bad_material_are_refused(pair, sandstone):
+    with pytest.raises(pd.InputError, match=r"walls\[0\]\.length"):
+        pair.add_wall((0.0, 0.0), (0.0, 0.0))
+    with pytest.raises(pd.InputError, match=r"materials\[0\]\.kratio"):
+        pd.Simulation(np.zeros((1, 2)), np.array([R]), np.array([0]), [sandstone.replace(kratio=-1.0)])
+
+
+def test_unstable_time_step_is_a_time_step_error(sandstone):
+    probe = pd.Simulation(np.array([[0.0, 0.0], [2 * R, 0.0]]), np.array([R, R]), np.array([0, 0]), [sandstone])
+    with pytest.raises(pd.TimeStepError, match="stable time step") as e:
+        pd.Simulation(
+            np.array([[0.0, 0.0], [2 * R, 0.0]]), np.array([R, R]), np.array([0, 0]), [sandstone], dt=2 * probe.stable_dt
+        )
+    assert isinstance(e.value, pd.InputError)
+
+
+def test_non_finite_force_stops_the_run(sandstone):
+    sim = pd.Simulation(np.array([[0.0, 0.0], [0.0, 0.0]]), np.array([R, R]), np.array([0, 0]), [sandstone])
+    before = sim.positions()
+    with pytest.raises(pd.NonFiniteError, match="particle 0 at step 0"):
+        sim.run(5)
+    np.testing.assert_array_equal(sim.positions(), before)
+
+
+def _big(threads=1):
+    n = 40
+    x, y = np.meshgrid(np.arange(n) * 2.1 * R, np.arange(n) * 2.1 * R)
+    pos = np.column_stack([x.ravel(), y.ravel()])
+    return pd.Simulation(pos, np.full(len(pos), R), np.zeros(len(pos), dtype=np.int64), [pd.preset("sandstone")], threads=threads)
+
+
+def test_run_releases_the_gil():
+    sim = _big()
+    counter = 0
+    done = threading.Event()
+
+    def work():
+        sim.run(20_000, chunk=20_000)
+        done.set()
+
+    t = threading.Thread(target=work)
+    t.start()
+    while not done.is_set():
+        counter += 1
+        time.sleep(0)
+    t.join()
+    # With the GIL held for the whole (single-chunk) run, the loop could not turn.
+    assert counter > 100
+
+
+def test_ctrl_c_interrupts_between_chunks():
+    sim = _big()
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    timer.start()
+    t0 = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        sim.run(10**9, chunk=500)
+    assert time.perf_counter() - t0 < 10
+    assert sim.step_count % 500 == 0 and sim.step_count > 0
+
+
+def test_callback_reports_progress():
+    sim = _big()
+    seen = []
+    sim.run(1000, chunk=250, callback=seen.append)
+    assert seen == [250, 500, 750, 1000]
+
+
+def test_one_and_two_threads_bit_identical():
+    a = _core.bench(1200, 200, 1, 3)
+    b = _core.bench(1200, 200, 2, 3)
+    assert a["state_checksum"] == b["state_checksum"]
+    for k in ("particles", "steps", "threads", "seconds", "particle_steps_per_s", "bytes_per_particle", "contacts", "bonds"):
+        assert k in a
+    assert a["bytes_per_particle"] < 1000
