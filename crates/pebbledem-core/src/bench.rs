@@ -46,27 +46,13 @@ pub struct BenchResult {
 pub fn bonded_packing(n: usize, threads: usize, seed: u64) -> Result<Simulation> {
     let (rmin, rmax) = (0.3e-3, 0.5e-3);
     let porosity = 0.10;
-    let area = n as f64 * std::f64::consts::PI * (rmin * rmin + rmin * rmax + rmax * rmax)
-        / 3.0
-        / (1.0 - porosity);
+    let area = n as f64 * std::f64::consts::PI * (rmin * rmin + rmin * rmax + rmax * rmax) / 3.0 / (1.0 - porosity);
     let width = (area / 2.0).sqrt();
-    let pp = PackParams {
-        width,
-        height: 2.0 * width,
-        rmin,
-        rmax,
-        porosity,
-        seed,
-        threads,
-        ..PackParams::default()
-    };
+    let pp = PackParams { width, height: 2.0 * width, rmin, rmax, porosity, seed, threads, ..PackParams::default() };
     let packing = pack(&pp)?;
     let mats = MaterialTable::new(vec![Material::sandstone()])?;
     let count = packing.pos.len();
-    let params = Params {
-        threads,
-        ..Params::default()
-    };
+    let params = Params { threads, ..Params::default() };
     let mut sim = Simulation::new(packing.pos, packing.radius, vec![0; count], mats, params)?;
     sim.install_bonds(BOND_GAP_FACTOR * rmin)?;
     sim.reset_contact_forces();

@@ -23,7 +23,7 @@
 //! tensile break when `σ̄ > σ̄_c`, else shear break when
 //! `τ̄ > c̄ − min(F̄_n/Ā, σ̄_c)·tan φ̄`.
 
-use crate::material::ContactProps;
+use crate::material::{ContactProps, Derived};
 
 /// Bond state of a pair.
 pub const BOND_NONE: u8 = 0;
@@ -83,31 +83,25 @@ pub struct Pair {
     pub bond_m: f64,
     /// Output: linear normal force of this step (N, ≥ 0).
     pub lin_fn: f64,
-    /// Output: total force on j (N).
+}
+
+/// Output of one pair in one step, kept apart from the history so that the
+/// gather pass reads 32 bytes per pair: total force on j `[fx, fy]` (N),
+/// moment on i and moment on j (N·m).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PairOut {
+    /// Total force on j (i feels the opposite), N.
     pub f: [f64; 2],
-    /// Output: moment on i (N·m).
+    /// Moment on i, N·m.
     pub ti: f64,
-    /// Output: moment on j (N·m).
+    /// Moment on j, N·m.
     pub tj: f64,
 }
 
 impl Pair {
     /// A fresh, unbonded pair.
     pub fn new(i: u32, j: u32) -> Self {
-        Pair {
-            i,
-            j,
-            bond: BOND_NONE,
-            gref: 0.0,
-            fs: 0.0,
-            bond_fn: 0.0,
-            bond_fs: 0.0,
-            bond_m: 0.0,
-            lin_fn: 0.0,
-            f: [0.0; 2],
-            ti: 0.0,
-            tj: 0.0,
-        }
+        Pair { i, j, bond: BOND_NONE, gref: 0.0, fs: 0.0, bond_fn: 0.0, bond_fs: 0.0, bond_m: 0.0, lin_fn: 0.0 }
     }
 
     /// Sort key (i, j).
@@ -127,10 +121,11 @@ pub(crate) struct Kin {
     pub vs: f64,
 }
 
-/// Linear stiffnesses of a disk–disk contact: `k_n = 2·min(R)·t·E*/(R_i+R_j)`.
+/// Linear normal stiffness of a disk–disk contact:
+/// `k_n = 2·min(R)·t·E*/(R_i+R_j)`; `inv_l` is `1/(R_i+R_j)`.
 #[inline]
-pub(crate) fn linear_kn(props: &ContactProps, ri: f64, rj: f64, t: f64) -> f64 {
-    2.0 * ri.min(rj) * t * props.emod / (ri + rj)
+pub(crate) fn linear_kn(props: &ContactProps, ri: f64, rj: f64, t: f64, inv_l: f64) -> f64 {
+    2.0 * ri.min(rj) * t * props.emod * inv_l
 }
 
 /// Bond section: returns (R̄, Ā, Ī).
@@ -140,8 +135,9 @@ pub(crate) fn bond_section(props: &ContactProps, ri: f64, rj: f64, t: f64) -> (f
     (rb, 2.0 * rb * t, 2.0 / 3.0 * rb * rb * rb * t)
 }
 
-/// The linear part: updates `gref`/`fs` history and returns (F_n, F_s) on j.
-/// `kn`, `ks` stiffnesses; `mc` reduced mass for the dashpots.
+/// The linear part: updates `gref`/`fs` history and returns
+/// (linear F_n, total normal force, total shear force) on j.
+/// `kn` normal stiffness; `mc` reduced mass for the dashpots.
 #[inline]
 pub(crate) fn linear_law(
     gref: &mut f64,
@@ -150,40 +146,33 @@ pub(crate) fn linear_law(
     dt: f64,
     kn: f64,
     props: &ContactProps,
+    der: &Derived,
     mc: f64,
     bonded: bool,
 ) -> (f64, f64, f64) {
-    if k.g >= 0.0 {
-        *gref = 0.0;
-    }
+    // Branch-free on purpose: after a force reset the penetration of genesis
+    // contacts hovers around zero, and a branch on its sign mispredicts.
+    *gref = if k.g >= 0.0 { 0.0 } else { *gref };
     let pen = *gref - k.g;
-    let ks = kn / props.kratio;
-    let (fn_lin, mut fs_new) = if pen > 0.0 {
-        let f = kn * pen;
-        let mut s = *fs - ks * k.vs * dt;
-        let cap = props.fric * f;
-        if s.abs() > cap {
-            s = cap.copysign(s);
-        }
-        (f, s)
-    } else {
-        (0.0, 0.0)
-    };
+    let ks = kn * der.inv_kratio;
+    let fn_lin = kn * pen.max(0.0);
+    let cap = props.fric * fn_lin;
+    let mut fs_new = (*fs - ks * k.vs * dt).max(-cap).min(cap);
     *fs = fs_new;
     let mut fn_tot = fn_lin;
-    if pen > 0.0 || bonded {
-        if props.damp_n > 0.0 {
-            fn_tot -= 2.0 * props.damp_n * (mc * kn).sqrt() * k.vn;
-        }
-        if props.damp_s > 0.0 {
-            fs_new -= 2.0 * props.damp_s * (mc * ks).sqrt() * k.vs;
-        }
+    if (props.damp_n > 0.0 || props.damp_s > 0.0) && (pen > 0.0 || bonded) {
+        fn_tot -= 2.0 * props.damp_n * (mc * kn).sqrt() * k.vn;
+        fs_new -= 2.0 * props.damp_s * (mc * ks).sqrt() * k.vs;
     }
     (fn_lin, fn_tot, fs_new)
 }
 
 /// The parallel bond: increments the bond forces and checks strength.
 /// Returns the failure mode when the bond breaks (its forces are then zeroed).
+///
+/// The strength checks are written without divisions: with `Ā = 2R̄t` and
+/// `Ī = (2/3)R̄³t`, `σ̄ > σ̄_c` ⇔ `(F̄_n − σ̄_c·Ā)·R̄ + 3β̄·|M̄| > 0`, and
+/// `τ̄ > c̄ − σ·tan φ̄` ⇔ `|F̄_s| > c̄·Ā − min(F̄_n, σ̄_c·Ā)·tan φ̄`.
 #[inline]
 pub(crate) fn bond_law(
     p: &mut Pair,
@@ -191,25 +180,24 @@ pub(crate) fn bond_law(
     wrel: f64,
     dt: f64,
     props: &ContactProps,
-    tan_fa: f64,
+    der: &Derived,
     ri: f64,
     rj: f64,
     t: f64,
+    inv_l: f64,
 ) -> Option<BreakMode> {
     let (rb, area, inertia) = bond_section(props, ri, rj, t);
-    let kbn = props.pb_emod / (ri + rj);
-    let kbs = kbn / props.pb_kratio;
-    p.bond_fn += kbn * area * k.vn * dt;
-    p.bond_fs -= kbs * area * k.vs * dt;
+    let kbn = props.pb_emod * inv_l;
+    let kbn_a = kbn * area;
+    p.bond_fn += kbn_a * k.vn * dt;
+    p.bond_fs -= kbn_a * der.inv_pb_kratio * k.vs * dt;
     p.bond_m -= kbn * inertia * wrel * dt;
-    let sigma_n = p.bond_fn / area;
-    let sigma = sigma_n + props.pb_mcf * p.bond_m.abs() * rb / inertia;
-    let mode = if sigma > props.pb_ten {
+    let ten_a = props.pb_ten * area;
+    let mode = if (p.bond_fn - ten_a) * rb + 3.0 * props.pb_mcf * p.bond_m.abs() > 0.0 {
         Some(BreakMode::Tension)
     } else {
-        let tau = p.bond_fs.abs() / area;
-        let strength = props.pb_coh - sigma_n.min(props.pb_ten) * tan_fa;
-        (tau > strength).then_some(BreakMode::Shear)
+        let strength = props.pb_coh * area - p.bond_fn.min(ten_a) * der.tan_fa;
+        (p.bond_fs.abs() > strength).then_some(BreakMode::Shear)
     };
     if mode.is_some() {
         p.bond = BOND_BROKEN;

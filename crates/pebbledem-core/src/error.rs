@@ -43,16 +43,8 @@ pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
     /// Shorthand for [`Error::InvalidInput`].
-    pub fn input(
-        field: impl Into<String>,
-        value: impl std::fmt::Display,
-        allowed: impl Into<String>,
-    ) -> Self {
-        Error::InvalidInput {
-            field: field.into(),
-            value: value.to_string(),
-            allowed: allowed.into(),
-        }
+    pub fn input(field: impl Into<String>, value: impl std::fmt::Display, allowed: impl Into<String>) -> Self {
+        Error::InvalidInput { field: field.into(), value: value.to_string(), allowed: allowed.into() }
     }
 }
 

@@ -51,12 +51,7 @@ impl ContactProps {
         check_positive(format!("{prefix}.pb_kratio"), self.pb_kratio)?;
         check_non_negative(format!("{prefix}.pb_ten"), self.pb_ten)?;
         check_non_negative(format!("{prefix}.pb_coh"), self.pb_coh)?;
-        check_range(
-            format!("{prefix}.pb_fa"),
-            self.pb_fa,
-            0.0,
-            std::f64::consts::FRAC_PI_2 - 1e-9,
-        )?;
+        check_range(format!("{prefix}.pb_fa"), self.pb_fa, 0.0, std::f64::consts::FRAC_PI_2 - 1e-9)?;
         check_positive(format!("{prefix}.pb_rmul"), self.pb_rmul)?;
         check_range(format!("{prefix}.pb_mcf"), self.pb_mcf, 0.0, 1.0)?;
         Ok(())
@@ -133,8 +128,26 @@ impl Material {
 pub struct MaterialTable {
     materials: Vec<Material>,
     pairs: Vec<ContactProps>,
-    /// tan φ̄ of each pair, cached for the bond kernel.
-    tans: Vec<f64>,
+    /// Derived constants of each pair, cached for the kernels.
+    derived: Vec<Derived>,
+}
+
+/// Constants derived from a pair's [`ContactProps`], so that the contact
+/// kernels multiply instead of divide.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Derived {
+    /// 1/κ*.
+    pub inv_kratio: f64,
+    /// 1/κ̄*.
+    pub inv_pb_kratio: f64,
+    /// tan φ̄.
+    pub tan_fa: f64,
+}
+
+impl Derived {
+    fn of(p: &ContactProps) -> Self {
+        Derived { inv_kratio: 1.0 / p.kratio, inv_pb_kratio: 1.0 / p.pb_kratio, tan_fa: p.pb_fa.tan() }
+    }
 }
 
 impl MaterialTable {
@@ -144,11 +157,7 @@ impl MaterialTable {
             return Err(Error::input("materials", "[]", "at least one material"));
         }
         if materials.len() > 255 {
-            return Err(Error::input(
-                "materials",
-                materials.len(),
-                "at most 255 materials",
-            ));
+            return Err(Error::input("materials", materials.len(), "at most 255 materials"));
         }
         for (k, m) in materials.iter().enumerate() {
             m.validate(&format!("materials[{k}]"))?;
@@ -160,29 +169,21 @@ impl MaterialTable {
                 pairs.push(materials[a.min(b)].props);
             }
         }
-        let tans = pairs.iter().map(|p| p.pb_fa.tan()).collect();
-        Ok(MaterialTable {
-            materials,
-            pairs,
-            tans,
-        })
+        let derived = pairs.iter().map(Derived::of).collect();
+        Ok(MaterialTable { materials, pairs, derived })
     }
 
     /// Sets the parameters of contacts between materials `a` and `b` (both orders).
     pub fn set_pair(&mut self, a: usize, b: usize, props: ContactProps) -> Result<()> {
         let n = self.materials.len();
         if a >= n || b >= n {
-            return Err(Error::input(
-                "pair",
-                format!("({a}, {b})"),
-                format!("material ids < {n}"),
-            ));
+            return Err(Error::input("pair", format!("({a}, {b})"), format!("material ids < {n}")));
         }
         props.validate(&format!("pair({a},{b})"))?;
         self.pairs[a * n + b] = props;
         self.pairs[b * n + a] = props;
-        self.tans[a * n + b] = props.pb_fa.tan();
-        self.tans[b * n + a] = props.pb_fa.tan();
+        self.derived[a * n + b] = Derived::of(&props);
+        self.derived[b * n + a] = Derived::of(&props);
         Ok(())
     }
 
@@ -207,9 +208,9 @@ impl MaterialTable {
         &self.pairs[a as usize * self.materials.len() + b as usize]
     }
 
-    /// tan φ̄ of the pair (`a`, `b`).
+    /// Derived constants of the pair (`a`, `b`).
     #[inline]
-    pub fn pair_tan_fa(&self, a: u8, b: u8) -> f64 {
-        self.tans[a as usize * self.materials.len() + b as usize]
+    pub fn pair_derived(&self, a: u8, b: u8) -> &Derived {
+        &self.derived[a as usize * self.materials.len() + b as usize]
     }
 }

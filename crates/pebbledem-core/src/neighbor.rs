@@ -110,15 +110,9 @@ mod tests {
         let n = 600;
         let pos: Vec<[f64; 2]> = (0..n).map(|_| [rnd() * 0.02, rnd() * 0.03]).collect();
         let radius: Vec<f64> = (0..n).map(|_| 3e-4 + 2e-4 * rnd()).collect();
-        assert_eq!(
-            candidate_pairs(&pos, &radius, 1e-4),
-            brute(&pos, &radius, 1e-4)
-        );
+        assert_eq!(candidate_pairs(&pos, &radius, 1e-4), brute(&pos, &radius, 1e-4));
         // A spread-out cloud exercises the cell-count cap.
         let far: Vec<[f64; 2]> = pos.iter().map(|p| [p[0] * 1e4, p[1]]).collect();
-        assert_eq!(
-            candidate_pairs(&far, &radius, 1e-4),
-            brute(&far, &radius, 1e-4)
-        );
+        assert_eq!(candidate_pairs(&far, &radius, 1e-4), brute(&far, &radius, 1e-4));
     }
 }

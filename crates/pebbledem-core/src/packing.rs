@@ -110,11 +110,7 @@ impl PackParams {
         check_positive("rmin", self.rmin)?;
         check_positive("rmax", self.rmax)?;
         if self.rmin > self.rmax {
-            return Err(Error::input(
-                "rmin",
-                self.rmin,
-                format!("at most rmax = {}", self.rmax),
-            ));
+            return Err(Error::input("rmin", self.rmin, format!("at most rmax = {}", self.rmax)));
         }
         let side = self.width.min(self.height);
         if 4.0 * self.rmax > side {
@@ -124,15 +120,10 @@ impl PackParams {
                 format!("at most a quarter of the smaller side ({side} m) so that disks fit"),
             ));
         }
-        check_range(
-            "porosity",
-            self.porosity,
-            POROSITY_RANGE.0,
-            POROSITY_RANGE.1,
-        )?;
+        check_range("porosity", self.porosity, POROSITY_RANGE.0, POROSITY_RANGE.1)?;
         check_range("shrink", self.shrink, 0.1, 1.0)?;
-        let n_est = self.width * self.height * (1.0 - self.porosity)
-            / (std::f64::consts::PI * mean_r2(self.rmin, self.rmax));
+        let n_est =
+            self.width * self.height * (1.0 - self.porosity) / (std::f64::consts::PI * mean_r2(self.rmin, self.rmax));
         if n_est > 5.0e7 {
             return Err(Error::input(
                 "width × height",
@@ -166,9 +157,7 @@ pub fn pack(pp: &PackParams) -> Result<Packing> {
     }
     // Drop the last disk if that brings the porosity closer to the target.
     let last = radius[radius.len() - 1];
-    if (solid - std::f64::consts::PI * last * last - target).abs() < (solid - target).abs()
-        && radius.len() > 1
-    {
+    if (solid - std::f64::consts::PI * last * last - target).abs() < (solid - target).abs() && radius.len() > 1 {
         radius.pop();
     }
     let pos: Vec<[f64; 2]> = radius
@@ -183,22 +172,13 @@ pub fn pack(pp: &PackParams) -> Result<Packing> {
     mat.props.damp_n = 0.3;
     mat.props.pb_emod = 0.0;
     let mats = MaterialTable::new(vec![mat])?;
-    let params = Params {
-        local_damping: 0.7,
-        threads: pp.threads,
-        ..Params::default()
-    };
+    let params = Params { local_damping: 0.7, threads: pp.threads, ..Params::default() };
     let full = radius.clone();
     let small: Vec<f64> = full.iter().map(|r| r * pp.shrink).collect();
     let n = full.len();
     let mut sim = Simulation::new(pos, small, vec![0; n], mats, params)?;
     let (w, h) = (pp.width, pp.height);
-    for (a, b) in [
-        ([0.0, 0.0], [w, 0.0]),
-        ([w, 0.0], [w, h]),
-        ([w, h], [0.0, h]),
-        ([0.0, h], [0.0, 0.0]),
-    ] {
+    for (a, b) in [([0.0, 0.0], [w, 0.0]), ([w, 0.0], [w, h]), ([w, h], [0.0, h]), ([0.0, h], [0.0, 0.0])] {
         sim.add_wall(a, b, [0.0; 2], 0.0)?;
     }
     let mut cur = vec![0.0; n];
@@ -238,11 +218,7 @@ pub fn pack(pp: &PackParams) -> Result<Packing> {
         floaters,
         steps: sim.step_count(),
     };
-    Ok(Packing {
-        pos: sim.positions().to_vec(),
-        radius,
-        report,
-    })
+    Ok(Packing { pos: sim.positions().to_vec(), radius, report })
 }
 
 fn count_floaters(sim: &Simulation) -> usize {

@@ -17,11 +17,11 @@
 //! is computed by exactly one thread and every sum runs in a fixed order, so
 //! the result is bit-identical for any thread count.
 
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
 
 use crate::contact::{
-    bond_law, bond_section, linear_kn, linear_law, BreakEvent, BreakMode, Kin, Pair, BOND_INTACT,
+    bond_law, bond_section, linear_kn, linear_law, BreakEvent, BreakMode, Kin, Pair, PairOut, BOND_INTACT,
 };
 use crate::error::{check_finite, check_non_negative, check_positive, check_range, Error, Result};
 use crate::material::MaterialTable;
@@ -82,11 +82,7 @@ impl Params {
         }
         check_range("skin_factor", self.skin_factor, 0.01, 2.0)?;
         if self.threads == 0 || self.threads > 256 {
-            return Err(Error::input(
-                "threads",
-                self.threads,
-                "an integer in [1, 256]",
-            ));
+            return Err(Error::input("threads", self.threads, "an integer in [1, 256]"));
         }
         check_positive("density_scale", self.density_scale)?;
         Ok(())
@@ -115,6 +111,7 @@ pub struct Simulation {
     ext_moment: Vec<f64>,
     // --- contacts ---
     pairs: Vec<Pair>,
+    out: Vec<PairOut>,
     adj_off: Vec<u32>,
     adj: Vec<u32>,
     walls: Vec<Wall>,
@@ -203,6 +200,7 @@ impl Simulation {
             radius,
             mat,
             pairs: Vec::new(),
+            out: Vec::new(),
             adj_off: vec![0; n + 1],
             adj: Vec::new(),
             walls: Vec::new(),
@@ -229,11 +227,7 @@ impl Simulation {
         self.skin = self.params.skin_factor * rmin;
         for k in 0..self.pos.len() {
             let r = self.radius[k];
-            let m = self.mats.materials()[self.mat[k] as usize].density
-                * std::f64::consts::PI
-                * r
-                * r
-                * t;
+            let m = self.mats.materials()[self.mat[k] as usize].density * std::f64::consts::PI * r * r * t;
             self.mass[k] = m;
             if self.fixed[k] {
                 self.inv_mass[k] = 0.0;
@@ -250,32 +244,15 @@ impl Simulation {
     // ------------------------------------------------------------------
 
     /// Adds a wall segment; returns its index.
-    pub fn add_wall(
-        &mut self,
-        a: [f64; 2],
-        b: [f64; 2],
-        vel: [f64; 2],
-        fric: f64,
-    ) -> Result<usize> {
+    pub fn add_wall(&mut self, a: [f64; 2], b: [f64; 2], vel: [f64; 2], fric: f64) -> Result<usize> {
         let k = self.walls.len();
-        for (name, v) in [
-            ("a[0]", a[0]),
-            ("a[1]", a[1]),
-            ("b[0]", b[0]),
-            ("b[1]", b[1]),
-            ("vel[0]", vel[0]),
-            ("vel[1]", vel[1]),
-        ] {
+        for (name, v) in
+            [("a[0]", a[0]), ("a[1]", a[1]), ("b[0]", b[0]), ("b[1]", b[1]), ("vel[0]", vel[0]), ("vel[1]", vel[1])]
+        {
             check_finite(format!("walls[{k}].{name}"), v)?;
         }
         check_non_negative(format!("walls[{k}].fric"), fric)?;
-        let w = Wall {
-            a,
-            b,
-            vel,
-            fric,
-            force: [0.0; 2],
-        };
+        let w = Wall { a, b, vel, fric, force: [0.0; 2] };
         if !(w.length() > 0.0) {
             return Err(Error::input(
                 format!("walls[{k}].length"),
@@ -284,11 +261,7 @@ impl Simulation {
             ));
         }
         if self.walls.len() >= 255 {
-            return Err(Error::input(
-                "walls",
-                self.walls.len() + 1,
-                "at most 255 walls",
-            ));
+            return Err(Error::input("walls", self.walls.len() + 1, "at most 255 walls"));
         }
         self.walls.push(w);
         self.wall_ref.push(a);
@@ -307,11 +280,7 @@ impl Simulation {
     /// Sets the velocity of wall `w` (m/s).
     pub fn set_wall_velocity(&mut self, w: usize, vel: [f64; 2]) -> Result<()> {
         if w >= self.walls.len() {
-            return Err(Error::input(
-                "wall",
-                w,
-                format!("a wall index < {}", self.walls.len()),
-            ));
+            return Err(Error::input("wall", w, format!("a wall index < {}", self.walls.len())));
         }
         check_finite("vel[0]", vel[0])?;
         check_finite("vel[1]", vel[1])?;
@@ -321,11 +290,7 @@ impl Simulation {
 
     fn check_index(&self, field: &str, k: usize) -> Result<()> {
         if k >= self.pos.len() {
-            Err(Error::input(
-                field,
-                k,
-                format!("a particle index < {}", self.pos.len()),
-            ))
+            Err(Error::input(field, k, format!("a particle index < {}", self.pos.len())))
         } else {
             Ok(())
         }
@@ -428,11 +393,7 @@ impl Simulation {
     pub fn set_material(&mut self, k: usize, m: u8) -> Result<()> {
         self.check_index("material", k)?;
         if m as usize >= self.mats.len() {
-            return Err(Error::input(
-                "material_id",
-                m,
-                format!("an id < {}", self.mats.len()),
-            ));
+            return Err(Error::input("material_id", m, format!("an id < {}", self.mats.len())));
         }
         self.mat[k] = m;
         self.update_masses();
@@ -484,15 +445,8 @@ impl Simulation {
         for p in &mut self.pairs {
             let (i, j) = (p.i as usize, p.j as usize);
             let g = dist(self.pos[i], self.pos[j]) - self.radius[i] - self.radius[j];
-            if g <= gap
-                && p.bond != BOND_INTACT
-                && self.mats.pair(self.mat[i], self.mat[j]).pb_emod > 0.0
-            {
-                *p = Pair {
-                    gref: p.gref,
-                    fs: p.fs,
-                    ..Pair::new(p.i, p.j)
-                };
+            if g <= gap && p.bond != BOND_INTACT && self.mats.pair(self.mat[i], self.mat[j]).pb_emod > 0.0 {
+                *p = Pair { gref: p.gref, fs: p.fs, ..Pair::new(p.i, p.j) };
                 p.bond = BOND_INTACT;
                 count += 1;
             }
@@ -508,18 +462,11 @@ impl Simulation {
             self.check_index(&format!("pairs[{k}][0]"), a)?;
             self.check_index(&format!("pairs[{k}][1]"), b)?;
             if a == b {
-                return Err(Error::input(
-                    format!("pairs[{k}]"),
-                    format!("({a}, {b})"),
-                    "two different particles",
-                ));
+                return Err(Error::input(format!("pairs[{k}]"), format!("({a}, {b})"), "two different particles"));
             }
         }
         self.rebuild()?;
-        let mut keys: Vec<u64> = pairs
-            .iter()
-            .map(|&(a, b)| ((a.min(b) as u64) << 32) | a.max(b) as u64)
-            .collect();
+        let mut keys: Vec<u64> = pairs.iter().map(|&(a, b)| ((a.min(b) as u64) << 32) | a.max(b) as u64).collect();
         keys.sort_unstable();
         keys.dedup();
         let mut count = 0;
@@ -534,11 +481,7 @@ impl Simulation {
             };
             let p = &mut self.pairs[k];
             if p.bond != BOND_INTACT {
-                *p = Pair {
-                    gref: p.gref,
-                    fs: p.fs,
-                    ..Pair::new(p.i, p.j)
-                };
+                *p = Pair { gref: p.gref, fs: p.fs, ..Pair::new(p.i, p.j) };
                 p.bond = BOND_INTACT;
                 count += 1;
             }
@@ -608,6 +551,8 @@ impl Simulation {
             }
         }
         self.pairs = merged;
+        self.out.clear();
+        self.out.resize(self.pairs.len(), PairOut::default());
         // CSR adjacency, each particle's entries in pair order.
         self.adj_off.iter_mut().for_each(|x| *x = 0);
         for p in &self.pairs {
@@ -646,10 +591,7 @@ impl Simulation {
             if a < old_w.len() && old_w[a].key() == key {
                 wcs.push(old_w[a]);
             } else {
-                wcs.push(WallContact::new(
-                    (key >> 32) as u32,
-                    (key & 0xffff_ffff) as u32,
-                ));
+                wcs.push(WallContact::new((key >> 32) as u32, (key & 0xffff_ffff) as u32));
             }
         }
         self.wcs = wcs;
@@ -667,10 +609,7 @@ impl Simulation {
         self.dirty = false;
         self.stable_dt = self.critical_dt() * self.params.safety;
         match self.params.dt {
-            Some(dt) if dt > self.stable_dt => Err(Error::UnstableTimeStep {
-                dt,
-                stable: self.stable_dt,
-            }),
+            Some(dt) if dt > self.stable_dt => Err(Error::UnstableTimeStep { dt, stable: self.stable_dt }),
             Some(dt) => {
                 self.dt = dt;
                 Ok(())
@@ -695,7 +634,7 @@ impl Simulation {
             let (i, j) = (p.i as usize, p.j as usize);
             let props = self.mats.pair(self.mat[i], self.mat[j]);
             let (ri, rj) = (self.radius[i], self.radius[j]);
-            let kn = linear_kn(props, ri, rj, t);
+            let kn = linear_kn(props, ri, rj, t, 1.0 / (ri + rj));
             let ks = kn / props.kratio;
             let (mut ktr, mut ksh, mut krot) = (kn, ks, 0.0);
             if p.bond == BOND_INTACT {
@@ -762,10 +701,7 @@ impl Simulation {
     /// rebuild; returns the number of steps done.
     fn segment(&mut self, max_steps: u64) -> Result<u64> {
         let n = self.pos.len();
-        let nthr = self
-            .params
-            .threads
-            .min((n / MIN_PARTICLES_PER_THREAD).max(1));
+        let nthr = self.params.threads.min((n / MIN_PARTICLES_PER_THREAD).max(1));
         let dt = self.dt;
         let alpha = self.params.local_damping;
         let thick = self.params.thickness;
@@ -792,55 +728,84 @@ impl Simulation {
         let force = Shared::new(&mut self.force);
         let moment = Shared::new(&mut self.moment);
         let pairs = Shared::new(&mut self.pairs);
+        let outs = Shared::new(&mut self.out);
         let wcs = Shared::new(&mut self.wcs);
         let walls = &mut self.walls;
         let breaks_log = &mut self.breaks;
         let step_ctr = &mut self.step;
         let time_ctr = &mut self.time;
-        let npairs = unsafe { pairs.all().len() };
+        let npairs = self.pairs.len();
 
         let barrier = SpinBarrier::new(nthr);
-        let thread_breaks: Vec<Mutex<Vec<BreakEvent>>> =
-            (0..nthr).map(|_| Mutex::new(Vec::new())).collect();
         let disp: Vec<AtomicU64> = (0..nthr).map(|_| AtomicU64::new(0)).collect();
         let bad = AtomicU64::new(u64::MAX);
-        let stop = AtomicBool::new(false);
+        // Break events, double-buffered by step parity: thread 0 drains step s
+        // while the others already log step s + 1.
+        let thread_breaks: [Vec<Mutex<Vec<BreakEvent>>>; 2] =
+            [(0..nthr).map(|_| Mutex::new(Vec::new())).collect(), (0..nthr).map(|_| Mutex::new(Vec::new())).collect()];
+        // Wall travel since the last rebuild, known to every thread without
+        // waiting for thread 0 (walls keep their velocity within a segment).
+        let wall0 = walls.iter().zip(wall_ref).map(|(w, r)| dist(w.a, *r)).fold(0.0, f64::max);
+        let wspeed = walls.iter().map(|w| w.vel[0].hypot(w.vel[1])).fold(0.0, f64::max);
+        let must_stop = |done: u64| -> bool {
+            let dmax = disp.iter().map(|d| f64::from_bits(d.load(Ordering::Relaxed))).fold(0.0, f64::max).sqrt();
+            let wmax = wall0 + wspeed * dt * done as f64;
+            done == max_steps || 2.0 * dmax > skin || dmax + wmax > skin
+        };
 
         // Pass 1: pair forces over a chunk (history in place, breaks logged).
-        let pair_pass = |t: usize| {
-            let r = chunk(npairs, nthr, t);
-            // SAFETY: pass 1 writes only pairs in this thread's chunk and reads
-            // particle state, which no thread writes during pass 1.
-            let (pos, vel, omega) = unsafe { (pos.all(), vel.all(), omega.all()) };
-            let chunk = unsafe { pairs.chunk_mut(r) };
-            let mut local = Vec::new();
-            for p in chunk.iter_mut() {
-                if let Some(ev) =
-                    pair_kernel(p, pos, vel, omega, radius, mat, inv_mass, mats, thick, dt)
-                {
-                    local.push(ev);
+        let pair_pass =
+            |t: usize, step_in_segment: u64| {
+                let r = chunk(npairs, nthr, t);
+                // SAFETY: pass 1 writes only pairs in this thread's chunk and reads
+                // particle state, which no thread writes during pass 1.
+                let (pos, vel, omega) = unsafe { (pos.all(), vel.all(), omega.all()) };
+                let chunk = unsafe { pairs.chunk_mut(r.clone()) };
+                let ochunk = unsafe { outs.chunk_mut(r) };
+                let mut local = Vec::new();
+                let mut finite = true;
+                for (p, o) in chunk.iter_mut().zip(ochunk.iter_mut()) {
+                    if let Some(ev) = pair_kernel(p, o, pos, vel, omega, radius, mat, inv_mass, mats, thick, dt) {
+                        local.push(ev);
+                    }
+                    finite &= o.f[0].is_finite() & o.f[1].is_finite() & o.ti.is_finite() & o.tj.is_finite();
                 }
-            }
-            if !local.is_empty() {
-                thread_breaks[t].lock().unwrap().extend(local);
-            }
-        };
-        // Pass 2: gather forces of a particle chunk in a fixed order.
-        let gather_pass = |t: usize| {
+                if !finite {
+                    // Rare: find the first offending pair of this chunk.
+                    if let Some((p, o)) = chunk.iter().zip(ochunk.iter()).find(|(_, o)| {
+                        !(o.f[0].is_finite() && o.f[1].is_finite() && o.ti.is_finite() && o.tj.is_finite())
+                    }) {
+                        let q = u64::from(!(o.f[0].is_finite() && o.f[1].is_finite()));
+                        bad.fetch_min(((p.i as u64) << 2) | (1 - q), Ordering::Relaxed);
+                    }
+                }
+                if !local.is_empty() {
+                    thread_breaks[(step_in_segment & 1) as usize][t].lock().unwrap().extend(local);
+                }
+            };
+        // Pass 2: gather the forces of a particle chunk in a fixed order, then
+        // local damping and the central-difference update of that chunk.
+        let motion_pass = |t: usize| {
             let r = chunk(n, nthr, t);
-            // SAFETY: pass 2 reads pairs and wall contacts (written in pass 1)
-            // and writes only this chunk of force/moment.
-            let (pairs, wcs) = unsafe { (pairs.all(), wcs.all()) };
+            // SAFETY: pass 2 reads pair and wall-contact outputs (written in
+            // pass 1) and writes only this chunk of the particle state.
+            let (outs, wcs) = unsafe { (outs.all(), wcs.all()) };
             let (fo, mo) = unsafe { (force.chunk_mut(r.clone()), moment.chunk_mut(r.clone())) };
+            let (x, v, th, w) = unsafe {
+                (
+                    pos.chunk_mut(r.clone()),
+                    vel.chunk_mut(r.clone()),
+                    rot.chunk_mut(r.clone()),
+                    omega.chunk_mut(r.clone()),
+                )
+            };
+            let mut dmax2 = 0.0f64;
             let mut first_bad = u64::MAX;
             for (o, k) in r.enumerate() {
-                let mut f = [
-                    gravity[0] * mass[k] + ext_force[k][0],
-                    gravity[1] * mass[k] + ext_force[k][1],
-                ];
+                let mut f = [gravity[0] * mass[k] + ext_force[k][0], gravity[1] * mass[k] + ext_force[k][1]];
                 let mut m = ext_moment[k];
                 for &e in &adj[adj_off[k] as usize..adj_off[k + 1] as usize] {
-                    let p = &pairs[(e >> 1) as usize];
+                    let p = &outs[(e >> 1) as usize];
                     if e & 1 == 1 {
                         f[0] += p.f[0];
                         f[1] += p.f[1];
@@ -856,43 +821,20 @@ impl Simulation {
                     f[1] += c.f[1];
                     m += c.t;
                 }
-                if first_bad == u64::MAX {
-                    if !(f[0].is_finite() && f[1].is_finite()) {
-                        first_bad = (k as u64) << 2;
-                    } else if !m.is_finite() {
-                        first_bad = ((k as u64) << 2) | 1;
-                    }
-                }
                 fo[o] = f;
                 mo[o] = m;
-            }
-            if first_bad != u64::MAX {
-                bad.fetch_min(first_bad, Ordering::Relaxed);
-            }
-        };
-        // Pass 3: local damping and the central-difference update.
-        let integrate_pass = |t: usize| {
-            let r = chunk(n, nthr, t);
-            // SAFETY: pass 3 reads force/moment and writes only this chunk of
-            // the kinematic state.
-            let (fo, mo) = unsafe { (force.all(), moment.all()) };
-            let (x, v, th, w) = unsafe {
-                (
-                    pos.chunk_mut(r.clone()),
-                    vel.chunk_mut(r.clone()),
-                    rot.chunk_mut(r.clone()),
-                    omega.chunk_mut(r.clone()),
-                )
-            };
-            let mut dmax2 = 0.0f64;
-            for (o, k) in r.enumerate() {
+                if !(f[0].is_finite() && f[1].is_finite() && m.is_finite()) {
+                    // Only an overflow of finite contact forces gets here.
+                    first_bad = first_bad.min(((k as u64) << 2) | u64::from(f[0].is_finite() && f[1].is_finite()));
+                    continue;
+                }
                 if !fixed[k] {
                     for d in 0..2 {
-                        let f = fo[k][d] - alpha * fo[k][d].abs() * sign0(v[o][d]);
-                        v[o][d] += f * inv_mass[k] * dt;
+                        let fd = f[d] - alpha * f[d].abs() * sign0(v[o][d]);
+                        v[o][d] += fd * inv_mass[k] * dt;
                     }
-                    let m = mo[k] - alpha * mo[k].abs() * sign0(w[o]);
-                    w[o] += m * inv_inertia[k] * dt;
+                    let md = m - alpha * m.abs() * sign0(w[o]);
+                    w[o] += md * inv_inertia[k] * dt;
                 }
                 x[o][0] += v[o][0] * dt;
                 x[o][1] += v[o][1] * dt;
@@ -900,58 +842,51 @@ impl Simulation {
                 let (dx, dy) = (x[o][0] - pos_ref[k][0], x[o][1] - pos_ref[k][1]);
                 dmax2 = dmax2.max(dx * dx + dy * dy);
             }
+            if first_bad != u64::MAX {
+                bad.fetch_min(first_bad, Ordering::Relaxed);
+            }
             disp[t].store(dmax2.to_bits(), Ordering::Relaxed);
         };
 
         let mut done = 0u64;
         let mut failure: Option<Error> = None;
         std::thread::scope(|s| {
-            let work = |t: usize| loop {
-                pair_pass(t);
-                barrier.wait();
-                gather_pass(t);
-                barrier.wait();
-                if bad.load(Ordering::Relaxed) != u64::MAX {
-                    return;
-                }
-                integrate_pass(t);
-                barrier.wait();
-                // Thread 0 runs the serial phase here.
-                barrier.wait();
-                if stop.load(Ordering::Relaxed) {
-                    return;
+            // Two barriers per step: after the pair pass and after the motion
+            // pass. The stop decision is computed identically by every thread.
+            let work = |t: usize| {
+                let mut done = 0u64;
+                loop {
+                    pair_pass(t, done);
+                    barrier.wait();
+                    if bad.load(Ordering::Relaxed) != u64::MAX {
+                        return;
+                    }
+                    motion_pass(t);
+                    barrier.wait();
+                    done += 1;
+                    if bad.load(Ordering::Relaxed) != u64::MAX || must_stop(done) {
+                        return;
+                    }
                 }
             };
             for t in 1..nthr {
                 s.spawn(move || work(t));
             }
-            // Thread 0: the same passes plus the serial phase.
+            // Thread 0: the same passes, plus wall contacts and the serial work.
             loop {
-                pair_pass(0);
-                // Wall contacts (few) on thread 0, alongside its pair chunk.
+                pair_pass(0, done);
                 {
                     // SAFETY: only thread 0 touches wall contacts in pass 1; the
                     // particle state is read-only during pass 1.
                     let (p, v, w) = unsafe { (pos.all(), vel.all(), omega.all()) };
                     let wc = unsafe { wcs.chunk_mut(0..wcs.all().len()) };
                     for c in wc.iter_mut() {
-                        wall_kernel(
-                            c,
-                            &walls[c.w as usize],
-                            p,
-                            v,
-                            w,
-                            radius,
-                            mat,
-                            inv_mass,
-                            mats,
-                            thick,
-                            dt,
-                        );
+                        wall_kernel(c, &walls[c.w as usize], p, v, w, radius, mat, inv_mass, mats, thick, dt);
+                        if !(c.f[0].is_finite() && c.f[1].is_finite() && c.t.is_finite()) {
+                            bad.fetch_min((c.p as u64) << 2, Ordering::Relaxed);
+                        }
                     }
                 }
-                barrier.wait();
-                gather_pass(0);
                 barrier.wait();
                 let b = bad.load(Ordering::Relaxed);
                 if b != u64::MAX {
@@ -962,10 +897,23 @@ impl Simulation {
                     });
                     return;
                 }
-                integrate_pass(0);
+                motion_pass(0);
                 barrier.wait();
-                // Serial phase.
-                for tb in &thread_breaks {
+                let b = bad.load(Ordering::Relaxed);
+                if b != u64::MAX {
+                    failure = Some(Error::NonFinite {
+                        step: *step_ctr,
+                        particle: (b >> 2) as usize,
+                        quantity: if b & 3 == 0 {
+                            "force (overflow of the sum)"
+                        } else {
+                            "moment (overflow of the sum)"
+                        },
+                    });
+                    return;
+                }
+                // Serial work of step `done`, while the others start the next.
+                for tb in &thread_breaks[(done & 1) as usize] {
                     for mut ev in tb.lock().unwrap().drain(..) {
                         ev.step = *step_ctr;
                         ev.time = *time_ctr;
@@ -975,34 +923,22 @@ impl Simulation {
                 for wl in walls.iter_mut() {
                     wl.force = [0.0; 2];
                 }
-                // SAFETY: serial phase; no other thread runs.
+                // SAFETY: wall contacts are written only by thread 0 (pass 1).
                 for c in unsafe { wcs.all() } {
                     let wl = &mut walls[c.w as usize];
                     wl.force[0] -= c.f[0];
                     wl.force[1] -= c.f[1];
                 }
-                let mut wmax = 0.0f64;
-                for (wl, r) in walls.iter_mut().zip(wall_ref) {
+                for wl in walls.iter_mut() {
                     for d in 0..2 {
                         wl.a[d] += wl.vel[d] * dt;
                         wl.b[d] += wl.vel[d] * dt;
                     }
-                    wmax = wmax.max(dist(wl.a, *r));
                 }
                 *step_ctr += 1;
                 *time_ctr += dt;
                 done += 1;
-                let dmax = disp
-                    .iter()
-                    .map(|d| f64::from_bits(d.load(Ordering::Relaxed)))
-                    .fold(0.0, f64::max)
-                    .sqrt();
-                let rebuild = 2.0 * dmax > skin || dmax + wmax > skin;
-                if rebuild || done == max_steps {
-                    stop.store(true, Ordering::Relaxed);
-                }
-                barrier.wait();
-                if stop.load(Ordering::Relaxed) {
+                if must_stop(done) {
                     return;
                 }
             }
@@ -1015,18 +951,8 @@ impl Simulation {
         } else {
             // The segment ended on the step count; still rebuild next time if
             // the skin is used up.
-            let dmax = self
-                .pos
-                .iter()
-                .zip(&self.pos_ref)
-                .map(|(a, b)| dist(*a, *b))
-                .fold(0.0, f64::max);
-            let wmax = self
-                .walls
-                .iter()
-                .zip(&self.wall_ref)
-                .map(|(w, r)| dist(w.a, *r))
-                .fold(0.0, f64::max);
+            let dmax = self.pos.iter().zip(&self.pos_ref).map(|(a, b)| dist(*a, *b)).fold(0.0, f64::max);
+            let wmax = self.walls.iter().zip(&self.wall_ref).map(|(w, r)| dist(w.a, *r)).fold(0.0, f64::max);
             if 2.0 * dmax > self.skin || dmax + wmax > self.skin {
                 self.dirty = true;
             }
@@ -1133,10 +1059,7 @@ impl Simulation {
     }
     /// Pairs that carry force now: linear part active or bond intact.
     pub fn active_contacts(&self) -> usize {
-        self.pairs
-            .iter()
-            .filter(|p| p.bond == BOND_INTACT || p.lin_fn > 0.0)
-            .count()
+        self.pairs.iter().filter(|p| p.bond == BOND_INTACT || p.lin_fn > 0.0).count()
     }
     /// Intact bonds.
     pub fn intact_bonds(&self) -> usize {
@@ -1164,8 +1087,7 @@ impl Simulation {
         for k in 0..self.pos.len() {
             let m = self.mass[k];
             let r = self.radius[k];
-            e += 0.5 * m * (self.vel[k][0].powi(2) + self.vel[k][1].powi(2))
-                + 0.25 * m * r * r * self.omega[k].powi(2);
+            e += 0.5 * m * (self.vel[k][0].powi(2) + self.vel[k][1].powi(2)) + 0.25 * m * r * r * self.omega[k].powi(2);
         }
         e
     }
@@ -1197,6 +1119,7 @@ impl Simulation {
             + 2 * size_of::<u32>(); // adj_off, wc_off
         let total = per_particle * n
             + self.pairs.capacity() * size_of::<Pair>()
+            + self.out.capacity() * size_of::<PairOut>()
             + self.adj.capacity() * size_of::<u32>()
             + self.wcs.capacity() * size_of::<WallContact>();
         total as f64 / n as f64
@@ -1209,21 +1132,17 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 
 /// sign with sign(0) = 0 (SPEC 3: a particle at rest gets no damping force).
+/// Branch-free: velocity signs are random and a branch would mispredict.
 #[inline]
 fn sign0(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
+    f64::from(u8::from(x > 0.0)) - f64::from(u8::from(x < 0.0))
 }
 
 /// Disk–disk kernel: geometry, linear law, bond law; writes the pair's output.
 #[inline]
 fn pair_kernel(
     p: &mut Pair,
+    o: &mut PairOut,
     pos: &[[f64; 2]],
     vel: &[[f64; 2]],
     omega: &[f64],
@@ -1244,46 +1163,32 @@ fn pair_kernel(
         p.gref = 0.0;
         p.fs = 0.0;
         p.lin_fn = 0.0;
-        p.f = [0.0; 2];
-        p.ti = 0.0;
-        p.tj = 0.0;
+        *o = PairOut::default();
         return None;
     }
     let dist = d2.sqrt();
-    let n = [d[0] / dist, d[1] / dist];
+    let inv_d = 1.0 / dist;
+    let n = [d[0] * inv_d, d[1] * inv_d];
     let t = [-n[1], n[0]];
     let g = dist - rsum;
     let ai = ri + 0.5 * g;
     let aj = rj + 0.5 * g;
     let dv = [vel[j][0] - vel[i][0], vel[j][1] - vel[i][1]];
-    let kin = Kin {
-        g,
-        vn: dv[0] * n[0] + dv[1] * n[1],
-        vs: dv[0] * t[0] + dv[1] * t[1] - (ai * omega[i] + aj * omega[j]),
-    };
+    let kin =
+        Kin { g, vn: dv[0] * n[0] + dv[1] * n[1], vs: dv[0] * t[0] + dv[1] * t[1] - (ai * omega[i] + aj * omega[j]) };
     let (mi, mj) = (mat[i], mat[j]);
     let props = mats.pair(mi, mj);
-    let kn = linear_kn(props, ri, rj, thick);
+    let der = mats.pair_derived(mi, mj);
+    let inv_l = 1.0 / rsum;
+    let kn = linear_kn(props, ri, rj, thick, inv_l);
     let imsum = inv_mass[i] + inv_mass[j];
-    let mc = if imsum > 0.0 { 1.0 / imsum } else { 0.0 };
-    let (lin_fn, mut fnt, mut fst) =
-        linear_law(&mut p.gref, &mut p.fs, &kin, dt, kn, props, mc, bonded);
+    let mc = if imsum > 0.0 && (props.damp_n > 0.0 || props.damp_s > 0.0) { 1.0 / imsum } else { 0.0 };
+    let (lin_fn, mut fnt, mut fst) = linear_law(&mut p.gref, &mut p.fs, &kin, dt, kn, props, der, mc, bonded);
     p.lin_fn = lin_fn;
     let mut m = 0.0;
     let mut event = None;
     if bonded {
-        let tan_fa = mats.pair_tan_fa(mi, mj);
-        if let Some(mode) = bond_law(
-            p,
-            &kin,
-            omega[j] - omega[i],
-            dt,
-            props,
-            tan_fa,
-            ri,
-            rj,
-            thick,
-        ) {
+        if let Some(mode) = bond_law(p, &kin, omega[j] - omega[i], dt, props, der, ri, rj, thick, inv_l) {
             event = Some(BreakEvent {
                 step: 0,
                 time: 0.0,
@@ -1300,9 +1205,9 @@ fn pair_kernel(
             m = p.bond_m;
         }
     }
-    p.f = [fnt * n[0] + fst * t[0], fnt * n[1] + fst * t[1]];
-    p.ti = -ai * fst - m;
-    p.tj = -aj * fst + m;
+    o.f = [fnt * n[0] + fst * t[0], fnt * n[1] + fst * t[1]];
+    o.ti = -ai * fst - m;
+    o.tj = -aj * fst + m;
     event
 }
 
@@ -1337,20 +1242,13 @@ fn wall_kernel(
     let t = [-n[1], n[0]];
     let aj = r + 0.5 * g;
     let dv = [vel[k][0] - wall.vel[0], vel[k][1] - wall.vel[1]];
-    let kin = Kin {
-        g,
-        vn: dv[0] * n[0] + dv[1] * n[1],
-        vs: dv[0] * t[0] + dv[1] * t[1] - aj * omega[k],
-    };
+    let kin = Kin { g, vn: dv[0] * n[0] + dv[1] * n[1], vs: dv[0] * t[0] + dv[1] * t[1] - aj * omega[k] };
     let mut props = *mats.pair(mat[k], mat[k]);
     props.fric = wall.fric;
     let kn = 2.0 * thick * props.emod;
-    let mc = if inv_mass[k] > 0.0 {
-        1.0 / inv_mass[k]
-    } else {
-        0.0
-    };
-    let (lin_fn, fnt, fst) = linear_law(&mut c.gref, &mut c.fs, &kin, dt, kn, &props, mc, false);
+    let mc = if inv_mass[k] > 0.0 { 1.0 / inv_mass[k] } else { 0.0 };
+    let der = *mats.pair_derived(mat[k], mat[k]);
+    let (lin_fn, fnt, fst) = linear_law(&mut c.gref, &mut c.fs, &kin, dt, kn, &props, &der, mc, false);
     c.lin_fn = lin_fn;
     c.f = [fnt * n[0] + fst * t[0], fnt * n[1] + fst * t[1]];
     c.t = -aj * fst;
@@ -1371,22 +1269,16 @@ impl Simulation {
     /// to j (walls: from the contact point to the centre).
     pub fn average_stress(&self, area: f64) -> [f64; 3] {
         let mut s = [0.0; 3];
-        for p in &self.pairs {
+        for (p, o) in self.pairs.iter().zip(&self.out) {
             let (i, j) = (p.i as usize, p.j as usize);
-            let l = [
-                self.pos[j][0] - self.pos[i][0],
-                self.pos[j][1] - self.pos[i][1],
-            ];
-            s[0] += p.f[0] * l[0];
-            s[1] += 0.5 * (p.f[0] * l[1] + p.f[1] * l[0]);
-            s[2] += p.f[1] * l[1];
+            let l = [self.pos[j][0] - self.pos[i][0], self.pos[j][1] - self.pos[i][1]];
+            s[0] += o.f[0] * l[0];
+            s[1] += 0.5 * (o.f[0] * l[1] + o.f[1] * l[0]);
+            s[2] += o.f[1] * l[1];
         }
         for c in &self.wcs {
             let (cp, _) = self.walls[c.w as usize].closest(self.pos[c.p as usize]);
-            let l = [
-                self.pos[c.p as usize][0] - cp[0],
-                self.pos[c.p as usize][1] - cp[1],
-            ];
+            let l = [self.pos[c.p as usize][0] - cp[0], self.pos[c.p as usize][1] - cp[1]];
             s[0] += c.f[0] * l[0];
             s[1] += 0.5 * (c.f[0] * l[1] + c.f[1] * l[0]);
             s[2] += c.f[1] * l[1];

@@ -19,11 +19,7 @@ pub(crate) struct SpinBarrier {
 
 impl SpinBarrier {
     pub(crate) fn new(n: usize) -> Self {
-        SpinBarrier {
-            n,
-            count: AtomicUsize::new(0),
-            generation: AtomicUsize::new(0),
-        }
+        SpinBarrier { n, count: AtomicUsize::new(0), generation: AtomicUsize::new(0) }
     }
 
     /// Blocks until all `n` threads have called `wait` for this generation.
@@ -64,10 +60,7 @@ unsafe impl<T: Send> Sync for Shared<T> {}
 
 impl<T> Shared<T> {
     pub(crate) fn new(v: &mut [T]) -> Self {
-        Shared {
-            ptr: v.as_mut_ptr(),
-            len: v.len(),
-        }
+        Shared { ptr: v.as_mut_ptr(), len: v.len() }
     }
 
     /// The whole slice, read-only.

@@ -23,13 +23,7 @@ pub struct Wall {
 impl Wall {
     /// A wall at rest, frictionless.
     pub fn new(a: [f64; 2], b: [f64; 2]) -> Self {
-        Wall {
-            a,
-            b,
-            vel: [0.0; 2],
-            fric: 0.0,
-            force: [0.0; 2],
-        }
+        Wall { a, b, vel: [0.0; 2], fric: 0.0, force: [0.0; 2] }
     }
 
     /// Closest point of the segment to `p` and the distance to it.
@@ -71,15 +65,7 @@ pub struct WallContact {
 
 impl WallContact {
     pub(crate) fn new(p: u32, w: u32) -> Self {
-        WallContact {
-            p,
-            w,
-            gref: 0.0,
-            fs: 0.0,
-            lin_fn: 0.0,
-            f: [0.0; 2],
-            t: 0.0,
-        }
+        WallContact { p, w, gref: 0.0, fs: 0.0, lin_fn: 0.0, f: [0.0; 2], t: 0.0 }
     }
 
     /// Sort key (particle, wall).

@@ -10,22 +10,12 @@ fn mats(m: Material) -> MaterialTable {
 }
 
 fn no_damping() -> Params {
-    Params {
-        local_damping: 0.0,
-        ..Params::default()
-    }
+    Params { local_damping: 0.0, ..Params::default() }
 }
 
 /// Two disks of radius R touching at x = 0 and x = 2R.
 fn pair_sim(m: Material, params: Params) -> Simulation {
-    Simulation::new(
-        vec![[0.0, 0.0], [2.0 * R, 0.0]],
-        vec![R, R],
-        vec![0, 0],
-        mats(m),
-        params,
-    )
-    .unwrap()
+    Simulation::new(vec![[0.0, 0.0], [2.0 * R, 0.0]], vec![R, R], vec![0, 0], mats(m), params).unwrap()
 }
 
 fn with_fine_dt(mut sim: Simulation, div: f64) -> Simulation {
@@ -40,18 +30,12 @@ fn restitution_matches_dashpot_ratio() {
     for beta in [0.05, 0.2, 0.5] {
         let mut m = Material::sandstone();
         m.props.damp_n = beta;
-        let mut sim = Simulation::new(
-            vec![[0.0, 0.0], [2.0 * R + 1e-6, 0.0]],
-            vec![R, R],
-            vec![0, 0],
-            mats(m),
-            no_damping(),
-        )
-        .unwrap();
+        let mut sim =
+            Simulation::new(vec![[0.0, 0.0], [2.0 * R + 1e-6, 0.0]], vec![R, R], vec![0, 0], mats(m), no_damping())
+                .unwrap();
         sim = with_fine_dt(sim, 100.0);
         let v0 = 0.1;
-        sim.set_velocities(&[[v0, 0.0], [-v0, 0.0]], &[0.0, 0.0])
-            .unwrap();
+        sim.set_velocities(&[[v0, 0.0], [-v0, 0.0]], &[0.0, 0.0]).unwrap();
         for _ in 0..200 {
             sim.run(100).unwrap();
             let p = sim.positions();
@@ -62,10 +46,7 @@ fn restitution_matches_dashpot_ratio() {
         let v = sim.velocities();
         let e = (v[1][0] - v[0][0]) / (2.0 * v0);
         let expect = (-std::f64::consts::PI * beta / (1.0 - beta * beta).sqrt()).exp();
-        assert!(
-            (e / expect - 1.0).abs() < 0.01,
-            "beta {beta}: e = {e}, analytic {expect}"
-        );
+        assert!((e / expect - 1.0).abs() < 0.01, "beta {beta}: e = {e}, analytic {expect}");
     }
 }
 
@@ -77,17 +58,11 @@ fn undamped_collision_conserves_energy_and_momentum() {
     // 0.5%, linear momentum to 1e-12.
     let mats2 = MaterialTable::new(vec![Material::sandstone(), Material::gravel()]).unwrap();
     let (r1, r2) = (0.5e-3, 0.3e-3);
-    let mut sim = Simulation::new(
-        vec![[0.0, 0.0], [r1 + r2 + 1e-6, 0.0]],
-        vec![r1, r2],
-        vec![0, 1],
-        mats2.clone(),
-        no_damping(),
-    )
-    .unwrap();
+    let mut sim =
+        Simulation::new(vec![[0.0, 0.0], [r1 + r2 + 1e-6, 0.0]], vec![r1, r2], vec![0, 1], mats2.clone(), no_damping())
+            .unwrap();
     sim = with_fine_dt(sim, 50.0);
-    sim.set_velocities(&[[0.2, 0.0], [-0.05, 0.0]], &[0.0, 0.0])
-        .unwrap();
+    sim.set_velocities(&[[0.2, 0.0], [-0.05, 0.0]], &[0.0, 0.0]).unwrap();
     let m = sim.masses().to_vec();
     let p0 = m[0] * 0.2 + m[1] * -0.05;
     let e0 = sim.kinetic_energy();
@@ -95,65 +70,38 @@ fn undamped_collision_conserves_energy_and_momentum() {
     let v = sim.velocities();
     let v1 = ((m[0] - m[1]) * 0.2 + 2.0 * m[1] * -0.05) / (m[0] + m[1]);
     let v2 = ((m[1] - m[0]) * -0.05 + 2.0 * m[0] * 0.2) / (m[0] + m[1]);
-    assert!(
-        (v[0][0] - v1).abs() < 0.005 * v1.abs().max(0.05),
-        "v1 {} vs {v1}",
-        v[0][0]
-    );
-    assert!(
-        (v[1][0] - v2).abs() < 0.005 * v2.abs(),
-        "v2 {} vs {v2}",
-        v[1][0]
-    );
+    assert!((v[0][0] - v1).abs() < 0.005 * v1.abs().max(0.05), "v1 {} vs {v1}", v[0][0]);
+    assert!((v[1][0] - v2).abs() < 0.005 * v2.abs(), "v2 {} vs {v2}", v[1][0]);
     let p1 = m[0] * v[0][0] + m[1] * v[1][0];
     assert!((p1 - p0).abs() < 1e-12 * p0.abs());
     assert!((sim.kinetic_energy() / e0 - 1.0).abs() < 0.005);
 
     let mut mm = Material::sandstone();
     mm.props.fric = 0.0;
-    let mut sim = Simulation::new(
-        vec![[0.0, 0.0], [2.0 * R + 1e-6, 0.6 * R]],
-        vec![R, R],
-        vec![0, 0],
-        mats(mm),
-        no_damping(),
-    )
-    .unwrap();
+    let mut sim =
+        Simulation::new(vec![[0.0, 0.0], [2.0 * R + 1e-6, 0.6 * R]], vec![R, R], vec![0, 0], mats(mm), no_damping())
+            .unwrap();
     sim = with_fine_dt(sim, 50.0);
-    sim.set_velocities(&[[0.1, 0.01], [-0.1, 0.0]], &[30.0, -10.0])
-        .unwrap();
+    sim.set_velocities(&[[0.1, 0.01], [-0.1, 0.0]], &[30.0, -10.0]).unwrap();
     let e0 = sim.kinetic_energy();
     let mom = |s: &Simulation| {
         let (m, v) = (s.masses(), s.velocities());
-        [
-            m[0] * v[0][0] + m[1] * v[1][0],
-            m[0] * v[0][1] + m[1] * v[1][1],
-        ]
+        [m[0] * v[0][0] + m[1] * v[1][0], m[0] * v[0][1] + m[1] * v[1][1]]
     };
     let q0 = mom(&sim);
     sim.run(30_000).unwrap();
     let q1 = mom(&sim);
     assert!((q1[0] - q0[0]).abs() < 1e-12 * q0[0].abs().max(1e-9) + 1e-18);
     assert!((q1[1] - q0[1]).abs() < 1e-12 * q0[1].abs().max(1e-9) + 1e-18);
-    assert!(
-        (sim.kinetic_energy() / e0 - 1.0).abs() < 0.005,
-        "energy ratio {}",
-        sim.kinetic_energy() / e0
-    );
+    assert!((sim.kinetic_energy() / e0 - 1.0).abs() < 0.005, "energy ratio {}", sim.kinetic_energy() / e0);
     // They did collide.
     assert!(sim.velocities()[0][0] < 0.0);
 }
 
 /// Bonded pair with both disks driven kinematically (fixed = velocity held).
 fn driven_bonded_pair(m: Material, v: [[f64; 2]; 2], w: [f64; 2], pre: f64) -> Simulation {
-    let mut sim = Simulation::new(
-        vec![[0.0, 0.0], [2.0 * R - pre, 0.0]],
-        vec![R, R],
-        vec![0, 0],
-        mats(m),
-        no_damping(),
-    )
-    .unwrap();
+    let mut sim =
+        Simulation::new(vec![[0.0, 0.0], [2.0 * R - pre, 0.0]], vec![R, R], vec![0, 0], mats(m), no_damping()).unwrap();
     sim.install_bonds(0.0).unwrap();
     sim.reset_contact_forces();
     sim.set_fixed(0, true).unwrap();
@@ -183,11 +131,7 @@ fn tension_break_at_strength_times_area() {
     assert_eq!(b.mode, BreakMode::Tension);
     assert_eq!((b.i, b.j, b.mat_i, b.mat_j), (0, 1, 0, 0));
     assert!((b.pos[0] - R).abs() < 0.01 * R && b.pos[1].abs() < 1e-12);
-    assert!(
-        (fmax / (ten * area) - 1.0).abs() < 0.005,
-        "{fmax} vs {}",
-        ten * area
-    );
+    assert!((fmax / (ten * area) - 1.0).abs() < 0.005, "{fmax} vs {}", ten * area);
 }
 
 #[test]
@@ -200,8 +144,7 @@ fn shear_break_follows_mohr_coulomb() {
     // First compress (normal approach), then shear at constant speed.
     let mut sim = driven_bonded_pair(m, [[0.0; 2], [-2e-3, 0.0]], [0.0; 2], 0.0);
     sim.run(200).unwrap();
-    sim.set_velocities(&[[0.0; 2], [0.0, 2e-3]], &[0.0; 2])
-        .unwrap();
+    sim.set_velocities(&[[0.0; 2], [0.0, 2e-3]], &[0.0; 2]).unwrap();
     let mut last = (0.0, 0.0);
     for _ in 0..2_000_000 {
         sim.run(1).unwrap();
@@ -217,14 +160,8 @@ fn shear_break_follows_mohr_coulomb() {
     assert!(sigma < 0.0, "bond was not in compression");
     let strength = coh - sigma * tanfa;
     let tau = last.1.abs() / area;
-    assert!(
-        (tau / strength - 1.0).abs() < 0.005,
-        "tau {tau} vs strength {strength}"
-    );
-    assert!(
-        strength > coh * 1.01,
-        "compression should raise the strength"
-    );
+    assert!((tau / strength - 1.0).abs() < 0.005, "tau {tau} vs strength {strength}");
+    assert!(strength > coh * 1.01, "compression should raise the strength");
 }
 
 #[test]
@@ -257,10 +194,7 @@ fn cluster(order_reversed: bool) -> Simulation {
     for k in 0..6 {
         for l in 0..4 {
             let r = R * (0.8 + 0.04 * ((k * 7 + l * 3) % 5) as f64);
-            pos.push([
-                2.0 * R * k as f64 + if l % 2 == 1 { R } else { 0.0 },
-                1.75 * R * l as f64 + R,
-            ]);
+            pos.push([2.0 * R * k as f64 + if l % 2 == 1 { R } else { 0.0 }, 1.75 * R * l as f64 + R]);
             rad.push(r);
         }
     }
@@ -272,15 +206,10 @@ fn cluster(order_reversed: bool) -> Simulation {
         mat.reverse();
     }
     let mats = MaterialTable::new(vec![Material::sandstone(), Material::gravel()]).unwrap();
-    let params = Params {
-        gravity: [0.0, -9.81e4],
-        local_damping: 0.1,
-        ..Params::default()
-    };
+    let params = Params { gravity: [0.0, -9.81e4], local_damping: 0.1, ..Params::default() };
     let mut sim = Simulation::new(pos, rad, mat, mats, params).unwrap();
     sim.install_bonds(0.2 * R).unwrap();
-    sim.add_wall([-5.0 * R, 0.2 * R], [20.0 * R, 0.2 * R], [0.0, 0.3], 0.3)
-        .unwrap();
+    sim.add_wall([-5.0 * R, 0.2 * R], [20.0 * R, 0.2 * R], [0.0, 0.3], 0.3).unwrap();
     sim.set_dt(Some(2e-8)).unwrap();
     sim
 }
@@ -297,10 +226,7 @@ fn swapping_particle_order_changes_nothing() {
     let span = 12.0 * R;
     for k in 0..n {
         let (pa, pb) = (a.positions()[k], b.positions()[n - 1 - k]);
-        assert!(
-            (pa[0] - pb[0]).abs() < 1e-9 * span && (pa[1] - pb[1]).abs() < 1e-9 * span,
-            "particle {k}"
-        );
+        assert!((pa[0] - pb[0]).abs() < 1e-9 * span && (pa[1] - pb[1]).abs() < 1e-9 * span, "particle {k}");
         assert!((a.rotations()[k] - b.rotations()[n - 1 - k]).abs() < 1e-9);
     }
     assert_eq!(a.breaks().len(), b.breaks().len());
@@ -321,10 +247,7 @@ fn cantilever_chain_deflects_as_beam_theory() {
         vec![R; n],
         vec![0; n],
         mats(m.clone()),
-        Params {
-            local_damping: 0.7,
-            ..Params::default()
-        },
+        Params { local_damping: 0.7, ..Params::default() },
     )
     .unwrap();
     assert_eq!(sim.install_bonds(1e-9).unwrap(), n - 1);
@@ -344,10 +267,7 @@ fn cantilever_chain_deflects_as_beam_theory() {
     }
     let delta = -sim.positions()[n - 1][1];
     let expect = p * l.powi(3) / (3.0 * ei);
-    assert!(
-        (delta / expect - 1.0).abs() < 0.01,
-        "δ = {delta}, beam theory {expect}"
-    );
+    assert!((delta / expect - 1.0).abs() < 0.01, "δ = {delta}, beam theory {expect}");
 }
 
 #[test]
@@ -356,26 +276,14 @@ fn disk_on_wall_settles_at_mg_over_kn() {
     let m = Material::sandstone();
     let kn = 2.0 * m.props.emod;
     let g = 9.81;
-    let mut sim = Simulation::new(
-        vec![[0.0, R]],
-        vec![R],
-        vec![0],
-        mats(m),
-        Params {
-            gravity: [0.0, -g],
-            ..Params::default()
-        },
-    )
-    .unwrap();
-    sim.add_wall([-2.0 * R, 0.0], [2.0 * R, 0.0], [0.0; 2], 0.5)
-        .unwrap();
+    let mut sim =
+        Simulation::new(vec![[0.0, R]], vec![R], vec![0], mats(m), Params { gravity: [0.0, -g], ..Params::default() })
+            .unwrap();
+    sim.add_wall([-2.0 * R, 0.0], [2.0 * R, 0.0], [0.0; 2], 0.5).unwrap();
     sim.run(20_000).unwrap();
     let overlap = R - sim.positions()[0][1];
     let expect = sim.masses()[0] * g / kn;
-    assert!(
-        (overlap / expect - 1.0).abs() < 1e-3,
-        "{overlap} vs {expect}"
-    );
+    assert!((overlap / expect - 1.0).abs() < 1e-3, "{overlap} vs {expect}");
     // The wall measures the disk's weight.
     assert!((sim.walls()[0].force[1] / -(sim.masses()[0] * g) - 1.0).abs() < 1e-3);
 }
@@ -384,18 +292,10 @@ fn disk_on_wall_settles_at_mg_over_kn() {
 fn unstable_time_step_is_refused() {
     let sim = pair_sim(Material::sandstone(), Params::default());
     let stable = sim.stable_dt();
-    let params = Params {
-        dt: Some(stable * 1.5),
-        ..Params::default()
-    };
-    let err = Simulation::new(
-        vec![[0.0, 0.0], [2.0 * R, 0.0]],
-        vec![R, R],
-        vec![0, 0],
-        mats(Material::sandstone()),
-        params,
-    )
-    .unwrap_err();
+    let params = Params { dt: Some(stable * 1.5), ..Params::default() };
+    let err =
+        Simulation::new(vec![[0.0, 0.0], [2.0 * R, 0.0]], vec![R, R], vec![0, 0], mats(Material::sandstone()), params)
+            .unwrap_err();
     match err {
         Error::UnstableTimeStep { dt, stable: s } => {
             assert_eq!(dt, stable * 1.5);
@@ -425,11 +325,7 @@ fn nan_stops_the_run_naming_step_particle_quantity() {
     .unwrap();
     let before = sim.positions().to_vec();
     match sim.run(10).unwrap_err() {
-        Error::NonFinite {
-            step,
-            particle,
-            quantity,
-        } => {
+        Error::NonFinite { step, particle, quantity } => {
             assert_eq!((step, particle, quantity), (0, 1, "force"));
         }
         e => panic!("wrong error {e}"),
@@ -440,41 +336,16 @@ fn nan_stops_the_run_naming_step_particle_quantity() {
 #[test]
 fn bad_inputs_are_refused_with_names() {
     let m = || mats(Material::sandstone());
-    let e = Simulation::new(
-        vec![[0.0, 0.0]],
-        vec![-1.0],
-        vec![0],
-        m(),
-        Params::default(),
-    )
-    .unwrap_err();
+    let e = Simulation::new(vec![[0.0, 0.0]], vec![-1.0], vec![0], m(), Params::default()).unwrap_err();
     assert!(e.to_string().contains("radii[0]"), "{e}");
-    let e = Simulation::new(
-        vec![[f64::NAN, 0.0]],
-        vec![1.0],
-        vec![0],
-        m(),
-        Params::default(),
-    )
-    .unwrap_err();
+    let e = Simulation::new(vec![[f64::NAN, 0.0]], vec![1.0], vec![0], m(), Params::default()).unwrap_err();
     assert!(e.to_string().contains("positions[0][0]"), "{e}");
-    let e =
-        Simulation::new(vec![[0.0, 0.0]], vec![1.0], vec![3], m(), Params::default()).unwrap_err();
+    let e = Simulation::new(vec![[0.0, 0.0]], vec![1.0], vec![3], m(), Params::default()).unwrap_err();
     assert!(e.to_string().contains("material_ids[0]"), "{e}");
-    let e = Simulation::new(
-        vec![[0.0, 0.0]],
-        vec![1.0, 2.0],
-        vec![0],
-        m(),
-        Params::default(),
-    )
-    .unwrap_err();
+    let e = Simulation::new(vec![[0.0, 0.0]], vec![1.0, 2.0], vec![0], m(), Params::default()).unwrap_err();
     assert!(e.to_string().contains("radii"), "{e}");
-    let mut sim =
-        Simulation::new(vec![[0.0, 0.0]], vec![1.0], vec![0], m(), Params::default()).unwrap();
-    let e = sim
-        .add_wall([1.0, 1.0], [1.0, 1.0], [0.0; 2], 0.0)
-        .unwrap_err();
+    let mut sim = Simulation::new(vec![[0.0, 0.0]], vec![1.0], vec![0], m(), Params::default()).unwrap();
+    let e = sim.add_wall([1.0, 1.0], [1.0, 1.0], [0.0; 2], 0.0).unwrap_err();
     assert!(e.to_string().contains("walls[0].length"), "{e}");
     assert!(sim.walls().is_empty(), "nothing half-built");
     let mut bad = Material::sandstone();

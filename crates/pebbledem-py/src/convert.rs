@@ -10,31 +10,19 @@ use pyo3::types::PyDict;
 use crate::errors::input;
 
 fn describe(obj: &Bound<'_, PyAny>) -> String {
-    let dtype = obj
-        .getattr("dtype")
-        .map(|d| d.to_string())
-        .unwrap_or_else(|_| obj.get_type().to_string());
-    let shape = obj
-        .getattr("shape")
-        .map(|s| s.to_string())
-        .unwrap_or_else(|_| "?".into());
+    let dtype = obj.getattr("dtype").map(|d| d.to_string()).unwrap_or_else(|_| obj.get_type().to_string());
+    let shape = obj.getattr("shape").map(|s| s.to_string()).unwrap_or_else(|_| "?".into());
     format!("dtype {dtype}, shape {shape}")
 }
 
 /// (N, 2) float64 → Vec<[f64; 2]>.
 pub fn vec2(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<[f64; 2]>> {
-    let arr = obj.cast::<PyArray2<f64>>().map_err(|_| {
-        input(format!(
-            "`{name}` must be a float64 array of shape (N, 2); got {}",
-            describe(obj)
-        ))
-    })?;
+    let arr = obj
+        .cast::<PyArray2<f64>>()
+        .map_err(|_| input(format!("`{name}` must be a float64 array of shape (N, 2); got {}", describe(obj))))?;
     let ro = arr.readonly();
     if ro.shape()[1] != 2 {
-        return Err(input(format!(
-            "`{name}` must have shape (N, 2); got {:?}",
-            ro.shape()
-        )));
+        return Err(input(format!("`{name}` must have shape (N, 2); got {:?}", ro.shape())));
     }
     let view = ro.as_array();
     Ok(view.rows().into_iter().map(|r| [r[0], r[1]]).collect())
@@ -42,48 +30,33 @@ pub fn vec2(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<[f64; 2]>> {
 
 /// (N,) float64 → Vec<f64>.
 pub fn vec1(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
-    let arr = obj.cast::<PyArray1<f64>>().map_err(|_| {
-        input(format!(
-            "`{name}` must be a float64 array of shape (N,); got {}",
-            describe(obj)
-        ))
-    })?;
+    let arr = obj
+        .cast::<PyArray1<f64>>()
+        .map_err(|_| input(format!("`{name}` must be a float64 array of shape (N,); got {}", describe(obj))))?;
     Ok(arr.readonly().as_array().to_vec())
 }
 
 /// (N,) int64 → Vec<i64>.
 pub fn vec1_i64(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<i64>> {
-    let arr = obj.cast::<PyArray1<i64>>().map_err(|_| {
-        input(format!(
-            "`{name}` must be an int64 array of shape (N,); got {}",
-            describe(obj)
-        ))
-    })?;
+    let arr = obj
+        .cast::<PyArray1<i64>>()
+        .map_err(|_| input(format!("`{name}` must be an int64 array of shape (N,); got {}", describe(obj))))?;
     Ok(arr.readonly().as_array().to_vec())
 }
 
 /// (M, 2) int64 → pairs of indices.
 pub fn pairs_i64(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<(usize, usize)>> {
-    let arr = obj.cast::<PyArray2<i64>>().map_err(|_| {
-        input(format!(
-            "`{name}` must be an int64 array of shape (M, 2); got {}",
-            describe(obj)
-        ))
-    })?;
+    let arr = obj
+        .cast::<PyArray2<i64>>()
+        .map_err(|_| input(format!("`{name}` must be an int64 array of shape (M, 2); got {}", describe(obj))))?;
     let ro = arr.readonly();
     if ro.shape()[1] != 2 {
-        return Err(input(format!(
-            "`{name}` must have shape (M, 2); got {:?}",
-            ro.shape()
-        )));
+        return Err(input(format!("`{name}` must have shape (M, 2); got {:?}", ro.shape())));
     }
     let mut out = Vec::with_capacity(ro.shape()[0]);
     for (k, r) in ro.as_array().rows().into_iter().enumerate() {
         if r[0] < 0 || r[1] < 0 {
-            return Err(input(format!(
-                "`{name}[{k}]` = ({}, {}): indices must be >= 0",
-                r[0], r[1]
-            )));
+            return Err(input(format!("`{name}[{k}]` = ({}, {}): indices must be >= 0", r[0], r[1])));
         }
         out.push((r[0] as usize, r[1] as usize));
     }
@@ -108,9 +81,7 @@ pub const PROPS_KEYS: [&str; 12] = [
 
 fn get_f64(d: &Bound<'_, PyDict>, key: &str, ctx: &str) -> PyResult<f64> {
     match d.get_item(key)? {
-        Some(v) => v
-            .extract::<f64>()
-            .map_err(|_| input(format!("`{ctx}.{key}` must be a number; got {v}"))),
+        Some(v) => v.extract::<f64>().map_err(|_| input(format!("`{ctx}.{key}` must be a number; got {v}"))),
         None => Err(input(format!("`{ctx}` lacks the key `{key}`"))),
     }
 }
@@ -137,16 +108,10 @@ pub fn props(d: &Bound<'_, PyDict>, ctx: &str) -> PyResult<ContactProps> {
 /// A material dict (`name`, `density` and [`PROPS_KEYS`]) → Material.
 pub fn material(d: &Bound<'_, PyDict>, ctx: &str) -> PyResult<pebbledem_core::Material> {
     let name: String = match d.get_item("name")? {
-        Some(v) => v
-            .extract()
-            .map_err(|_| input(format!("`{ctx}.name` must be a string")))?,
+        Some(v) => v.extract().map_err(|_| input(format!("`{ctx}.name` must be a string")))?,
         None => ctx.to_string(),
     };
-    Ok(pebbledem_core::Material {
-        name,
-        density: get_f64(d, "density", ctx)?,
-        props: props(d, ctx)?,
-    })
+    Ok(pebbledem_core::Material { name, density: get_f64(d, "density", ctx)?, props: props(d, ctx)? })
 }
 
 /// ContactProps → dict.

@@ -15,9 +15,7 @@ use errors::{input, to_py};
 
 fn arr2<'py>(py: Python<'py>, v: &[[f64; 2]]) -> Bound<'py, PyArray2<f64>> {
     let flat: Vec<f64> = v.iter().flat_map(|p| [p[0], p[1]]).collect();
-    numpy::ndarray::Array2::from_shape_vec((v.len(), 2), flat)
-        .expect("shape")
-        .into_pyarray(py)
+    numpy::ndarray::Array2::from_shape_vec((v.len(), 2), flat).expect("shape").into_pyarray(py)
 }
 
 fn arr1<'py, T: numpy::Element + Copy>(py: Python<'py>, v: Vec<T>) -> Bound<'py, PyArray1<T>> {
@@ -34,9 +32,7 @@ struct Simulation {
 fn material_table(materials: &Bound<'_, PyList>) -> PyResult<core::MaterialTable> {
     let mut mats = Vec::new();
     for (k, m) in materials.iter().enumerate() {
-        let d = m
-            .cast::<PyDict>()
-            .map_err(|_| input(format!("`materials[{k}]` must be a dict")))?;
+        let d = m.cast::<PyDict>().map_err(|_| input(format!("`materials[{k}]` must be a dict")))?;
         mats.push(material(d, &format!("materials[{k}]"))?);
     }
     core::MaterialTable::new(mats).map_err(to_py)
@@ -108,16 +104,8 @@ impl Simulation {
     }
 
     #[pyo3(signature = (a, b, velocity=(0.0, 0.0), friction=0.0))]
-    fn add_wall(
-        &mut self,
-        a: (f64, f64),
-        b: (f64, f64),
-        velocity: (f64, f64),
-        friction: f64,
-    ) -> PyResult<usize> {
-        self.inner
-            .add_wall([a.0, a.1], [b.0, b.1], [velocity.0, velocity.1], friction)
-            .map_err(to_py)
+    fn add_wall(&mut self, a: (f64, f64), b: (f64, f64), velocity: (f64, f64), friction: f64) -> PyResult<usize> {
+        self.inner.add_wall([a.0, a.1], [b.0, b.1], [velocity.0, velocity.1], friction).map_err(to_py)
     }
 
     fn clear_walls(&mut self) {
@@ -125,9 +113,7 @@ impl Simulation {
     }
 
     fn set_wall_velocity(&mut self, wall: usize, velocity: (f64, f64)) -> PyResult<()> {
-        self.inner
-            .set_wall_velocity(wall, [velocity.0, velocity.1])
-            .map_err(to_py)
+        self.inner.set_wall_velocity(wall, [velocity.0, velocity.1]).map_err(to_py)
     }
 
     /// Forces on the walls (W, 2), N.
@@ -139,13 +125,8 @@ impl Simulation {
     /// Wall end points (W, 4): ax, ay, bx, by (m).
     fn wall_segments<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let w = self.inner.walls();
-        let flat: Vec<f64> = w
-            .iter()
-            .flat_map(|w| [w.a[0], w.a[1], w.b[0], w.b[1]])
-            .collect();
-        numpy::ndarray::Array2::from_shape_vec((w.len(), 4), flat)
-            .expect("shape")
-            .into_pyarray(py)
+        let flat: Vec<f64> = w.iter().flat_map(|w| [w.a[0], w.a[1], w.b[0], w.b[1]]).collect();
+        numpy::ndarray::Array2::from_shape_vec((w.len(), 4), flat).expect("shape").into_pyarray(py)
     }
 
     fn set_fixed(&mut self, indices: &Bound<'_, PyAny>, fixed: bool) -> PyResult<()> {
@@ -158,21 +139,13 @@ impl Simulation {
         Ok(())
     }
 
-    fn set_velocities(
-        &mut self,
-        velocities: &Bound<'_, PyAny>,
-        angular_velocities: &Bound<'_, PyAny>,
-    ) -> PyResult<()> {
+    fn set_velocities(&mut self, velocities: &Bound<'_, PyAny>, angular_velocities: &Bound<'_, PyAny>) -> PyResult<()> {
         let v = vec2(velocities, "velocities")?;
         let w = vec1(angular_velocities, "angular_velocities")?;
         self.inner.set_velocities(&v, &w).map_err(to_py)
     }
 
-    fn set_external_loads(
-        &mut self,
-        forces: &Bound<'_, PyAny>,
-        moments: &Bound<'_, PyAny>,
-    ) -> PyResult<()> {
+    fn set_external_loads(&mut self, forces: &Bound<'_, PyAny>, moments: &Bound<'_, PyAny>) -> PyResult<()> {
         let f = vec2(forces, "forces")?;
         let m = vec1(moments, "moments")?;
         if f.len() != self.inner.len() || m.len() != self.inner.len() {
@@ -186,9 +159,7 @@ impl Simulation {
         // Validate everything before changing anything.
         for k in 0..f.len() {
             if !(f[k][0].is_finite() && f[k][1].is_finite() && m[k].is_finite()) {
-                return Err(input(format!(
-                    "`forces[{k}]`/`moments[{k}]` must be finite"
-                )));
+                return Err(input(format!("`forces[{k}]`/`moments[{k}]` must be finite")));
             }
         }
         for k in 0..f.len() {
@@ -211,17 +182,11 @@ impl Simulation {
         let ids = vec1_i64(material_ids, "material_ids")?;
         let n = self.inner.materials().len();
         if ids.len() != self.inner.len() {
-            return Err(input(format!(
-                "`material_ids` must have {} rows; got {}",
-                self.inner.len(),
-                ids.len()
-            )));
+            return Err(input(format!("`material_ids` must have {} rows; got {}", self.inner.len(), ids.len())));
         }
         for (k, &m) in ids.iter().enumerate() {
             if m < 0 || m as usize >= n {
-                return Err(input(format!(
-                    "invalid input `material_ids[{k}]` = {m}: an id < {n}"
-                )));
+                return Err(input(format!("invalid input `material_ids[{k}]` = {m}: an id < {n}")));
             }
         }
         for (k, &m) in ids.iter().enumerate() {
@@ -271,8 +236,7 @@ impl Simulation {
         chunk: Option<u64>,
         callback: Option<Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let chunk =
-            chunk.unwrap_or_else(|| (2_000_000 / self.inner.len() as u64).clamp(1, 100_000));
+        let chunk = chunk.unwrap_or_else(|| (2_000_000 / self.inner.len() as u64).clamp(1, 100_000));
         if chunk == 0 {
             return Err(input("`chunk` = 0: must be >= 1"));
         }
@@ -315,27 +279,13 @@ impl Simulation {
         arr1(py, self.inner.masses().to_vec())
     }
     fn material_ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
-        arr1(
-            py,
-            self.inner
-                .material_ids()
-                .iter()
-                .map(|&m| m as i64)
-                .collect(),
-        )
+        arr1(py, self.inner.material_ids().iter().map(|&m| m as i64).collect())
     }
     fn fixed<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
         arr1(py, self.inner.fixed().to_vec())
     }
     fn coordination<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
-        arr1(
-            py,
-            self.inner
-                .coordination()
-                .iter()
-                .map(|&c| c as i64)
-                .collect(),
-        )
+        arr1(py, self.inner.coordination().iter().map(|&c| c as i64).collect())
     }
 
     /// Pairs carrying force now (linear part active or bond intact):
@@ -369,8 +319,7 @@ impl Simulation {
     /// Bonds, intact and broken: dict of arrays i, j, state (1 intact,
     /// 2 broken), normal_force (N, tension +), shear_force (N), moment (N·m).
     fn bonds<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let (mut i, mut j, mut st, mut fnb, mut fsb, mut mb) =
-            (vec![], vec![], vec![], vec![], vec![], vec![]);
+        let (mut i, mut j, mut st, mut fnb, mut fsb, mut mb) = (vec![], vec![], vec![], vec![], vec![], vec![]);
         for p in self.inner.pairs() {
             if p.bond != core::BOND_NONE {
                 i.push(p.i as i64);
@@ -400,33 +349,17 @@ impl Simulation {
         d.set_item("time", arr1(py, b.iter().map(|e| e.time).collect()))?;
         d.set_item("x", arr1(py, b.iter().map(|e| e.pos[0]).collect()))?;
         d.set_item("y", arr1(py, b.iter().map(|e| e.pos[1]).collect()))?;
-        d.set_item(
-            "mode",
-            arr1(
-                py,
-                b.iter()
-                    .map(|e| core::sim::break_mode_code(e.mode) as i64)
-                    .collect(),
-            ),
-        )?;
+        d.set_item("mode", arr1(py, b.iter().map(|e| core::sim::break_mode_code(e.mode) as i64).collect()))?;
         d.set_item("i", arr1(py, b.iter().map(|e| e.i as i64).collect()))?;
         d.set_item("j", arr1(py, b.iter().map(|e| e.j as i64).collect()))?;
-        d.set_item(
-            "mat_i",
-            arr1(py, b.iter().map(|e| e.mat_i as i64).collect()),
-        )?;
-        d.set_item(
-            "mat_j",
-            arr1(py, b.iter().map(|e| e.mat_j as i64).collect()),
-        )?;
+        d.set_item("mat_i", arr1(py, b.iter().map(|e| e.mat_i as i64).collect()))?;
+        d.set_item("mat_j", arr1(py, b.iter().map(|e| e.mat_j as i64).collect()))?;
         Ok(d)
     }
 
     fn average_stress(&self, area: f64) -> PyResult<(f64, f64, f64)> {
         if !(area.is_finite() && area > 0.0) {
-            return Err(input(format!(
-                "invalid input `area` = {area}: a finite number > 0"
-            )));
+            return Err(input(format!("invalid input `area` = {area}: a finite number > 0")));
         }
         let s = self.inner.average_stress(area);
         Ok((s[0], s[1], s[2]))
@@ -497,16 +430,12 @@ fn run_bench<'py>(
     seed: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
     if particles < 10 {
-        return Err(input(format!(
-            "invalid input `particles` = {particles}: at least 10"
-        )));
+        return Err(input(format!("invalid input `particles` = {particles}: at least 10")));
     }
     if threads == 0 {
         return Err(input("invalid input `threads` = 0: at least 1"));
     }
-    let r = py
-        .detach(move || core::bench::run(particles, steps, threads, seed))
-        .map_err(to_py)?;
+    let r = py.detach(move || core::bench::run(particles, steps, threads, seed)).map_err(to_py)?;
     let d = PyDict::new(py);
     d.set_item("particles", r.particles)?;
     d.set_item("steps", r.steps)?;
@@ -535,21 +464,8 @@ fn pack<'py>(
     porosity: f64,
     seed: u64,
     threads: usize,
-) -> PyResult<(
-    Bound<'py, PyArray2<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyDict>,
-)> {
-    let pp = core::packing::PackParams {
-        width,
-        height,
-        rmin,
-        rmax,
-        porosity,
-        seed,
-        threads,
-        ..Default::default()
-    };
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyDict>)> {
+    let pp = core::packing::PackParams { width, height, rmin, rmax, porosity, seed, threads, ..Default::default() };
     pp.validate().map_err(to_py)?;
     let p = py.detach(move || core::packing::pack(&pp)).map_err(to_py)?;
     let d = PyDict::new(py);
