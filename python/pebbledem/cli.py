@@ -27,6 +27,30 @@ def _cmd_bench(a: argparse.Namespace) -> dict:
     return _core.bench(a.particles, a.steps, a.threads, a.seed)
 
 
+def _cmd_sample(a: argparse.Namespace) -> dict:
+    from .sample import SampleConfig, make_sample, plot_sample
+
+    cfg = SampleConfig(
+        width=a.width, height=a.height, rmin=a.rmin, rmax=a.rmax, porosity=a.porosity, gravel=a.gravel,
+        gravel_rmin=a.gravel_rmin, gravel_rmax=a.gravel_rmax, sides_min=a.sides[0], sides_max=a.sides[1],
+        matrix=a.matrix, gravel_material=a.gravel_material, interface=a.interface, thickness=a.thickness,
+        seed=a.seed, threads=a.threads,
+    )
+    s = make_sample(cfg, progress=not a.quiet)
+    s.save(a.out)
+    if a.png:
+        plot_sample(s, a.png)
+    return s.summary() | {"out": a.out, "png": a.png}
+
+
+def _cmd_panel(a: argparse.Namespace) -> dict:
+    from .sample import SampleConfig, make_sample, plot_panel
+
+    samples = [make_sample(SampleConfig(gravel=g / 100, seed=a.seed, threads=a.threads)) for g in a.contents]
+    plot_panel(samples, a.out)
+    return {"out": a.out, "samples": [s.summary() for s in samples]}
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="pebbledem", description="Open, fast 2D bonded-particle DEM for rock cutting.")
     p.add_argument("--version", action="version", version=f"pebbledem {__version__}")
@@ -38,6 +62,34 @@ def _parser() -> argparse.ArgumentParser:
     d.add_argument("--threads", type=int, default=2)
     d.add_argument("--quiet", action="store_true", help="no progress bar")
     d.set_defaults(func=_cmd_demo)
+
+    s = sub.add_parser("sample", help="make a pebbled-sandstone sample (HDF5, optional PNG)")
+    s.add_argument("--width", type=float, default=0.05, help="m (default 0.05)")
+    s.add_argument("--height", type=float, default=0.1, help="m (default 0.1)")
+    s.add_argument("--rmin", type=float, default=0.3e-3, help="smallest disk radius, m")
+    s.add_argument("--rmax", type=float, default=0.5e-3, help="largest disk radius, m")
+    s.add_argument("--porosity", type=float, default=0.10)
+    s.add_argument("--gravel", type=float, default=0.0, help="gravel content P_g as a fraction (0.4 = 40%%)")
+    s.add_argument("--gravel-rmin", type=float, default=1.5e-3, help="smallest polygon circumradius, m")
+    s.add_argument("--gravel-rmax", type=float, default=5.0e-3, help="largest polygon circumradius, m")
+    s.add_argument("--sides", type=int, nargs=2, default=[4, 8], metavar=("MIN", "MAX"))
+    s.add_argument("--matrix", default="sandstone", help="preset or FILE.toml[:NAME]")
+    s.add_argument("--gravel-material", default="gravel", help="preset or FILE.toml[:NAME]")
+    s.add_argument("--interface", default="interface", help="preset or FILE.toml[:NAME]")
+    s.add_argument("--thickness", type=float, default=1.0, help="out-of-plane thickness t, m")
+    s.add_argument("--seed", type=int, default=1)
+    s.add_argument("--threads", type=int, default=2)
+    s.add_argument("--out", default="sample.h5")
+    s.add_argument("--png", default=None)
+    s.add_argument("--quiet", action="store_true")
+    s.set_defaults(func=_cmd_sample)
+
+    pn = sub.add_parser("panel", help="picture of samples at several gravel contents (paper Fig. 7)")
+    pn.add_argument("--contents", type=float, nargs="+", default=[5, 15, 25, 35, 45], help="percent")
+    pn.add_argument("--seed", type=int, default=1)
+    pn.add_argument("--threads", type=int, default=2)
+    pn.add_argument("--out", default="panel.png")
+    pn.set_defaults(func=_cmd_panel)
 
     b = sub.add_parser("bench", help="engine benchmark: one JSON line")
     b.add_argument("--particles", type=int, default=9000)

@@ -22,11 +22,12 @@ pub mod material;
 pub mod neighbor;
 pub mod packing;
 pub mod rng;
+pub mod sample;
 pub mod sim;
 pub(crate) mod team;
 pub mod wall;
 
-pub use contact::{BreakEvent, BreakMode, Pair, BOND_BROKEN, BOND_INTACT, BOND_NONE};
+pub use contact::{BreakEvent, BreakMode, Pair, PairOut, BOND_BROKEN, BOND_INTACT, BOND_NONE};
 pub use error::{Error, Result};
 pub use material::{ContactProps, Material, MaterialTable};
 pub use sim::{Params, Simulation};

@@ -1024,6 +1024,10 @@ impl Simulation {
     pub fn pairs(&self) -> &[Pair] {
         &self.pairs
     }
+    /// This step's output of every pair (aligned with [`Simulation::pairs`]).
+    pub fn pair_outputs(&self) -> &[PairOut] {
+        &self.out
+    }
     /// Walls with their measured forces.
     pub fn walls(&self) -> &[Wall] {
         &self.walls

@@ -5,7 +5,7 @@
 mod convert;
 mod errors;
 
-use numpy::{IntoPyArray, PyArray1, PyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pebbledem_core as core;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -294,13 +294,13 @@ impl Simulation {
     fn contacts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let (mut i, mut j, mut fnl, mut fx, mut fy, mut gap, mut bonded) =
             (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
-        for p in self.inner.pairs() {
+        for (p, o) in self.inner.pairs().iter().zip(self.inner.pair_outputs()) {
             if p.bond == core::BOND_INTACT || p.lin_fn > 0.0 {
                 i.push(p.i as i64);
                 j.push(p.j as i64);
                 fnl.push(p.lin_fn);
-                fx.push(p.f[0]);
-                fy.push(p.f[1]);
+                fx.push(o.f[0]);
+                fy.push(o.f[1]);
                 gap.push(self.inner.pair_gap(p));
                 bonded.push(p.bond == core::BOND_INTACT);
             }
@@ -478,12 +478,82 @@ fn pack<'py>(
     Ok((arr2(py, &p.pos), arr1(py, p.radius), d))
 }
 
+/// Places gravel polygons (paper section 3.1). Returns a (P, 5) array:
+/// centre x, centre y, circumradius (m), sides, angle of the first vertex (rad).
+#[pyfunction]
+#[pyo3(signature = (width, height, fraction, rmin, rmax, sides_min=4, sides_max=8, centre_dist="uniform",
+                    radius_dist="uniform", angle_dist="uniform", max_rejections=200_000, seed=1))]
+fn place_gravel<'py>(
+    py: Python<'py>,
+    width: f64,
+    height: f64,
+    fraction: f64,
+    rmin: f64,
+    rmax: f64,
+    sides_min: u32,
+    sides_max: u32,
+    centre_dist: &str,
+    radius_dist: &str,
+    angle_dist: &str,
+    max_rejections: u64,
+    seed: u64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let dist = |name: &str, v: &str| {
+        core::sample::Dist::parse(v)
+            .ok_or_else(|| input(format!("invalid input `gravel.{name}` = {v:?}: \"uniform\" or \"normal\"")))
+    };
+    let gp = core::sample::GravelParams {
+        fraction,
+        rmin,
+        rmax,
+        sides_min,
+        sides_max,
+        centre_dist: dist("centre_dist", centre_dist)?,
+        radius_dist: dist("radius_dist", radius_dist)?,
+        angle_dist: dist("angle_dist", angle_dist)?,
+        max_rejections,
+    };
+    let polys = py.detach(move || core::sample::place_polygons(width, height, &gp, seed)).map_err(to_py)?;
+    let flat: Vec<f64> =
+        polys.iter().flat_map(|p| [p.centre[0], p.centre[1], p.radius, p.sides as f64, p.angle]).collect();
+    Ok(numpy::ndarray::Array2::from_shape_vec((polys.len(), 5), flat).expect("shape").into_pyarray(py))
+}
+
+/// Index of the polygon (rows of `place_gravel`) containing each position, −1 for none.
+#[pyfunction]
+fn containing_polygon<'py>(
+    py: Python<'py>,
+    positions: &Bound<'_, PyAny>,
+    polygons: &Bound<'_, PyAny>,
+) -> PyResult<Bound<'py, PyArray1<i64>>> {
+    let pos = vec2(positions, "positions")?;
+    let arr = polygons
+        .cast::<PyArray2<f64>>()
+        .map_err(|_| input("`polygons` must be a float64 array of shape (P, 5)"))?
+        .readonly();
+    let view = arr.as_array();
+    if view.ncols() != 5 {
+        return Err(input(format!("`polygons` must have shape (P, 5); got {:?}", view.shape())));
+    }
+    let mut polys = Vec::with_capacity(view.nrows());
+    for (k, r) in view.rows().into_iter().enumerate() {
+        if !(r[2] > 0.0) || r[3] < 3.0 || r[3].fract() != 0.0 || !r.iter().all(|v| v.is_finite()) {
+            return Err(input(format!("`polygons[{k}]` = {r}: radius > 0, sides an integer >= 3, all finite")));
+        }
+        polys.push(core::sample::Polygon { centre: [r[0], r[1]], radius: r[2], sides: r[3] as u32, angle: r[4] });
+    }
+    let inside = py.detach(move || core::sample::containing_polygon(&pos, &polys));
+    Ok(arr1(py, inside.iter().map(|o| o.map_or(-1, |k| k as i64)).collect()))
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_class::<Simulation>()?;
     m.add_function(wrap_pyfunction!(run_bench, m)?)?;
     m.add_function(wrap_pyfunction!(pack, m)?)?;
+    m.add_function(wrap_pyfunction!(place_gravel, m)?)?;
+    m.add_function(wrap_pyfunction!(containing_polygon, m)?)?;
     m.add("PebbledemError", py.get_type::<errors::PebbledemError>())?;
     m.add("InputError", py.get_type::<errors::InputError>())?;
     m.add("TimeStepError", py.get_type::<errors::TimeStepError>())?;
