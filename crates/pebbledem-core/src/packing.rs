@@ -86,6 +86,8 @@ pub struct PackReport {
     pub floaters: usize,
     /// DEM steps used.
     pub steps: u64,
+    /// Neighbour-list rebuilds used.
+    pub rebuilds: u64,
 }
 
 /// A packing: centres and radii, plus its report.
@@ -172,7 +174,7 @@ pub fn pack(pp: &PackParams) -> Result<Packing> {
     mat.props.damp_n = 0.3;
     mat.props.pb_emod = 0.0;
     let mats = MaterialTable::new(vec![mat])?;
-    let params = Params { local_damping: 0.7, threads: pp.threads, ..Params::default() };
+    let params = Params { local_damping: 0.7, threads: pp.threads, skin_factor: SKIN, ..Params::default() };
     let full = radius.clone();
     let small: Vec<f64> = full.iter().map(|r| r * pp.shrink).collect();
     let n = full.len();
@@ -217,6 +219,7 @@ pub fn pack(pp: &PackParams) -> Result<Packing> {
         locked_in_stress: sim.mean_pressure(area),
         floaters,
         steps: sim.step_count(),
+        rebuilds: sim.rebuild_count(),
     };
     Ok(Packing { pos: sim.positions().to_vec(), radius, report })
 }
@@ -224,3 +227,8 @@ pub fn pack(pp: &PackParams) -> Result<Packing> {
 fn count_floaters(sim: &Simulation) -> usize {
     sim.coordination().iter().filter(|&&c| c < 3).count()
 }
+
+/// Verlet skin (fraction of R_min) while packing: particles travel far as
+/// radii grow, and a wide skin trades a few more candidate pairs for about
+/// three times fewer neighbour rebuilds (measured: 439 → 140 on 9,000 disks).
+const SKIN: f64 = 1.2;

@@ -122,6 +122,7 @@ pub struct Simulation {
     wall_ref: Vec<[f64; 2]>,
     skin: f64,
     dirty: bool,
+    rebuilds: u64,
     // --- clocks and logs ---
     breaks: Vec<BreakEvent>,
     step: u64,
@@ -209,6 +210,7 @@ impl Simulation {
             wall_ref: Vec::new(),
             skin: 0.0,
             dirty: true,
+            rebuilds: 0,
             breaks: Vec::new(),
             step: 0,
             time: 0.0,
@@ -527,6 +529,7 @@ impl Simulation {
     /// Rebuilds candidate pairs within `reach` (≥ skin) and wall contacts,
     /// keeping history, then recomputes the stable time step.
     fn rebuild_with(&mut self, reach: f64) -> Result<()> {
+        self.rebuilds += 1;
         let n = self.pos.len();
         let keys = candidate_pairs(&self.pos, &self.radius, reach.max(self.skin));
         // Merge: keep history of surviving pairs, and bonded pairs even if far.
@@ -1039,6 +1042,10 @@ impl Simulation {
     /// The break log, in order.
     pub fn breaks(&self) -> &[BreakEvent] {
         &self.breaks
+    }
+    /// Neighbour-list rebuilds so far (a diagnostic of the skin).
+    pub fn rebuild_count(&self) -> u64 {
+        self.rebuilds
     }
     /// Steps done.
     pub fn step_count(&self) -> u64 {
