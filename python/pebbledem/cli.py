@@ -51,6 +51,19 @@ def _cmd_panel(a: argparse.Namespace) -> dict:
     return {"out": a.out, "samples": [s.summary() for s in samples]}
 
 
+def _cmd_ucs(a: argparse.Namespace) -> dict:
+    from .ucs import UcsConfig, run_ucs
+
+    cfg = UcsConfig(
+        material=a.material, gravel=a.gravel, sample=a.sample, width=a.width, height=a.height, seed=a.seed,
+        threads=a.threads, platen_velocity=a.platen_velocity, stop_fraction=a.stop_fraction, vtk_every=a.vtk_every,
+    )
+    res = run_ucs(cfg, out=a.out, progress=not a.quiet)
+    for w in res.summary["warnings"]:
+        print(f"pebbledem ucs: warning: {w}", file=sys.stderr)
+    return res.summary | {"out": a.out}
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="pebbledem", description="Open, fast 2D bonded-particle DEM for rock cutting.")
     p.add_argument("--version", action="version", version=f"pebbledem {__version__}")
@@ -83,6 +96,21 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--png", default=None)
     s.add_argument("--quiet", action="store_true")
     s.set_defaults(func=_cmd_sample)
+
+    u = sub.add_parser("ucs", help="uniaxial compression test (summary.json, curve.csv, ucs.h5, figures, VTK)")
+    u.add_argument("--material", default="sandstone", help="matrix material: sandstone|gravel|FILE.toml[:NAME]")
+    u.add_argument("--gravel", type=float, default=0.0, help="gravel content of the generated sample (fraction)")
+    u.add_argument("--sample", default=None, help="a saved sample (HDF5) instead of a generated one")
+    u.add_argument("--width", type=float, default=0.05)
+    u.add_argument("--height", type=float, default=0.1)
+    u.add_argument("--seed", type=int, default=1)
+    u.add_argument("--threads", type=int, default=2)
+    u.add_argument("--platen-velocity", type=float, default=0.05, help="m/s, each platen")
+    u.add_argument("--stop-fraction", type=float, default=0.8, help="stop when stress < this fraction of the peak")
+    u.add_argument("--vtk-every", type=int, default=0, help="steps between VTK frames (0: first and last)")
+    u.add_argument("--out", required=True)
+    u.add_argument("--quiet", action="store_true")
+    u.set_defaults(func=_cmd_ucs)
 
     pn = sub.add_parser("panel", help="picture of samples at several gravel contents (paper Fig. 7)")
     pn.add_argument("--contents", type=float, nargs="+", default=[5, 15, 25, 35, 45], help="percent")

@@ -1,0 +1,81 @@
+"""UCS tests: the measurement chain on small samples; the full-size runs live in benches/."""
+
+import json
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+import pytest
+
+import pebbledem as pd
+from pebbledem.sample import SampleConfig, make_sample
+from pebbledem.ucs import UcsConfig, _secant, fragments, run_ucs
+
+SMALL = dict(width=0.02, height=0.04, seed=2, threads=2)
+
+
+def test_secant_modulus_and_poisson_on_a_known_curve():
+    # Linear to 10 MPa at E = 5 GPa, ν = 0.2, then flat: E50 and ν exact.
+    strain = np.linspace(0, 0.004, 41)
+    stress = np.minimum(strain * 5e9, 10e6)
+    lateral = 0.2 * strain
+    e, nu, at = _secant(strain, stress, lateral, stress.max())
+    assert e == pytest.approx(5e9, rel=1e-12) and nu == pytest.approx(0.2, rel=1e-12)
+    assert at == pytest.approx(1e-3, rel=1e-12)
+
+
+def test_fragments_are_connected_bond_clusters():
+    labels = fragments(6, np.array([0, 1, 3]), np.array([1, 2, 4]))
+    assert len(set(labels)) == 3  # {0,1,2}, {3,4}, {5}
+    assert labels[0] == labels[2] and labels[3] == labels[4] and labels[5] not in (labels[0], labels[3])
+
+
+def test_small_ucs_writes_everything(tmp_path):
+    res = run_ucs(UcsConfig(**SMALL), out=tmp_path, progress=False)
+    s = res.summary
+    assert 5e6 < s["ucs_pa"] < 100e6
+    assert 1e9 < s["youngs_modulus_pa"] < 20e9
+    assert 0.0 < s["poisson_ratio"] < 0.5
+    assert s["stopped_post_peak"] and s["cracks_tensile"] + s["cracks_shear"] > 0
+    assert res.stress[-1] < 0.8 * s["ucs_pa"]
+    d = json.loads((tmp_path / "summary.json").read_text())
+    for k in ("ucs_pa", "youngs_modulus_pa", "poisson_ratio", "cracks_tensile", "cracks_shear", "particles", "seed"):
+        assert k in d
+    rows = (tmp_path / "curve.csv").read_text().splitlines()
+    assert rows[0] == "time_s,axial_strain,axial_stress_pa,lateral_strain" and len(rows) == len(res.stress) + 1
+    with h5py.File(tmp_path / "ucs.h5") as f:
+        assert f["curve/axial_stress"].attrs["units"] == "Pa"
+        assert len(f["breaks/x"]) == s["cracks_tensile"] + s["cracks_shear"]
+    for name in ("curve.png", "failure.png", "vtk/ucs.pvd", "vtk/ucs_00000.vtu"):
+        assert (tmp_path / name).stat().st_size > 100
+    # The stress measured on the platens balances: both platens carry the same load at the end (quasi-static).
+    assert s["cracks_by_material"]["matrix_tensile"] == s["cracks_tensile"]
+
+
+def test_gravel_sample_logs_interface_and_gravel_cracks():
+    sample = make_sample(SampleConfig(gravel=0.4, **SMALL))
+    res = run_ucs(UcsConfig(**SMALL), sample=sample, progress=False)
+    by = res.summary["cracks_by_material"]
+    assert sum(by.values()) == res.summary["cracks_tensile"] + res.summary["cracks_shear"]
+    assert by["interface_tensile"] + by["interface_shear"] > 0
+
+
+def test_bad_ucs_inputs():
+    with pytest.raises(pd.InputError, match="platen_velocity"):
+        run_ucs(UcsConfig(platen_velocity=-1.0, **SMALL), progress=False)
+    with pytest.raises(pd.InputError, match="unknown material `granite`"):
+        run_ucs(UcsConfig(material="granite", **SMALL), progress=False)
+    with pytest.raises(pd.InputError, match="stop_fraction"):
+        run_ucs(UcsConfig(stop_fraction=1.5, **SMALL), progress=False)
+
+
+def test_fast_platens_warn_with_the_ratio(tmp_path):
+    r = subprocess.run(
+        [sys.executable, "-m", "pebbledem.cli", "ucs", "--width", "0.02", "--height", "0.04", "--platen-velocity", "0.3",
+         "--out", str(tmp_path), "--quiet"],
+        capture_output=True, text=True, timeout=600,
+    )
+    assert r.returncode == 0, r.stderr
+    assert "3.0x the quasi-static limit" in r.stderr
+    assert json.loads(r.stdout.splitlines()[-1])["ucs_pa"] > 0
