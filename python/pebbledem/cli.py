@@ -10,7 +10,9 @@ import argparse
 import json
 import sys
 
-from ._core import PebbledemError, __version__
+from pathlib import Path
+
+from ._core import InputError, PebbledemError, __version__
 
 __all__ = ["main"]
 
@@ -64,6 +66,63 @@ def _cmd_ucs(a: argparse.Namespace) -> dict:
     return res.summary | {"out": a.out}
 
 
+def _cmd_calibrate(a: argparse.Namespace) -> dict:
+    from .calibrate import calibrate, load_targets
+
+    t = load_targets(a.target)
+    return calibrate(
+        t, a.out, trial_width=a.trial_width, full_width=a.full_width, max_trials=a.max_trials, seed=a.seed,
+        threads=a.threads, progress=not a.quiet,
+    )
+
+
+def _aliases(items: list[str]) -> dict[str, list[str]]:
+    out: dict[str, list[str]] = {}
+    for it in items:
+        canon, _, mnem = it.partition("=")
+        if not mnem:
+            raise InputError(f"--alias {it!r}: expected CURVE=MNEMONIC, e.g. wob=MYWOB")
+        out.setdefault(canon.strip().lower(), []).append(mnem.strip())
+    return out
+
+
+def _cmd_field(a: argparse.Namespace) -> dict:
+    from . import field as fd
+
+    if a.log is None:
+        rows = fd.reference_table(a.baseline or "conventional")
+        doc = fd.write_field(rows, a.out, None, {"reference": "paper Table 6", "reductions": [
+            fd.reductions(rows, "composite-impactor", "conventional"), fd.reductions(rows, "composite-impactor", "turbine")]})
+        return {"out": a.out, "sections": rows, "reductions": doc["reductions"]}
+    sections = fd.load_sections(a.sections) if a.sections else []
+    sections += [fd.parse_section(t) for t in a.section]
+    if not sections:
+        raise InputError("no sections: give --sections FILE or --section NAME:TOP:BASE[:METHOD]")
+    log = fd.read_log(a.log, aliases=_aliases(a.alias))
+    rows = fd.reduce_sections(log, sections, a.baseline)
+    fd.write_field(rows, a.out, log)
+    for w in log.warnings:
+        print(f"pebbledem field: warning: {w}", file=sys.stderr)
+    return {"out": a.out, "sections": rows, "warnings": log.warnings}
+
+
+def _cmd_compare(a: argparse.Namespace) -> dict:
+    from . import field as fd
+    from .io import write_json
+
+    if a.field:
+        p = Path(a.field)
+        doc = json.loads((p / "sections.json" if p.is_dir() else p).read_text())
+        rows = doc["sections"]
+    else:
+        rows = fd.reference_table()
+    static = json.loads((Path(a.static) / "summary.json").read_text())
+    impact = json.loads((Path(a.impact) / "summary.json").read_text())
+    table = fd.compare(rows, a.test, a.against, static, impact)
+    write_json(Path(a.out) / "compare.json", {"rows": table})
+    return {"out": a.out, "rows": table}
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="pebbledem", description="Open, fast 2D bonded-particle DEM for rock cutting.")
     p.add_argument("--version", action="version", version=f"pebbledem {__version__}")
@@ -111,6 +170,35 @@ def _parser() -> argparse.ArgumentParser:
     u.add_argument("--out", required=True)
     u.add_argument("--quiet", action="store_true")
     u.set_defaults(func=_cmd_ucs)
+
+    c = sub.add_parser("calibrate", help="calibrate micro-parameters to lab UCS targets (writes a material TOML)")
+    c.add_argument("--target", required=True, help="sandstone|gravel (paper Table 1) or FILE.toml with a [target] table")
+    c.add_argument("--out", required=True)
+    c.add_argument("--trial-width", type=float, default=0.025, help="width of the trial samples, m (height 2x)")
+    c.add_argument("--full-width", type=float, default=0.05, help="width of the verification sample, m (height 2x)")
+    c.add_argument("--max-trials", type=int, default=12)
+    c.add_argument("--seed", type=int, default=1)
+    c.add_argument("--threads", type=int, default=2)
+    c.add_argument("--quiet", action="store_true")
+    c.set_defaults(func=_cmd_calibrate)
+
+    fl = sub.add_parser("field", help="drilling-log section statistics (paper Table 6, Fig. 19)")
+    fl.add_argument("log", nargs="?", default=None, help="LAS or CSV log; omit to use the paper's Table 6 reference")
+    fl.add_argument("--sections", default=None, help="sections file (TOML or CSV)")
+    fl.add_argument("--section", action="append", default=[], help="NAME:TOP:BASE[:METHOD] in metres (repeatable)")
+    fl.add_argument("--baseline", default=None, help="section the ROP enhancement is measured against (default: first)")
+    fl.add_argument("--alias", action="append", default=[], help="extra mnemonic, CURVE=NAME (e.g. wob=MYWOB)")
+    fl.add_argument("--out", required=True)
+    fl.set_defaults(func=_cmd_field)
+
+    cp = sub.add_parser("compare", help="field reductions beside simulated ones (T-1 against T-4)")
+    cp.add_argument("--field", default=None, help="a `pebbledem field` output folder or sections.json (default: Table 6)")
+    cp.add_argument("--test", default="composite-impactor")
+    cp.add_argument("--against", default="conventional")
+    cp.add_argument("--static", required=True, help="cutting output folder of the static case (e.g. T-1)")
+    cp.add_argument("--impact", required=True, help="cutting output folder of the impact case (e.g. T-4)")
+    cp.add_argument("--out", required=True)
+    cp.set_defaults(func=_cmd_compare)
 
     pn = sub.add_parser("panel", help="picture of samples at several gravel contents (paper Fig. 7)")
     pn.add_argument("--contents", type=float, nargs="+", default=[5, 15, 25, 35, 45], help="percent")

@@ -1,0 +1,211 @@
+"""Automatic calibration of micro-parameters to lab UCS targets (SPEC 6).
+
+The paper calibrates by trial and error; we automate it with a damped
+fixed-point iteration on the three near-proportional responses of a bonded-disk
+model, which converges in a handful of UCS runs where a generic optimiser needs
+dozens:
+
+- macro E scales with the moduli: ``E* ← E*·(E_target/E)`` and ``Ē* = E*``;
+- UCS scales with the bond strengths: ``σ̄_c, c̄ ← ·(UCS_target/UCS)`` (their
+  ratio kept, so the failure mode mix is kept);
+- ν rises with the stiffness ratio: ``κ* = κ̄*`` updated by a secant step on
+  ``ν(κ*)`` (bounded to [1, 6]).
+
+Trials run on a smaller sample (``trial_width × 2·trial_width``, same disk
+sizes), which is sound because E, UCS and ν of a bonded-disk sample converge
+with size once it is some 40 disks wide; the final parameters are verified on
+the full-size sample and the verified values are what is reported. Every trial
+is appended to ``history.json`` as it finishes (kept on failure too).
+
+A 2D bonded-disk model cannot reach every target: ν of random disk packings
+stays below about 0.2 at any κ*, so a ν target of 0.33 is reported as
+unreachable with the closest value found.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import time
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+from ._core import InputError
+from .io import write_json
+from .materials import Material, dump_toml, resolve
+from .sample import SampleConfig, make_sample
+from .ucs import UcsConfig, run_ucs
+
+__all__ = ["Targets", "TARGETS", "load_targets", "calibrate"]
+
+
+@dataclass(frozen=True)
+class Targets:
+    """Lab targets (SI) and the material to start from."""
+
+    name: str
+    ucs_pa: float
+    youngs_modulus_pa: float
+    poisson_ratio: float
+    start: str  #: preset or FILE.toml[:NAME] to start from
+
+    def validate(self) -> None:
+        for k in ("ucs_pa", "youngs_modulus_pa"):
+            v = getattr(self, k)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise InputError(f"invalid target `{k}` = {v}: a finite number > 0")
+        if not (0 < self.poisson_ratio < 0.5):
+            raise InputError(f"invalid target `poisson_ratio` = {self.poisson_ratio}: a number in (0, 0.5)")
+
+
+#: Paper Table 1 (lab values).
+TARGETS = {
+    "sandstone": Targets("sandstone-calibrated", 33.10e6, 8.25e9, 0.33, "sandstone"),
+    "gravel": Targets("gravel-calibrated", 203.45e6, 70.47e9, 0.177, "gravel"),
+}
+
+
+def load_targets(spec: str) -> Targets:
+    """``sandstone``, ``gravel`` or a TOML file with a ``[target]`` table:
+    ``name``, ``ucs_mpa``, ``youngs_modulus_gpa``, ``poisson_ratio``, ``start``."""
+    if spec in TARGETS:
+        return TARGETS[spec]
+    p = Path(spec)
+    if not p.suffix == ".toml":
+        raise InputError(f"unknown calibration target `{spec}`: sandstone, gravel or FILE.toml")
+    try:
+        d = tomllib.loads(p.read_text(encoding="utf-8"))["target"]
+        t = Targets(
+            str(d.get("name", p.stem + "-calibrated")),
+            float(d["ucs_mpa"]) * 1e6,
+            float(d["youngs_modulus_gpa"]) * 1e9,
+            float(d["poisson_ratio"]),
+            str(d.get("start", "sandstone")),
+        )
+    except FileNotFoundError:
+        raise InputError(f"target file {p} does not exist") from None
+    except (KeyError, ValueError, TypeError, tomllib.TOMLDecodeError) as e:
+        raise InputError(f"target file {p}: needs [target] with ucs_mpa, youngs_modulus_gpa, poisson_ratio ({e})") from None
+    t.validate()
+    return t
+
+
+def _trial(mat: Material, width: float, seed: int, threads: int, velocity: float) -> dict:
+    sample = make_sample(SampleConfig(width=width, height=2 * width, seed=seed, threads=threads, matrix="sandstone"))
+    sample.materials = [mat, sample.materials[1]]
+    res = run_ucs(UcsConfig(width=width, height=2 * width, seed=seed, threads=threads, platen_velocity=velocity), sample=sample, progress=False)
+    return res.summary
+
+
+def calibrate(
+    target: Targets,
+    out: str | Path,
+    *,
+    trial_width: float = 0.025,
+    full_width: float = 0.05,
+    max_trials: int = 12,
+    tolerance: float = 0.02,
+    nu_tolerance: float = 0.03,
+    seed: int = 1,
+    threads: int = 2,
+    platen_velocity: float = 0.05,
+    progress: bool = True,
+) -> dict:
+    """Calibrates ``target.start`` to ``target``; writes ``out/history.json``,
+    ``out/<name>.toml`` and ``out/calibration.json``; returns the report."""
+    target.validate()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    mat = resolve(target.start).replace(name=target.name, source=f"calibrated to {target}")
+    history: list[dict] = []
+    t0 = time.perf_counter()
+    prev = None  # (kratio, nu) of the previous trial, for the ν secant
+
+    def record(kind: str, m: Material, s: dict) -> dict:
+        row = {
+            "trial": len(history),
+            "kind": kind,
+            "params": {k: m.to_core()[k] for k in ("emod", "pb_emod", "kratio", "pb_kratio", "pb_ten", "pb_coh")},
+            "ucs_pa": s["ucs_pa"],
+            "youngs_modulus_pa": s["youngs_modulus_pa"],
+            "poisson_ratio": s["poisson_ratio"],
+            "errors": {
+                "ucs": s["ucs_pa"] / target.ucs_pa - 1,
+                "youngs_modulus": s["youngs_modulus_pa"] / target.youngs_modulus_pa - 1,
+                "poisson_ratio": s["poisson_ratio"] - target.poisson_ratio,
+            },
+            "particles": s["particles"],
+            "wall_seconds": s["wall_seconds"],
+        }
+        history.append(row)
+        write_json(out / "history.json", {"target": dataclasses.asdict(target), "trials": history})
+        if progress:
+            e = row["errors"]
+            print(
+                f"calibrate {kind} {row['trial']:2d}: UCS {s['ucs_pa'] / 1e6:7.2f} MPa ({100 * e['ucs']:+6.2f}%)  "
+                f"E {s['youngs_modulus_pa'] / 1e9:6.2f} GPa ({100 * e['youngs_modulus']:+6.2f}%)  "
+                f"nu {s['poisson_ratio']:.3f} ({e['poisson_ratio']:+.3f})",
+                flush=True,
+            )
+        return row
+
+    converged = False
+    nu_reachable = True
+    for _ in range(max_trials):
+        s = _trial(mat, trial_width, seed, threads, platen_velocity)
+        row = record("trial", mat, s)
+        e = row["errors"]
+        nu_ok = abs(e["poisson_ratio"]) <= nu_tolerance
+        if abs(e["ucs"]) <= tolerance and abs(e["youngs_modulus"]) <= tolerance and (nu_ok or not nu_reachable):
+            converged = True
+            break
+        # ν update first (it shifts E a little), then the proportional updates.
+        k = mat.kratio
+        nu = s["poisson_ratio"]
+        if prev is not None and abs(nu - prev[1]) > 1e-4 and nu_reachable:
+            k_new = k + (target.poisson_ratio - nu) * (k - prev[0]) / (nu - prev[1])
+        else:
+            k_new = k * (1.0 + 2.0 * (target.poisson_ratio - nu))
+        k_new = min(max(k_new, 1.0), 6.0)
+        if k >= 6.0 and nu < target.poisson_ratio - nu_tolerance:
+            nu_reachable = False
+            k_new = k
+        prev = (k, nu)
+        ef = target.youngs_modulus_pa / s["youngs_modulus_pa"]
+        uf = target.ucs_pa / s["ucs_pa"]
+        mat = mat.replace(
+            emod=mat.emod * ef, pb_emod=mat.pb_emod * ef, kratio=k_new, pb_kratio=k_new,
+            pb_ten=mat.pb_ten * uf, pb_coh=mat.pb_coh * uf,
+        )
+    verify = _trial(mat, full_width, seed, threads, platen_velocity)
+    vrow = record("verify", mat, verify)
+    ve = vrow["errors"]
+    within = abs(ve["ucs"]) <= tolerance and abs(ve["youngs_modulus"]) <= tolerance
+    toml_path = out / f"{target.name}.toml"
+    toml_path.write_text(
+        f"# {target.name}: calibrated by `pebbledem calibrate` to UCS {target.ucs_pa / 1e6} MPa, "
+        f"E {target.youngs_modulus_pa / 1e9} GPa, nu {target.poisson_ratio}\n" + dump_toml({target.name: mat}),
+        encoding="utf-8",
+    )
+    report = {
+        "target": dataclasses.asdict(target),
+        "converged_on_trials": converged,
+        "verified_within_tolerance": within,
+        "tolerance": tolerance,
+        "nu_tolerance": nu_tolerance,
+        "poisson_ratio_reachable": nu_reachable and abs(ve["poisson_ratio"]) <= nu_tolerance,
+        "verified": {k: verify[k] for k in ("ucs_pa", "youngs_modulus_pa", "poisson_ratio", "particles")},
+        "verified_errors": ve,
+        "trials": len(history),
+        "material_toml": str(toml_path),
+        "wall_seconds": time.perf_counter() - t0,
+        "note": (
+            "2D bonded disks: nu stays well below 0.3 at any stiffness ratio; the closest value found is reported"
+            if not (nu_reachable and abs(ve["poisson_ratio"]) <= nu_tolerance)
+            else ""
+        ),
+    }
+    write_json(out / "calibration.json", report)
+    return report
