@@ -217,9 +217,9 @@ def read_csv(path: str | Path, aliases: dict[str, list[str]] | None = None, requ
     lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
     if len(lines) < 2:
         raise InputError(f"{path}: needs a header row and at least one data row")
-    rows = list(csv.reader(lines))
+    head = list(csv.reader(lines[:2]))
     names, uns = [], []
-    for h in rows[0]:
+    for h in head[0]:
         m = _HEADER.match(h)
         names.append(m.group(1).strip() if m else h.strip())
         uns.append((m.group(2) or "").strip() if m else "")
@@ -232,24 +232,34 @@ def read_csv(path: str | Path, aliases: dict[str, list[str]] | None = None, requ
         except ValueError:
             return cell.strip() == ""
 
-    if not all(numeric(c) for c in rows[1]):
-        uns = [c.strip() for c in rows[1]]
+    if not all(numeric(c) for c in head[1]):
+        uns = [c.strip() for c in head[1]]
         start = 2
     for k, n in enumerate(names):
         if units and n in units:
             uns[k] = units[n]
-    data = np.full((len(rows) - start, len(names)), np.nan)
-    for r, row in enumerate(rows[start:]):
-        if len(row) != len(names):
-            raise InputError(f"{path}: data row {r + 1} has {len(row)} fields, the header {len(names)}")
-        for c, cell in enumerate(row):
-            cell = cell.strip()
-            if cell == "":
-                continue
-            try:
-                data[r, c] = float(cell)
-            except ValueError:
-                raise InputError(f"{path}: data row {r + 1}, column `{names[c]}`: {cell!r} is not a number") from None
+    data = None
+    body = lines[start:]
+    try:
+        # Fast path (C parser); anything odd falls back to the checking loop below.
+        data = np.loadtxt(body, delimiter=",", ndmin=2, dtype=float)
+        if data.shape[1] != len(names):
+            data = None
+    except ValueError:
+        data = None
+    if data is None:
+        data = np.full((len(body), len(names)), np.nan)
+        for r, row in enumerate(csv.reader(body)):
+            if len(row) != len(names):
+                raise InputError(f"{path}: data row {r + 1} has {len(row)} fields, the header {len(names)}")
+            for c, cell in enumerate(row):
+                cell = cell.strip()
+                if cell == "":
+                    continue
+                try:
+                    data[r, c] = float(cell)
+                except ValueError:
+                    raise InputError(f"{path}: data row {r + 1}, column `{names[c]}`: {cell!r} is not a number") from None
     return _assemble(names, uns, data, str(path), None, aliases, required)
 
 

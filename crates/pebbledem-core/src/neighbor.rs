@@ -9,6 +9,13 @@
 /// Candidate pairs (i < j) with `|x_i − x_j| < R_i + R_j + skin`, as sorted
 /// keys `(i << 32) | j`.
 pub fn candidate_pairs(pos: &[[f64; 2]], radius: &[f64], skin: f64) -> Vec<u64> {
+    candidate_pairs_threads(pos, radius, skin, 1)
+}
+
+/// [`candidate_pairs`] with the scan split over `threads` contiguous ranges of
+/// i; the ranges are concatenated in order, so the result does not depend on
+/// the thread count.
+pub fn candidate_pairs_threads(pos: &[[f64; 2]], radius: &[f64], skin: f64, threads: usize) -> Vec<u64> {
     let n = pos.len();
     if n < 2 {
         return Vec::new();
@@ -52,33 +59,50 @@ pub fn candidate_pairs(pos: &[[f64; 2]], radius: &[f64], skin: f64) -> Vec<u64> 
         sorted[fill[c as usize] as usize] = i as u32;
         fill[c as usize] += 1;
     }
-    let mut keys = Vec::with_capacity(3 * n);
-    let mut mine: Vec<u32> = Vec::with_capacity(32);
-    for i in 0..n {
-        let c = cid[i] as usize;
-        let (cx, cy) = (c % nx, c / nx);
-        mine.clear();
-        let (pi, ri) = (pos[i], radius[i]);
-        for yy in cy.saturating_sub(1)..(cy + 2).min(ny) {
-            for xx in cx.saturating_sub(1)..(cx + 2).min(nx) {
-                let cc = yy * nx + xx;
-                for &j in &sorted[start[cc] as usize..start[cc + 1] as usize] {
-                    if j as usize <= i {
-                        continue;
-                    }
-                    let pj = pos[j as usize];
-                    let reach = ri + radius[j as usize] + skin;
-                    let (dx, dy) = (pj[0] - pi[0], pj[1] - pi[1]);
-                    if dx * dx + dy * dy < reach * reach {
-                        mine.push(j);
+    let scan = |range: std::ops::Range<usize>| -> Vec<u64> {
+        let mut keys = Vec::with_capacity(3 * range.len());
+        let mut mine: Vec<u32> = Vec::with_capacity(32);
+        for i in range {
+            let c = cid[i] as usize;
+            let (cx, cy) = (c % nx, c / nx);
+            mine.clear();
+            let (pi, ri) = (pos[i], radius[i]);
+            for yy in cy.saturating_sub(1)..(cy + 2).min(ny) {
+                for xx in cx.saturating_sub(1)..(cx + 2).min(nx) {
+                    let cc = yy * nx + xx;
+                    for &j in &sorted[start[cc] as usize..start[cc + 1] as usize] {
+                        if j as usize <= i {
+                            continue;
+                        }
+                        let pj = pos[j as usize];
+                        let reach = ri + radius[j as usize] + skin;
+                        let (dx, dy) = (pj[0] - pi[0], pj[1] - pi[1]);
+                        if dx * dx + dy * dy < reach * reach {
+                            mine.push(j);
+                        }
                     }
                 }
             }
+            mine.sort_unstable();
+            keys.extend(mine.iter().map(|&j| ((i as u64) << 32) | j as u64));
         }
-        mine.sort_unstable();
-        keys.extend(mine.iter().map(|&j| ((i as u64) << 32) | j as u64));
+        keys
+    };
+    let threads = threads.clamp(1, 64).min(n / 4096 + 1);
+    if threads == 1 {
+        return scan(0..n);
     }
-    keys
+    let parts: Vec<Vec<u64>> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads)
+            .map(|t| {
+                let r = crate::team::chunk(n, threads, t);
+                let scan = &scan;
+                s.spawn(move || scan(r))
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().expect("neighbour scan thread")).collect()
+    });
+    parts.concat()
 }
 
 #[cfg(test)]
@@ -114,5 +138,8 @@ mod tests {
         // A spread-out cloud exercises the cell-count cap.
         let far: Vec<[f64; 2]> = pos.iter().map(|p| [p[0] * 1e4, p[1]]).collect();
         assert_eq!(candidate_pairs(&far, &radius, 1e-4), brute(&far, &radius, 1e-4));
+        let big: Vec<[f64; 2]> = (0..20_000).map(|_| [rnd() * 0.2, rnd() * 0.1]).collect();
+        let rb: Vec<f64> = (0..20_000).map(|_| 3e-4 + 2e-4 * rnd()).collect();
+        assert_eq!(candidate_pairs_threads(&big, &rb, 1e-4, 2), candidate_pairs_threads(&big, &rb, 1e-4, 1));
     }
 }

@@ -8,7 +8,7 @@
 //!    `steps_per_stage` damped, frictionless DEM steps, then the packing
 //!    relaxes for `relax_steps`.
 //! 4. Floaters (fewer than 3 contacts) grow by 2% per round and the packing
-//!    relaxes again, for at most `floater_rounds` rounds.
+//!    relaxes `steps_per_stage` steps again, for at most `floater_rounds` rounds.
 //!
 //! A porosity well below the jamming porosity of frictionless disks (about
 //! 0.15 in 2D) leaves overlaps and an isotropic stress in the packing; the
@@ -46,7 +46,7 @@ pub struct PackParams {
     pub stages: u32,
     /// DEM steps after each growth stage. Default 150.
     pub steps_per_stage: u32,
-    /// DEM steps of the final relaxation. Default 800.
+    /// DEM steps of the final relaxation. Default 500.
     pub relax_steps: u32,
     /// Rounds of floater elimination. Default 6.
     pub floater_rounds: u32,
@@ -65,7 +65,7 @@ impl Default for PackParams {
             shrink: 0.6,
             stages: 10,
             steps_per_stage: 150,
-            relax_steps: 800,
+            relax_steps: 500,
             floater_rounds: 6,
         }
     }
@@ -206,7 +206,7 @@ pub fn pack(pp: &PackParams) -> Result<Packing> {
             }
         }
         sim.set_radii(&cur)?;
-        sim.run((pp.steps_per_stage * 2) as u64)?;
+        sim.run(pp.steps_per_stage as u64)?;
         floaters = count_floaters(&sim);
     }
     let coord = sim.coordination();

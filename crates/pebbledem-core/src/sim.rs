@@ -25,7 +25,7 @@ use crate::contact::{
 };
 use crate::error::{check_finite, check_non_negative, check_positive, check_range, Error, Result};
 use crate::material::MaterialTable;
-use crate::neighbor::candidate_pairs;
+use crate::neighbor::candidate_pairs_threads;
 use crate::team::{chunk, Shared, SpinBarrier};
 use crate::wall::{Wall, WallContact};
 
@@ -531,7 +531,7 @@ impl Simulation {
     fn rebuild_with(&mut self, reach: f64) -> Result<()> {
         self.rebuilds += 1;
         let n = self.pos.len();
-        let keys = candidate_pairs(&self.pos, &self.radius, reach.max(self.skin));
+        let keys = candidate_pairs_threads(&self.pos, &self.radius, reach.max(self.skin), self.params.threads);
         // Merge: keep history of surviving pairs, and bonded pairs even if far.
         let old = std::mem::take(&mut self.pairs);
         let mut merged = Vec::with_capacity(keys.len() + 16);

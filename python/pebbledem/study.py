@@ -1,0 +1,207 @@
+"""The gravel-content study (paper Fig. 8, Fig. 9): UCS tests from 0 to 45%
+gravel, several seeds each, run in parallel processes; mean and spread of E and
+peak strength against gravel content, set against the paper's trends.
+
+Paper trends (SPEC 6): E rises about linearly with gravel content (+87.86% from
+0 to 40%); the peak strength first falls slightly, then rises (+12.41% at 40%).
+
+Each case is recorded in ``DIR/cases/<P_g>_<seed>.json`` as it finishes; a
+rerun skips the cases already there.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import time
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ._core import InputError
+from .io import atomic_path, write_json
+from .progress import Progress
+
+__all__ = ["StudyConfig", "run_study", "PAPER_TRENDS"]
+
+PAPER_TRENDS = {"E_change_pct_at_40": 87.86, "peak_change_pct_at_40": 12.41}
+
+
+@dataclass
+class StudyConfig:
+    """Inputs of the gravel study (SI)."""
+
+    contents: list[float] = field(default_factory=lambda: [round(0.05 * k, 2) for k in range(10)])
+    seeds: list[int] = field(default_factory=lambda: [1, 2, 3])
+    width: float = 0.05
+    height: float = 0.10
+    material: str = "sandstone"
+    gravel_material: str = "gravel"
+    platen_velocity: float = 0.05
+    workers: int = 2
+
+    def validate(self) -> None:
+        if not self.contents or any(not (0 <= c <= 0.6) for c in self.contents):
+            raise InputError(f"invalid input `contents` = {self.contents}: fractions in [0, 0.6]")
+        if not self.seeds:
+            raise InputError("invalid input `seeds`: at least one seed")
+        if self.workers < 1:
+            raise InputError(f"invalid input `workers` = {self.workers}: at least 1")
+
+
+def _case(args: tuple) -> dict:
+    """One UCS test, in a worker process (1 thread each)."""
+    from .sample import SampleConfig, make_sample
+    from .ucs import UcsConfig, run_ucs
+
+    cfg_d, content, seed, out = args
+    cfg = StudyConfig(**cfg_d)
+    sample = make_sample(
+        SampleConfig(width=cfg.width, height=cfg.height, gravel=content, matrix=cfg.material, gravel_material=cfg.gravel_material, seed=seed, threads=1)
+    )
+    res = run_ucs(UcsConfig(width=cfg.width, height=cfg.height, seed=seed, threads=1, platen_velocity=cfg.platen_velocity), sample=sample, progress=False)
+    row = {"gravel": content, "seed": seed} | {k: res.summary[k] for k in (
+        "ucs_pa", "youngs_modulus_pa", "poisson_ratio", "cracks_tensile", "cracks_shear", "cracks_by_material",
+        "fragments", "particles", "gravel_fraction_polygons", "steps", "wall_seconds", "stopped_post_peak")}
+    row["curve"] = {"strain": res.strain[::5].tolist(), "stress": res.stress[::5].tolist()}
+    row["failure"] = {
+        "positions": res.final["positions"].tolist(), "radii": res.final["radii"].tolist(),
+        "material_ids": res.final["material_ids"].tolist(), "break_x": res.breaks["x"].tolist(),
+        "break_y": res.breaks["y"].tolist(), "break_mode": res.breaks["mode"].tolist(),
+    } if seed == cfg.seeds[0] else None
+    with atomic_path(Path(out) / "cases" / f"{content:.2f}_{seed}.json") as tmp:
+        tmp.write_text(json.dumps(row))
+    return row
+
+
+def run_study(cfg: StudyConfig, out: str | Path, executor: Executor | None = None, progress: bool = True) -> dict:
+    """Runs (or completes) the study into ``out``; returns the summary."""
+    cfg.validate()
+    out = Path(out)
+    (out / "cases").mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    todo, rows = [], []
+    for c in cfg.contents:
+        for s in cfg.seeds:
+            p = out / "cases" / f"{c:.2f}_{s}.json"
+            if p.exists():
+                try:
+                    rows.append(json.loads(p.read_text()))
+                    continue
+                except json.JSONDecodeError:
+                    pass
+            todo.append((dataclasses.asdict(cfg), c, s, str(out)))
+    bar = Progress(len(todo) or 1, "gravel study", enabled=progress)
+    failed = []
+    own = executor is None
+    ex = executor or ProcessPoolExecutor(max_workers=min(cfg.workers, os.cpu_count() or 1))
+    try:
+        futs = {ex.submit(_case, a): a for a in todo}
+        for k, f in enumerate(as_completed(futs), 1):
+            a = futs[f]
+            try:
+                rows.append(f.result())
+            except Exception as e:  # a failed case is recorded; the others go on
+                failed.append({"gravel": a[1], "seed": a[2], "error": f"{type(e).__name__}: {e}"})
+            bar.update(k, f"{k}/{len(todo)} cases")
+    finally:
+        if own:
+            ex.shutdown()
+    bar.close()
+    summary = _summarise(rows, cfg)
+    summary["failed"] = failed
+    summary["wall_seconds"] = time.perf_counter() - t0
+    write_json(out / "study.json", {k: v for k, v in summary.items()})
+    _figures(rows, summary, out)
+    return summary
+
+
+def _summarise(rows: list[dict], cfg: StudyConfig) -> dict:
+    table = []
+    for c in sorted({r["gravel"] for r in rows}):
+        rs = [r for r in rows if r["gravel"] == c]
+        e = np.array([r["youngs_modulus_pa"] for r in rs])
+        u = np.array([r["ucs_pa"] for r in rs])
+        table.append({
+            "gravel": c, "seeds": len(rs),
+            "gravel_fraction_polygons_mean": float(np.mean([r["gravel_fraction_polygons"] for r in rs])),
+            "E_mean_pa": float(e.mean()), "E_std_pa": float(e.std(ddof=1)) if len(e) > 1 else 0.0,
+            "ucs_mean_pa": float(u.mean()), "ucs_std_pa": float(u.std(ddof=1)) if len(u) > 1 else 0.0,
+            "cracks_mean": float(np.mean([r["cracks_tensile"] + r["cracks_shear"] for r in rs])),
+        })
+    by = {round(t["gravel"], 2): t for t in table}
+    trends: dict = {"paper": PAPER_TRENDS}
+    if 0.0 in by and 0.4 in by:
+        e0, e40 = by[0.0]["E_mean_pa"], by[0.4]["E_mean_pa"]
+        u0, u40 = by[0.0]["ucs_mean_pa"], by[0.4]["ucs_mean_pa"]
+        trends["E_change_pct_at_40"] = 100 * (e40 / e0 - 1)
+        trends["peak_change_pct_at_40"] = 100 * (u40 / u0 - 1)
+        xs = np.array([t["gravel"] for t in table])
+        es = np.array([t["E_mean_pa"] for t in table])
+        fit = np.polyfit(xs, es, 1)
+        resid = es - np.polyval(fit, xs)
+        trends["E_linear_fit_r2"] = float(1 - resid.var() / es.var()) if es.var() > 0 else 1.0
+        mids = [t["ucs_mean_pa"] for t in table if 0 < t["gravel"] < 0.4]
+        trends["peak_dips_before_rising"] = bool(mids and min(mids) < u0 and u40 > min(mids))
+        trends["verdict_E"] = "reproduced" if trends["E_change_pct_at_40"] > 0 and trends["E_linear_fit_r2"] > 0.8 else "not reproduced"
+        trends["verdict_peak"] = (
+            "reproduced" if trends["peak_dips_before_rising"] and trends["peak_change_pct_at_40"] > 0
+            else "partly" if trends["peak_change_pct_at_40"] > 0 or trends["peak_dips_before_rising"] else "not reproduced"
+        )
+    return {"config": dataclasses.asdict(cfg), "table": table, "trends": trends, "cases": len(rows)}
+
+
+def _figures(rows: list[dict], summary: dict, out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    table = summary["table"]
+    if not table:
+        return
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.8), dpi=150)
+    first = min(r["seed"] for r in rows)
+    for r in sorted((r for r in rows if r["seed"] == first), key=lambda r: r["gravel"]):
+        axes[0].plot(100 * np.array(r["curve"]["strain"]), np.array(r["curve"]["stress"]) / 1e6, label=f"{100 * r['gravel']:.0f}%", linewidth=0.9)
+    axes[0].set_xlabel("axial strain (%)")
+    axes[0].set_ylabel("axial stress (MPa)")
+    axes[0].legend(fontsize=6, ncol=2)
+    x = 100 * np.array([t["gravel"] for t in table])
+    axes[1].errorbar(x, [t["E_mean_pa"] / 1e9 for t in table], yerr=[t["E_std_pa"] / 1e9 for t in table], marker="o", capsize=3)
+    axes[1].set_xlabel("gravel content (%)")
+    axes[1].set_ylabel("E50 (GPa)")
+    axes[2].errorbar(x, [t["ucs_mean_pa"] / 1e6 for t in table], yerr=[t["ucs_std_pa"] / 1e6 for t in table], marker="s", capsize=3, color="C3")
+    axes[2].set_xlabel("gravel content (%)")
+    axes[2].set_ylabel("peak strength (MPa)")
+    fig.tight_layout()
+    with atomic_path(out / "fig8_gravel_study.png") as tmp:
+        fig.savefig(tmp, format="png")
+    plt.close(fig)
+    fails = sorted((r for r in rows if r.get("failure")), key=lambda r: r["gravel"])
+    if fails:
+        from matplotlib.collections import EllipseCollection
+
+        pick = fails[:: max(1, len(fails) // 5)][:5]
+        fig, axes = plt.subplots(1, len(pick), figsize=(2.2 * len(pick), 4.2), dpi=150, squeeze=False)
+        for ax, r in zip(axes[0], pick):
+            f = r["failure"]
+            pos, rad = np.array(f["positions"]), np.array(f["radii"])
+            col = np.where((np.array(f["material_ids"]) == 1)[:, None], [0.35, 0.33, 0.32], [0.93, 0.86, 0.70])
+            ax.add_collection(EllipseCollection(2 * rad, 2 * rad, np.zeros_like(rad), units="xy", offsets=pos, offset_transform=ax.transData, facecolors=col, edgecolors="none"))
+            m = np.array(f["break_mode"])
+            ax.plot(np.array(f["break_x"])[m == 0], np.array(f["break_y"])[m == 0], ".", color="#d62728", markersize=0.8)
+            ax.plot(np.array(f["break_x"])[m == 1], np.array(f["break_y"])[m == 1], ".", color="#1f5fbf", markersize=0.8)
+            ax.set_aspect("equal")
+            ax.set_xlim(pos[:, 0].min(), pos[:, 0].max())
+            ax.set_ylim(pos[:, 1].min(), pos[:, 1].max())
+            ax.set_xticks([])
+            ax.set_yticks([])
+            ax.set_title(f"{100 * r['gravel']:.0f}% gravel", fontsize=8)
+        fig.tight_layout()
+        with atomic_path(out / "fig9_failure.png") as tmp:
+            fig.savefig(tmp, format="png")
+        plt.close(fig)
