@@ -34,7 +34,10 @@ pytest: wheel
 	$(PYTHON) -m venv $(TESTVENV)
 	$(TESTVENV)/bin/pip install -q --upgrade pip
 	$(TESTVENV)/bin/pip install -q "$$(ls dist/pebbledem-*.whl)[test]"
-	$(TESTVENV)/bin/pytest
+	# Real public LAS files for the field-log tests: lasio's own examples
+	# (MIT), from its source distribution on PyPI.
+	$(TESTVENV)/bin/pip download -q --no-binary :all: --no-deps "lasio==0.31" -d $(TESTVENV)/lasio-sdist
+	PEBBLEDEM_LASIO_SDIST="$$(ls $(TESTVENV)/lasio-sdist/lasio-*.tar.gz)" $(TESTVENV)/bin/pytest
 
 test: cargo-test pytest
 

@@ -230,3 +230,48 @@ def test_compare_sets_field_beside_simulation(tmp_path):
     assert rows["std WOB / std thrust"]["simulated_pct"] == pytest.approx(-50.0)
     assert rows["CV of WOB / CV of thrust"]["simulated_pct"] == pytest.approx(100 * ((20 / 80) / (40 / 100) - 1))
     assert rows["MSE"]["simulated_pct"] == pytest.approx(-20.0)
+
+
+@pytest.fixture(scope="module")
+def lasio_examples(tmp_path_factory):
+    """lasio's example LAS files, from its source distribution (see the Makefile)."""
+    import os
+    import tarfile
+
+    sdist = os.environ.get("PEBBLEDEM_LASIO_SDIST")
+    if not sdist:
+        pytest.skip("PEBBLEDEM_LASIO_SDIST not set (make pytest sets it)")
+    d = tmp_path_factory.mktemp("lasio")
+    with tarfile.open(sdist) as t:
+        members = [m for m in t.getmembers() if "/tests/examples/" in m.name and m.name.lower().endswith(".las")]
+        assert members, f"{sdist} holds no example LAS files"
+        t.extractall(d, members=members, filter="data")
+    return next(d.glob("lasio-*")) / "tests" / "examples"
+
+
+def test_real_las_with_rop_only(lasio_examples):
+    # issue83.las: depth in F(eet), ROP in Ft/Hr, no WOB curve.
+    p = lasio_examples / "issue83.las"
+    with pytest.raises(pd.InputError, match="no wob curve"):
+        fd.read_las(p)
+    log = fd.read_las(p, required=("rop",))
+    assert log.units_in["depth"] == "F" and log.units_in["rop"] == "Ft/Hr"
+    raw = lasio.read(str(p))
+    np.testing.assert_allclose(np.sort(log.depth), np.sort(raw["DEPTH"] * FT))
+
+
+def test_real_las3_drilling_file_names_the_missing_curve(lasio_examples):
+    # sample_3.0.las keeps WOB in a ~Drilling_Data section, which lasio does not read.
+    with pytest.raises(pd.InputError, match="no wob curve"):
+        fd.read_las(lasio_examples / "3.0" / "sample_3.0.las")
+
+
+def test_every_real_example_gives_a_log_or_a_clear_error(lasio_examples):
+    n = 0
+    for p in sorted(lasio_examples.rglob("*.las")):
+        n += 1
+        try:
+            fd.read_las(p, required=())
+        except pd.InputError as e:
+            assert str(p.name) in str(e) or "curve" in str(e) or "LAS" in str(e)
+    assert n > 50

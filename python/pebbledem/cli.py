@@ -123,6 +123,17 @@ def _cmd_compare(a: argparse.Namespace) -> dict:
     return {"out": a.out, "rows": table}
 
 
+def _cmd_study(a: argparse.Namespace) -> dict:
+    from .study import StudyConfig, run_study
+
+    cfg = StudyConfig(
+        contents=[c / 100 for c in a.contents], seeds=a.seeds, width=a.width, height=a.height,
+        platen_velocity=a.platen_velocity, workers=a.workers,
+    )
+    s = run_study(cfg, a.out, progress=not a.quiet)
+    return {"out": a.out, "table": s["table"], "trends": s["trends"], "failed": s["failed"], "wall_seconds": s["wall_seconds"]}
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="pebbledem", description="Open, fast 2D bonded-particle DEM for rock cutting.")
     p.add_argument("--version", action="version", version=f"pebbledem {__version__}")
@@ -199,6 +210,17 @@ def _parser() -> argparse.ArgumentParser:
     cp.add_argument("--impact", required=True, help="cutting output folder of the impact case (e.g. T-4)")
     cp.add_argument("--out", required=True)
     cp.set_defaults(func=_cmd_compare)
+
+    st = sub.add_parser("study", help="gravel-content study: UCS from 0 to 45%% gravel, several seeds (Fig. 8, 9)")
+    st.add_argument("--contents", type=float, nargs="+", default=[5 * k for k in range(10)], help="percent")
+    st.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    st.add_argument("--width", type=float, default=0.05)
+    st.add_argument("--height", type=float, default=0.1)
+    st.add_argument("--platen-velocity", type=float, default=0.05)
+    st.add_argument("--workers", type=int, default=2, help="parallel processes (1 thread each)")
+    st.add_argument("--out", required=True)
+    st.add_argument("--quiet", action="store_true")
+    st.set_defaults(func=_cmd_study)
 
     pn = sub.add_parser("panel", help="picture of samples at several gravel contents (paper Fig. 7)")
     pn.add_argument("--contents", type=float, nargs="+", default=[5, 15, 25, 35, 45], help="percent")

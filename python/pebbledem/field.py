@@ -183,21 +183,28 @@ def read_las(path: str | Path, aliases: dict[str, list[str]] | None = None, requ
         raise InputError(f"log file {path} does not exist") from None
     except Exception as e:  # lasio raises many kinds on bad files
         raise InputError(f"{path}: not a readable LAS file ({type(e).__name__}: {e})") from None
-    names = [c.mnemonic for c in las.curves]
-    units = [c.unit for c in las.curves]
+    names, units, cols, skipped = [], [], [], []
+    for c in las.curves:
+        try:
+            cols.append(np.asarray(c.data, dtype=float))
+        except (ValueError, TypeError):
+            skipped.append(c.mnemonic)  # text curves (lithology, ...) are not drilling data
+            continue
+        names.append(c.mnemonic)
+        units.append(c.unit)
     if not names:
-        raise InputError(f"{path}: the LAS file has no curves")
-    try:
-        data = np.column_stack([np.asarray(c.data, dtype=float) for c in las.curves])
-    except (ValueError, TypeError) as e:
-        raise InputError(f"{path}: curve data are not numeric ({e})") from None
+        raise InputError(f"{path}: the LAS file has no numeric curves")
+    data = np.column_stack(cols)
     null = None
     if "NULL" in las.well:
         try:
             null = float(las.well["NULL"].value)
         except (TypeError, ValueError):
             null = None
-    return _assemble(names, units, data, str(path), null, aliases, required)
+    log = _assemble(names, units, data, str(path), null, aliases, required)
+    if skipped:
+        log.warnings.append(f"non-numeric curves skipped: {skipped}")
+    return log
 
 
 _HEADER = re.compile(r"^\s*([^\[\(]+?)\s*(?:[\[\(]\s*([^\]\)]*)\s*[\]\)])?\s*$")
