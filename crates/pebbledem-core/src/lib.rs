@@ -17,6 +17,7 @@
 
 pub mod bench;
 pub mod contact;
+pub mod drive;
 pub mod error;
 pub mod material;
 pub mod neighbor;

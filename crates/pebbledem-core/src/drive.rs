@@ -1,0 +1,280 @@
+//! The horizontal drive chain of a PDC cutter (paper Fig. 10, Eq. 11, SPEC 7)
+//! and the composite impact load (Eq. 13).
+//!
+//! A driving point moves at `v_t`; a spring `k_hp` and damper `c_hp` connect
+//! it to a lumped mass `M_eq`; a spring `k_hb` and damper `c_hb` connect the
+//! mass to the cutter of mass `m`. The state is
+//! `z = [u_1, v_m, u_2, v_c, x_c]` with the spring stretches
+//! `u_1 = x_p − x_m`, `u_2 = x_m − x_c` (from the initial, unstretched
+//! configuration: the springs' rest lengths x_kp = x_kb = 10 m only shift the
+//! origin). Stretches, not positions, are integrated, so that a stretch of a
+//! micrometre is never the difference of two positions of 0.16 m:
+//!
+//! ```text
+//! u̇_1 = v_t − v_m
+//! M v̇_m = k_hp u_1 + c_hp (v_t − v_m) − k_hb u_2 − c_hb (v_m − v_c)
+//! u̇_2 = v_m − v_c
+//! m v̇_c = k_hb u_2 + c_hb (v_m − v_c) + F
+//! ẋ_c = v_c
+//! ```
+//!
+//! where `F` is the horizontal force of the rock and the impact on the cutter.
+//! The paper's c_hb = 5e7 N·s/m on a sub-kilogram cutter makes `c_hb·Δt/m`
+//! of order 10 at DEM time steps, far past the explicit limit of 2. We
+//! integrate the chain **exactly** for a force held constant over the step:
+//! `z(t+Δt) = Φ z(t) + Γ_v v_t + Γ_F F` with `Φ = e^{AΔt}` and the Γ's from
+//! the exponential of the augmented matrix `[[A, B], [0, 0]]`. A damped
+//! linear system's exact propagator has spectral radius below one for any
+//! Δt, so the update is stable at any parameters (tested at Table 3's).
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::error::{check_non_negative, check_positive, Result};
+
+/// Drive-chain parameters (SI).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriveParams {
+    /// Driving-point velocity v_t (m/s).
+    pub v_t: f64,
+    /// Spring driving point – mass (N/m).
+    pub k_hp: f64,
+    /// Damper driving point – mass (N·s/m).
+    pub c_hp: f64,
+    /// Lumped mass M_eq (kg).
+    pub m_eq: f64,
+    /// Spring mass – cutter (N/m).
+    pub k_hb: f64,
+    /// Damper mass – cutter (N·s/m).
+    pub c_hb: f64,
+    /// Cutter mass m_pdc (kg).
+    pub m_pdc: f64,
+}
+
+impl DriveParams {
+    /// Paper Table 3 as read in SPEC 7: k_hb = 1e9 N/m, c_hp = 5e4 N·s/m,
+    /// α = m/M_eq = 0.005, β = k_hp/k_hb = 0.01, γ = c_hp/c_hb = 0.001.
+    pub fn table3(m_pdc: f64, v_t: f64) -> Self {
+        let k_hb = 1e9;
+        let c_hp = 5e4;
+        DriveParams { v_t, k_hp: 0.01 * k_hb, c_hp, m_eq: m_pdc / 0.005, k_hb, c_hb: c_hp / 0.001, m_pdc }
+    }
+
+    /// Validates every field.
+    pub fn validate(&self) -> Result<()> {
+        crate::error::check_finite("drive.v_t", self.v_t)?;
+        check_non_negative("drive.k_hp", self.k_hp)?;
+        check_non_negative("drive.c_hp", self.c_hp)?;
+        check_positive("drive.m_eq", self.m_eq)?;
+        check_non_negative("drive.k_hb", self.k_hb)?;
+        check_non_negative("drive.c_hb", self.c_hb)?;
+        check_positive("drive.m_pdc", self.m_pdc)?;
+        Ok(())
+    }
+
+    fn a(&self) -> SMatrix<f64, 5, 5> {
+        let (m, mm) = (self.m_pdc, self.m_eq);
+        let mut a = SMatrix::<f64, 5, 5>::zeros();
+        a[(0, 1)] = -1.0;
+        a[(1, 0)] = self.k_hp / mm;
+        a[(1, 1)] = -(self.c_hp + self.c_hb) / mm;
+        a[(1, 2)] = -self.k_hb / mm;
+        a[(1, 3)] = self.c_hb / mm;
+        a[(2, 1)] = 1.0;
+        a[(2, 3)] = -1.0;
+        a[(3, 1)] = self.c_hb / m;
+        a[(3, 2)] = self.k_hb / m;
+        a[(3, 3)] = -self.c_hb / m;
+        a[(4, 3)] = 1.0;
+        a
+    }
+}
+
+/// The exact one-step propagator of the chain for a fixed Δt.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Drive {
+    /// Parameters.
+    pub params: DriveParams,
+    /// Time step the propagator was built for (s).
+    pub dt: f64,
+    phi: SMatrix<f64, 5, 5>,
+    gam_v: SVector<f64, 5>,
+    gam_f: SVector<f64, 5>,
+    /// State `[u_1, v_m, u_2, v_c, x_c]` (m, m/s, m, m/s, m).
+    pub z: SVector<f64, 5>,
+    /// Time since the start (s); the driving point is at `v_t·t`.
+    pub t: f64,
+}
+
+impl Drive {
+    /// Builds the propagator for step `dt`, starting at rest with every
+    /// spring unstretched.
+    pub fn new(params: DriveParams, dt: f64) -> Result<Self> {
+        params.validate()?;
+        check_positive("dt", dt)?;
+        let mut d = Drive {
+            params,
+            dt,
+            phi: SMatrix::identity(),
+            gam_v: SVector::zeros(),
+            gam_f: SVector::zeros(),
+            z: SVector::zeros(),
+            t: 0.0,
+        };
+        d.rebuild(dt);
+        Ok(d)
+    }
+
+    /// Recomputes the propagator for a new time step (state kept).
+    pub fn rebuild(&mut self, dt: f64) {
+        let a = self.params.a();
+        let mut aug = SMatrix::<f64, 7, 7>::zeros();
+        for r in 0..5 {
+            for c in 0..5 {
+                aug[(r, c)] = a[(r, c)] * dt;
+            }
+        }
+        // Input 0: v_t drives u_1' and the c_hp term of the mass.
+        aug[(0, 5)] = dt;
+        aug[(1, 5)] = self.params.c_hp / self.params.m_eq * dt;
+        // Input 1: a force F on the cutter.
+        aug[(3, 6)] = dt / self.params.m_pdc;
+        let e = aug.exp();
+        self.phi = e.fixed_view::<5, 5>(0, 0).into_owned();
+        self.gam_v = e.fixed_view::<5, 1>(0, 5).into_owned();
+        self.gam_f = e.fixed_view::<5, 1>(0, 6).into_owned();
+        self.dt = dt;
+    }
+
+    /// Advances one step with the horizontal force `f` on the cutter held
+    /// constant over it.
+    pub fn step(&mut self, f: f64) {
+        self.z = self.phi * self.z + self.gam_v * self.params.v_t + self.gam_f * f;
+        self.t += self.dt;
+    }
+
+    /// Driving-point position (m).
+    pub fn x_p(&self) -> f64 {
+        self.params.v_t * self.t
+    }
+    /// Mass position (m).
+    pub fn x_m(&self) -> f64 {
+        self.z[4] + self.z[2]
+    }
+    /// Mass velocity (m/s).
+    pub fn v_m(&self) -> f64 {
+        self.z[1]
+    }
+    /// Cutter displacement (m).
+    pub fn x_c(&self) -> f64 {
+        self.z[4]
+    }
+    /// Cutter velocity (m/s).
+    pub fn v_c(&self) -> f64 {
+        self.z[3]
+    }
+
+    /// Spectral radius of Φ (below 1: stable).
+    pub fn spectral_radius(&self) -> f64 {
+        self.phi.complex_eigenvalues().iter().map(|c| c.norm()).fold(0.0, f64::max)
+    }
+
+    /// Thrust of the mass unit on the cutter, `k_hb (x_m − x_c) + c_hb (v_m − v_c)` (N).
+    pub fn thrust(&self) -> f64 {
+        self.params.k_hb * self.z[2] + self.params.c_hb * (self.z[1] - self.z[3])
+    }
+}
+
+/// The composite impact load (Eq. 13): extra horizontal and vertical forces
+/// `(q·F_wob/2)(1 + sin 2πft)` with the same frequency and phase.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Impact {
+    /// Horizontal amplitude coefficient q_h (≥ 0).
+    pub q_h: f64,
+    /// Vertical amplitude coefficient q_v (≥ 0).
+    pub q_v: f64,
+    /// Frequency f (Hz).
+    pub freq: f64,
+    /// Weight on bit F_wob (N), pressing the cutter down.
+    pub f_wob: f64,
+}
+
+impl Impact {
+    /// `(extra x force, total downward force)` at time `t` (N).
+    pub fn at(&self, t: f64) -> (f64, f64) {
+        let s = 1.0 + (2.0 * std::f64::consts::PI * self.freq * t).sin();
+        (0.5 * self.q_h * self.f_wob * s, self.f_wob + 0.5 * self.q_v * self.f_wob * s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The chain alone, no rock, a constant resisting force −R on the cutter:
+    /// compare with the closed form of the linear system (eigen-decomposition
+    /// of the same ODE solved independently by an adaptive RK45 would be
+    /// circular; the steady state and energy balance are closed-form).
+    #[test]
+    fn steady_state_of_the_chain_under_a_known_resisting_force() {
+        let p = DriveParams::table3(0.41, 1.0);
+        let dt = 5e-8;
+        let mut d = Drive::new(p, dt).unwrap();
+        let r = 500.0;
+        // Long enough for the slow mode (ω = sqrt(k_hp/M) ≈ 110 rad/s, damped).
+        for _ in 0..(0.5 / dt) as usize {
+            d.step(-r);
+        }
+        // Steady sliding at v_t: both springs carry R plus the viscous terms.
+        let (vm, vc) = (d.v_m(), d.v_c());
+        assert!((vm - 1.0).abs() < 1e-7 && (vc - 1.0).abs() < 1e-7, "{vm} {vc}");
+        // k_hp (x_p − x_m) + c_hp (v_t − v_m) = R and k_hb (x_m − x_c) = R.
+        // 1e7 exact steps: rounding accumulates to a few 1e-9; tolerance 1e-7.
+        assert!(((p.k_hp * d.z[0]) / r - 1.0).abs() < 1e-7, "{}", p.k_hp * d.z[0]);
+        // The split between k_hb and c_hb = 5e7 amplifies a 1e-10 m/s velocity
+        // rounding; the thrust itself is exact to 1e-7.
+        assert!(((p.k_hb * d.z[2]) / r - 1.0).abs() < 1e-4);
+        // Positions: the cutter trails the driving point by both stretches.
+        assert!(((d.x_p() - d.x_c()) - (d.z[0] + d.z[2])).abs() < 1e-9);
+        assert!((d.thrust() / r - 1.0).abs() < 1e-7);
+    }
+
+    #[test]
+    fn stable_at_table3_where_explicit_is_not() {
+        let p = DriveParams::table3(0.41, 1.0);
+        for dt in [1e-8, 5e-8, 1e-6, 1e-4] {
+            let d = Drive::new(p, dt).unwrap();
+            assert!(d.spectral_radius() < 1.0 + 1e-12, "dt {dt}: {}", d.spectral_radius());
+        }
+        // Explicit Euler on the cutter's damper alone: |1 − c_hb·dt/m| > 1.
+        assert!((1.0f64 - p.c_hb * 5e-8 / p.m_pdc).abs() > 1.0);
+    }
+
+    #[test]
+    fn undamped_two_mass_oscillation_matches_closed_form() {
+        // No dampers, k_hp = 0: the mass and the cutter oscillate about their
+        // centre of mass with ω² = k (1/M + 1/m); start with v_c = 1, v_m = 0.
+        let p = DriveParams { v_t: 0.0, k_hp: 0.0, c_hp: 0.0, m_eq: 2.0, k_hb: 1e4, c_hb: 0.0, m_pdc: 0.5 };
+        let dt = 1e-4;
+        let mut d = Drive::new(p, dt).unwrap();
+        d.z[3] = 1.0;
+        let w = (p.k_hb * (1.0 / p.m_eq + 1.0 / p.m_pdc)).sqrt();
+        let vcm = p.m_pdc / (p.m_eq + p.m_pdc);
+        for n in 1..=2000 {
+            d.step(0.0);
+            let t = n as f64 * dt;
+            let vc = vcm + (1.0 - vcm) * (w * t).cos();
+            assert!((d.v_c() - vc).abs() < 1e-9, "t {t}: {} vs {vc}", d.v_c());
+        }
+    }
+
+    #[test]
+    fn impact_waveform_and_phase() {
+        let i = Impact { q_h: 0.4, q_v: 0.2, freq: 200.0, f_wob: 2000.0 };
+        let (x0, y0) = i.at(0.0);
+        assert!((x0 - 400.0).abs() < 1e-9 && (y0 - 2200.0).abs() < 1e-9);
+        let (xq, yq) = i.at(1.0 / 800.0); // a quarter period: sin = 1
+        assert!((xq - 800.0).abs() < 1e-9 && (yq - 2400.0).abs() < 1e-9);
+        let (x3, y3) = i.at(3.0 / 800.0); // three quarters: sin = −1
+        assert!(x3.abs() < 1e-9 && (y3 - 2000.0).abs() < 1e-9);
+    }
+}
