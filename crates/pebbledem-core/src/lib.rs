@@ -31,7 +31,7 @@ pub mod wall;
 pub use contact::{BreakEvent, BreakMode, Pair, PairOut, BOND_BROKEN, BOND_INTACT, BOND_NONE};
 pub use error::{Error, Result};
 pub use material::{ContactProps, Material, MaterialTable};
-pub use sim::{Params, Simulation};
+pub use sim::{Body, BodyMotion, Params, Simulation};
 pub use wall::{Wall, WallContact};
 
 /// Version of the engine, stored in every output file.

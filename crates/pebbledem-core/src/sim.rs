@@ -89,6 +89,40 @@ impl Params {
     }
 }
 
+/// How a rigid body moves.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BodyMotion {
+    /// Velocity prescribed (a scratch test at constant depth and speed).
+    Kinematic,
+    /// Newton's law under the rock's contact forces, the impact load and the
+    /// weight on bit; horizontally through the drive chain when one is given.
+    Dynamic,
+}
+
+/// A translation-only rigid body (its orientation is held) whose contact
+/// geometry is a closed polygon of walls: exact faces, with the disks' own
+/// contact law (the cutter of SPEC 4 and 7). The rock's contact forces on
+/// its walls are summed into the body's force each step.
+#[derive(Debug, Clone)]
+pub struct Body {
+    /// Indices of the walls that make up the body.
+    pub walls: Vec<usize>,
+    /// Mass (kg).
+    pub mass: f64,
+    /// Velocity (m/s).
+    pub vel: [f64; 2],
+    /// Displacement since the body was added (m).
+    pub disp: [f64; 2],
+    /// Force of the disks on the body in the last step (N).
+    pub contact_force: [f64; 2],
+    /// Motion law.
+    pub motion: BodyMotion,
+    /// Composite impact load and weight on bit (zero for none).
+    pub impact: crate::drive::Impact,
+    /// Horizontal drive chain (dynamic bodies); `None`: free in x.
+    pub drive: Option<crate::drive::Drive>,
+}
+
 /// A bonded-particle simulation.
 #[derive(Debug, Clone)]
 pub struct Simulation {
@@ -115,6 +149,7 @@ pub struct Simulation {
     adj_off: Vec<u32>,
     adj: Vec<u32>,
     walls: Vec<Wall>,
+    bodies: Vec<Body>,
     wcs: Vec<WallContact>,
     wc_off: Vec<u32>,
     // --- neighbour-list bookkeeping ---
@@ -205,6 +240,7 @@ impl Simulation {
             adj_off: vec![0; n + 1],
             adj: Vec::new(),
             walls: Vec::new(),
+            bodies: Vec::new(),
             wcs: Vec::new(),
             wc_off: vec![0; n + 1],
             wall_ref: Vec::new(),
@@ -254,7 +290,7 @@ impl Simulation {
             check_finite(format!("walls[{k}].{name}"), v)?;
         }
         check_non_negative(format!("walls[{k}].fric"), fric)?;
-        let w = Wall { a, b, vel, fric, force: [0.0; 2] };
+        let w = Wall { a, b, vel, fric, force: [0.0; 2], stribeck: None };
         if !(w.length() > 0.0) {
             return Err(Error::input(
                 format!("walls[{k}].length"),
@@ -271,8 +307,122 @@ impl Simulation {
         Ok(k)
     }
 
+    /// Adds a translation-only rigid body whose faces are the closed polygon
+    /// `vertices` (m, counter-clockwise), each face a wall with friction
+    /// `fric` (or Stribeck friction, see [`Wall::stribeck`]); returns its index.
+    pub fn add_body(
+        &mut self,
+        vertices: &[[f64; 2]],
+        mass: f64,
+        vel: [f64; 2],
+        fric: f64,
+        motion: BodyMotion,
+    ) -> Result<usize> {
+        if vertices.len() < 3 {
+            return Err(Error::input("body.vertices", vertices.len(), "at least 3 vertices (a closed polygon)"));
+        }
+        check_positive("body.mass", mass)?;
+        let first = self.walls.len();
+        let n = vertices.len();
+        let mut added = Vec::new();
+        for k in 0..n {
+            match self.add_wall(vertices[k], vertices[(k + 1) % n], vel, fric) {
+                Ok(w) => added.push(w),
+                Err(e) => {
+                    self.walls.truncate(first);
+                    self.wall_ref.truncate(first);
+                    return Err(e);
+                }
+            }
+        }
+        self.bodies.push(Body {
+            walls: added,
+            mass,
+            vel,
+            disp: [0.0; 2],
+            contact_force: [0.0; 2],
+            motion,
+            impact: crate::drive::Impact { q_h: 0.0, q_v: 0.0, freq: 0.0, f_wob: 0.0 },
+            drive: None,
+        });
+        Ok(self.bodies.len() - 1)
+    }
+
+    /// Sets the impact load and weight on bit of body `b`.
+    pub fn set_body_impact(&mut self, b: usize, impact: crate::drive::Impact) -> Result<()> {
+        self.check_body(b)?;
+        check_non_negative("impact.q_h", impact.q_h)?;
+        check_non_negative("impact.q_v", impact.q_v)?;
+        check_non_negative("impact.freq", impact.freq)?;
+        check_finite("impact.f_wob", impact.f_wob)?;
+        if impact.freq > 0.0 && impact.freq * self.dt > 0.05 {
+            return Err(Error::input(
+                "impact.freq",
+                impact.freq,
+                format!(
+                    "at most {:.4e} Hz: the time step {:.3e} s must resolve it with 20 steps a period",
+                    0.05 / self.dt,
+                    self.dt
+                ),
+            ));
+        }
+        self.bodies[b].impact = impact;
+        Ok(())
+    }
+
+    /// Attaches the horizontal drive chain to body `b` (its mass becomes the
+    /// chain's cutter mass).
+    pub fn set_body_drive(&mut self, b: usize, params: crate::drive::DriveParams) -> Result<()> {
+        self.check_body(b)?;
+        let mut p = params;
+        p.m_pdc = self.bodies[b].mass;
+        let mut d = crate::drive::Drive::new(p, self.dt)?;
+        d.z[3] = self.bodies[b].vel[0];
+        d.z[1] = self.bodies[b].vel[0];
+        self.bodies[b].drive = Some(d);
+        Ok(())
+    }
+
+    /// Sets the Stribeck friction law of every face of body `b`.
+    pub fn set_body_stribeck(&mut self, b: usize, mu_s: f64, mu_d: f64, v_r: f64) -> Result<()> {
+        self.check_body(b)?;
+        check_non_negative("stribeck.mu_s", mu_s)?;
+        check_non_negative("stribeck.mu_d", mu_d)?;
+        check_positive("stribeck.v_r", v_r)?;
+        for &w in &self.bodies[b].walls {
+            self.walls[w].stribeck = Some([mu_s, mu_d, v_r]);
+        }
+        Ok(())
+    }
+
+    /// Sets the velocity of body `b` (kinematic bodies keep it).
+    pub fn set_body_velocity(&mut self, b: usize, vel: [f64; 2]) -> Result<()> {
+        self.check_body(b)?;
+        check_finite("vel[0]", vel[0])?;
+        check_finite("vel[1]", vel[1])?;
+        self.bodies[b].vel = vel;
+        for &w in &self.bodies[b].walls {
+            self.walls[w].vel = vel;
+        }
+        Ok(())
+    }
+
+    fn check_body(&self, b: usize) -> Result<()> {
+        if b >= self.bodies.len() {
+            Err(Error::input("body", b, format!("a body index < {}", self.bodies.len())))
+        } else {
+            Ok(())
+        }
+    }
+
+    /// The rigid bodies.
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+
     /// Removes every wall (e.g. the packing vessel).
     pub fn clear_walls(&mut self) {
+        self.bodies.clear();
         self.walls.clear();
         self.wall_ref.clear();
         self.wcs.clear();
@@ -615,11 +765,24 @@ impl Simulation {
             Some(dt) if dt > self.stable_dt => Err(Error::UnstableTimeStep { dt, stable: self.stable_dt }),
             Some(dt) => {
                 self.dt = dt;
+                self.sync_drives();
                 Ok(())
             }
             None => {
                 self.dt = self.stable_dt;
+                self.sync_drives();
                 Ok(())
+            }
+        }
+    }
+
+    fn sync_drives(&mut self) {
+        let dt = self.dt;
+        for b in &mut self.bodies {
+            if let Some(d) = &mut b.drive {
+                if d.dt != dt {
+                    d.rebuild(dt);
+                }
             }
         }
     }
@@ -746,15 +909,19 @@ impl Simulation {
         // while the others already log step s + 1.
         let thread_breaks: [Vec<Mutex<Vec<BreakEvent>>>; 2] =
             [(0..nthr).map(|_| Mutex::new(Vec::new())).collect(), (0..nthr).map(|_| Mutex::new(Vec::new())).collect()];
-        // Wall travel since the last rebuild, known to every thread without
-        // waiting for thread 0 (walls keep their velocity within a segment).
+        // Wall travel since the last rebuild, double-buffered by step parity:
+        // thread 0 writes the travel after step k + 1 into slot (k + 1) & 1
+        // while the others read the travel after step k from slot k & 1, so
+        // every thread takes the same stop decision. The one-step lag is
+        // covered by a reserve of 10% of the skin.
         let wall0 = walls.iter().zip(wall_ref).map(|(w, r)| dist(w.a, *r)).fold(0.0, f64::max);
-        let wspeed = walls.iter().map(|w| w.vel[0].hypot(w.vel[1])).fold(0.0, f64::max);
+        let travel = [AtomicU64::new(wall0.to_bits()), AtomicU64::new(wall0.to_bits())];
         let must_stop = |done: u64| -> bool {
             let dmax = disp.iter().map(|d| f64::from_bits(d.load(Ordering::Relaxed))).fold(0.0, f64::max).sqrt();
-            let wmax = wall0 + wspeed * dt * done as f64;
-            done == max_steps || 2.0 * dmax > skin || dmax + wmax > skin
+            let wmax = f64::from_bits(travel[((done - 1) & 1) as usize].load(Ordering::Acquire));
+            done == max_steps || 2.0 * dmax > skin || dmax + wmax > 0.9 * skin
         };
+        let bodies = &mut self.bodies;
 
         // Pass 1: pair forces over a chunk (history in place, breaks logged).
         let pair_pass =
@@ -932,12 +1099,18 @@ impl Simulation {
                     wl.force[0] -= c.f[0];
                     wl.force[1] -= c.f[1];
                 }
-                for wl in walls.iter_mut() {
+                for b in bodies.iter_mut() {
+                    step_body(b, walls, *time_ctr, dt);
+                }
+                let mut wmax = 0.0f64;
+                for (wl, r) in walls.iter_mut().zip(wall_ref) {
                     for d in 0..2 {
                         wl.a[d] += wl.vel[d] * dt;
                         wl.b[d] += wl.vel[d] * dt;
                     }
+                    wmax = wmax.max(dist(wl.a, *r));
                 }
+                travel[((done + 1) & 1) as usize].store(wmax.to_bits(), Ordering::Release);
                 *step_ctr += 1;
                 *time_ctr += dt;
                 done += 1;
@@ -1255,7 +1428,11 @@ fn wall_kernel(
     let dv = [vel[k][0] - wall.vel[0], vel[k][1] - wall.vel[1]];
     let kin = Kin { g, vn: dv[0] * n[0] + dv[1] * n[1], vs: dv[0] * t[0] + dv[1] * t[1] - aj * omega[k] };
     let mut props = *mats.pair(mat[k], mat[k]);
-    props.fric = wall.fric;
+    props.fric = match wall.stribeck {
+        // Stribeck (paper Eq. 12): μ = μ_d + (μ_s − μ_d)·exp(−(|Δv|/V_r)²).
+        Some([mu_s, mu_d, v_r]) => mu_d + (mu_s - mu_d) * (-(kin.vs / v_r).powi(2)).exp(),
+        None => wall.fric,
+    };
     let kn = 2.0 * thick * props.emod;
     let mc = if inv_mass[k] > 0.0 { 1.0 / inv_mass[k] } else { 0.0 };
     let der = *mats.pair_derived(mat[k], mat[k]);
@@ -1263,6 +1440,43 @@ fn wall_kernel(
     c.lin_fn = lin_fn;
     c.f = [fnt * n[0] + fst * t[0], fnt * n[1] + fst * t[1]];
     c.t = -aj * fst;
+}
+
+/// Advances a rigid body by one step (serial phase, thread 0): sums the
+/// forces of the disks on its faces, applies the weight on bit and the impact
+/// load, integrates (drive chain exactly, the rest by the same central
+/// differences as the disks) and sets its faces' velocity to the step's mean
+/// velocity, so that the faces move by exactly the body's displacement.
+fn step_body(b: &mut Body, walls: &mut [Wall], time: f64, dt: f64) {
+    let mut f = [0.0; 2];
+    for &w in &b.walls {
+        f[0] += walls[w].force[0];
+        f[1] += walls[w].force[1];
+    }
+    b.contact_force = f;
+    let mut d = [b.vel[0] * dt, b.vel[1] * dt];
+    if b.motion == BodyMotion::Dynamic {
+        let (fx_imp, f_down) = b.impact.at(time);
+        b.vel[1] += (f[1] - f_down) / b.mass * dt;
+        d[1] = b.vel[1] * dt;
+        match &mut b.drive {
+            Some(dr) => {
+                let x0 = dr.x_c();
+                dr.step(f[0] + fx_imp);
+                d[0] = dr.x_c() - x0;
+                b.vel[0] = dr.v_c();
+            }
+            None => {
+                b.vel[0] += (f[0] + fx_imp) / b.mass * dt;
+                d[0] = b.vel[0] * dt;
+            }
+        }
+    }
+    b.disp[0] += d[0];
+    b.disp[1] += d[1];
+    for &w in &b.walls {
+        walls[w].vel = [d[0] / dt, d[1] / dt];
+    }
 }
 
 /// Mode of a break, as a small integer for arrays (0 tension, 1 shear).

@@ -18,12 +18,15 @@ pub struct Wall {
     pub fric: f64,
     /// Measured force exerted **on the wall** by the disks in the last step (N).
     pub force: [f64; 2],
+    /// Stribeck friction `[μ_s, μ_d, V_r]` instead of `fric` (paper Eq. 12):
+    /// `μ = μ_d + (μ_s − μ_d)·exp(−(|Δv|/V_r)²)`, Δv the sliding speed.
+    pub stribeck: Option<[f64; 3]>,
 }
 
 impl Wall {
     /// A wall at rest, frictionless.
     pub fn new(a: [f64; 2], b: [f64; 2]) -> Self {
-        Wall { a, b, vel: [0.0; 2], fric: 0.0, force: [0.0; 2] }
+        Wall { a, b, vel: [0.0; 2], fric: 0.0, force: [0.0; 2], stribeck: None }
     }
 
     /// Closest point of the segment to `p` and the distance to it.

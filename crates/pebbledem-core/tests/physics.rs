@@ -353,3 +353,79 @@ fn bad_inputs_are_refused_with_names() {
     let e = MaterialTable::new(vec![bad]).unwrap_err();
     assert!(e.to_string().contains("materials[0].kratio"), "{e}");
 }
+
+mod bodies {
+    use pebbledem_core::bench::bonded_packing;
+    use pebbledem_core::drive::{DriveParams, Impact};
+    use pebbledem_core::BodyMotion;
+
+    fn block() -> pebbledem_core::Simulation {
+        let mut sim = bonded_packing(1200, 2, 5).unwrap();
+        // Clamp the bottom row.
+        let ymin = sim.positions().iter().map(|p| p[1]).fold(f64::INFINITY, f64::min);
+        let base: Vec<usize> = (0..sim.len()).filter(|&k| sim.positions()[k][1] < ymin + 1e-3).collect();
+        for k in base {
+            sim.set_fixed(k, true).unwrap();
+        }
+        sim
+    }
+
+    fn top_and_span(sim: &pebbledem_core::Simulation) -> (f64, f64, f64) {
+        let top = sim.positions().iter().zip(sim.radii()).map(|(p, r)| p[1] + r).fold(f64::MIN, f64::max);
+        let x0 = sim.positions().iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
+        let x1 = sim.positions().iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max);
+        (top, x0, x1)
+    }
+
+    #[test]
+    fn pushed_cutter_feels_the_sum_of_its_contacts() {
+        // Newton's third law across the body: the body's force equals minus
+        // the sum of the forces its faces put on the disks (to rounding).
+        let mut sim = block();
+        let (top, x0, _) = top_and_span(&sim);
+        let verts = [
+            [x0 - 3.6e-3, top - 1e-3],
+            [x0 - 0.6e-3, top - 1e-3],
+            [x0 - 0.6e-3, top + 4e-3],
+            [x0 - 3.6e-3, top + 4e-3],
+        ];
+        let b = sim.add_body(&verts, 0.4, [1.0, 0.0], 0.5, BodyMotion::Kinematic).unwrap();
+        sim.run(8000).unwrap();
+        let body = &sim.bodies()[b];
+        let walls = &body.walls;
+        let mut on_disks = [0.0; 2];
+        for c in sim.wall_contacts() {
+            if walls.contains(&(c.w as usize)) {
+                on_disks[0] += c.f[0];
+                on_disks[1] += c.f[1];
+            }
+        }
+        let f = body.contact_force;
+        assert!(f[0] < -1.0, "the rock resists the cut: {f:?}");
+        assert!((f[0] + on_disks[0]).abs() < 1e-9 * f[0].abs() && (f[1] + on_disks[1]).abs() < 1e-9 * f[0].abs());
+        assert!((body.disp[0] - 8000.0 * sim.dt()).abs() < 1e-12, "kinematic body moves at its speed");
+        assert!(!sim.breaks().is_empty(), "cutting breaks bonds");
+    }
+
+    #[test]
+    fn weighted_cutter_settles_on_the_rock_with_reaction_equal_to_wob() {
+        // Static equilibrium of a dynamic body: the rock's vertical reaction
+        // balances the weight on bit within 1% once settled (damped bed).
+        let mut sim = block();
+        let (top, x0, x1) = top_and_span(&sim);
+        let xm = 0.5 * (x0 + x1);
+        let verts =
+            [[xm - 3e-3, top + 1e-5], [xm + 3e-3, top + 1e-5], [xm + 3e-3, top + 3e-3], [xm - 3e-3, top + 3e-3]];
+        let b = sim.add_body(&verts, 0.05, [0.0, 0.0], 0.5, BodyMotion::Dynamic).unwrap();
+        let wob = 2000.0;
+        sim.set_body_impact(b, Impact { q_h: 0.0, q_v: 0.0, freq: 0.0, f_wob: wob }).unwrap();
+        // The drive chain with v_t = 0 holds x.
+        sim.set_body_drive(b, DriveParams::table3(0.05, 0.0)).unwrap();
+        let mut fy = 0.0;
+        for _ in 0..40 {
+            sim.run(1000).unwrap();
+            fy = sim.bodies()[b].contact_force[1];
+        }
+        assert!((fy / wob - 1.0).abs() < 0.01, "reaction {fy} vs WOB {wob}");
+    }
+}
