@@ -134,6 +134,34 @@ def _cmd_study(a: argparse.Namespace) -> dict:
     return {"out": a.out, "table": s["table"], "trends": s["trends"], "failed": s["failed"], "wall_seconds": s["wall_seconds"]}
 
 
+QUICK = {"rock_width": 0.06, "rock_height": 0.02, "cut_length": 0.03}
+
+
+def _cmd_cut(a: argparse.Namespace) -> dict:
+    import dataclasses
+
+    from .cutting import CutConfig, load_case, run_cut
+
+    fields: dict = {}
+    if a.case:
+        fields |= load_case(a.case)
+    if a.quick:
+        fields |= QUICK
+    for flag, key in (("q_h", "q_h"), ("q_v", "q_v"), ("freq", "freq"), ("wob", "f_wob"), ("cut_length", "cut_length"),
+                      ("thickness", "thickness"), ("mass_scaling", "mass_scaling"), ("gravel", "gravel"), ("seed", "seed"),
+                      ("threads", "threads"), ("depth_of_cut", "depth_of_cut")):
+        v = getattr(a, flag)
+        if v is not None:
+            fields[key] = v
+    if a.kinematic:
+        fields["kinematic"] = True
+    if "name" not in fields:
+        fields["name"] = f"q_h={fields.get('q_h', 0)} q_v={fields.get('q_v', 0)}"
+    known = {f.name for f in dataclasses.fields(CutConfig)}
+    cfg = CutConfig(**{k: v for k, v in fields.items() if k in known})
+    return run_cut(cfg, out=a.out, progress=not a.quiet) | {"out": a.out}
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="pebbledem", description="Open, fast 2D bonded-particle DEM for rock cutting.")
     p.add_argument("--version", action="version", version=f"pebbledem {__version__}")
@@ -221,6 +249,25 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument("--out", required=True)
     st.add_argument("--quiet", action="store_true")
     st.set_defaults(func=_cmd_study)
+
+    ct = sub.add_parser("cut", help="PDC cutting under a spring-mass drive and composite impact (paper Fig. 13-16)")
+    ct.add_argument("--case", default=None, help="T-1|T-2|T-3|T-4 or FILE.toml of CutConfig fields")
+    ct.add_argument("--quick", action="store_true", help="60 x 20 mm rock, 30 mm of cut (under 2 minutes)")
+    ct.add_argument("--q-h", type=float, default=None, help="horizontal impact amplitude coefficient (0.4 = 40%%)")
+    ct.add_argument("--q-v", type=float, default=None, help="vertical impact amplitude coefficient")
+    ct.add_argument("--freq", type=float, default=None, help="impact frequency, Hz (default 200)")
+    ct.add_argument("--wob", type=float, default=None, help="weight on bit, N (default 2000)")
+    ct.add_argument("--cut-length", type=float, default=None, help="m (default 0.16)")
+    ct.add_argument("--depth-of-cut", type=float, default=None, help="initial depth of cut, m (default 0.001)")
+    ct.add_argument("--thickness", type=float, default=None, help="out-of-plane thickness t, m (default 1)")
+    ct.add_argument("--mass-scaling", type=float, default=None, help="rock density factor (default 100)")
+    ct.add_argument("--gravel", type=float, default=None, help="gravel content of the rock (default 0.4)")
+    ct.add_argument("--kinematic", action="store_true", help="scratch test: constant speed v_t and depth")
+    ct.add_argument("--seed", type=int, default=None)
+    ct.add_argument("--threads", type=int, default=None)
+    ct.add_argument("--out", required=True)
+    ct.add_argument("--quiet", action="store_true")
+    ct.set_defaults(func=_cmd_cut)
 
     pn = sub.add_parser("panel", help="picture of samples at several gravel contents (paper Fig. 7)")
     pn.add_argument("--contents", type=float, nargs="+", default=[5, 15, 25, 35, 45], help="percent")

@@ -108,6 +108,73 @@ impl Simulation {
         self.inner.add_wall([a.0, a.1], [b.0, b.1], [velocity.0, velocity.1], friction).map_err(to_py)
     }
 
+    /// Adds a translation-only rigid body with polygon faces (vertices (K, 2),
+    /// m, counter-clockwise); `dynamic` False makes it kinematic (velocity held).
+    #[pyo3(signature = (vertices, mass, velocity=(0.0, 0.0), friction=0.0, dynamic=true))]
+    fn add_body(
+        &mut self,
+        vertices: &Bound<'_, PyAny>,
+        mass: f64,
+        velocity: (f64, f64),
+        friction: f64,
+        dynamic: bool,
+    ) -> PyResult<usize> {
+        let v = vec2(vertices, "vertices")?;
+        let motion = if dynamic { core::BodyMotion::Dynamic } else { core::BodyMotion::Kinematic };
+        self.inner.add_body(&v, mass, [velocity.0, velocity.1], friction, motion).map_err(to_py)
+    }
+
+    /// Weight on bit (N, downwards) and composite impact (q_h, q_v, freq Hz) of body `b`.
+    #[pyo3(signature = (body, f_wob, q_h=0.0, q_v=0.0, freq=0.0))]
+    fn set_body_impact(&mut self, body: usize, f_wob: f64, q_h: f64, q_v: f64, freq: f64) -> PyResult<()> {
+        self.inner.set_body_impact(body, core::drive::Impact { q_h, q_v, freq, f_wob }).map_err(to_py)
+    }
+
+    /// Horizontal drive chain of body `b` (SI; the body's mass is the cutter mass).
+    fn set_body_drive(
+        &mut self,
+        body: usize,
+        v_t: f64,
+        k_hp: f64,
+        c_hp: f64,
+        m_eq: f64,
+        k_hb: f64,
+        c_hb: f64,
+    ) -> PyResult<()> {
+        let p = core::drive::DriveParams { v_t, k_hp, c_hp, m_eq, k_hb, c_hb, m_pdc: 1.0 };
+        self.inner.set_body_drive(body, p).map_err(to_py)
+    }
+
+    /// Stribeck friction on the faces of body `b`.
+    fn set_body_stribeck(&mut self, body: usize, mu_s: f64, mu_d: f64, v_r: f64) -> PyResult<()> {
+        self.inner.set_body_stribeck(body, mu_s, mu_d, v_r).map_err(to_py)
+    }
+
+    fn set_body_velocity(&mut self, body: usize, velocity: (f64, f64)) -> PyResult<()> {
+        self.inner.set_body_velocity(body, [velocity.0, velocity.1]).map_err(to_py)
+    }
+
+    /// State of body `b`: dict with velocity, displacement, contact_force
+    /// (force of the rock on the body) and, with a drive chain, x_p, x_m, v_m,
+    /// x_c, v_c, thrust (SI).
+    fn body_state<'py>(&self, py: Python<'py>, body: usize) -> PyResult<Bound<'py, PyDict>> {
+        let b = self.inner.bodies().get(body).ok_or_else(|| input(format!("`body` = {body}: no such body")))?;
+        let d = PyDict::new(py);
+        d.set_item("velocity", (b.vel[0], b.vel[1]))?;
+        d.set_item("displacement", (b.disp[0], b.disp[1]))?;
+        d.set_item("contact_force", (b.contact_force[0], b.contact_force[1]))?;
+        d.set_item("mass", b.mass)?;
+        if let Some(dr) = &b.drive {
+            d.set_item("x_p", dr.x_p())?;
+            d.set_item("x_m", dr.x_m())?;
+            d.set_item("v_m", dr.v_m())?;
+            d.set_item("x_c", dr.x_c())?;
+            d.set_item("v_c", dr.v_c())?;
+            d.set_item("thrust", dr.thrust())?;
+        }
+        Ok(d)
+    }
+
     fn clear_walls(&mut self) {
         self.inner.clear_walls();
     }

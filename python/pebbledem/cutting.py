@@ -1,0 +1,351 @@
+"""PDC cutting of a pebbled-sandstone rock under a spring–mass drive, Stribeck
+friction and composite impact loads (paper section 4, SPEC 7–8).
+
+The cutter is a rigid, translation-only polygon (16 mm × 8 mm, density
+3200 kg/m³, cutting face tilted back by the 15° back-rake angle) whose faces
+contact the disks with the disks' own linear law and Stribeck friction
+(Eq. 12). Horizontally it is pulled by the two-stage drive chain (driving
+point at v_t, k_hp/c_hp, M_eq, k_hb/c_hb, paper Table 3), integrated exactly
+(see ``pebbledem-core/src/drive.rs``); vertically it is pressed by the weight on
+bit; the composite impact (Eq. 13) adds ``(q·F_wob/2)(1 + sin 2πft)`` on both
+axes. Stick–slip thus comes from the drive's compliance, not from a prescribed
+cutter speed. A kinematic mode (constant speed and depth, a scratch test) is
+there too.
+
+Mass scaling multiplies the *rock's* particle densities (not the cutter's nor
+the chain's) to allow a larger time step; it is explicit (``mass_scaling``)
+and reported in every result.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import time
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import _core
+from ._core import InputError
+from .io import atomic_path, write_h5, write_json
+from .progress import Progress
+from .sample import GRAVEL, SampleConfig, make_sample
+from .ucs import fragments
+
+__all__ = ["CutConfig", "CASES", "run_cut", "stick_stats", "load_case"]
+
+#: The paper's test set (our reading of its text, SPEC 7).
+CASES = {
+    "T-1": {"q_h": 0.0, "q_v": 0.0},
+    "T-2": {"q_h": 0.0, "q_v": 0.4},
+    "T-3": {"q_h": 0.4, "q_v": 0.0},
+    "T-4": {"q_h": 0.4, "q_v": 0.4},
+}
+
+
+@dataclass
+class CutConfig:
+    """Inputs of a cutting run (SI)."""
+
+    q_h: float = 0.0  #: horizontal impact amplitude coefficient
+    q_v: float = 0.0  #: vertical impact amplitude coefficient
+    freq: float = 200.0  #: impact frequency (Hz)
+    f_wob: float = 2000.0  #: weight on bit (N); section 4.3 of the paper
+    v_t: float = 1.0  #: driving-point velocity (m/s)
+    cut_length: float = 0.16  #: horizontal cutter travel (m)
+    rock_width: float = 0.20
+    rock_height: float = 0.04
+    gravel: float = 0.4
+    rmin: float = 0.3e-3
+    rmax: float = 0.5e-3
+    depth_of_cut: float = 1e-3  #: initial depth of cut (m)
+    cutter_height: float = 0.016
+    cutter_thickness: float = 0.008
+    back_rake_deg: float = 15.0
+    cutter_density: float = 3200.0
+    mu_s: float = 0.82  #: Stribeck static coefficient
+    mu_d_ratio: float = 0.7  #: μ_d = ratio · μ_s
+    v_r: float = 0.2  #: Stribeck velocity (m/s)
+    k_hb: float = 1e9
+    c_hp: float = 5e4
+    alpha: float = 0.005  #: m_pdc / M_eq
+    beta: float = 0.01  #: k_hp / k_hb
+    gamma: float = 0.001  #: c_hp / c_hb
+    thickness: float = 1.0  #: out-of-plane thickness t (m), paper Eq. 10
+    local_damping: float = 0.05  #: small: cutting is dynamic
+    mass_scaling: float = 100.0  #: rock density factor (1 = none)
+    kinematic: bool = False  #: scratch test: constant v_t and depth
+    matrix: str = "sandstone"
+    gravel_material: str = "gravel"
+    seed: int = 1
+    threads: int = 2
+    record_every: float = 2e-5  #: s between time-series rows
+    stick_threshold: float = 0.05  #: stuck when |v| < threshold · v_t
+    name: str = "custom"
+
+    def validate(self) -> None:
+        def pos(k):
+            v = getattr(self, k)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise InputError(f"invalid input `{k}` = {v}: a finite number > 0")
+
+        for k in ("v_t", "cut_length", "rock_width", "rock_height", "rmin", "rmax", "depth_of_cut", "cutter_height",
+                  "cutter_thickness", "cutter_density", "v_r", "k_hb", "c_hp", "alpha", "beta", "gamma", "thickness",
+                  "mass_scaling", "record_every"):
+            pos(k)
+        for k in ("q_h", "q_v", "freq", "f_wob", "mu_s"):
+            v = getattr(self, k)
+            if not (math.isfinite(v) and v >= 0):
+                raise InputError(f"invalid input `{k}` = {v}: a finite number >= 0")
+        if not (0 < self.mu_d_ratio <= 1):
+            raise InputError(f"invalid input `mu_d_ratio` = {self.mu_d_ratio}: in (0, 1]")
+        if self.depth_of_cut >= self.rock_height:
+            raise InputError(f"invalid input `depth_of_cut` = {self.depth_of_cut} m: must be smaller than the rock height {self.rock_height} m")
+        if self.cut_length + self.cutter_thickness + 0.004 > self.rock_width:
+            raise InputError(
+                f"invalid input `cut_length` = {self.cut_length} m: the cutter must stay on the rock "
+                f"(at most {self.rock_width - self.cutter_thickness - 0.004:.4f} m for a {self.rock_width} m rock)"
+            )
+        if not (0 <= self.back_rake_deg < 60):
+            raise InputError(f"invalid input `back_rake_deg` = {self.back_rake_deg}: in [0, 60)")
+
+
+def load_case(spec: str) -> dict:
+    """A named case (T-1 … T-4) or a TOML file of CutConfig fields."""
+    if spec in CASES:
+        return dict(CASES[spec]) | {"name": spec}
+    p = Path(spec)
+    if p.suffix != ".toml":
+        raise InputError(f"unknown case `{spec}`: {sorted(CASES)} or FILE.toml")
+    try:
+        d = tomllib.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(f"case file {p} does not exist") from None
+    except tomllib.TOMLDecodeError as e:
+        raise InputError(f"case file {p} is not valid TOML: {e}") from None
+    known = {f.name for f in dataclasses.fields(CutConfig)}
+    bad = sorted(set(d) - known)
+    if bad:
+        raise InputError(f"case file {p}: unknown keys {bad}; allowed: {sorted(known)}")
+    return d | {"name": d.get("name", p.stem)}
+
+
+def stick_stats(v: np.ndarray, v_ref: float, threshold: float) -> tuple[float, int]:
+    """Fraction of samples with |v| < threshold·v_ref, and number of stick episodes."""
+    stuck = np.abs(v) < threshold * v_ref
+    episodes = int(np.sum(stuck[1:] & ~stuck[:-1]) + (1 if len(stuck) and stuck[0] else 0))
+    return float(stuck.mean()) if len(stuck) else 0.0, episodes
+
+
+def _cutter_vertices(cfg: CutConfig, x_face: float, y_tip: float) -> np.ndarray:
+    """Counter-clockwise rectangle: the cutting face leans back by the rake angle."""
+    a = math.radians(cfg.back_rake_deg)
+    h, w = cfg.cutter_height, cfg.cutter_thickness
+    up = np.array([-math.sin(a), math.cos(a)])  # along the face, leaning back (−x)
+    back = np.array([-math.cos(a), -math.sin(a)])  # into the cutter body
+    tip = np.array([x_face, y_tip])
+    return np.array([tip, tip + up * h, tip + up * h + back * w, tip + back * w])[::-1].copy()
+
+
+def run_cut(cfg: CutConfig, out: str | Path | None = None, progress: bool = True) -> dict:
+    """Runs one cutting case; writes results into ``out`` when given; returns the summary."""
+    cfg.validate()
+    t0 = time.perf_counter()
+    sample = make_sample(
+        SampleConfig(width=cfg.rock_width, height=cfg.rock_height, rmin=cfg.rmin, rmax=cfg.rmax, gravel=cfg.gravel,
+                     matrix=cfg.matrix, gravel_material=cfg.gravel_material, thickness=cfg.thickness, seed=cfg.seed, threads=cfg.threads)
+    )
+    sim = sample.to_simulation(local_damping=cfg.local_damping, density_scale=cfg.mass_scaling, threads=cfg.threads)
+    pos, rad = sim.positions(), sim.radii()
+    base = np.flatnonzero(pos[:, 1] - rad < 2 * cfg.rmax)
+    sim.set_fixed(base)
+    top = float((pos[:, 1] + rad).max())
+    left = float((pos[:, 0] - rad).min())
+    y_tip = top - cfg.depth_of_cut
+    verts = _cutter_vertices(cfg, left - 1e-5, y_tip)
+    verts[:, 0] -= verts[:, 0].max() - (left - 1e-5)  # whole cutter left of the rock
+    mass = cfg.cutter_density * cfg.cutter_height * cfg.cutter_thickness * cfg.thickness
+    m_eq = mass / cfg.alpha
+    k_hp = cfg.beta * cfg.k_hb
+    c_hb = cfg.c_hp / cfg.gamma
+    mu_d = cfg.mu_d_ratio * cfg.mu_s
+    if cfg.kinematic:
+        body = sim.add_body(verts, mass, velocity=(cfg.v_t, 0.0), friction=cfg.mu_s, dynamic=False)
+    else:
+        body = sim.add_body(verts, mass, velocity=(0.0, 0.0), friction=cfg.mu_s, dynamic=True)
+        sim.set_body_drive(body, cfg.v_t, k_hp, cfg.c_hp, m_eq, cfg.k_hb, c_hb)
+        sim.set_body_impact(body, cfg.f_wob, cfg.q_h, cfg.q_v, cfg.freq)
+    sim.set_body_stribeck(body, cfg.mu_s, mu_d, cfg.v_r)
+    dt = sim.dt
+    chunk = max(1, int(round(cfg.record_every / dt)))
+    t_end = cfg.cut_length / cfg.v_t * (1.0 if cfg.kinematic else 1.5)
+    max_steps = int(t_end / dt) + chunk
+    rows = []
+    bar = Progress(cfg.cut_length, f"cut {cfg.name}", enabled=progress)
+    done = 0
+    tip0 = verts[:, 1].min()
+    while done < max_steps:
+        sim.run(chunk)
+        done += chunk
+        st = sim.body_state(body)
+        x_c, y_c = st["displacement"]
+        rows.append([
+            sim.time, st.get("x_p", cfg.v_t * sim.time), st.get("x_m", x_c), st.get("v_m", cfg.v_t), x_c, y_c,
+            st["velocity"][0], st["velocity"][1], st.get("thrust", float("nan")), st["contact_force"][0],
+            st["contact_force"][1], top - (tip0 + y_c), float(len(sim.breaks()["step"])),
+        ])
+        bar.update(min(x_c, cfg.cut_length), f"t = {1e3 * sim.time:7.3f} ms  v_c = {st['velocity'][0]:6.3f} m/s  depth = {1e3 * (top - tip0 - y_c):6.3f} mm")
+        if x_c >= cfg.cut_length:
+            break
+    bar.close()
+    cols = ["time", "x_p", "x_m", "v_m", "x_c", "y_c", "v_cx", "v_cy", "thrust", "f_x", "f_y", "depth", "bonds_broken"]
+    ts = {c: np.array([r[k] for r in rows]) for k, c in enumerate(cols)}
+    summary = _summarise(cfg, sim, sample, ts, body)
+    summary["wall_seconds"] = time.perf_counter() - t0
+    if out is not None:
+        _write(cfg, out, sim, sample, ts, summary)
+    return summary
+
+
+def _summarise(cfg: CutConfig, sim, sample, ts: dict, body: int) -> dict:
+    n = len(ts["time"])
+    steady = ts["x_c"] >= 0.1 * min(cfg.cut_length, ts["x_c"].max()) if n else np.zeros(0, bool)
+    if steady.sum() < 3:
+        steady = np.ones(n, bool)
+    vcx, vm = ts["v_cx"][steady], ts["v_m"][steady]
+    frac_c, episodes = stick_stats(vcx, cfg.v_t, cfg.stick_threshold)
+    frac_m, _ = stick_stats(vm, cfg.v_t, cfg.stick_threshold)
+    vmean = float(vcx.mean())
+    # Work done on the rock: −∫ F_contact · v dt (F_contact is the rock's force on the cutter).
+    dx = np.diff(np.concatenate([[0.0], ts["x_c"]]))
+    dy = np.diff(np.concatenate([[0.0], ts["y_c"]]))
+    work = float(-np.sum(ts["f_x"] * dx + ts["f_y"] * dy))
+    depth = ts["depth"][steady]
+    mean_depth = float(np.clip(depth, 0, None).mean())
+    swept = mean_depth * float(ts["x_c"][-1]) * cfg.thickness
+    b = sim.bonds()
+    ok = b["state"] == 1
+    frag = fragments(sim.particles, b["i"][ok], b["j"][ok])
+    sizes = np.bincount(frag)
+    main = int(np.argmax(sizes))
+    detached = frag != main
+    rad = sim.radii()
+    detached_volume = float(np.sum(np.pi * rad[detached] ** 2) * cfg.thickness)
+    brk = sim.breaks()
+    # Gravel stripped whole: a polygon whose particles all left the main rock together.
+    stripped = 0
+    if len(sample.polygons):
+        from . import _core as core
+
+        inside = core.containing_polygon(sample.positions, sample.polygons)
+        for k in range(len(sample.polygons)):
+            members = np.flatnonzero(inside == k)
+            if len(members) >= 3 and detached[members].all() and len(set(frag[members])) == 1:
+                stripped += 1
+    removed = swept if swept > 0 else float("nan")
+    return {
+        "case": cfg.name,
+        "q_h": cfg.q_h, "q_v": cfg.q_v, "freq_hz": cfg.freq, "f_wob_n": cfg.f_wob, "v_t": cfg.v_t,
+        "stick_threshold_m_per_s": cfg.stick_threshold * cfg.v_t,
+        "stick_fraction_cutter": frac_c,
+        "stick_fraction_mass": frac_m,
+        "stick_episodes": episodes,
+        "stick_slip_severity": float((vcx.max() - vcx.min()) / (2 * vmean)) if vmean > 0 else float("inf"),
+        "vcx_mean": vmean,
+        "vcx_std": float(vcx.std()),
+        "vcy_std": float(ts["v_cy"][steady].std()),
+        "vcx_quartiles": [float(q) for q in np.percentile(vcx, [0, 25, 50, 75, 100])],
+        "vcy_quartiles": [float(q) for q in np.percentile(ts["v_cy"][steady], [0, 25, 50, 75, 100])],
+        "thrust_mean": float(np.nanmean(ts["thrust"][steady])) if not cfg.kinematic else float(-ts["f_x"][steady].mean()),
+        "thrust_std": float(np.nanstd(ts["thrust"][steady])) if not cfg.kinematic else float(ts["f_x"][steady].std()),
+        "mean_force_x_n": float(-ts["f_x"][steady].mean()),
+        "mean_force_y_n": float(ts["f_y"][steady].mean()),
+        "work_j": work,
+        "mse_pa": work / removed if removed == removed and removed > 0 else None,
+        "mse_detached_pa": work / detached_volume if detached_volume > 0 else None,
+        "removed_volume_swept_m3": swept,
+        "removed_volume_detached_m3": detached_volume,
+        "mean_depth_m": mean_depth,
+        "cracks_tensile": int(np.sum(brk["mode"] == 0)),
+        "cracks_shear": int(np.sum(brk["mode"] == 1)),
+        "fragments": int(np.sum(sizes[np.arange(len(sizes)) != main] >= 2)),
+        "stripped_gravels": stripped,
+        "cut_length_m": float(ts["x_c"][-1]) if len(ts["x_c"]) else 0.0,
+        "simulated_time_s": float(sim.time),
+        "steps": int(sim.step_count),
+        "dt_s": float(sim.dt),
+        "mass_scaling": cfg.mass_scaling,
+        "thickness_m": cfg.thickness,
+        "particles": int(sim.particles),
+        "kinematic": cfg.kinematic,
+        "seed": cfg.seed,
+        "pebbledem_version": _core.__version__,
+    }
+
+
+def _write(cfg: CutConfig, out, sim, sample, ts: dict, summary: dict) -> None:
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    units = {"time": "s", "x_p": "m", "x_m": "m", "v_m": "m/s", "x_c": "m", "y_c": "m", "v_cx": "m/s", "v_cy": "m/s",
+             "thrust": "N", "f_x": "N", "f_y": "N", "depth": "m", "bonds_broken": "1", "positions": "m", "radii": "m",
+             "velocities": "m/s", "x": "m", "y": "m"}
+    write_h5(out / "cut.h5", kind="cut", inputs=dataclasses.asdict(cfg), seed=cfg.seed,
+             groups={"series": ts, "final": sim.state(), "breaks": sim.breaks()}, units=units,
+             attrs={"summary": json.dumps(summary), "series_note": "f_x, f_y: force of the rock on the cutter; thrust: k_hb/c_hb stage"})
+    write_json(out / "summary.json", summary)
+    _plots(out, sim, ts, summary)
+    from .vtk import VtkSeries
+
+    VtkSeries(out / "vtk", "cut").write(sim, sample.bonds)
+
+
+def _plots(out: Path, sim, ts: dict, s: dict) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import EllipseCollection
+
+    fig, axes = plt.subplots(3, 1, figsize=(7, 6), sharex=True, dpi=150)
+    t = 1e3 * ts["time"]
+    axes[0].plot(t, ts["v_cx"], label="v_cx (cutter)", linewidth=0.7)
+    axes[0].plot(t, ts["v_m"], label="v_m (mass)", linewidth=0.7)
+    axes[0].set_ylabel("m/s")
+    axes[0].legend(fontsize=7)
+    axes[1].plot(t, ts["v_cy"], linewidth=0.7, color="C2")
+    axes[1].set_ylabel("v_cy (m/s)")
+    axes[2].plot(t, ts["thrust"], label="thrust F_t", linewidth=0.7)
+    axes[2].plot(t, -ts["f_x"], label="rock resistance −F_x", linewidth=0.7)
+    axes[2].set_ylabel("N")
+    axes[2].set_xlabel("time (ms)")
+    axes[2].legend(fontsize=7)
+    fig.suptitle(f"{s['case']}: stick fraction {s['stick_fraction_cutter']:.2f}, severity {s['stick_slip_severity']:.2f}", fontsize=9)
+    fig.tight_layout()
+    with atomic_path(out / "fig14_signals.png") as tmp:
+        fig.savefig(tmp, format="png")
+    plt.close(fig)
+    pos, rad, mat = sim.positions(), sim.radii(), sim.material_ids()
+    fig, ax = plt.subplots(figsize=(10, 3), dpi=150)
+    col = np.where((mat == GRAVEL)[:, None], [0.35, 0.33, 0.32], [0.93, 0.86, 0.70])
+    ax.add_collection(EllipseCollection(2 * rad, 2 * rad, np.zeros_like(rad), units="xy", offsets=pos, offset_transform=ax.transData, facecolors=col, edgecolors="none"))
+    b = sim.breaks()
+    ax.plot(b["x"][b["mode"] == 0], b["y"][b["mode"] == 0], ".", color="#d62728", markersize=0.8)
+    ax.plot(b["x"][b["mode"] == 1], b["y"][b["mode"] == 1], ".", color="#1f5fbf", markersize=0.8)
+    seg = sim.wall_segments()[-4:]
+    ax.fill(seg[:, 0], seg[:, 1], color="#3060a0", alpha=0.8)
+    ax.set_aspect("equal")
+    x0, x1 = np.percentile(pos[:, 0], [0.5, 99.5])
+    y0, y1 = np.percentile(pos[:, 1], [0.5, 99.5])
+    ax.set_xlim(x0 - 0.012, x1 + 0.002)
+    ax.set_ylim(y0 - 0.002, y1 + 0.018)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_title(f"{s['case']}: {s['cracks_tensile']} tensile, {s['cracks_shear']} shear cracks, {s['fragments']} chips", fontsize=9)
+    fig.tight_layout()
+    with atomic_path(out / "fig13_rock.png") as tmp:
+        fig.savefig(tmp, format="png")
+    plt.close(fig)

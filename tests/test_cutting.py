@@ -1,0 +1,87 @@
+"""PDC cutting: the pieces against closed forms, and a small end-to-end cut."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import pebbledem as pd
+from pebbledem.cutting import CASES, CutConfig, load_case, run_cut, stick_stats
+
+TINY = dict(rock_width=0.03, rock_height=0.012, cut_length=0.012, gravel=0.3, seed=2, threads=2)
+
+
+def test_stick_detection_on_a_synthetic_signal():
+    # Three stick episodes of known length in a sliding signal.
+    v = np.ones(1000)
+    for a, b in ((100, 150), (400, 420), (900, 1000)):
+        v[a:b] = 0.01
+    frac, episodes = stick_stats(v, 1.0, 0.05)
+    assert episodes == 3 and frac == pytest.approx((50 + 20 + 100) / 1000)
+    frac, episodes = stick_stats(np.zeros(10), 1.0, 0.05)
+    assert episodes == 1 and frac == 1.0
+
+
+def test_named_cases_and_case_files(tmp_path):
+    assert CASES["T-4"] == {"q_h": 0.4, "q_v": 0.4} and load_case("T-2")["q_v"] == 0.4
+    p = tmp_path / "c.toml"
+    p.write_text("q_h = 0.3\nfreq = 150.0\n")
+    assert load_case(str(p)) == {"q_h": 0.3, "freq": 150.0, "name": "c"}
+    p.write_text("q_hh = 0.3\n")
+    with pytest.raises(pd.InputError, match="unknown keys"):
+        load_case(str(p))
+    with pytest.raises(pd.InputError, match="unknown case"):
+        load_case("T-9")
+
+
+@pytest.mark.parametrize(
+    "kw, needle",
+    [
+        (dict(q_h=-0.1), "q_h"),
+        (dict(depth_of_cut=0.05), "depth_of_cut"),
+        (dict(cut_length=0.5), "cut_length"),
+        (dict(k_hb=-1.0), "k_hb"),
+        (dict(cutter_density=0.0), "cutter_density"),
+    ],
+)
+def test_bad_cut_inputs_fail_before_the_run(kw, needle):
+    with pytest.raises(pd.InputError, match=needle):
+        run_cut(CutConfig(**(TINY | kw)), progress=False)
+
+
+def test_unresolvable_impact_frequency_is_refused():
+    with pytest.raises(pd.InputError, match="impact.freq"):
+        run_cut(CutConfig(**(TINY | {"freq": 5e5, "q_h": 0.4})), progress=False)
+
+
+def test_small_cut_end_to_end(tmp_path):
+    s = run_cut(CutConfig(**(TINY | {"q_h": 0.4, "q_v": 0.4, "name": "tiny-T4"})), out=tmp_path, progress=False)
+    for k in ("stick_fraction_cutter", "stick_fraction_mass", "stick_episodes", "stick_slip_severity", "vcx_mean", "vcx_std",
+              "vcy_std", "thrust_mean", "thrust_std", "mse_pa", "mean_depth_m", "cracks_tensile", "cracks_shear", "fragments",
+              "stripped_gravels", "simulated_time_s", "steps", "wall_seconds", "mass_scaling"):
+        assert k in s, k
+    assert s["cut_length_m"] >= 0.012
+    assert s["cracks_tensile"] + s["cracks_shear"] > 0
+    assert 0.2 < s["vcx_mean"] < 3.0  # pulled along at about v_t = 1 m/s
+    assert json.loads((tmp_path / "summary.json").read_text())["case"] == "tiny-T4"
+    for f in ("cut.h5", "fig13_rock.png", "fig14_signals.png", "vtk/cut.pvd"):
+        assert (tmp_path / f).exists()
+
+
+def test_kinematic_scratch_moves_at_constant_speed(tmp_path):
+    s = run_cut(CutConfig(**(TINY | {"kinematic": True})), progress=False)
+    assert s["vcx_std"] < 1e-9 and s["vcx_mean"] == pytest.approx(1.0)
+    assert s["mean_force_x_n"] > 0  # the rock resists the scratch
+
+
+def test_cli_cut_quick_flags(tmp_path):
+    r = subprocess.run(
+        [sys.executable, "-m", "pebbledem.cli", "cut", "--q-h", "0.4", "--q-v", "0.2", "--freq", "200", "--cut-length", "0.01",
+         "--out", str(tmp_path), "--quiet", "--quick"],
+        capture_output=True, text=True, timeout=600,
+    )
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout.splitlines()[-1])
+    assert d["q_h"] == 0.4 and d["q_v"] == 0.2 and d["freq_hz"] == 200.0
