@@ -7,7 +7,7 @@ VENV := .venv
 TESTVENV := .venv-test
 THREADS ?= 2
 
-.PHONY: demo test cargo-test wheel pytest bench clean
+.PHONY: demo test cargo-test wheel pytest bench presets clean
 
 $(VENV)/.ready: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -40,6 +40,13 @@ pytest: wheel
 	PEBBLEDEM_LASIO_SDIST="$$(ls $(TESTVENV)/lasio-sdist/lasio-*.tar.gz)" $(TESTVENV)/bin/pytest
 
 test: cargo-test pytest
+
+# Regenerates the shipped calibrated presets (paper Table 1 targets); about
+# 10 minutes each on two cores. Commit python/pebbledem/data/*.toml after.
+presets: $(VENV)/.installed
+	$(VENV)/bin/pebbledem calibrate --target sandstone --out out/cal-sandstone
+	$(VENV)/bin/pebbledem calibrate --target gravel --out out/cal-gravel
+	cp out/cal-sandstone/sandstone-calibrated.toml out/cal-gravel/gravel-calibrated.toml python/pebbledem/data/
 
 bench: $(VENV)/.installed
 	$(VENV)/bin/python benches/engine.py

@@ -11,15 +11,16 @@ dozens:
 - ν rises with the stiffness ratio: ``κ* = κ̄*`` updated by a secant step on
   ``ν(κ*)`` (bounded to [1, 6]).
 
-Trials run on a smaller sample (``trial_width × 2·trial_width``, same disk
-sizes), which is sound because E, UCS and ν of a bonded-disk sample converge
-with size once it is some 40 disks wide; the final parameters are verified on
-the full-size sample and the verified values are what is reported. Every trial
-is appended to ``history.json`` as it finishes (kept on failure too).
+Trials run on a smaller sample first (cheap); the parameters are then verified
+on the full-size sample and, when the full sample misses the tolerance (size
+matters: E and ν of a 25 mm and a 50 mm core differ by 10–20%), refined there
+by the same updates for up to ``full_iterations`` more runs.
 
-A 2D bonded-disk model cannot reach every target: ν of random disk packings
-stays below about 0.2 at any κ*, so a ν target of 0.33 is reported as
-unreachable with the closest value found.
+Trial samples are ``trial_width × 2·trial_width`` with the same disk sizes;
+the values reported are those of the last full-size run. Every trial is
+appended to ``history.json`` as it finishes (kept on failure too). A target
+the 2D model cannot reach (ν above what κ* ≤ 6 gives) is reported as such,
+with the closest value found.
 """
 
 from __future__ import annotations
@@ -39,6 +40,9 @@ from .sample import SampleConfig, make_sample
 from .ucs import UcsConfig, run_ucs
 
 __all__ = ["Targets", "TARGETS", "load_targets", "calibrate"]
+
+#: Largest stiffness ratio κ* the search may use.
+KRATIO_MAX = 6.0
 
 
 @dataclass(frozen=True)
@@ -106,6 +110,7 @@ def calibrate(
     trial_width: float = 0.025,
     full_width: float = 0.05,
     max_trials: int = 12,
+    full_iterations: int = 4,
     tolerance: float = 0.02,
     nu_tolerance: float = 0.03,
     seed: int = 1,
@@ -153,36 +158,54 @@ def calibrate(
 
     converged = False
     nu_reachable = True
-    for _ in range(max_trials):
-        s = _trial(mat, trial_width, seed, threads, platen_velocity)
-        row = record("trial", mat, s)
-        e = row["errors"]
-        nu_ok = abs(e["poisson_ratio"]) <= nu_tolerance
-        if abs(e["ucs"]) <= tolerance and abs(e["youngs_modulus"]) <= tolerance and (nu_ok or not nu_reachable):
-            converged = True
-            break
-        # ν update first (it shifts E a little), then the proportional updates.
-        k = mat.kratio
-        nu = s["poisson_ratio"]
-        if prev is not None and abs(nu - prev[1]) > 1e-4 and nu_reachable:
+
+    def update(m: Material, s: dict, prev):
+        """One damped fixed-point step; returns (material, prev, nu_reachable)."""
+        k, nu = m.kratio, s["poisson_ratio"]
+        reachable = True
+        if prev is not None and abs(nu - prev[1]) > 1e-4:
             k_new = k + (target.poisson_ratio - nu) * (k - prev[0]) / (nu - prev[1])
         else:
             k_new = k * (1.0 + 2.0 * (target.poisson_ratio - nu))
-        k_new = min(max(k_new, 1.0), 6.0)
-        if k >= 6.0 and nu < target.poisson_ratio - nu_tolerance:
-            nu_reachable = False
+        k_new = min(max(k_new, 1.0), KRATIO_MAX)
+        if k >= KRATIO_MAX and nu < target.poisson_ratio - nu_tolerance:
+            reachable = False
             k_new = k
-        prev = (k, nu)
         ef = target.youngs_modulus_pa / s["youngs_modulus_pa"]
         uf = target.ucs_pa / s["ucs_pa"]
-        mat = mat.replace(
-            emod=mat.emod * ef, pb_emod=mat.pb_emod * ef, kratio=k_new, pb_kratio=k_new,
-            pb_ten=mat.pb_ten * uf, pb_coh=mat.pb_coh * uf,
+        m = m.replace(
+            emod=m.emod * ef, pb_emod=m.pb_emod * ef, kratio=k_new, pb_kratio=k_new,
+            pb_ten=m.pb_ten * uf, pb_coh=m.pb_coh * uf,
         )
-    verify = _trial(mat, full_width, seed, threads, platen_velocity)
-    vrow = record("verify", mat, verify)
+        return m, (k, nu), reachable
+
+    def within(row: dict, nu_required: bool) -> bool:
+        e = row["errors"]
+        ok = abs(e["ucs"]) <= tolerance and abs(e["youngs_modulus"]) <= tolerance
+        return ok and (abs(e["poisson_ratio"]) <= nu_tolerance or not nu_required)
+
+    prev = None
+    for _ in range(max_trials):
+        s = _trial(mat, trial_width, seed, threads, platen_velocity)
+        row = record("trial", mat, s)
+        if within(row, nu_reachable):
+            converged = True
+            break
+        mat, prev, nu_reachable = update(mat, s, prev)
+    # Verify on the full sample; refine there (same updates) while it misses.
+    # ν counts again: size changes it (a κ* cap on the small sample is not one here).
+    prev = None
+    nu_reachable = True
+    for it in range(full_iterations + 1):
+        verify = _trial(mat, full_width, seed, threads, platen_velocity)
+        vrow = record("verify", mat, verify)
+        if within(vrow, nu_reachable) or it == full_iterations:
+            break
+        mat, prev, reach = update(mat, verify, prev)
+        nu_reachable = nu_reachable and reach
     ve = vrow["errors"]
-    within = abs(ve["ucs"]) <= tolerance and abs(ve["youngs_modulus"]) <= tolerance
+    within_tol = abs(ve["ucs"]) <= tolerance and abs(ve["youngs_modulus"]) <= tolerance
+    nu_ok = abs(ve["poisson_ratio"]) <= nu_tolerance
     toml_path = out / f"{target.name}.toml"
     toml_path.write_text(
         f"# {target.name}: calibrated by `pebbledem calibrate` to UCS {target.ucs_pa / 1e6} MPa, "
@@ -192,20 +215,20 @@ def calibrate(
     report = {
         "target": dataclasses.asdict(target),
         "converged_on_trials": converged,
-        "verified_within_tolerance": within,
+        "verified_within_tolerance": within_tol,
         "tolerance": tolerance,
         "nu_tolerance": nu_tolerance,
-        "poisson_ratio_reachable": nu_reachable and abs(ve["poisson_ratio"]) <= nu_tolerance,
+        "poisson_ratio_within_tolerance": nu_ok,
         "verified": {k: verify[k] for k in ("ucs_pa", "youngs_modulus_pa", "poisson_ratio", "particles")},
         "verified_errors": ve,
         "trials": len(history),
         "material_toml": str(toml_path),
         "wall_seconds": time.perf_counter() - t0,
         "note": (
-            "2D bonded disks: nu stays well below 0.3 at any stiffness ratio; the closest value found is reported"
-            if not (nu_reachable and abs(ve["poisson_ratio"]) <= nu_tolerance)
-            else ""
-        ),
+            "" if nu_ok else
+            f"the 2D bonded-disk model did not reach nu = {target.poisson_ratio} (kappa* capped at {KRATIO_MAX}); "
+            f"closest found {verify['poisson_ratio']:.3f}"
+        ) + ("" if within_tol else " UCS/E not within tolerance after the full-size refinement; see history.json"),
     }
     write_json(out / "calibration.json", report)
     return report

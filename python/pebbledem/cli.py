@@ -162,6 +162,17 @@ def _cmd_cut(a: argparse.Namespace) -> dict:
     return run_cut(cfg, out=a.out, progress=not a.quiet) | {"out": a.out}
 
 
+def _cmd_cases(a: argparse.Namespace) -> dict:
+    from .cutting import run_cases
+
+    base = dict(QUICK) if a.quick else {}
+    if a.mass_scaling is not None:
+        base["mass_scaling"] = a.mass_scaling
+    if a.thickness is not None:
+        base["thickness"] = a.thickness
+    return run_cases(a.cases, a.out, base, progress=not a.quiet) | {"out": a.out}
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="pebbledem", description="Open, fast 2D bonded-particle DEM for rock cutting.")
     p.add_argument("--version", action="version", version=f"pebbledem {__version__}")
@@ -268,6 +279,15 @@ def _parser() -> argparse.ArgumentParser:
     ct.add_argument("--out", required=True)
     ct.add_argument("--quiet", action="store_true")
     ct.set_defaults(func=_cmd_cut)
+
+    cs = sub.add_parser("cases", help="run T-1..T-4 and compare them (paper Fig. 15, 16; claims of section 4)")
+    cs.add_argument("--cases", nargs="+", default=["T-1", "T-2", "T-3", "T-4"])
+    cs.add_argument("--quick", action="store_true")
+    cs.add_argument("--mass-scaling", type=float, default=None)
+    cs.add_argument("--thickness", type=float, default=None)
+    cs.add_argument("--out", required=True)
+    cs.add_argument("--quiet", action="store_true")
+    cs.set_defaults(func=_cmd_cases)
 
     pn = sub.add_parser("panel", help="picture of samples at several gravel contents (paper Fig. 7)")
     pn.add_argument("--contents", type=float, nargs="+", default=[5, 15, 25, 35, 45], help="percent")

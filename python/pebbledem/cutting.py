@@ -47,6 +47,13 @@ CASES = {
 }
 
 
+def _preferred(name: str) -> str:
+    """``NAME-calibrated`` when that preset ships with the package, else ``NAME``."""
+    from .materials import PRESETS
+
+    return f"{name}-calibrated" if f"{name}-calibrated" in PRESETS else name
+
+
 @dataclass
 class CutConfig:
     """Inputs of a cutting run (SI)."""
@@ -79,8 +86,8 @@ class CutConfig:
     local_damping: float = 0.05  #: small: cutting is dynamic
     mass_scaling: float = 100.0  #: rock density factor (1 = none)
     kinematic: bool = False  #: scratch test: constant v_t and depth
-    matrix: str = "sandstone"
-    gravel_material: str = "gravel"
+    matrix: str = dataclasses.field(default_factory=lambda: _preferred("sandstone"))  #: calibrated preset when shipped
+    gravel_material: str = dataclasses.field(default_factory=lambda: _preferred("gravel"))
     seed: int = 1
     threads: int = 2
     record_every: float = 2e-5  #: s between time-series rows
@@ -347,5 +354,96 @@ def _plots(out: Path, sim, ts: dict, s: dict) -> None:
     ax.set_title(f"{s['case']}: {s['cracks_tensile']} tensile, {s['cracks_shear']} shear cracks, {s['fragments']} chips", fontsize=9)
     fig.tight_layout()
     with atomic_path(out / "fig13_rock.png") as tmp:
+        fig.savefig(tmp, format="png")
+    plt.close(fig)
+
+
+def run_cases(names: list[str], out: str | Path, base: dict | None = None, progress: bool = True) -> dict:
+    """Runs named cases (T-1 … T-4) into ``out/<case>/`` (a case already there
+    is reused), then the cross-case figures (paper Fig. 15, 16) and table."""
+    out = Path(out)
+    rows = []
+    for name in names:
+        d = out / name
+        if (d / "summary.json").exists():
+            rows.append(json.loads((d / "summary.json").read_text()))
+            continue
+        fields = (base or {}) | load_case(name)
+        known = {f.name for f in dataclasses.fields(CutConfig)}
+        rows.append(run_cut(CutConfig(**{k: v for k, v in fields.items() if k in known}), out=d, progress=progress))
+    _case_figures(out, rows)
+    table = [{k: r[k] for k in ("case", "q_h", "q_v", "stick_fraction_cutter", "stick_fraction_mass", "stick_episodes",
+                                 "stick_slip_severity", "vcx_std", "vcy_std", "thrust_mean", "thrust_std", "mse_pa",
+                                 "mean_depth_m", "cracks_tensile", "cracks_shear", "fragments", "stripped_gravels")} for r in rows]
+    claims = _claims({r["case"]: r for r in rows})
+    write_json(out / "cases.json", {"table": table, "claims": claims})
+    return {"table": table, "claims": claims}
+
+
+def _claims(by: dict) -> list[dict]:
+    """The paper's claims (SPEC 7) checked on our numbers."""
+    out = []
+    if all(k in by for k in ("T-1", "T-2", "T-3", "T-4")):
+        t1, t2, t3, t4 = (by[k] for k in ("T-1", "T-2", "T-3", "T-4"))
+        every = all(by[k]["stick_fraction_cutter"] > 0 for k in by)
+        out.append({"claim": "every case shows stick-slip (v_cx = 0 moments)", "holds": every,
+                    "numbers": {k: by[k]["stick_fraction_cutter"] for k in by}})
+        least = min(by, key=lambda k: by[k]["stick_slip_severity"])
+        out.append({"claim": "T-4 has the least stick-slip", "holds": least == "T-4",
+                    "numbers": {k: by[k]["stick_slip_severity"] for k in by}})
+        smooth = min(by, key=lambda k: by[k]["thrust_std"])
+        out.append({"claim": "T-4 has the smallest thrust fluctuation", "holds": smooth == "T-4",
+                    "numbers": {k: by[k]["thrust_std"] for k in by}})
+        out.append({"claim": "vertical impact alone can worsen the vibration (T-2 vs T-1)",
+                    "holds": t2["vcx_std"] > t1["vcx_std"] or t2["vcy_std"] > t1["vcy_std"],
+                    "numbers": {"vcx_std": [t1["vcx_std"], t2["vcx_std"]], "vcy_std": [t1["vcy_std"], t2["vcy_std"]]}})
+        if t3["mse_pa"] and t2["mse_pa"]:
+            out.append({"claim": "horizontal impact lowers MSE more than vertical impact (T-3 < T-2)", "holds": t3["mse_pa"] < t2["mse_pa"],
+                        "numbers": {"T-2": t2["mse_pa"], "T-3": t3["mse_pa"]}})
+        out.append({"claim": "horizontal impact raises the depth of cut more than vertical (T-3 > T-2)",
+                    "holds": t3["mean_depth_m"] > t2["mean_depth_m"], "numbers": {"T-2": t2["mean_depth_m"], "T-3": t3["mean_depth_m"]}})
+    return out
+
+
+def _case_figures(out: Path, rows: list[dict]) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if not rows:
+        return
+    names = [r["case"] for r in rows]
+    fig, axes = plt.subplots(1, 3, figsize=(11, 3.5), dpi=150)
+    stats = []
+    for r in rows:
+        q = r["vcx_quartiles"]
+        stats.append({"label": r["case"], "whislo": q[0], "q1": q[1], "med": q[2], "q3": q[3], "whishi": q[4], "fliers": []})
+    axes[0].bxp(stats, showfliers=False)
+    axes[0].set_ylabel("v_cx (m/s)")
+    statsy = []
+    for r in rows:
+        q = r["vcy_quartiles"]
+        statsy.append({"label": r["case"], "whislo": q[0], "q1": q[1], "med": q[2], "q3": q[3], "whishi": q[4], "fliers": []})
+    axes[1].bxp(statsy, showfliers=False)
+    axes[1].set_ylabel("v_cy (m/s)")
+    x = np.arange(len(rows))
+    axes[2].bar(x - 0.2, [r["vcx_std"] for r in rows], 0.4, label="std v_cx")
+    axes[2].bar(x + 0.2, [r["vcy_std"] for r in rows], 0.4, label="std v_cy")
+    axes[2].set_xticks(x, names)
+    axes[2].legend(fontsize=7)
+    fig.tight_layout()
+    with atomic_path(out / "fig15_velocity.png") as tmp:
+        fig.savefig(tmp, format="png")
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(5, 3.5), dpi=150)
+    ax.bar(x - 0.2, [(r["mse_pa"] or 0) / 1e6 for r in rows], 0.4, label="MSE (MPa)")
+    ax2 = ax.twinx()
+    ax2.bar(x + 0.2, [1e3 * r["mean_depth_m"] for r in rows], 0.4, color="C1", label="mean depth (mm)")
+    ax.set_xticks(x, names)
+    ax.set_ylabel("MSE (MPa)")
+    ax2.set_ylabel("mean depth of cut (mm)")
+    fig.tight_layout()
+    with atomic_path(out / "fig16_mse_depth.png") as tmp:
         fig.savefig(tmp, format="png")
     plt.close(fig)
