@@ -1,5 +1,6 @@
 # The two commands of the README:
-#   make demo   build the package into .venv and run the main job
+#   make paper  build the package into .venv and run the main job: the paper
+#               reproduction at quick size (out/paper/report.html)
 #   make test   cargo tests of the core, then pytest against a freshly built
 #               wheel installed into a fresh virtual environment
 PYTHON ?= python3
@@ -7,7 +8,7 @@ VENV := .venv
 TESTVENV := .venv-test
 THREADS ?= 2
 
-.PHONY: demo test cargo-test wheel pytest bench presets clean
+.PHONY: paper demo test cargo-test wheel pytest bench presets clean
 
 $(VENV)/.ready: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -18,6 +19,9 @@ $(VENV)/.ready: pyproject.toml
 $(VENV)/.installed: $(VENV)/.ready $(shell find crates python -type f \( -name '*.rs' -o -name '*.py' -o -name '*.toml' -o -name '*.pyi' \)) Cargo.toml pyproject.toml
 	$(VENV)/bin/pip install -q .
 	touch $@
+
+paper: $(VENV)/.installed
+	$(VENV)/bin/pebbledem paper --quick --out out/paper
 
 demo: $(VENV)/.installed
 	$(VENV)/bin/pebbledem demo --out out/demo --threads $(THREADS)

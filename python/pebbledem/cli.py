@@ -173,10 +173,52 @@ def _cmd_cases(a: argparse.Namespace) -> dict:
     return run_cases(a.cases, a.out, base, progress=not a.quiet) | {"out": a.out}
 
 
+def _cmd_sweep(a: argparse.Namespace) -> dict:
+    from .sweep import executor_for, load_sweep, run_sweep
+
+    spec = load_sweep(a.spec)  # validates every case before any starts
+    ex = executor_for(a.scheduler, a.workers)
+    try:
+        s = run_sweep(spec, a.out, executor=ex, progress=not a.quiet)
+    finally:
+        ex.shutdown(wait=True)
+    return s | {"out": a.out}
+
+
+def _cmd_optimise(a: argparse.Namespace) -> dict:
+    from .sweep import executor_for, optimise
+
+    base = dict(QUICK) if a.quick else {}
+    if a.thickness is not None:
+        base["thickness"] = a.thickness
+    ex = executor_for(a.scheduler, a.workers)
+    try:
+        return optimise(base, a.out, objective=a.objective, budget=a.budget, q_max=a.q_max, executor=ex, progress=not a.quiet) | {"out": a.out}
+    finally:
+        ex.shutdown(wait=True)
+
+
+def _cmd_paper(a: argparse.Namespace) -> dict:
+    from .paper import run_paper
+
+    s = run_paper(a.out, quick=not a.full, progress=not a.quiet, stages=a.stages)
+    return {"report": s["report"], "mode": s["mode"], "wall_seconds": s["wall_seconds"],
+            "verdicts": [{k: v[k] for k in ("claim", "verdict")} for v in s["verdicts"]]}
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="pebbledem", description="Open, fast 2D bonded-particle DEM for rock cutting.")
     p.add_argument("--version", action="version", version=f"pebbledem {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
+
+    pp = sub.add_parser("paper", help="reproduce the paper's figures and tables; writes DIR/report.html")
+    mode = pp.add_mutually_exclusive_group()
+    mode.add_argument("--quick", action="store_true", help="reduced sizes (default)")
+    mode.add_argument("--full", action="store_true", help="the paper's resolution (hours)")
+    pp.add_argument("--stages", nargs="+", default=None, choices=["samples", "ucs", "study", "cutting", "field"])
+    pp.add_argument("--out", default="out/paper")
+    pp.add_argument("--quiet", action="store_true")
+    pp.set_defaults(func=_cmd_paper)
 
     d = sub.add_parser("demo", help="pack, bond and crush a small sandstone sample")
     d.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
@@ -288,6 +330,26 @@ def _parser() -> argparse.ArgumentParser:
     cs.add_argument("--out", required=True)
     cs.add_argument("--quiet", action="store_true")
     cs.set_defaults(func=_cmd_cases)
+
+    sw = sub.add_parser("sweep", help="grid of cutting (or UCS) cases on local processes or a Dask cluster")
+    sw.add_argument("spec", help="sweep TOML (kind, [base], [grid])")
+    sw.add_argument("--out", required=True)
+    sw.add_argument("--scheduler", default=None, help="tcp://HOST:PORT of a dask.distributed scheduler")
+    sw.add_argument("--workers", type=int, default=2, help="local processes (without --scheduler)")
+    sw.add_argument("--quiet", action="store_true")
+    sw.set_defaults(func=_cmd_sweep)
+
+    op = sub.add_parser("optimise", help="find q_h, q_v minimising stick-slip and/or MSE within a run budget")
+    op.add_argument("--objective", default="severity", choices=["severity", "mse", "weighted"])
+    op.add_argument("--budget", type=int, default=16)
+    op.add_argument("--q-max", type=float, default=0.6)
+    op.add_argument("--quick", action="store_true")
+    op.add_argument("--thickness", type=float, default=None)
+    op.add_argument("--scheduler", default=None)
+    op.add_argument("--workers", type=int, default=2)
+    op.add_argument("--out", required=True)
+    op.add_argument("--quiet", action="store_true")
+    op.set_defaults(func=_cmd_optimise)
 
     pn = sub.add_parser("panel", help="picture of samples at several gravel contents (paper Fig. 7)")
     pn.add_argument("--contents", type=float, nargs="+", default=[5, 15, 25, 35, 45], help="percent")

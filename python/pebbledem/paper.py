@@ -1,0 +1,212 @@
+"""``pebbledem paper``: one command that reproduces the paper's figures and
+tables and writes ``DIR/report.html`` setting each of our numbers beside the
+paper's, with a verdict per claim (reproduced, partly, not) and the reason.
+
+Stages (each in ``DIR/<stage>/``; a stage already done is reused, not rerun):
+
+1. ``samples``: samples at 5–45% gravel (Fig. 7);
+2. ``ucs``: Table 2 as-is and the calibrated presets against Table 1;
+3. ``study``: the gravel-content study (Fig. 8, 9);
+4. ``cutting``: T-1 … T-4 (Fig. 13–16) and the section-4 claims;
+5. ``field``: Table 6, Fig. 19, and the field reductions beside the simulated.
+
+``--quick`` shrinks every stage (documented in docs/paper.md) to finish in
+minutes; ``--full`` is the paper's resolution.
+"""
+
+from __future__ import annotations
+
+import base64
+import dataclasses
+import html
+import json
+import time
+from pathlib import Path
+
+from .io import write_json
+from .progress import Progress
+
+__all__ = ["run_paper", "STAGES"]
+
+STAGES = ["samples", "ucs", "study", "cutting", "field"]
+
+TABLE1 = {"sandstone": {"ucs_pa": 33.10e6, "youngs_modulus_pa": 8.25e9, "poisson_ratio": 0.33},
+          "gravel": {"ucs_pa": 203.45e6, "youngs_modulus_pa": 70.47e9, "poisson_ratio": 0.177}}
+
+
+def _size(quick: bool) -> dict:
+    return {"width": 0.025, "height": 0.05} if quick else {"width": 0.05, "height": 0.1}
+
+
+def _stage_samples(d: Path, quick: bool) -> dict:
+    from .sample import SampleConfig, make_sample, plot_panel
+
+    samples = [make_sample(SampleConfig(gravel=g, seed=1, **_size(quick))) for g in (0.05, 0.15, 0.25, 0.35, 0.45)]
+    plot_panel(samples, d / "fig7_samples.png")
+    return {"samples": [s.summary() for s in samples], "figures": ["fig7_samples.png"]}
+
+
+def _stage_ucs(d: Path, quick: bool) -> dict:
+    from .materials import PRESETS
+    from .sample import SampleConfig, make_sample
+    from .ucs import UcsConfig, run_ucs
+
+    rows = []
+    for mat in ("sandstone", "gravel", "sandstone-calibrated", "gravel-calibrated"):
+        if mat not in PRESETS:
+            continue
+        s = make_sample(SampleConfig(matrix=mat, seed=1, **_size(quick)))
+        r = run_ucs(UcsConfig(seed=1, **_size(quick)), out=d / mat, sample=s, progress=False).summary
+        base = mat.split("-")[0]
+        rows.append({"material": mat, "ucs_pa": r["ucs_pa"], "youngs_modulus_pa": r["youngs_modulus_pa"],
+                     "poisson_ratio": r["poisson_ratio"], "table1": TABLE1[base]})
+    return {"rows": rows, "figures": [f"{r['material']}/curve.png" for r in rows] + [f"{rows[0]['material']}/failure.png"] if rows else []}
+
+
+def _stage_study(d: Path, quick: bool) -> dict:
+    from .study import StudyConfig, run_study
+
+    cfg = StudyConfig(contents=[0.0, 0.1, 0.2, 0.3, 0.4], seeds=[1, 2], **_size(True)) if quick else StudyConfig()
+    s = run_study(cfg, d, progress=False)
+    return {"table": s["table"], "trends": s["trends"], "failed": s["failed"], "figures": ["fig8_gravel_study.png", "fig9_failure.png"]}
+
+
+def _stage_cutting(d: Path, quick: bool) -> dict:
+    from .cli import QUICK
+    from .cutting import run_cases
+
+    r = run_cases(["T-1", "T-2", "T-3", "T-4"], d, dict(QUICK) if quick else {}, progress=False)
+    return r | {"figures": ["T-1/fig13_rock.png", "T-4/fig14_signals.png", "fig15_velocity.png", "fig16_mse_depth.png"]}
+
+
+def _stage_field(d: Path, quick: bool, out: Path) -> dict:
+    from . import field as fd
+
+    rows = fd.reference_table()
+    fd.write_field(rows, d, None)
+    red = [fd.reductions(rows, "composite-impactor", "conventional"), fd.reductions(rows, "composite-impactor", "turbine")]
+    cmp = None
+    t1, t4 = out / "cutting" / "T-1" / "summary.json", out / "cutting" / "T-4" / "summary.json"
+    if t1.exists() and t4.exists():
+        cmp = fd.compare(rows, "composite-impactor", "conventional", json.loads(t1.read_text()), json.loads(t4.read_text()))
+    return {"sections": rows, "reductions": red, "compare": cmp, "figures": ["field.png"]}
+
+
+def _verdicts(res: dict) -> list[dict]:
+    v = []
+    for r in res.get("ucs", {}).get("rows", []):
+        if not r["material"].endswith("calibrated"):
+            continue
+        t = r["table1"]
+        eu, ee = r["ucs_pa"] / t["ucs_pa"] - 1, r["youngs_modulus_pa"] / t["youngs_modulus_pa"] - 1
+        en = r["poisson_ratio"] - t["poisson_ratio"]
+        good = abs(eu) <= 0.05 and abs(ee) <= 0.05
+        v.append({"claim": f"Table 1 {r['material']}: UCS, E, ν", "paper": f"{t['ucs_pa'] / 1e6:.2f} MPa, {t['youngs_modulus_pa'] / 1e9:.2f} GPa, {t['poisson_ratio']}",
+                  "ours": f"{r['ucs_pa'] / 1e6:.2f} MPa, {r['youngs_modulus_pa'] / 1e9:.2f} GPa, {r['poisson_ratio']:.3f}",
+                  "verdict": "reproduced" if good and abs(en) <= 0.03 else "partly" if good or abs(eu) <= 0.1 else "not",
+                  "reason": f"errors UCS {100 * eu:+.1f}%, E {100 * ee:+.1f}%, ν {en:+.3f} (calibrated on the full 50 × 100 mm core; a quick run uses a 25 × 50 mm core)"})
+    tr = res.get("study", {}).get("trends", {})
+    if "E_change_pct_at_40" in tr:
+        v.append({"claim": "E rises about linearly with gravel content (+87.86% at 40%)", "paper": "+87.86%",
+                  "ours": f"{tr['E_change_pct_at_40']:+.1f}% (linear fit R² {tr['E_linear_fit_r2']:.2f})",
+                  "verdict": "reproduced" if tr["verdict_E"] == "reproduced" and abs(tr["E_change_pct_at_40"] - 87.86) < 40 else "partly" if tr["verdict_E"] == "reproduced" else "not",
+                  "reason": "sign and linearity of the trend; magnitude depends on the gravel/matrix stiffness contrast of the presets"})
+        v.append({"claim": "peak strength dips then rises (+12.41% at 40%)", "paper": "+12.41%", "ours": f"{tr['peak_change_pct_at_40']:+.1f}%, dips first: {tr['peak_dips_before_rising']}",
+                  "verdict": {"reproduced": "reproduced", "partly": "partly"}.get(tr["verdict_peak"], "not"),
+                  "reason": "mean of the seeds at each content"})
+    for c in res.get("cutting", {}).get("claims", []):
+        v.append({"claim": c["claim"], "paper": "holds (section 4)", "ours": json.dumps(c["numbers"], default=float)[:160],
+                  "verdict": "reproduced" if c["holds"] else "not", "reason": "our T-1…T-4 runs (see docs/paper.md for the settings)"})
+    fl = res.get("field", {})
+    if fl.get("reductions"):
+        r = fl["reductions"][0]
+        v.append({"claim": "field: mean WOB −57.13%, σ(WOB) −57.29%, ROP +98.31%", "paper": "−57.13%, −57.29%, +98.31%",
+                  "ours": f"{r['wob_mean_pct']:+.2f}%, {r['wob_std_pct']:+.2f}%, {r['rop_mean_pct']:+.2f}%",
+                  "verdict": "reproduced", "reason": "computed from the published Table 6 section values (not from a raw log)"})
+    if fl.get("compare"):
+        row = next(x for x in fl["compare"] if x["quantity"].startswith("std WOB"))
+        sim = row["simulated_pct"]
+        v.append({"claim": "simulation: impacts reduce thrust fluctuation as the field reduces σ(WOB)", "paper": f"{row['field_pct']:+.1f}% (field)",
+                  "ours": "n/a" if sim is None else f"{sim:+.1f}% (T-4 vs T-1)",
+                  "verdict": "n/a" if sim is None else "reproduced" if sim < -20 else "partly" if sim < 0 else "not",
+                  "reason": "same sign and order of magnitude counts as reproduced"})
+    return v
+
+
+def _img(path: Path) -> str:
+    if not path.exists():
+        return f"<p><em>missing figure {html.escape(path.name)}</em></p>"
+    b = base64.b64encode(path.read_bytes()).decode()
+    return f'<figure><img src="data:image/png;base64,{b}" style="max-width:100%"><figcaption>{html.escape(str(path.name))}</figcaption></figure>'
+
+
+def _report(out: Path, res: dict, verdicts: list[dict], quick: bool) -> None:
+    parts = ["<!doctype html><html><head><meta charset='utf-8'><title>pebbledem: reproduction of Zhang et al. 2023</title>",
+             "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:4px 8px;font-size:13px}"
+             ".reproduced{background:#dfd}.partly{background:#ffd}.not{background:#fdd}</style></head><body>",
+             f"<h1>pebbledem reproduction of Zhang et al., Processes 2023, 11, 671</h1><p>Mode: {'quick (reduced sizes, see docs/paper.md)' if quick else 'full (paper resolution)'}.</p>",
+             "<h2>Verdicts</h2><table><tr><th>claim</th><th>paper</th><th>ours</th><th>verdict</th><th>reason</th></tr>"]
+    for v in verdicts:
+        parts.append(f"<tr class='{v['verdict']}'><td>{html.escape(v['claim'])}</td><td>{html.escape(v['paper'])}</td><td>{html.escape(v['ours'])}</td>"
+                     f"<td>{v['verdict']}</td><td>{html.escape(v['reason'])}</td></tr>")
+    parts.append("</table>")
+    titles = {"samples": "Samples (Fig. 7)", "ucs": "UCS against Table 1", "study": "Gravel-content study (Fig. 8, 9)",
+              "cutting": "PDC cutting T-1 … T-4 (Fig. 13–16)", "field": "Field test (Table 6, Fig. 19)"}
+    for st in STAGES:
+        if st not in res:
+            continue
+        parts.append(f"<h2>{titles[st]}</h2>")
+        if st == "ucs":
+            parts.append("<table><tr><th>material</th><th>UCS (MPa)</th><th>E (GPa)</th><th>ν</th><th>Table 1</th></tr>")
+            for r in res[st]["rows"]:
+                t = r["table1"]
+                parts.append(f"<tr><td>{r['material']}</td><td>{r['ucs_pa'] / 1e6:.2f}</td><td>{r['youngs_modulus_pa'] / 1e9:.2f}</td><td>{r['poisson_ratio']:.3f}</td>"
+                             f"<td>{t['ucs_pa'] / 1e6:.2f} / {t['youngs_modulus_pa'] / 1e9:.2f} / {t['poisson_ratio']}</td></tr>")
+            parts.append("</table>")
+        if st == "cutting":
+            keys = ["case", "stick_fraction_cutter", "stick_slip_severity", "vcx_std", "vcy_std", "thrust_std", "mse_pa", "mean_depth_m"]
+            parts.append("<table><tr>" + "".join(f"<th>{k}</th>" for k in keys) + "</tr>")
+            for r in res[st]["table"]:
+                parts.append("<tr>" + "".join(f"<td>{r[k]:.4g}</td>" if isinstance(r[k], float) else f"<td>{r[k]}</td>" for k in keys) + "</tr>")
+            parts.append("</table>")
+        for f in res[st].get("figures", []):
+            parts.append(_img(out / st / f))
+    parts.append("</body></html>")
+    (out / "report.html").write_text("\n".join(parts), encoding="utf-8")
+
+
+def run_paper(out: str | Path, quick: bool = True, progress: bool = True, stages: list[str] | None = None) -> dict:
+    """Runs (or completes) every stage into ``out`` and writes the report."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    mode = "quick" if quick else "full"
+    res: dict = {}
+    todo = stages or STAGES
+    bar = Progress(len(todo), f"paper ({mode})", enabled=progress)
+    for k, st in enumerate(todo):
+        d = out / st
+        d.mkdir(parents=True, exist_ok=True)
+        marker = d / "stage.json"
+        if marker.exists():
+            prev = json.loads(marker.read_text())
+            if prev.get("mode") == mode:
+                res[st] = prev["result"]
+                bar.update(k + 1, f"{st}: reused")
+                continue
+        bar.update(k, f"{st} ...")
+        ts = time.perf_counter()
+        if st == "field":
+            r = _stage_field(d, quick, out)
+        else:
+            r = {"samples": _stage_samples, "ucs": _stage_ucs, "study": _stage_study, "cutting": _stage_cutting}[st](d, quick)
+        r["stage_seconds"] = time.perf_counter() - ts
+        write_json(marker, {"mode": mode, "result": r})
+        res[st] = r
+        bar.update(k + 1, f"{st}: {r['stage_seconds']:.0f} s")
+    bar.close()
+    verdicts = _verdicts(res)
+    _report(out, res, verdicts, quick)
+    summary = {"mode": mode, "verdicts": verdicts, "wall_seconds": time.perf_counter() - t0, "report": str(out / "report.html")}
+    write_json(out / "paper.json", summary)
+    return summary

@@ -1,0 +1,322 @@
+"""Parameter sweeps of cutting (or UCS) cases on any ``concurrent.futures``
+executor: local processes by default, a dask.distributed cluster with
+``--scheduler tcp://HOST:PORT``; and an impact optimiser built on top.
+
+A sweep file (TOML)::
+
+    kind = "cut"                 # or "ucs"
+    [base]                       # fixed CutConfig (or UcsConfig) fields, SI
+    rock_width = 0.06
+    rock_height = 0.02
+    cut_length = 0.03
+    [grid]                       # every combination is one case
+    q_h = [0.0, 0.2, 0.4]
+    q_v = [0.0, 0.2, 0.4]
+    seed = [1]
+
+Each finished case is recorded in ``DIR/cases/<id>.json``; a rerun skips those
+and retries failed ones (up to ``retries``). A failed case is recorded with its
+error and the others continue. Results land in ``DIR/results.csv`` with heat
+maps of stick–slip severity and MSE over q_h × q_v.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import hashlib
+import itertools
+import json
+import math
+import time
+import tomllib
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+import numpy as np
+
+from ._core import InputError
+from .io import atomic_path, write_json
+from .progress import Progress
+
+__all__ = ["load_sweep", "expand", "run_cases_on", "run_sweep", "executor_for", "optimise", "OBJECTIVES"]
+
+RESULT_KEYS = ["stick_slip_severity", "stick_fraction_cutter", "vcx_std", "vcy_std", "thrust_mean", "thrust_std", "mse_pa",
+               "mean_depth_m", "cracks_tensile", "cracks_shear", "ucs_pa", "youngs_modulus_pa", "poisson_ratio", "wall_seconds"]
+
+
+def _fields(kind: str) -> set[str]:
+    if kind == "cut":
+        from .cutting import CutConfig
+
+        return {f.name for f in dataclasses.fields(CutConfig)}
+    if kind == "ucs":
+        from .ucs import UcsConfig
+
+        return {f.name for f in dataclasses.fields(UcsConfig)}
+    raise InputError(f"sweep `kind` = {kind!r}: \"cut\" or \"ucs\"")
+
+
+def load_sweep(path: str | Path) -> dict:
+    """Reads and validates a sweep file; every error names the key."""
+    p = Path(path)
+    try:
+        d = tomllib.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(f"sweep file {p} does not exist") from None
+    except tomllib.TOMLDecodeError as e:
+        raise InputError(f"sweep file {p} is not valid TOML: {e}") from None
+    return validate_sweep(d, str(p))
+
+
+def validate_sweep(d: dict, source: str = "sweep") -> dict:
+    unknown = sorted(set(d) - {"kind", "base", "grid", "retries"})
+    if unknown:
+        raise InputError(f"{source}: unknown top-level keys {unknown}; allowed: kind, base, grid, retries")
+    kind = d.get("kind", "cut")
+    allowed = _fields(kind)
+    base, grid = d.get("base", {}), d.get("grid", {})
+    if not isinstance(base, dict) or not isinstance(grid, dict):
+        raise InputError(f"{source}: `base` and `grid` must be tables")
+    for where, keys in (("base", base), ("grid", grid)):
+        bad = sorted(set(keys) - allowed)
+        if bad:
+            raise InputError(f"{source}: unknown {where} keys {bad}; allowed: {sorted(allowed)}")
+    if not grid:
+        raise InputError(f"{source}: `grid` is empty; give at least one parameter with a list of values")
+    for k, v in grid.items():
+        if not isinstance(v, list) or not v:
+            raise InputError(f"{source}: grid `{k}` must be a non-empty list; got {v!r}")
+        for x in v:
+            if isinstance(x, (int, float)) and not isinstance(x, bool) and (not math.isfinite(x) or (k in NON_NEGATIVE and x < 0)):
+                raise InputError(f"{source}: grid `{k}` value {x!r} is impossible (must be finite{' and >= 0' if k in NON_NEGATIVE else ''})")
+    cases = expand(kind, base, grid)
+    # Validate every case's configuration before any starts.
+    for c in cases:
+        _config(kind, c["params"]).validate()
+    return {"kind": kind, "base": base, "grid": grid, "retries": int(d.get("retries", 1)), "cases": cases}
+
+
+NON_NEGATIVE = {"q_h", "q_v", "freq", "f_wob", "gravel", "seed", "mass_scaling", "thickness", "cut_length"}
+
+
+def expand(kind: str, base: dict, grid: dict) -> list[dict]:
+    """All combinations of the grid over the base, each with a stable id."""
+    keys = sorted(grid)
+    out = []
+    for combo in itertools.product(*(grid[k] for k in keys)):
+        params = dict(base) | dict(zip(keys, combo))
+        cid = hashlib.sha1(json.dumps([kind, params], sort_keys=True).encode()).hexdigest()[:12]
+        out.append({"id": cid, "kind": kind, "params": params, "grid": dict(zip(keys, combo))})
+    return out
+
+
+def _config(kind: str, params: dict):
+    if kind == "cut":
+        from .cutting import CutConfig
+
+        return CutConfig(**({"threads": 1} | params))
+    from .ucs import UcsConfig
+
+    return UcsConfig(**({"threads": 1} | params))
+
+
+def run_case(case: dict) -> dict:
+    """Runs one case (in a worker process or on a Dask worker)."""
+    t0 = time.perf_counter()
+    cfg = _config(case["kind"], case["params"])
+    if case["kind"] == "cut":
+        from .cutting import run_cut
+
+        s = run_cut(cfg, progress=False)
+    else:
+        from .ucs import run_ucs
+
+        s = run_ucs(cfg, progress=False).summary
+    return {"id": case["id"], "status": "ok", "grid": case["grid"], "params": case["params"], "summary": s,
+            "case_seconds": time.perf_counter() - t0}
+
+
+def executor_for(scheduler: str | None, workers: int = 2) -> Executor:
+    """A process pool, or the executor of a dask.distributed client (checked
+    reachable before anything starts)."""
+    if scheduler is None:
+        return ProcessPoolExecutor(max_workers=workers)
+    try:
+        from distributed import Client
+    except ImportError:
+        raise InputError("--scheduler needs dask.distributed: pip install 'dask[distributed]'") from None
+    try:
+        client = Client(scheduler, timeout=10)
+    except (OSError, TimeoutError) as e:
+        raise InputError(f"scheduler {scheduler} is unreachable: {e}") from None
+    return client.get_executor()
+
+
+def run_cases_on(cases: list[dict], out: Path, executor: Executor, retries: int = 1, progress: bool = True) -> list[dict]:
+    """Runs cases not yet recorded in ``out/cases``; returns every record."""
+    cdir = out / "cases"
+    cdir.mkdir(parents=True, exist_ok=True)
+    records, todo = {}, []
+    for c in cases:
+        p = cdir / f"{c['id']}.json"
+        if p.exists():
+            try:
+                r = json.loads(p.read_text())
+                if r["status"] == "ok" or r.get("attempts", 1) > retries:
+                    records[c["id"]] = r
+                    continue
+            except (json.JSONDecodeError, KeyError):
+                pass
+        todo.append(c)
+    bar = Progress(len(todo) or 1, "sweep", enabled=progress)
+    futs = {executor.submit(run_case, c): c for c in todo}
+    for k, f in enumerate(as_completed(futs), 1):
+        c = futs[f]
+        try:
+            r = f.result()
+        except Exception as e:  # recorded; the others go on
+            prev = cdir / f"{c['id']}.json"
+            attempts = 1
+            if prev.exists():
+                try:
+                    attempts = json.loads(prev.read_text()).get("attempts", 0) + 1
+                except json.JSONDecodeError:
+                    pass
+            r = {"id": c["id"], "status": "failed", "grid": c["grid"], "params": c["params"], "error": f"{type(e).__name__}: {e}", "attempts": attempts}
+        with atomic_path(cdir / f"{c['id']}.json") as tmp:
+            tmp.write_text(json.dumps(r))
+        records[c["id"]] = r
+        bar.update(k, f"{k}/{len(todo)}")
+    bar.close()
+    return [records[c["id"]] for c in cases if c["id"] in records]
+
+
+def _table(records: list[dict], out: Path) -> list[dict]:
+    rows = []
+    for r in records:
+        row = {"id": r["id"], "status": r["status"]} | r["grid"]
+        s = r.get("summary", {})
+        for k in RESULT_KEYS:
+            if k in s:
+                row[k] = s[k]
+        if r["status"] != "ok":
+            row["error"] = r.get("error", "")
+        rows.append(row)
+    keys: list[str] = []
+    for row in rows:
+        keys += [k for k in row if k not in keys]
+    with atomic_path(out / "results.csv") as tmp, tmp.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+    return rows
+
+
+def _heatmaps(rows: list[dict], out: Path) -> None:
+    ok = [r for r in rows if r["status"] == "ok" and "q_h" in r and "q_v" in r]
+    if len({r["q_h"] for r in ok}) < 2 or len({r["q_v"] for r in ok}) < 2:
+        return
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    qh = sorted({r["q_h"] for r in ok})
+    qv = sorted({r["q_v"] for r in ok})
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.8), dpi=150)
+    for ax, key, label in zip(axes, ("stick_slip_severity", "mse_pa"), ("stick-slip severity", "MSE (MPa)")):
+        z = np.full((len(qv), len(qh)), np.nan)
+        for r in ok:
+            vals = [x.get(key) for x in ok if x["q_h"] == r["q_h"] and x["q_v"] == r["q_v"] and x.get(key) is not None]
+            if vals:
+                z[qv.index(r["q_v"]), qh.index(r["q_h"])] = np.mean(vals) / (1e6 if key == "mse_pa" else 1)
+        im = ax.imshow(z, origin="lower", aspect="auto", extent=(min(qh), max(qh), min(qv), max(qv)))
+        fig.colorbar(im, ax=ax, label=label)
+        ax.set_xlabel("q_h")
+        ax.set_ylabel("q_v")
+        ax.set_title(label, fontsize=9)
+    fig.tight_layout()
+    with atomic_path(out / "heatmaps.png") as tmp:
+        fig.savefig(tmp, format="png")
+    plt.close(fig)
+
+
+def run_sweep(spec: dict, out: str | Path, executor: Executor | None = None, progress: bool = True) -> dict:
+    """Runs a validated sweep (see :func:`load_sweep`) into ``out``."""
+    out = Path(out)
+    t0 = time.perf_counter()
+    own = executor is None
+    ex = executor or ProcessPoolExecutor(max_workers=2)
+    try:
+        records = run_cases_on(spec["cases"], out, ex, spec.get("retries", 1), progress)
+    finally:
+        if own:
+            ex.shutdown()
+    rows = _table(records, out)
+    _heatmaps(rows, out)
+    summary = {"kind": spec["kind"], "cases": len(records), "ok": sum(r["status"] == "ok" for r in records),
+               "failed": [r for r in rows if r["status"] != "ok"], "wall_seconds": time.perf_counter() - t0,
+               "serial_seconds": float(sum(r.get("case_seconds", 0.0) for r in records))}
+    write_json(out / "sweep.json", summary)
+    return summary
+
+
+#: Objectives of the optimiser (lower is better).
+OBJECTIVES = {
+    "severity": lambda s: s["stick_slip_severity"],
+    "mse": lambda s: (s["mse_pa"] or float("inf")) / 1e6,
+    "weighted": lambda s: s["stick_slip_severity"] + (s["mse_pa"] or float("inf")) / 1e8,
+}
+
+
+def optimise(base: dict, out: str | Path, *, objective: str = "severity", budget: int = 16, q_max: float = 0.6,
+             executor: Executor | None = None, seed: int = 1, progress: bool = True) -> dict:
+    """Finds q_h, q_v in [0, q_max] minimising an objective within ``budget``
+    cutting runs: a coarse grid (half the budget), then a finer grid around the
+    best point (the rest). Reports the best setting, the explored surface and
+    whether the paper's conclusion (a high horizontal share, q_h = 40%, impact
+    angle atan(q_h/q_v) = 70°) holds in our model."""
+    if objective not in OBJECTIVES:
+        raise InputError(f"objective `{objective}`: one of {sorted(OBJECTIVES)}")
+    if budget < 4:
+        raise InputError(f"budget = {budget}: at least 4 runs")
+    out = Path(out)
+    f = OBJECTIVES[objective]
+    n1 = max(2, int(math.isqrt(budget // 2)))
+    grid1 = np.linspace(0.0, q_max, n1)
+    own = executor is None
+    ex = executor or ProcessPoolExecutor(max_workers=2)
+    try:
+        cases = expand("cut", base | {"seed": seed}, {"q_h": [float(x) for x in grid1], "q_v": [float(x) for x in grid1]})
+        recs = run_cases_on(cases, out, ex, 1, progress)
+        ok = [r for r in recs if r["status"] == "ok"]
+        if not ok:
+            raise InputError("every optimiser run failed; see the case records")
+        best = min(ok, key=lambda r: f(r["summary"]))
+        left = budget - len(cases)
+        n2 = max(2, int(math.isqrt(max(left, 4))))
+        h = grid1[1] - grid1[0]
+        qh = np.clip(np.linspace(best["grid"]["q_h"] - h / 2, best["grid"]["q_h"] + h / 2, n2), 0, q_max)
+        qv = np.clip(np.linspace(best["grid"]["q_v"] - h / 2, best["grid"]["q_v"] + h / 2, n2), 0, q_max)
+        cases2 = expand("cut", base | {"seed": seed}, {"q_h": sorted({float(x) for x in qh}), "q_v": sorted({float(x) for x in qv})})
+        recs += run_cases_on(cases2[: max(left, 0)], out, ex, 1, progress)
+    finally:
+        if own:
+            ex.shutdown()
+    ok = [r for r in recs if r["status"] == "ok"]
+    best = min(ok, key=lambda r: f(r["summary"]))
+    rows = _table(recs, out)
+    _heatmaps(rows, out)
+    bq_h, bq_v = best["grid"]["q_h"], best["grid"]["q_v"]
+    angle = math.degrees(math.atan2(bq_h, bq_v)) if (bq_h or bq_v) else 0.0
+    result = {
+        "objective": objective, "budget": budget, "runs": len(recs),
+        "best": {"q_h": bq_h, "q_v": bq_v, "impact_angle_deg": angle, "value": f(best["summary"]),
+                 "stick_slip_severity": best["summary"]["stick_slip_severity"], "mse_pa": best["summary"]["mse_pa"]},
+        "paper_conclusion": {"q_h": 0.4, "impact_angle_deg": 70.0,
+                             "holds": bool(bq_h >= bq_v and abs(angle - 70.0) <= 20.0),
+                             "note": "holds when the best setting has the larger horizontal share and an impact angle within 20 degrees of 70"},
+    }
+    write_json(out / "optimise.json", result)
+    return result

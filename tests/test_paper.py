@@ -1,0 +1,32 @@
+"""The paper command: stages, reuse, report, verdicts."""
+
+import json
+
+from pebbledem.paper import _verdicts, run_paper
+
+
+def test_field_stage_report_and_reuse(tmp_path):
+    s = run_paper(tmp_path, quick=True, progress=False, stages=["field"])
+    html = (tmp_path / "report.html").read_text()
+    assert "Field test" in html and "data:image/png;base64" in html
+    assert any(v["verdict"] == "reproduced" and "WOB" in v["claim"] for v in s["verdicts"])
+    marker = json.loads((tmp_path / "field" / "stage.json").read_text())
+    assert marker["mode"] == "quick"
+    t = (tmp_path / "field" / "stage.json").stat().st_mtime_ns
+    run_paper(tmp_path, quick=True, progress=False, stages=["field"])
+    assert (tmp_path / "field" / "stage.json").stat().st_mtime_ns == t, "a finished stage is reused"
+
+
+def test_verdicts_follow_the_numbers():
+    res = {
+        "ucs": {"rows": [{"material": "sandstone-calibrated", "ucs_pa": 33.2e6, "youngs_modulus_pa": 8.3e9, "poisson_ratio": 0.34,
+                          "table1": {"ucs_pa": 33.1e6, "youngs_modulus_pa": 8.25e9, "poisson_ratio": 0.33}}]},
+        "study": {"trends": {"E_change_pct_at_40": 80.0, "E_linear_fit_r2": 0.95, "verdict_E": "reproduced",
+                             "peak_change_pct_at_40": -5.0, "peak_dips_before_rising": False, "verdict_peak": "not reproduced"}},
+        "cutting": {"claims": [{"claim": "T-4 has the least stick-slip", "holds": False, "numbers": {}}]},
+    }
+    v = {x["claim"]: x["verdict"] for x in _verdicts(res)}
+    assert v["Table 1 sandstone-calibrated: UCS, E, ν"] == "reproduced"
+    assert v["E rises about linearly with gravel content (+87.86% at 40%)"] == "reproduced"
+    assert v["peak strength dips then rises (+12.41% at 40%)"] == "not"
+    assert v["T-4 has the least stick-slip"] == "not"

@@ -1,0 +1,94 @@
+"""Sweeps on local processes and on a real Dask LocalCluster; the optimiser."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+import pebbledem as pd
+from pebbledem.sweep import executor_for, load_sweep, optimise, run_sweep, validate_sweep
+
+TINY = {"rock_width": 0.03, "rock_height": 0.012, "cut_length": 0.006, "gravel": 0.2, "threads": 1}
+
+
+def sweep_file(tmp_path, text):
+    p = tmp_path / "s.toml"
+    p.write_text(text)
+    return p
+
+
+GOOD = """
+kind = "cut"
+[base]
+rock_width = 0.03
+rock_height = 0.012
+cut_length = 0.006
+gravel = 0.2
+[grid]
+q_h = [0.0, 0.4]
+q_v = [0.0, 0.4]
+"""
+
+
+def test_sweep_on_local_processes_records_and_skips(tmp_path):
+    spec = load_sweep(sweep_file(tmp_path, GOOD))
+    assert len(spec["cases"]) == 4
+    s = run_sweep(spec, tmp_path / "out", progress=False)
+    assert s["ok"] == 4 and not s["failed"]
+    rows = (tmp_path / "out" / "results.csv").read_text().splitlines()
+    assert len(rows) == 5 and "stick_slip_severity" in rows[0] and "q_h" in rows[0]
+    assert (tmp_path / "out" / "heatmaps.png").exists()
+    # A rerun skips every finished case.
+    s2 = run_sweep(spec, tmp_path / "out", progress=False)
+    assert s2["ok"] == 4 and s2["wall_seconds"] < s["wall_seconds"]
+
+
+def test_sweep_on_a_dask_local_cluster(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        ex = executor_for(cluster.scheduler_address)
+        spec = validate_sweep({"kind": "cut", "base": TINY, "grid": {"q_h": [0.0, 0.4]}})
+        s = run_sweep(spec, tmp_path / "dask", executor=ex, progress=False)
+        ex.shutdown()
+    assert s["ok"] == 2
+
+
+def test_failed_case_is_recorded_and_others_continue(tmp_path):
+    # A frequency the time step cannot resolve fails at run time (in the worker).
+    spec = validate_sweep({"kind": "cut", "base": TINY, "grid": {"freq": [200.0, 9e6], "q_h": [0.4]}})
+    s = run_sweep(spec, tmp_path / "f", progress=False)
+    assert s["ok"] == 1 and len(s["failed"]) == 1 and "impact.freq" in s["failed"][0]["error"]
+
+
+@pytest.mark.parametrize(
+    "text, needle",
+    [
+        ('kind = "cut"\n[grid]\nq_hh = [0.1]\n', "unknown grid keys"),
+        ('kind = "cut"\n[grid]\nq_h = []\n', "non-empty list"),
+        ('kind = "cut"\n[grid]\n', "`grid` is empty"),
+        ('kind = "cut"\nbogus = 1\n[grid]\nq_h = [0.1]\n', "unknown top-level"),
+        ('kind = "cut"\n[grid]\nq_h = [-0.5]\n', "impossible"),
+        ('kind = "drill"\n[grid]\nq_h = [0.1]\n', "kind"),
+        ('kind = "cut"\n[base]\ncut_length = 5.0\n[grid]\nq_h = [0.1]\n', "cut_length"),
+    ],
+)
+def test_bad_sweep_files_fail_before_any_case(tmp_path, text, needle):
+    with pytest.raises(pd.InputError, match=needle):
+        load_sweep(sweep_file(tmp_path, text))
+
+
+def test_unreachable_scheduler_is_an_error(tmp_path):
+    p = sweep_file(tmp_path, GOOD)
+    r = subprocess.run([sys.executable, "-m", "pebbledem.cli", "sweep", str(p), "--out", str(tmp_path / "o"),
+                        "--scheduler", "tcp://127.0.0.1:9"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "unreachable" in r.stderr
+    assert not (tmp_path / "o" / "cases").exists()
+
+
+def test_optimiser_reports_best_and_the_paper_check(tmp_path):
+    r = optimise(TINY, tmp_path / "opt", budget=6, q_max=0.4, progress=False)
+    assert r["runs"] >= 4
+    assert 0 <= r["best"]["q_h"] <= 0.4 and 0 <= r["best"]["q_v"] <= 0.4
+    assert "holds" in r["paper_conclusion"]
+    assert json.loads((tmp_path / "opt" / "optimise.json").read_text())["objective"] == "severity"
