@@ -46,7 +46,8 @@ def main() -> None:
     ap.add_argument("--particles", type=int, default=9000)
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--large", action="store_true", help="also measure 10,000 vs 1,000,000 disks")
+    ap.add_argument("--large", action="store_true", help="also measure 10,000 vs --large-n disks")
+    ap.add_argument("--large-n", type=int, default=1_000_000, help="size of the large run (default 1,000,000)")
     a = ap.parse_args()
     out = {"benchmark": "engine", "runs": []}
     one = run(a.particles, a.steps, 1, a.repeats)
@@ -57,10 +58,11 @@ def main() -> None:
     out["targets"] = {"1_thread": 12e6, "2_threads": 20e6}
     if a.large:
         small = run(10_000, 2000, 2, 3)
-        big = run(1_000_000, 100, 2, 1)
+        big = run(a.large_n, 200, 2, 1)
         out["runs"] += [small, big]
-        out["cost_ratio_1M_vs_10k"] = small["median_particle_steps_per_s"] / big["median_particle_steps_per_s"]
-        out["bytes_per_particle_1M"] = big["bytes_per_particle"]
+        out["large_particles"] = big["particles"]
+        out["cost_ratio_large_vs_10k"] = small["median_particle_steps_per_s"] / big["median_particle_steps_per_s"]
+        out["bytes_per_particle_large"] = big["bytes_per_particle"]
     print(json.dumps(out, indent=2))
 
 

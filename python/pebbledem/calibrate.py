@@ -196,13 +196,21 @@ def calibrate(
     # ν counts again: size changes it (a κ* cap on the small sample is not one here).
     prev = None
     nu_reachable = True
+    best = None  # (score, material, summary, row): the closest full-size run wins
     for it in range(full_iterations + 1):
         verify = _trial(mat, full_width, seed, threads, platen_velocity)
         vrow = record("verify", mat, verify)
+        e = vrow["errors"]
+        score = max(abs(e["ucs"]), abs(e["youngs_modulus"])) + max(0.0, abs(e["poisson_ratio"]) - nu_tolerance)
+        if best is None or score < best[0]:
+            best = (score, mat, verify, vrow)
         if within(vrow, nu_reachable) or it == full_iterations:
             break
         mat, prev, reach = update(mat, verify, prev)
         nu_reachable = nu_reachable and reach
+    # Failure in a bonded-disk sample is stochastic: the fixed point wanders by a
+    # few percent around the target, so the closest full-size run is kept.
+    _, mat, verify, vrow = best
     ve = vrow["errors"]
     within_tol = abs(ve["ucs"]) <= tolerance and abs(ve["youngs_modulus"]) <= tolerance
     nu_ok = abs(ve["poisson_ratio"]) <= nu_tolerance
