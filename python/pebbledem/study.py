@@ -30,6 +30,12 @@ __all__ = ["StudyConfig", "run_study", "PAPER_TRENDS"]
 PAPER_TRENDS = {"E_change_pct_at_40": 87.86, "peak_change_pct_at_40": 12.41}
 
 
+def _preferred(name: str) -> str:
+    from .cutting import _preferred as pref
+
+    return pref(name)
+
+
 @dataclass
 class StudyConfig:
     """Inputs of the gravel study (SI)."""
@@ -38,8 +44,8 @@ class StudyConfig:
     seeds: list[int] = field(default_factory=lambda: [1, 2, 3])
     width: float = 0.05
     height: float = 0.10
-    material: str = "sandstone"
-    gravel_material: str = "gravel"
+    material: str = field(default_factory=lambda: _preferred("sandstone"))  #: calibrated preset when shipped
+    gravel_material: str = field(default_factory=lambda: _preferred("gravel"))
     platen_velocity: float = 0.05
     workers: int = 2
 
