@@ -26,7 +26,6 @@ with the closest value found.
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import time
 import tomllib

@@ -33,7 +33,7 @@ from . import _core
 from ._core import InputError
 from .io import atomic_path, write_h5, write_json
 from .progress import Progress
-from .sample import GRAVEL, SampleConfig, make_sample
+from .sample import SampleConfig, make_sample
 from .ucs import fragments
 
 __all__ = ["CutConfig", "CASES", "run_cut", "stick_stats", "load_case"]
@@ -315,7 +315,8 @@ def _plots(out: Path, sim, ts: dict, s: dict) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.collections import EllipseCollection
+
+    from .plots import draw_cracks, draw_disks, material_colours
 
     fig, axes = plt.subplots(3, 1, figsize=(7, 6), sharex=True, dpi=150)
     t = 1e3 * ts["time"]
@@ -337,11 +338,9 @@ def _plots(out: Path, sim, ts: dict, s: dict) -> None:
     plt.close(fig)
     pos, rad, mat = sim.positions(), sim.radii(), sim.material_ids()
     fig, ax = plt.subplots(figsize=(10, 3), dpi=150)
-    col = np.where((mat == GRAVEL)[:, None], [0.35, 0.33, 0.32], [0.93, 0.86, 0.70])
-    ax.add_collection(EllipseCollection(2 * rad, 2 * rad, np.zeros_like(rad), units="xy", offsets=pos, offset_transform=ax.transData, facecolors=col, edgecolors="none"))
+    draw_disks(ax, pos, rad, material_colours(mat))
     b = sim.breaks()
-    ax.plot(b["x"][b["mode"] == 0], b["y"][b["mode"] == 0], ".", color="#d62728", markersize=0.8)
-    ax.plot(b["x"][b["mode"] == 1], b["y"][b["mode"] == 1], ".", color="#1f5fbf", markersize=0.8)
+    draw_cracks(ax, b["x"], b["y"], b["mode"], size=0.8)
     seg = sim.wall_segments()[-4:]
     ax.fill(seg[:, 0], seg[:, 1], color="#3060a0", alpha=0.8)
     ax.set_aspect("equal")
@@ -415,17 +414,12 @@ def _case_figures(out: Path, rows: list[dict]) -> None:
         return
     names = [r["case"] for r in rows]
     fig, axes = plt.subplots(1, 3, figsize=(11, 3.5), dpi=150)
-    stats = []
-    for r in rows:
-        q = r["vcx_quartiles"]
-        stats.append({"label": r["case"], "whislo": q[0], "q1": q[1], "med": q[2], "q3": q[3], "whishi": q[4], "fliers": []})
-    axes[0].bxp(stats, showfliers=False)
+    def boxes(key: str) -> list[dict]:
+        return [dict(label=r["case"], whislo=r[key][0], q1=r[key][1], med=r[key][2], q3=r[key][3], whishi=r[key][4], fliers=[]) for r in rows]
+
+    axes[0].bxp(boxes("vcx_quartiles"), showfliers=False)
     axes[0].set_ylabel("v_cx (m/s)")
-    statsy = []
-    for r in rows:
-        q = r["vcy_quartiles"]
-        statsy.append({"label": r["case"], "whislo": q[0], "q1": q[1], "med": q[2], "q3": q[3], "whishi": q[4], "fliers": []})
-    axes[1].bxp(statsy, showfliers=False)
+    axes[1].bxp(boxes("vcy_quartiles"), showfliers=False)
     axes[1].set_ylabel("v_cy (m/s)")
     x = np.arange(len(rows))
     axes[2].bar(x - 0.2, [r["vcx_std"] for r in rows], 0.4, label="std v_cx")

@@ -17,7 +17,6 @@ minutes; ``--full`` is the paper's resolution.
 from __future__ import annotations
 
 import base64
-import dataclasses
 import html
 import json
 import time

@@ -238,14 +238,11 @@ def make_sample(cfg: SampleConfig | None = None, progress: bool = False) -> Samp
 
 
 def _draw(ax, s: Sample, title: str | None = None) -> None:
-    from matplotlib.collections import EllipseCollection
     from matplotlib.patches import Polygon as MplPolygon
 
-    colours = np.where(s.material_ids[:, None] == GRAVEL, np.array([0.30, 0.28, 0.27, 1.0]), np.array([0.93, 0.85, 0.68, 1.0]))
-    d = 2 * s.radii
-    ax.add_collection(
-        EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=s.positions, offset_transform=ax.transData, facecolors=colours, edgecolors="none")
-    )
+    from .plots import draw_disks, material_colours
+
+    draw_disks(ax, s.positions, s.radii, material_colours(s.material_ids))
     for cx, cy, r, n, a in s.polygons:
         k = np.arange(int(n))
         v = np.column_stack([cx + r * np.cos(a + 2 * np.pi * k / n), cy + r * np.sin(a + 2 * np.pi * k / n)])

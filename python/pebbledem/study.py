@@ -189,18 +189,15 @@ def _figures(rows: list[dict], summary: dict, out: Path) -> None:
     plt.close(fig)
     fails = sorted((r for r in rows if r.get("failure")), key=lambda r: r["gravel"])
     if fails:
-        from matplotlib.collections import EllipseCollection
+        from .plots import draw_cracks, draw_disks, material_colours
 
         pick = fails[:: max(1, len(fails) // 5)][:5]
         fig, axes = plt.subplots(1, len(pick), figsize=(2.2 * len(pick), 4.2), dpi=150, squeeze=False)
         for ax, r in zip(axes[0], pick):
             f = r["failure"]
             pos, rad = np.array(f["positions"]), np.array(f["radii"])
-            col = np.where((np.array(f["material_ids"]) == 1)[:, None], [0.35, 0.33, 0.32], [0.93, 0.86, 0.70])
-            ax.add_collection(EllipseCollection(2 * rad, 2 * rad, np.zeros_like(rad), units="xy", offsets=pos, offset_transform=ax.transData, facecolors=col, edgecolors="none"))
-            m = np.array(f["break_mode"])
-            ax.plot(np.array(f["break_x"])[m == 0], np.array(f["break_y"])[m == 0], ".", color="#d62728", markersize=0.8)
-            ax.plot(np.array(f["break_x"])[m == 1], np.array(f["break_y"])[m == 1], ".", color="#1f5fbf", markersize=0.8)
+            draw_disks(ax, pos, rad, material_colours(f["material_ids"]))
+            draw_cracks(ax, f["break_x"], f["break_y"], f["break_mode"], size=0.8)
             ax.set_aspect("equal")
             ax.set_xlim(pos[:, 0].min(), pos[:, 0].max())
             ax.set_ylim(pos[:, 1].min(), pos[:, 1].max())

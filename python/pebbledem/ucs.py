@@ -302,7 +302,8 @@ def plot_failure(res: UcsResult, path: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.collections import EllipseCollection
+
+    from .plots import draw_cracks, draw_disks
 
     pos, rad = res.final["positions"], res.final["radii"]
     frag = res.fragment_ids
@@ -315,12 +316,9 @@ def plot_failure(res: UcsResult, path: Path) -> None:
     w = res.sample.config.width
     h = res.sample.config.height
     fig, ax = plt.subplots(figsize=(6.0 * w / h + 0.6, 6.6), dpi=200)
-    d = 2 * rad
-    ax.add_collection(EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=pos, offset_transform=ax.transData, facecolors=col, edgecolors="none"))
+    draw_disks(ax, pos, rad, col)
     b = res.breaks
-    for code, colour, label in ((0, "#d62728", "tensile"), (1, "#1f5fbf", "shear")):
-        m = b["mode"] == code
-        ax.plot(b["x"][m], b["y"][m], ".", color=colour, markersize=1.5, label=f"{label} ({int(m.sum())})")
+    draw_cracks(ax, b["x"], b["y"], b["mode"], size=1.5, legend=True)
     ax.set_aspect("equal")
     ax.set_xlim(pos[:, 0].min() - 2e-3, pos[:, 0].max() + 2e-3)
     ax.set_ylim(pos[:, 1].min() - 1e-3, pos[:, 1].max() + 1e-3)
