@@ -1,0 +1,33 @@
+"""Calibration: the search loop on tiny samples, its files, bad targets."""
+
+import json
+
+import pytest
+
+import pebbledem as pd
+from pebbledem.calibrate import TARGETS, Targets, calibrate, load_targets
+
+
+def test_calibration_moves_towards_the_target_and_writes_its_files(tmp_path):
+    t = Targets("tiny-calibrated", 30e6, 7e9, 0.2, "sandstone")
+    r = calibrate(t, tmp_path, trial_width=0.015, full_width=0.015, max_trials=3, full_iterations=0, progress=False)
+    h = json.loads((tmp_path / "history.json").read_text())["trials"]
+    assert len(h) == r["trials"] >= 2
+    first, last = h[0]["errors"], h[-1]["errors"]
+    # The proportional updates shrink the E and UCS errors from Table 2's start.
+    assert abs(last["youngs_modulus"]) < abs(first["youngs_modulus"])
+    m = pd.resolve(str(tmp_path / "tiny-calibrated.toml"))
+    assert m.name == "tiny-calibrated" and m.emod != pd.preset("sandstone").emod
+    assert set(r) >= {"verified", "verified_errors", "verified_within_tolerance", "poisson_ratio_within_tolerance", "note"}
+
+
+def test_targets_from_table1_and_files(tmp_path):
+    assert TARGETS["sandstone"].ucs_pa == 33.10e6 and TARGETS["gravel"].youngs_modulus_pa == 70.47e9
+    p = tmp_path / "t.toml"
+    p.write_text('[target]\nname = "x"\nucs_mpa = 50\nyoungs_modulus_gpa = 10\npoisson_ratio = 0.25\n')
+    assert load_targets(str(p)).ucs_pa == 50e6
+    p.write_text('[target]\nucs_mpa = -5\nyoungs_modulus_gpa = 10\npoisson_ratio = 0.25\n')
+    with pytest.raises(pd.InputError, match="ucs_pa"):
+        load_targets(str(p))
+    with pytest.raises(pd.InputError, match="unknown calibration target"):
+        load_targets("granite")
