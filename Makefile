@@ -51,6 +51,10 @@ presets: $(VENV)/.installed
 	$(VENV)/bin/pebbledem calibrate --target sandstone --out out/cal-sandstone
 	$(VENV)/bin/pebbledem calibrate --target gravel --out out/cal-gravel
 	cp out/cal-sandstone/sandstone-calibrated.toml out/cal-gravel/gravel-calibrated.toml python/pebbledem/data/
+	cp out/cal-sandstone/history.json python/pebbledem/data/sandstone-calibrated.history.json
+	cp out/cal-gravel/history.json python/pebbledem/data/gravel-calibrated.history.json
+	cp out/cal-sandstone/calibration.json python/pebbledem/data/sandstone-calibrated.calibration.json
+	cp out/cal-gravel/calibration.json python/pebbledem/data/gravel-calibrated.calibration.json
 
 bench: $(VENV)/.installed
 	$(VENV)/bin/python benches/engine.py
