@@ -60,7 +60,9 @@ def _cmd_ucs(a: argparse.Namespace) -> dict:
         material=a.material, gravel=a.gravel, sample=a.sample, width=a.width, height=a.height, seed=a.seed,
         threads=a.threads, platen_velocity=a.platen_velocity, stop_fraction=a.stop_fraction, vtk_every=a.vtk_every,
     )
-    res = run_ucs(cfg, out=a.out, progress=not a.quiet)
+    ck = a.checkpoint or (str(Path(a.out) / "checkpoint.h5") if (a.resume or a.checkpoint_every_s or a.checkpoint_every_steps) else None)
+    res = run_ucs(cfg, out=a.out, progress=not a.quiet, checkpoint=ck, checkpoint_every_steps=a.checkpoint_every_steps,
+                  checkpoint_every_seconds=a.checkpoint_every_s or 0.0, resume=a.resume)
     for w in res.summary["warnings"]:
         print(f"pebbledem ucs: warning: {w}", file=sys.stderr)
     return res.summary | {"out": a.out}
@@ -260,6 +262,10 @@ def _parser() -> argparse.ArgumentParser:
     u.add_argument("--stop-fraction", type=float, default=0.8, help="stop when stress < this fraction of the peak")
     u.add_argument("--vtk-every", type=int, default=0, help="steps between VTK frames (0: first and last)")
     u.add_argument("--out", required=True)
+    u.add_argument("--checkpoint", default=None, help="checkpoint file (default OUT/checkpoint.h5 when checkpointing)")
+    u.add_argument("--checkpoint-every-s", type=float, default=None, help="wall seconds between checkpoints (e.g. 60)")
+    u.add_argument("--checkpoint-every-steps", type=int, default=0, help="steps between checkpoints")
+    u.add_argument("--resume", action="store_true", help="continue from the checkpoint")
     u.add_argument("--quiet", action="store_true")
     u.set_defaults(func=_cmd_ucs)
 
@@ -370,8 +376,13 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``pebbledem`` script."""
     args = _parser().parse_args(argv)
+    from .checkpoint import Interrupted
+
     try:
         result = args.func(args)
+    except Interrupted as e:
+        print(f"pebbledem {args.command}: {e}", file=sys.stderr)
+        return 130 if "signal 2" in str(e) else 143
     except PebbledemError as e:
         print(f"pebbledem {args.command}: error: {e}", file=sys.stderr)
         return 2

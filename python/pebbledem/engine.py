@@ -168,6 +168,23 @@ class Simulation:
             raise InputError(f"`steps` = {steps}: must be >= 0")
         self._sim.run(steps, chunk, callback)
 
+    # -- checkpoints ----------------------------------------------------
+    def to_state_bytes(self) -> bytes:
+        """The full engine state (see :mod:`pebbledem.checkpoint`)."""
+        return self._sim.to_state_bytes()
+
+    @classmethod
+    def from_state_bytes(cls, data: bytes, materials: Sequence[Material]) -> "Simulation":
+        """A simulation continuing bit-identically from :meth:`to_state_bytes`."""
+        return cls._wrap(_core.Simulation.from_state_bytes(bytes(data)), materials)
+
+    @classmethod
+    def _wrap(cls, core_sim, materials: Sequence[Material]) -> "Simulation":
+        obj = cls.__new__(cls)
+        obj._sim = core_sim
+        obj.materials = list(materials)
+        return obj
+
     # -- read-back ------------------------------------------------------
     def state(self) -> dict[str, np.ndarray]:
         """Positions, velocities, rotations, angular velocities, forces, moments, radii, ids (copies)."""

@@ -32,6 +32,8 @@ import numpy as np
 
 from . import _core
 from ._core import InputError
+from .checkpoint import Checkpointer, Interrupted, Interrupts, read_checkpoint
+from .engine import Simulation
 from .io import atomic_path, write_h5, write_json
 from .progress import Progress
 from .sample import GRAVEL, MATRIX, Sample, SampleConfig, load_sample, make_sample
@@ -113,8 +115,23 @@ def _secant(strain: np.ndarray, stress: np.ndarray, lateral: np.ndarray, peak: f
     return half / e, lat / e, e
 
 
-def run_ucs(cfg: UcsConfig | None = None, out: str | Path | None = None, progress: bool = True, sample: Sample | None = None) -> UcsResult:
-    """Runs one UCS test; writes results into ``out`` when given."""
+def run_ucs(
+    cfg: UcsConfig | None = None,
+    out: str | Path | None = None,
+    progress: bool = True,
+    sample: Sample | None = None,
+    *,
+    checkpoint: str | Path | None = None,
+    checkpoint_every_steps: int = 0,
+    checkpoint_every_seconds: float = 60.0,
+    resume: bool = False,
+) -> UcsResult:
+    """Runs one UCS test; writes results into ``out`` when given.
+
+    With ``checkpoint``, the full state is written there every
+    ``checkpoint_every_steps`` steps or ``checkpoint_every_seconds`` of wall
+    time, and on SIGINT/SIGTERM (then :class:`~pebbledem.checkpoint.Interrupted`
+    is raised); ``resume=True`` continues from it, bit-identically."""
     cfg = cfg or UcsConfig()
     cfg.validate()
     warnings = []
@@ -132,64 +149,100 @@ def run_ucs(cfg: UcsConfig | None = None, out: str | Path | None = None, progres
             sample = make_sample(
                 SampleConfig(width=cfg.width, height=cfg.height, gravel=cfg.gravel, matrix=cfg.material, seed=cfg.seed, threads=cfg.threads)
             )
-    sim = sample.to_simulation(local_damping=cfg.local_damping, threads=cfg.threads)
-    pos, rad = sim.positions(), sim.radii()
-    lo = (pos - rad[:, None]).min(axis=0)
-    hi = (pos + rad[:, None]).max(axis=0)
-    w0, h0 = hi[0] - lo[0], hi[1] - lo[1]
-    ext = w0
-    bottom = sim.add_wall((lo[0] - ext, lo[1]), (hi[0] + ext, lo[1]))
-    top = sim.add_wall((hi[0] + ext, hi[1]), (lo[0] - ext, hi[1]))
-    rmax = rad.max()
-    mid = (pos[:, 1] > lo[1] + h0 / 3) & (pos[:, 1] < hi[1] - h0 / 3)
-    left = np.flatnonzero(mid & (pos[:, 0] - rad < lo[0] + 2 * rmax))
-    right = np.flatnonzero(mid & (pos[:, 0] + rad > hi[0] - 2 * rmax))
-    if len(left) == 0 or len(right) == 0:
-        raise InputError("sample too small for lateral gauges: no disks near the side faces")
-    gauge0 = pos[right, 0].mean() - pos[left, 0].mean()
+    ckpt = Checkpointer(checkpoint, checkpoint_every_steps, checkpoint_every_seconds)
+    if resume:
+        if checkpoint is None:
+            raise InputError("--resume needs a checkpoint path")
+        core_sim, st, series = read_checkpoint(checkpoint)
+        if st.get("kind") != "ucs" or st.get("config") != dataclasses.asdict(cfg):
+            raise InputError(f"checkpoint {checkpoint} belongs to another run (kind or inputs differ)")
+        sim = Simulation._wrap(core_sim, sample.materials)
+        strain, stress, lateral, times = (list(series[k]) for k in ("strain", "stress", "lateral", "time"))
+    else:
+        sim = sample.to_simulation(local_damping=cfg.local_damping, threads=cfg.threads)
+        pos, rad = sim.positions(), sim.radii()
+        lo = (pos - rad[:, None]).min(axis=0)
+        hi = (pos + rad[:, None]).max(axis=0)
+        w0, h0 = hi[0] - lo[0], hi[1] - lo[1]
+        ext = w0
+        bottom = sim.add_wall((lo[0] - ext, lo[1]), (hi[0] + ext, lo[1]))
+        top = sim.add_wall((hi[0] + ext, hi[1]), (lo[0] - ext, hi[1]))
+        rmax = rad.max()
+        mid = (pos[:, 1] > lo[1] + h0 / 3) & (pos[:, 1] < hi[1] - h0 / 3)
+        left = np.flatnonzero(mid & (pos[:, 0] - rad < lo[0] + 2 * rmax))
+        right = np.flatnonzero(mid & (pos[:, 0] + rad > hi[0] - 2 * rmax))
+        if len(left) == 0 or len(right) == 0:
+            raise InputError("sample too small for lateral gauges: no disks near the side faces")
+        gauge0 = pos[right, 0].mean() - pos[left, 0].mean()
+        # Steps needed to reach max_strain at full speed, plus the ramp.
+        max_steps = int(cfg.max_strain * h0 / (2 * cfg.platen_velocity) / sim.dt) + cfg.ramp_steps + cfg.record_every
+        st = {"kind": "ucs", "config": dataclasses.asdict(cfg), "done": 0, "peak": 0.0, "peak_k": 0, "max_steps": max_steps,
+              "w0": w0, "h0": h0, "gauge0": gauge0, "left": left.tolist(), "right": right.tolist(), "bottom": bottom,
+              "top": top, "vtk_frames": []}
+        strain, stress, lateral, times = [0.0], [0.0], [0.0], [0.0]
+    left, right = np.array(st["left"]), np.array(st["right"])
+    bottom, top, w0, h0, gauge0 = st["bottom"], st["top"], st["w0"], st["h0"], st["gauge0"]
     t = sim.thickness
-    dt = sim.dt
-    # Steps needed to reach max_strain at full speed, plus the ramp.
-    max_steps = int(cfg.max_strain * h0 / (2 * cfg.platen_velocity) / dt) + cfg.ramp_steps + cfg.record_every
-    strain, stress, lateral, times = [0.0], [0.0], [0.0], [0.0]
     vtk = None
     installed = sample.bonds
     if out is not None:
         from .vtk import VtkSeries
 
         vtk = VtkSeries(Path(out) / "vtk", "ucs")
-        vtk.write(sim, installed)
-    peak, peak_k = 0.0, 0
-    bar = Progress(max_steps, "ucs", enabled=progress)
-    done = 0
-    while done < max_steps:
-        k = cfg.record_every
-        if done < cfg.ramp_steps:
-            v = cfg.platen_velocity * min(1.0, (done + 0.5 * k) / max(cfg.ramp_steps, 1))
-            sim.set_wall_velocity(bottom, (0.0, v))
-            sim.set_wall_velocity(top, (0.0, -v))
-        elif done - k < cfg.ramp_steps:
-            sim.set_wall_velocity(bottom, (0.0, cfg.platen_velocity))
-            sim.set_wall_velocity(top, (0.0, -cfg.platen_velocity))
-        sim.run(k)
-        done += k
-        f = sim.wall_forces()
-        seg = sim.wall_segments()
-        gap = seg[top, 1] - seg[bottom, 1]
-        sig = 0.5 * (f[top, 1] - f[bottom, 1]) / (w0 * t)
-        p = sim.positions()
-        lat = (p[right, 0].mean() - p[left, 0].mean() - gauge0) / gauge0
-        strain.append((h0 - gap) / h0)
-        stress.append(sig)
-        lateral.append(lat)
-        times.append(sim.time)
-        if sig > peak:
-            peak, peak_k = sig, len(stress) - 1
-        if vtk is not None and cfg.vtk_every and done % cfg.vtk_every < k:
+        vtk.frames = [tuple(f) for f in st["vtk_frames"]]
+        if not resume:
             vtk.write(sim, installed)
-        bar.update(done, f"σ = {sig / 1e6:7.2f} MPa  peak {peak / 1e6:7.2f} MPa")
-        if peak > 0 and len(stress) - 1 > peak_k and sig < cfg.stop_fraction * peak:
-            break
+    max_steps = st["max_steps"]
+    bar = Progress(max_steps, "ucs", enabled=progress)
+
+    def save() -> None:
+        st["vtk_frames"] = [list(f) for f in vtk.frames] if vtk is not None else []
+        ckpt.write(st["done"], sim.to_state_bytes(), st,
+                   {"strain": strain, "stress": stress, "lateral": lateral, "time": times})
+
+    with Interrupts() as irq:
+        while st["done"] < max_steps:
+            done = st["done"]
+            k = cfg.record_every
+            if done < cfg.ramp_steps:
+                v = cfg.platen_velocity * min(1.0, (done + 0.5 * k) / max(cfg.ramp_steps, 1))
+                sim.set_wall_velocity(bottom, (0.0, v))
+                sim.set_wall_velocity(top, (0.0, -v))
+            elif done - k < cfg.ramp_steps:
+                sim.set_wall_velocity(bottom, (0.0, cfg.platen_velocity))
+                sim.set_wall_velocity(top, (0.0, -cfg.platen_velocity))
+            sim.run(k)
+            done += k
+            st["done"] = done
+            f = sim.wall_forces()
+            seg = sim.wall_segments()
+            gap = seg[top, 1] - seg[bottom, 1]
+            sig = 0.5 * (f[top, 1] - f[bottom, 1]) / (w0 * t)
+            p = sim.positions()
+            lat = (p[right, 0].mean() - p[left, 0].mean() - gauge0) / gauge0
+            strain.append((h0 - gap) / h0)
+            stress.append(sig)
+            lateral.append(lat)
+            times.append(sim.time)
+            if sig > st["peak"]:
+                st["peak"], st["peak_k"] = sig, len(stress) - 1
+            if vtk is not None and cfg.vtk_every and done % cfg.vtk_every < k:
+                vtk.write(sim, installed)
+            bar.update(done, f"σ = {sig / 1e6:7.2f} MPa  peak {st['peak'] / 1e6:7.2f} MPa")
+            peak = st["peak"]
+            if peak > 0 and len(stress) - 1 > st["peak_k"] and sig < cfg.stop_fraction * peak:
+                break
+            if irq.caught is not None:
+                bar.close()
+                if ckpt.path is not None:
+                    save()
+                raise Interrupted(
+                    f"interrupted by signal {irq.caught} at step {done}"
+                    + (f"; checkpoint {ckpt.path} written: rerun the same command with --resume to continue" if ckpt.path else "")
+                )
+            if ckpt.due(done):
+                save()
+    peak, peak_k = st["peak"], st["peak_k"]
     bar.close()
     strain_a, stress_a, lateral_a = np.array(strain), np.array(stress), np.array(lateral)
     stopped_post_peak = bool(peak > 0 and stress_a[-1] < cfg.stop_fraction * peak)
@@ -232,6 +285,9 @@ def run_ucs(cfg: UcsConfig | None = None, out: str | Path | None = None, progres
         "simulated_time_s": float(sim.time),
         "stopped_post_peak": stopped_post_peak,
         "wall_seconds": time.perf_counter() - t_start,
+        "checkpoints_written": ckpt.written,
+        "checkpoint_seconds": ckpt.seconds,
+        "resumed": resume,
         "threads": cfg.threads,
         "warnings": warnings,
         "pebbledem_version": _core.__version__,

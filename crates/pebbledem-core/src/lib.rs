@@ -25,6 +25,7 @@ pub mod packing;
 pub mod rng;
 pub mod sample;
 pub mod sim;
+pub mod state;
 pub(crate) mod team;
 pub mod wall;
 

@@ -680,7 +680,6 @@ impl Simulation {
     /// keeping history, then recomputes the stable time step.
     fn rebuild_with(&mut self, reach: f64) -> Result<()> {
         self.rebuilds += 1;
-        let n = self.pos.len();
         let keys = candidate_pairs_threads(&self.pos, &self.radius, reach.max(self.skin), self.params.threads);
         // Merge: keep history of surviving pairs, and bonded pairs even if far.
         let old = std::mem::take(&mut self.pairs);
@@ -706,24 +705,7 @@ impl Simulation {
         self.pairs = merged;
         self.out.clear();
         self.out.resize(self.pairs.len(), PairOut::default());
-        // CSR adjacency, each particle's entries in pair order.
-        self.adj_off.iter_mut().for_each(|x| *x = 0);
-        for p in &self.pairs {
-            self.adj_off[p.i as usize + 1] += 1;
-            self.adj_off[p.j as usize + 1] += 1;
-        }
-        for k in 0..n {
-            self.adj_off[k + 1] += self.adj_off[k];
-        }
-        self.adj.resize(self.adj_off[n] as usize, 0);
-        let mut fill: Vec<u32> = self.adj_off[..n].to_vec();
-        for (k, p) in self.pairs.iter().enumerate() {
-            let e = (k as u32) << 1;
-            self.adj[fill[p.i as usize] as usize] = e;
-            fill[p.i as usize] += 1;
-            self.adj[fill[p.j as usize] as usize] = e | 1;
-            fill[p.j as usize] += 1;
-        }
+        self.build_adjacency();
         // Wall contacts, sorted by (particle, wall).
         let old_w = std::mem::take(&mut self.wcs);
         let mut wk = Vec::new();
@@ -748,13 +730,7 @@ impl Simulation {
             }
         }
         self.wcs = wcs;
-        self.wc_off.iter_mut().for_each(|x| *x = 0);
-        for c in &self.wcs {
-            self.wc_off[c.p as usize + 1] += 1;
-        }
-        for k in 0..n {
-            self.wc_off[k + 1] += self.wc_off[k];
-        }
+        self.build_wall_offsets();
         self.pos_ref.copy_from_slice(&self.pos);
         for (r, w) in self.wall_ref.iter_mut().zip(&self.walls) {
             *r = w.a;
@@ -774,6 +750,144 @@ impl Simulation {
                 Ok(())
             }
         }
+    }
+
+    /// CSR adjacency of the pairs, each particle's entries in pair order.
+    fn build_adjacency(&mut self) {
+        let n = self.pos.len();
+        self.adj_off.iter_mut().for_each(|x| *x = 0);
+        for p in &self.pairs {
+            self.adj_off[p.i as usize + 1] += 1;
+            self.adj_off[p.j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            self.adj_off[k + 1] += self.adj_off[k];
+        }
+        self.adj.resize(self.adj_off[n] as usize, 0);
+        let mut fill: Vec<u32> = self.adj_off[..n].to_vec();
+        for (k, p) in self.pairs.iter().enumerate() {
+            let e = (k as u32) << 1;
+            self.adj[fill[p.i as usize] as usize] = e;
+            fill[p.i as usize] += 1;
+            self.adj[fill[p.j as usize] as usize] = e | 1;
+            fill[p.j as usize] += 1;
+        }
+    }
+
+    /// Offsets of each particle's wall contacts (sorted by particle).
+    fn build_wall_offsets(&mut self) {
+        let n = self.pos.len();
+        self.wc_off.iter_mut().for_each(|x| *x = 0);
+        for c in &self.wcs {
+            self.wc_off[c.p as usize + 1] += 1;
+        }
+        for k in 0..n {
+            self.wc_off[k + 1] += self.wc_off[k];
+        }
+    }
+
+    pub(crate) fn state_parts(&self) -> crate::state::StateView<'_> {
+        crate::state::StateView {
+            params: &self.params,
+            mats: &self.mats,
+            pos: &self.pos,
+            vel: &self.vel,
+            rot: &self.rot,
+            omega: &self.omega,
+            force: &self.force,
+            moment: &self.moment,
+            radius: &self.radius,
+            mat: &self.mat,
+            fixed: &self.fixed,
+            ext_force: &self.ext_force,
+            ext_moment: &self.ext_moment,
+            pos_ref: &self.pos_ref,
+            pairs: &self.pairs,
+            out: &self.out,
+            walls: &self.walls,
+            wall_ref: &self.wall_ref,
+            wcs: &self.wcs,
+            bodies: &self.bodies,
+            breaks: &self.breaks,
+            skin: self.skin,
+            dirty: self.dirty,
+            rebuilds: self.rebuilds,
+            step: self.step,
+            time: self.time,
+            dt: self.dt,
+            stable_dt: self.stable_dt,
+        }
+    }
+
+    /// Reassembles a simulation from checkpointed parts (no neighbour search:
+    /// the pairs and their order are restored as they were).
+    pub(crate) fn from_parts(
+        pos: Vec<[f64; 2]>,
+        mats: MaterialTable,
+        params: Params,
+        p: crate::state::StateParts,
+    ) -> Result<Simulation> {
+        let n = pos.len();
+        if n == 0 || p.radius.iter().any(|r| !(r.is_finite() && *r > 0.0)) {
+            return Err(Error::input("checkpoint.radii", "invalid", "finite radii > 0 for at least one particle"));
+        }
+        if p.mat.iter().any(|&m| m as usize >= mats.len()) {
+            return Err(Error::input("checkpoint.material_ids", "out of range", format!("ids < {}", mats.len())));
+        }
+        if p.pairs.len() != p.out.len() || p.wall_ref.len() != p.walls.len() {
+            return Err(Error::input("checkpoint", "inconsistent lengths", "pairs/outputs and walls/references of equal length"));
+        }
+        if p.wcs.windows(2).any(|w| w[0].key() >= w[1].key()) {
+            return Err(Error::input("checkpoint.wall_contacts", "not sorted", "sorted by (particle, wall)"));
+        }
+        let mut sim = Simulation {
+            params,
+            mats,
+            pos,
+            vel: p.vel,
+            rot: p.rot,
+            omega: p.omega,
+            force: p.force,
+            moment: p.moment,
+            radius: p.radius,
+            mat: p.mat,
+            fixed: p.fixed,
+            mass: vec![0.0; n],
+            inv_mass: vec![0.0; n],
+            inv_inertia: vec![0.0; n],
+            ext_force: p.ext_force,
+            ext_moment: p.ext_moment,
+            pairs: p.pairs,
+            out: p.out,
+            adj_off: vec![0; n + 1],
+            adj: Vec::new(),
+            walls: p.walls,
+            bodies: p.bodies,
+            wcs: p.wcs,
+            wc_off: vec![0; n + 1],
+            pos_ref: p.pos_ref,
+            wall_ref: p.wall_ref,
+            skin: 0.0,
+            dirty: p.dirty,
+            rebuilds: p.rebuilds,
+            breaks: p.breaks,
+            step: p.step,
+            time: p.time,
+            dt: p.dt,
+            stable_dt: p.stable_dt,
+        };
+        for a in [&sim.vel, &sim.force, &sim.ext_force, &sim.pos_ref] {
+            if a.len() != n {
+                return Err(Error::input("checkpoint", "particle arrays of unequal length", "one entry per particle"));
+            }
+        }
+        sim.update_masses();
+        if sim.skin.to_bits() != p.skin.to_bits() {
+            return Err(Error::input("checkpoint.skin", p.skin, "the skin implied by the radii and skin_factor"));
+        }
+        sim.build_adjacency();
+        sim.build_wall_offsets();
+        Ok(sim)
     }
 
     fn sync_drives(&mut self) {

@@ -175,6 +175,17 @@ impl Simulation {
         Ok(d)
     }
 
+    /// The full state as bytes (a checkpoint; see `pebbledem.checkpoint`).
+    fn to_state_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, pyo3::types::PyBytes> {
+        pyo3::types::PyBytes::new(py, &self.inner.to_state_bytes())
+    }
+
+    /// Rebuilds a simulation from `to_state_bytes`; it continues bit-identically.
+    #[staticmethod]
+    fn from_state_bytes(data: &[u8]) -> PyResult<Self> {
+        Ok(Simulation { inner: core::Simulation::from_state_bytes(data).map_err(to_py)? })
+    }
+
     fn clear_walls(&mut self) {
         self.inner.clear_walls();
     }

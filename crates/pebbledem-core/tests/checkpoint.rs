@@ -1,0 +1,68 @@
+//! Checkpoints: a run resumed from its state bytes is bit-identical to an
+//! uninterrupted one; corrupted states are refused, never a panic.
+
+use pebbledem_core::bench::bonded_packing;
+use pebbledem_core::drive::DriveParams;
+use pebbledem_core::{BodyMotion, Simulation};
+
+fn cutting_setup() -> Simulation {
+    let mut sim = bonded_packing(1500, 2, 11).unwrap();
+    let top = sim.positions().iter().zip(sim.radii()).map(|(p, r)| p[1] + r).fold(f64::MIN, f64::max);
+    let x0 = sim.positions().iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
+    let verts = [[x0 - 3.6e-3, top - 1e-3], [x0 - 0.6e-3, top - 1e-3], [x0 - 0.6e-3, top + 4e-3], [x0 - 3.6e-3, top + 4e-3]];
+    let b = sim.add_body(&verts, 0.4, [0.0, 0.0], 0.5, BodyMotion::Dynamic).unwrap();
+    sim.set_body_drive(b, DriveParams::table3(0.4, 1.0)).unwrap();
+    sim.set_body_impact(b, pebbledem_core::drive::Impact { q_h: 0.4, q_v: 0.4, freq: 200.0, f_wob: 2000.0 }).unwrap();
+    sim.set_body_stribeck(b, 0.82, 0.574, 0.2).unwrap();
+    sim.add_wall([-1.0, 0.0], [1.0, 0.0], [0.0, 0.0], 0.3).unwrap();
+    sim
+}
+
+#[test]
+fn resume_is_bit_identical() {
+    let mut a = cutting_setup();
+    let mut b = cutting_setup();
+    a.run(6000).unwrap();
+    b.run(2500).unwrap();
+    let bytes = b.to_state_bytes();
+    let mut c = Simulation::from_state_bytes(&bytes).unwrap();
+    drop(b);
+    c.run(3500).unwrap();
+    assert_eq!(a.state_checksum(), c.state_checksum());
+    assert_eq!(a.breaks(), c.breaks());
+    assert!(!a.breaks().is_empty());
+    assert_eq!(a.step_count(), c.step_count());
+    assert_eq!(a.time().to_bits(), c.time().to_bits());
+    let (ba, bc) = (&a.bodies()[0], &c.bodies()[0]);
+    assert_eq!(ba.disp, bc.disp);
+    assert_eq!(ba.vel, bc.vel);
+    assert_eq!(ba.drive.as_ref().unwrap().z, bc.drive.as_ref().unwrap().z);
+    // A state of a state is the same state.
+    assert_eq!(Simulation::from_state_bytes(&c.to_state_bytes()).unwrap().to_state_bytes(), c.to_state_bytes());
+}
+
+#[test]
+fn corrupted_states_are_refused() {
+    let mut s = cutting_setup();
+    s.run(100).unwrap();
+    let bytes = s.to_state_bytes();
+    let mut tried = 0;
+    // Every truncation point (sampled) and byte flips all give an error.
+    for cut in (0..bytes.len()).step_by(bytes.len() / 500 + 1) {
+        assert!(Simulation::from_state_bytes(&bytes[..cut]).is_err());
+        tried += 1;
+    }
+    let mut x = 0x1234_5678_u64;
+    for _ in 0..500 {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        let mut b = bytes.clone();
+        let k = (x as usize) % b.len();
+        b[k] ^= 1 << (x % 8);
+        assert!(Simulation::from_state_bytes(&b).is_err(), "flip at {k}");
+        tried += 1;
+    }
+    assert!(Simulation::from_state_bytes(b"not a state at all").is_err());
+    assert!(tried > 900);
+}

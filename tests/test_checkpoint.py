@@ -1,0 +1,105 @@
+"""Checkpoints: bit-identical resume, signals, kill -9 during a write, corrupt files."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import pebbledem as pd
+from pebbledem.checkpoint import read_checkpoint, write_checkpoint
+from pebbledem.sample import SampleConfig, make_sample
+from pebbledem.ucs import UcsConfig, run_ucs
+
+SMALL = dict(width=0.015, height=0.03, seed=4, threads=2)
+
+
+def test_resume_from_a_checkpoint_is_bit_identical(tmp_path):
+    cfg = UcsConfig(**SMALL)
+    sample = make_sample(SampleConfig(**SMALL))
+    ck = tmp_path / "ck.h5"
+    full = run_ucs(cfg, sample=sample, progress=False, checkpoint=ck, checkpoint_every_steps=3000, checkpoint_every_seconds=0)
+    assert full.summary["checkpoints_written"] >= 2
+    _, meta, _ = read_checkpoint(ck)
+    assert 0 < meta["done"] < full.summary["steps"]
+    resumed = run_ucs(cfg, sample=sample, progress=False, checkpoint=ck, resume=True, checkpoint_every_steps=0, checkpoint_every_seconds=0)
+    assert resumed.summary["resumed"]
+    np.testing.assert_array_equal(resumed.stress, full.stress)
+    np.testing.assert_array_equal(resumed.strain, full.strain)
+    np.testing.assert_array_equal(resumed.final["positions"], full.final["positions"])
+    for k in ("ucs_pa", "youngs_modulus_pa", "poisson_ratio", "cracks_tensile", "cracks_shear", "steps"):
+        assert resumed.summary[k] == full.summary[k]
+
+
+def _ucs_cmd(out, *extra):
+    return [sys.executable, "-m", "pebbledem.cli", "ucs", "--width", "0.015", "--height", "0.03", "--seed", "4",
+            "--out", str(out), "--quiet", *extra]
+
+
+def test_sigterm_writes_a_checkpoint_and_resume_finishes_identically(tmp_path):
+    ref = subprocess.run(_ucs_cmd(tmp_path / "ref"), capture_output=True, text=True, timeout=600)
+    assert ref.returncode == 0, ref.stderr
+    p = subprocess.Popen(_ucs_cmd(tmp_path / "run", "--checkpoint-every-s", "1000"), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(4.0)
+    p.send_signal(signal.SIGTERM)
+    out, err = p.communicate(timeout=120)
+    assert p.returncode == 143, err
+    assert "--resume" in err and (tmp_path / "run" / "checkpoint.h5").exists()
+    r = subprocess.run(_ucs_cmd(tmp_path / "run", "--resume"), capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    a, b = json.loads(ref.stdout.splitlines()[-1]), json.loads(r.stdout.splitlines()[-1])
+    for k in ("ucs_pa", "youngs_modulus_pa", "poisson_ratio", "cracks_tensile", "cracks_shear", "steps"):
+        assert a[k] == b[k], k
+
+
+def test_kill_9_during_writes_leaves_a_readable_checkpoint(tmp_path):
+    # Checkpoints every 100 steps: a SIGKILL lands during or between writes;
+    # the file that remains is always a complete checkpoint.
+    for delay in (3.0, 3.7, 4.4):
+        d = tmp_path / f"k{delay}"
+        p = subprocess.Popen(_ucs_cmd(d, "--checkpoint-every-steps", "100"), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(delay)
+        os.kill(p.pid, signal.SIGKILL)
+        p.wait()
+        ck = d / "checkpoint.h5"
+        if ck.exists():
+            sim, meta, series = read_checkpoint(ck)
+            assert meta["done"] > 0 and len(series["stress"]) == meta["done"] // 100 + 1
+        leftovers = [f for f in d.iterdir() if f.name.startswith(".checkpoint.h5.")] if d.exists() else []
+        # A temporary file may remain after SIGKILL; it never replaces the checkpoint.
+        for f in leftovers:
+            assert f.suffix == ".tmp"
+
+
+def test_corrupt_checkpoints_are_refused(tmp_path):
+    sim = pd.Simulation(np.array([[0.0, 0.0], [1e-3, 0.0]]), np.array([5e-4, 5e-4]), np.array([0, 0]), [pd.preset("sandstone")])
+    good = tmp_path / "good.h5"
+    write_checkpoint(good, sim.to_state_bytes(), {"kind": "test"}, {"x": np.arange(3)})
+    core, meta, series = read_checkpoint(good)
+    assert meta == {"kind": "test"} and list(series["x"]) == [0, 1, 2]
+    data = bytearray(sim.to_state_bytes())
+    tried = 0
+    for cut in range(0, len(data), 7):
+        with pytest.raises(pd.InputError):
+            pd.Simulation.from_state_bytes(bytes(data[:cut]), [pd.preset("sandstone")])
+        tried += 1
+    for k in range(0, len(data), 5):
+        bad = bytearray(data)
+        bad[k] ^= 0x5A
+        with pytest.raises(pd.InputError):
+            pd.Simulation.from_state_bytes(bytes(bad), [pd.preset("sandstone")])
+        tried += 1
+    raw = good.read_bytes()
+    (tmp_path / "trunc.h5").write_bytes(raw[: len(raw) // 2])
+    with pytest.raises(pd.InputError):
+        read_checkpoint(tmp_path / "trunc.h5")
+    (tmp_path / "junk.h5").write_bytes(b"\x89HDF\r\n\x1a\n" + os.urandom(2000))
+    with pytest.raises(pd.InputError):
+        read_checkpoint(tmp_path / "junk.h5")
+    with pytest.raises(pd.InputError, match="does not exist"):
+        read_checkpoint(tmp_path / "none.h5")
+    assert tried > 50
