@@ -43,12 +43,17 @@ def _ucs_cmd(out, *extra):
 def test_sigterm_writes_a_checkpoint_and_resume_finishes_identically(tmp_path):
     ref = subprocess.run(_ucs_cmd(tmp_path / "ref"), capture_output=True, text=True, timeout=600)
     assert ref.returncode == 0, ref.stderr
-    p = subprocess.Popen(_ucs_cmd(tmp_path / "run", "--checkpoint-every-s", "1000"), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(4.0)
+    p = subprocess.Popen(_ucs_cmd(tmp_path / "run", "--checkpoint-every-steps", "3000"), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    ck = tmp_path / "run" / "checkpoint.h5"
+    t0 = time.perf_counter()
+    while not ck.exists() and time.perf_counter() - t0 < 300:
+        time.sleep(0.05)
     p.send_signal(signal.SIGTERM)
     out, err = p.communicate(timeout=120)
     assert p.returncode == 143, err
-    assert "--resume" in err and (tmp_path / "run" / "checkpoint.h5").exists()
+    assert "--resume" in err and ck.exists()
+    partial = json.loads((tmp_path / "run" / "partial_summary.json").read_text())
+    assert partial["partial"] and partial["steps"] > 0
     r = subprocess.run(_ucs_cmd(tmp_path / "run", "--resume"), capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
     a, b = json.loads(ref.stdout.splitlines()[-1]), json.loads(r.stdout.splitlines()[-1])
@@ -59,9 +64,12 @@ def test_sigterm_writes_a_checkpoint_and_resume_finishes_identically(tmp_path):
 def test_kill_9_during_writes_leaves_a_readable_checkpoint(tmp_path):
     # Checkpoints every 100 steps: a SIGKILL lands during or between writes;
     # the file that remains is always a complete checkpoint.
-    for delay in (3.0, 3.7, 4.4):
+    for delay in (0.05, 0.4, 0.9):
         d = tmp_path / f"k{delay}"
         p = subprocess.Popen(_ucs_cmd(d, "--checkpoint-every-steps", "100"), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        t0 = time.perf_counter()
+        while not (d / "checkpoint.h5").exists() and time.perf_counter() - t0 < 300:
+            time.sleep(0.01)
         time.sleep(delay)
         os.kill(p.pid, signal.SIGKILL)
         p.wait()

@@ -236,6 +236,12 @@ def run_ucs(
                 bar.close()
                 if ckpt.path is not None:
                     save()
+                if out is not None:
+                    write_json(Path(out) / "partial_summary.json", {
+                        "partial": True, "steps": done, "simulated_time_s": sim.time, "peak_so_far_pa": st["peak"],
+                        "cracks_so_far": int(len(sim.breaks()["step"])), "checkpoint": str(ckpt.path) if ckpt.path else None,
+                        "signal": irq.caught,
+                    })
                 raise Interrupted(
                     f"interrupted by signal {irq.caught} at step {done}"
                     + (f"; checkpoint {ckpt.path} written: rerun the same command with --resume to continue" if ckpt.path else "")
