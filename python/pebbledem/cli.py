@@ -161,7 +161,9 @@ def _cmd_cut(a: argparse.Namespace) -> dict:
         fields["name"] = f"q_h={fields.get('q_h', 0)} q_v={fields.get('q_v', 0)}"
     known = {f.name for f in dataclasses.fields(CutConfig)}
     cfg = CutConfig(**{k: v for k, v in fields.items() if k in known})
-    return run_cut(cfg, out=a.out, progress=not a.quiet) | {"out": a.out}
+    ck = a.checkpoint or (str(Path(a.out) / "checkpoint.h5") if (a.resume or a.checkpoint_every_s or a.checkpoint_every_steps) else None)
+    return run_cut(cfg, out=a.out, progress=not a.quiet, checkpoint=ck, checkpoint_every_steps=a.checkpoint_every_steps,
+                   checkpoint_every_seconds=a.checkpoint_every_s or 0.0, resume=a.resume) | {"out": a.out}
 
 
 def _cmd_cases(a: argparse.Namespace) -> dict:
@@ -325,6 +327,10 @@ def _parser() -> argparse.ArgumentParser:
     ct.add_argument("--seed", type=int, default=None)
     ct.add_argument("--threads", type=int, default=None)
     ct.add_argument("--out", required=True)
+    ct.add_argument("--checkpoint", default=None, help="checkpoint file (default OUT/checkpoint.h5 when checkpointing)")
+    ct.add_argument("--checkpoint-every-s", type=float, default=None, help="wall seconds between checkpoints (e.g. 60)")
+    ct.add_argument("--checkpoint-every-steps", type=int, default=0)
+    ct.add_argument("--resume", action="store_true", help="continue from the checkpoint")
     ct.add_argument("--quiet", action="store_true")
     ct.set_defaults(func=_cmd_cut)
 

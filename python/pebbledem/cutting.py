@@ -31,6 +31,8 @@ import numpy as np
 
 from . import _core
 from ._core import InputError
+from .checkpoint import Checkpointer, Interrupted, Interrupts, read_checkpoint
+from .engine import Simulation
 from .io import atomic_path, write_h5, write_json
 from .progress import Progress
 from .sample import SampleConfig, make_sample
@@ -158,8 +160,18 @@ def _cutter_vertices(cfg: CutConfig, x_face: float, y_tip: float) -> np.ndarray:
     return np.array([tip, tip + up * h, tip + up * h + back * w, tip + back * w])[::-1].copy()
 
 
-def run_cut(cfg: CutConfig, out: str | Path | None = None, progress: bool = True) -> dict:
-    """Runs one cutting case; writes results into ``out`` when given; returns the summary."""
+def run_cut(
+    cfg: CutConfig,
+    out: str | Path | None = None,
+    progress: bool = True,
+    *,
+    checkpoint: str | Path | None = None,
+    checkpoint_every_steps: int = 0,
+    checkpoint_every_seconds: float = 60.0,
+    resume: bool = False,
+) -> dict:
+    """Runs one cutting case; writes results into ``out`` when given; returns
+    the summary. Checkpoints and ``resume`` work as in :func:`pebbledem.ucs.run_ucs`."""
     cfg.validate()
     t0 = time.perf_counter()
     sample = make_sample(
@@ -190,29 +202,55 @@ def run_cut(cfg: CutConfig, out: str | Path | None = None, progress: bool = True
     dt = sim.dt
     chunk = max(1, int(round(cfg.record_every / dt)))
     t_end = cfg.cut_length / cfg.v_t * (1.0 if cfg.kinematic else 1.5)
-    max_steps = int(t_end / dt) + chunk
-    rows = []
+    lp = {"kind": "cut", "config": dataclasses.asdict(cfg), "done": 0, "chunk": chunk, "max_steps": int(t_end / dt) + chunk,
+          "tip0": float(verts[:, 1].min()), "top": top, "body": body}
+    rows: list = []
+    ckpt = Checkpointer(checkpoint, checkpoint_every_steps, checkpoint_every_seconds)
+    if resume:
+        if checkpoint is None:
+            raise InputError("--resume needs a checkpoint path")
+        core_sim, lp_saved, series = read_checkpoint(checkpoint)
+        if lp_saved.get("kind") != "cut" or lp_saved.get("config") != lp["config"]:
+            raise InputError(f"checkpoint {checkpoint} belongs to another run (kind or inputs differ)")
+        lp = lp_saved
+        sim = Simulation._wrap(core_sim, sim.materials)
+        rows = np.asarray(series["rows"]).reshape(-1, 13).tolist() if len(series["rows"]) else []
+    chunk, max_steps, tip0, top, body = lp["chunk"], lp["max_steps"], lp["tip0"], lp["top"], lp["body"]
     bar = Progress(cfg.cut_length, f"cut {cfg.name}", enabled=progress)
-    done = 0
-    tip0 = verts[:, 1].min()
-    while done < max_steps:
-        sim.run(chunk)
-        done += chunk
-        st = sim.body_state(body)
-        x_c, y_c = st["displacement"]
-        rows.append([
-            sim.time, st.get("x_p", cfg.v_t * sim.time), st.get("x_m", x_c), st.get("v_m", cfg.v_t), x_c, y_c,
-            st["velocity"][0], st["velocity"][1], st.get("thrust", float("nan")), st["contact_force"][0],
-            st["contact_force"][1], top - (tip0 + y_c), float(len(sim.breaks()["step"])),
-        ])
-        bar.update(min(x_c, cfg.cut_length), f"t = {1e3 * sim.time:7.3f} ms  v_c = {st['velocity'][0]:6.3f} m/s  depth = {1e3 * (top - tip0 - y_c):6.3f} mm")
-        if x_c >= cfg.cut_length:
-            break
+    with Interrupts() as irq:
+        while lp["done"] < max_steps:
+            sim.run(chunk)
+            lp["done"] += chunk
+            st = sim.body_state(body)
+            x_c, y_c = st["displacement"]
+            rows.append([
+                sim.time, st.get("x_p", cfg.v_t * sim.time), st.get("x_m", x_c), st.get("v_m", cfg.v_t), x_c, y_c,
+                st["velocity"][0], st["velocity"][1], st.get("thrust", float("nan")), st["contact_force"][0],
+                st["contact_force"][1], top - (tip0 + y_c), float(len(sim.breaks()["step"])),
+            ])
+            bar.update(min(x_c, cfg.cut_length), f"t = {1e3 * sim.time:7.3f} ms  v_c = {st['velocity'][0]:6.3f} m/s  depth = {1e3 * (top - tip0 - y_c):6.3f} mm")
+            if x_c >= cfg.cut_length:
+                break
+            if irq.caught is not None or ckpt.due(lp["done"]):
+                if ckpt.path is not None:
+                    ckpt.write(lp["done"], sim.to_state_bytes(), lp, {"rows": np.asarray(rows, dtype=float).ravel()})
+                if irq.caught is not None:
+                    bar.close()
+                    if out is not None:
+                        write_json(Path(out) / "partial_summary.json", {"partial": True, "steps": lp["done"], "simulated_time_s": sim.time,
+                                                                       "cut_so_far_m": x_c, "checkpoint": str(ckpt.path) if ckpt.path else None})
+                    raise Interrupted(
+                        f"interrupted by signal {irq.caught} at step {lp['done']}"
+                        + (f"; checkpoint {ckpt.path} written: rerun the same command with --resume to continue" if ckpt.path else "")
+                    )
     bar.close()
     cols = ["time", "x_p", "x_m", "v_m", "x_c", "y_c", "v_cx", "v_cy", "thrust", "f_x", "f_y", "depth", "bonds_broken"]
     ts = {c: np.array([r[k] for r in rows]) for k, c in enumerate(cols)}
     summary = _summarise(cfg, sim, sample, ts, body)
     summary["wall_seconds"] = time.perf_counter() - t0
+    summary["checkpoints_written"] = ckpt.written
+    summary["checkpoint_seconds"] = ckpt.seconds
+    summary["resumed"] = resume
     if out is not None:
         _write(cfg, out, sim, sample, ts, summary)
     return summary

@@ -122,17 +122,22 @@ def _config(kind: str, params: dict):
 
 
 def run_case(case: dict) -> dict:
-    """Runs one case (in a worker process or on a Dask worker)."""
+    """Runs one case (in a worker process or on a Dask worker); a failure is
+    returned as a record with its error (plain strings cross any executor)."""
     t0 = time.perf_counter()
-    cfg = _config(case["kind"], case["params"])
-    if case["kind"] == "cut":
-        from .cutting import run_cut
+    try:
+        cfg = _config(case["kind"], case["params"])
+        if case["kind"] == "cut":
+            from .cutting import run_cut
 
-        s = run_cut(cfg, progress=False)
-    else:
-        from .ucs import run_ucs
+            s = run_cut(cfg, progress=False)
+        else:
+            from .ucs import run_ucs
 
-        s = run_ucs(cfg, progress=False).summary
+            s = run_ucs(cfg, progress=False).summary
+    except Exception as e:  # recorded by the caller; the sweep goes on
+        return {"id": case["id"], "status": "failed", "grid": case["grid"], "params": case["params"],
+                "error": f"{type(e).__name__}: {e}", "case_seconds": time.perf_counter() - t0}
     return {"id": case["id"], "status": "ok", "grid": case["grid"], "params": case["params"], "summary": s,
             "case_seconds": time.perf_counter() - t0}
 
@@ -150,7 +155,22 @@ def executor_for(scheduler: str | None, workers: int = 2) -> Executor:
         client = Client(scheduler, timeout=10)
     except (OSError, TimeoutError) as e:
         raise InputError(f"scheduler {scheduler} is unreachable: {e}") from None
-    return client.get_executor()
+    return _ClientExecutor(client)
+
+
+class _ClientExecutor(Executor):
+    """A dask client's executor that also closes the client on shutdown."""
+
+    def __init__(self, client) -> None:
+        self.client = client
+        self._ex = client.get_executor()
+
+    def submit(self, fn, /, *args, **kwargs):
+        return self._ex.submit(fn, *args, **kwargs)
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        self._ex.shutdown(wait=wait)
+        self.client.close()
 
 
 def run_cases_on(cases: list[dict], out: Path, executor: Executor, retries: int = 1, progress: bool = True) -> list[dict]:
@@ -175,6 +195,8 @@ def run_cases_on(cases: list[dict], out: Path, executor: Executor, retries: int 
         c = futs[f]
         try:
             r = f.result()
+            if r["status"] != "ok":
+                raise RuntimeError(r["error"])
         except Exception as e:  # recorded; the others go on
             prev = cdir / f"{c['id']}.json"
             attempts = 1
@@ -183,7 +205,8 @@ def run_cases_on(cases: list[dict], out: Path, executor: Executor, retries: int 
                     attempts = json.loads(prev.read_text()).get("attempts", 0) + 1
                 except json.JSONDecodeError:
                     pass
-            r = {"id": c["id"], "status": "failed", "grid": c["grid"], "params": c["params"], "error": f"{type(e).__name__}: {e}", "attempts": attempts}
+            msg = str(e) if isinstance(e, RuntimeError) else f"{type(e).__name__}: {e}"
+            r = {"id": c["id"], "status": "failed", "grid": c["grid"], "params": c["params"], "error": msg, "attempts": attempts}
         with atomic_path(cdir / f"{c['id']}.json") as tmp:
             tmp.write_text(json.dumps(r))
         records[c["id"]] = r

@@ -835,7 +835,11 @@ impl Simulation {
             return Err(Error::input("checkpoint.material_ids", "out of range", format!("ids < {}", mats.len())));
         }
         if p.pairs.len() != p.out.len() || p.wall_ref.len() != p.walls.len() {
-            return Err(Error::input("checkpoint", "inconsistent lengths", "pairs/outputs and walls/references of equal length"));
+            return Err(Error::input(
+                "checkpoint",
+                "inconsistent lengths",
+                "pairs/outputs and walls/references of equal length",
+            ));
         }
         if p.wcs.windows(2).any(|w| w[0].key() >= w[1].key()) {
             return Err(Error::input("checkpoint.wall_contacts", "not sorted", "sorted by (particle, wall)"));

@@ -42,7 +42,20 @@ impl W {
         self.u64(n as u64);
     }
     fn props(&mut self, p: &ContactProps) {
-        for x in [p.emod, p.kratio, p.fric, p.damp_n, p.damp_s, p.pb_emod, p.pb_kratio, p.pb_ten, p.pb_coh, p.pb_fa, p.pb_rmul, p.pb_mcf] {
+        for x in [
+            p.emod,
+            p.kratio,
+            p.fric,
+            p.damp_n,
+            p.damp_s,
+            p.pb_emod,
+            p.pb_kratio,
+            p.pb_ten,
+            p.pb_coh,
+            p.pb_fa,
+            p.pb_rmul,
+            p.pb_mcf,
+        ] {
             self.f64(x);
         }
     }
@@ -265,7 +278,11 @@ impl Simulation {
         }
         let (body, tail) = bytes.split_at(bytes.len() - 8);
         if fnv(body) != u64::from_le_bytes(tail.try_into().expect("8 bytes")) {
-            return Err(Error::input("checkpoint", "checksum mismatch", "an unmodified state (the file is corrupted or truncated)"));
+            return Err(Error::input(
+                "checkpoint",
+                "checksum mismatch",
+                "an unmodified state (the file is corrupted or truncated)",
+            ));
         }
         let mut r = R { b: body, at: 8 };
         let ver = r.u32("format version")?;
@@ -291,7 +308,8 @@ impl Simulation {
         let mut mats = Vec::with_capacity(nm);
         for _ in 0..nm {
             let l = r.len("material name", 1)?;
-            let name = String::from_utf8(r.take(l, "material name")?.to_vec()).map_err(|_| corrupt("material name not UTF-8", r.at))?;
+            let name = String::from_utf8(r.take(l, "material name")?.to_vec())
+                .map_err(|_| corrupt("material name not UTF-8", r.at))?;
             let density = r.f64("material")?;
             let props = r.props()?;
             mats.push(Material { name, density, props });
@@ -332,7 +350,17 @@ impl Simulation {
             for v in &mut x {
                 *v = r.f64("pair")?;
             }
-            parts.pairs.push(Pair { i, j, bond, gref: x[0], fs: x[1], bond_fn: x[2], bond_fs: x[3], bond_m: x[4], lin_fn: x[5] });
+            parts.pairs.push(Pair {
+                i,
+                j,
+                bond,
+                gref: x[0],
+                fs: x[1],
+                bond_fn: x[2],
+                bond_fs: x[3],
+                bond_m: x[4],
+                lin_fn: x[5],
+            });
             parts.out.push(PairOut { f: [x[6], x[7]], ti: x[8], tj: x[9] });
         }
         if parts.pairs.windows(2).any(|w| w[0].key() >= w[1].key()) {
@@ -379,13 +407,19 @@ impl Simulation {
             let disp = r.v2("body")?;
             let contact_force = r.v2("body")?;
             let motion = if r.u8("body")? == 1 { BodyMotion::Dynamic } else { BodyMotion::Kinematic };
-            let impact = Impact { q_h: r.f64("impact")?, q_v: r.f64("impact")?, freq: r.f64("impact")?, f_wob: r.f64("impact")? };
+            let impact = Impact {
+                q_h: r.f64("impact")?,
+                q_v: r.f64("impact")?,
+                freq: r.f64("impact")?,
+                f_wob: r.f64("impact")?,
+            };
             let drive = if r.u8("drive")? == 1 {
                 let mut x = [0.0; 9];
                 for v in &mut x {
                     *v = r.f64("drive")?;
                 }
-                let p = DriveParams { v_t: x[0], k_hp: x[1], c_hp: x[2], m_eq: x[3], k_hb: x[4], c_hb: x[5], m_pdc: x[6] };
+                let p =
+                    DriveParams { v_t: x[0], k_hp: x[1], c_hp: x[2], m_eq: x[3], k_hb: x[4], c_hb: x[5], m_pdc: x[6] };
                 let mut d = Drive::new(p, x[7])?;
                 d.t = x[8];
                 for k in 0..5 {

@@ -34,7 +34,7 @@ impl SpinBarrier {
         } else {
             let mut spins = 0u32;
             while self.generation.load(Ordering::Acquire) == gen {
-                if spins < 20_000 {
+                if spins < 4_000 {
                     std::hint::spin_loop();
                     spins += 1;
                 } else {

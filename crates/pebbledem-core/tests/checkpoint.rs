@@ -9,7 +9,8 @@ fn cutting_setup() -> Simulation {
     let mut sim = bonded_packing(1500, 2, 11).unwrap();
     let top = sim.positions().iter().zip(sim.radii()).map(|(p, r)| p[1] + r).fold(f64::MIN, f64::max);
     let x0 = sim.positions().iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
-    let verts = [[x0 - 3.6e-3, top - 1e-3], [x0 - 0.6e-3, top - 1e-3], [x0 - 0.6e-3, top + 4e-3], [x0 - 3.6e-3, top + 4e-3]];
+    let verts =
+        [[x0 - 3.6e-3, top - 1e-3], [x0 - 0.6e-3, top - 1e-3], [x0 - 0.6e-3, top + 4e-3], [x0 - 3.6e-3, top + 4e-3]];
     let b = sim.add_body(&verts, 0.4, [0.0, 0.0], 0.5, BodyMotion::Dynamic).unwrap();
     sim.set_body_drive(b, DriveParams::table3(0.4, 1.0)).unwrap();
     sim.set_body_impact(b, pebbledem_core::drive::Impact { q_h: 0.4, q_v: 0.4, freq: 200.0, f_wob: 2000.0 }).unwrap();

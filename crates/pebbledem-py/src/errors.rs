@@ -5,9 +5,14 @@ use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::PyErr;
 
-create_exception!(_core, PebbledemError, PyException, "Base class of every pebbledem error.");
-create_exception!(_core, InputError, PebbledemError, "An input is outside its allowed range; nothing was run.");
-create_exception!(_core, TimeStepError, InputError, "A user time step is above the stable one.");
+create_exception!(pebbledem._core, PebbledemError, PyException, "Base class of every pebbledem error.");
+create_exception!(
+    pebbledem._core,
+    InputError,
+    PebbledemError,
+    "An input is outside its allowed range; nothing was run."
+);
+create_exception!(pebbledem._core, TimeStepError, InputError, "A user time step is above the stable one.");
 create_exception!(
     _core,
     NonFiniteError,
