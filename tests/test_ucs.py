@@ -79,3 +79,15 @@ def test_fast_platens_warn_with_the_ratio(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "3.0x the quasi-static limit" in r.stderr
     assert json.loads(r.stdout.splitlines()[-1])["ucs_pa"] > 0
+
+
+def test_study_records_cases_and_skips_them(tmp_path):
+    from pebbledem.study import StudyConfig, run_study
+
+    cfg = StudyConfig(contents=[0.0, 0.2], seeds=[1], width=0.015, height=0.03, workers=2)
+    s = run_study(cfg, tmp_path, progress=False)
+    assert s["cases"] == 2 and not s["failed"]
+    assert len(list((tmp_path / "cases").glob("*.json"))) == 2
+    assert (tmp_path / "fig8_gravel_study.png").exists() and (tmp_path / "study.json").exists()
+    s2 = run_study(cfg, tmp_path, progress=False)
+    assert s2["table"] == s["table"] and s2["wall_seconds"] < s["wall_seconds"]

@@ -48,6 +48,7 @@ class StudyConfig:
     gravel_material: str = field(default_factory=lambda: _preferred("gravel"))
     platen_velocity: float = 0.05
     workers: int = 2
+    retries: int = 1  #: a failed case is retried on a rerun at most this often
 
     def validate(self) -> None:
         if not self.contents or any(not (0 <= c <= 0.6) for c in self.contents):
@@ -99,6 +100,9 @@ def run_study(cfg: StudyConfig, out: str | Path, executor: Executor | None = Non
                     continue
                 except json.JSONDecodeError:
                     pass
+            fp = out / "cases" / f"{c:.2f}_{s}.failed.json"
+            if fp.exists() and json.loads(fp.read_text()).get("attempts", 1) > cfg.retries:
+                continue  # gave up on it; listed in `failed`
             todo.append((dataclasses.asdict(cfg), c, s, str(out)))
     bar = Progress(len(todo) or 1, "gravel study", enabled=progress)
     failed = []
@@ -111,14 +115,20 @@ def run_study(cfg: StudyConfig, out: str | Path, executor: Executor | None = Non
             try:
                 rows.append(f.result())
             except Exception as e:  # a failed case is recorded; the others go on
-                failed.append({"gravel": a[1], "seed": a[2], "error": f"{type(e).__name__}: {e}"})
+                fp = out / "cases" / f"{a[1]:.2f}_{a[2]}.failed.json"
+                attempts = json.loads(fp.read_text()).get("attempts", 0) + 1 if fp.exists() else 1
+                rec = {"gravel": a[1], "seed": a[2], "error": f"{type(e).__name__}: {e}", "attempts": attempts}
+                write_json(fp, rec)
+                failed.append(rec)
             bar.update(k, f"{k}/{len(todo)} cases")
     finally:
         if own:
             ex.shutdown()
     bar.close()
     summary = _summarise(rows, cfg)
-    summary["failed"] = failed
+    given_up = [json.loads(f.read_text()) for f in sorted((out / "cases").glob("*.failed.json"))]
+    summary["failed"] = failed + [g for g in given_up if g not in failed and not any(
+        r["gravel"] == g["gravel"] and r["seed"] == g["seed"] for r in rows)]
     summary["wall_seconds"] = time.perf_counter() - t0
     write_json(out / "study.json", {k: v for k, v in summary.items()})
     _figures(rows, summary, out)
