@@ -37,7 +37,7 @@ def _size(quick: bool) -> dict:
     return {"width": 0.025, "height": 0.05} if quick else {"width": 0.05, "height": 0.1}
 
 
-def _stage_samples(d: Path, quick: bool) -> dict:
+def _stage_samples(d: Path, quick: bool, progress: bool = False) -> dict:
     from .sample import SampleConfig, make_sample, plot_panel
 
     samples = [make_sample(SampleConfig(gravel=g, seed=1, **_size(quick))) for g in (0.05, 0.15, 0.25, 0.35, 0.45)]
@@ -45,7 +45,7 @@ def _stage_samples(d: Path, quick: bool) -> dict:
     return {"samples": [s.summary() for s in samples], "figures": ["fig7_samples.png"]}
 
 
-def _stage_ucs(d: Path, quick: bool) -> dict:
+def _stage_ucs(d: Path, quick: bool, progress: bool = False) -> dict:
     from .materials import PRESETS
     from .sample import SampleConfig, make_sample
     from .ucs import UcsConfig, run_ucs
@@ -55,26 +55,26 @@ def _stage_ucs(d: Path, quick: bool) -> dict:
         if mat not in PRESETS:
             continue
         s = make_sample(SampleConfig(matrix=mat, seed=1, **_size(quick)))
-        r = run_ucs(UcsConfig(seed=1, **_size(quick)), out=d / mat, sample=s, progress=False).summary
+        r = run_ucs(UcsConfig(seed=1, **_size(quick)), out=d / mat, sample=s, progress=progress).summary
         base = mat.split("-")[0]
         rows.append({"material": mat, "ucs_pa": r["ucs_pa"], "youngs_modulus_pa": r["youngs_modulus_pa"],
                      "poisson_ratio": r["poisson_ratio"], "table1": TABLE1[base]})
     return {"rows": rows, "figures": [f"{r['material']}/curve.png" for r in rows] + [f"{rows[0]['material']}/failure.png"] if rows else []}
 
 
-def _stage_study(d: Path, quick: bool) -> dict:
+def _stage_study(d: Path, quick: bool, progress: bool = False) -> dict:
     from .study import StudyConfig, run_study
 
     cfg = StudyConfig(contents=[0.0, 0.1, 0.2, 0.3, 0.4], seeds=[1, 2], **_size(True)) if quick else StudyConfig()
-    s = run_study(cfg, d, progress=False)
+    s = run_study(cfg, d, progress=progress)
     return {"table": s["table"], "trends": s["trends"], "failed": s["failed"], "figures": ["fig8_gravel_study.png", "fig9_failure.png"]}
 
 
-def _stage_cutting(d: Path, quick: bool) -> dict:
+def _stage_cutting(d: Path, quick: bool, progress: bool = False) -> dict:
     from .cli import QUICK
     from .cutting import run_cases
 
-    r = run_cases(["T-1", "T-2", "T-3", "T-4"], d, dict(QUICK) if quick else {}, progress=False)
+    r = run_cases(["T-1", "T-2", "T-3", "T-4"], d, dict(QUICK) if quick else {}, progress=progress)
     return r | {"figures": ["T-1/fig13_rock.png", "T-4/fig14_signals.png", "fig15_velocity.png", "fig16_mse_depth.png"]}
 
 
@@ -198,7 +198,8 @@ def run_paper(out: str | Path, quick: bool = True, progress: bool = True, stages
         if st == "field":
             r = _stage_field(d, quick, out)
         else:
-            r = {"samples": _stage_samples, "ucs": _stage_ucs, "study": _stage_study, "cutting": _stage_cutting}[st](d, quick)
+            # Each stage shows its own progress bar under the overall one.
+            r = {"samples": _stage_samples, "ucs": _stage_ucs, "study": _stage_study, "cutting": _stage_cutting}[st](d, quick, progress)
         r["stage_seconds"] = time.perf_counter() - ts
         write_json(marker, {"mode": mode, "result": r})
         res[st] = r
