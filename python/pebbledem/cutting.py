@@ -342,13 +342,13 @@ def _write(cfg: CutConfig, out, sim, sample, ts: dict, summary: dict) -> None:
              groups={"series": ts, "final": sim.state(), "breaks": sim.breaks()}, units=units,
              attrs={"summary": json.dumps(summary), "series_note": "f_x, f_y: force of the rock on the cutter; thrust: k_hb/c_hb stage"})
     write_json(out / "summary.json", summary)
-    _plots(out, sim, ts, summary)
+    _plots(out, sim, ts, summary, cfg)
     from .vtk import VtkSeries
 
     VtkSeries(out / "vtk", "cut").write(sim, sample.bonds)
 
 
-def _plots(out: Path, sim, ts: dict, s: dict) -> None:
+def _plots(out: Path, sim, ts: dict, s: dict, cfg: CutConfig) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -382,10 +382,9 @@ def _plots(out: Path, sim, ts: dict, s: dict) -> None:
     seg = sim.wall_segments()[-4:]
     ax.fill(seg[:, 0], seg[:, 1], color="#3060a0", alpha=0.8)
     ax.set_aspect("equal")
-    x0, x1 = np.percentile(pos[:, 0], [0.5, 99.5])
-    y0, y1 = np.percentile(pos[:, 1], [0.5, 99.5])
-    ax.set_xlim(x0 - 0.012, x1 + 0.002)
-    ax.set_ylim(y0 - 0.002, y1 + 0.018)
+    # The rock spans [0, W] × [0, H]; chips thrown further are left out of the frame.
+    ax.set_xlim(-0.012, cfg.rock_width + 0.002)
+    ax.set_ylim(-0.002, cfg.rock_height + 0.018)
     ax.set_xticks([])
     ax.set_yticks([])
     ax.set_title(f"{s['case']}: {s['cracks_tensile']} tensile, {s['cracks_shear']} shear cracks, {s['fragments']} chips", fontsize=9)
