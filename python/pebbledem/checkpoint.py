@@ -56,16 +56,16 @@ def read_checkpoint(path: str | Path) -> tuple[_core.Simulation, dict, dict[str,
     except OSError as e:
         raise InputError(f"checkpoint {p} is not a readable HDF5 file: {e}") from None
     with f:
-        if f.attrs.get("kind") != "pebbledem-checkpoint":
-            raise InputError(f"{p} is not a pebbledem checkpoint")
-        if int(f.attrs.get("format_version", -1)) != FORMAT_VERSION:
-            raise InputError(f"{p}: checkpoint format {f.attrs.get('format_version')} (this pebbledem reads {FORMAT_VERSION})")
         try:
+            if f.attrs.get("kind") != "pebbledem-checkpoint":
+                raise InputError(f"{p} is not a pebbledem checkpoint")
+            if int(f.attrs.get("format_version", -1)) != FORMAT_VERSION:
+                raise InputError(f"{p}: checkpoint format {f.attrs.get('format_version')} (this pebbledem reads {FORMAT_VERSION})")
             meta = json.loads(f.attrs["meta"])
             state = f["state"][()].tobytes()
             series = {k: v[()] for k, v in f["series"].items()}
-        except (KeyError, ValueError, TypeError) as e:
-            raise InputError(f"checkpoint {p} is incomplete: {e}") from None
+        except (KeyError, ValueError, TypeError, OSError, RuntimeError, AttributeError) as e:
+            raise InputError(f"checkpoint {p} is incomplete or corrupt: {e}") from None
     return _core.Simulation.from_state_bytes(state), meta, series
 
 

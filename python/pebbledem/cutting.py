@@ -97,6 +97,12 @@ class CutConfig:
     name: str = "custom"
 
     def validate(self) -> None:
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            want = {"float": (int, float), "int": (int,), "bool": (bool,), "str": (str,)}.get(str(f.type))
+            if want and (not isinstance(v, want) or (isinstance(v, bool) and bool not in want)):
+                raise InputError(f"invalid input `{f.name}` = {v!r}: must be a {f.type}")
+
         def pos(k):
             v = getattr(self, k)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
@@ -134,7 +140,7 @@ def load_case(spec: str) -> dict:
         d = tomllib.loads(p.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise InputError(f"case file {p} does not exist") from None
-    except tomllib.TOMLDecodeError as e:
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise InputError(f"case file {p} is not valid TOML: {e}") from None
     known = {f.name for f in dataclasses.fields(CutConfig)}
     bad = sorted(set(d) - known)

@@ -132,10 +132,11 @@ class Sample:
                 ("radii", self.radii, "m"),
                 ("material_ids", self.material_ids, "1"),
             ):
-                g.create_dataset(name, data=arr).attrs["units"] = unit
+                # Fletcher-32 checksums: a corrupted sample file fails to load instead of loading wrong.
+                g.create_dataset(name, data=arr, fletcher32=True).attrs["units"] = unit
             g.attrs["material_names"] = json.dumps([m.name for m in self.materials])
-            f.create_dataset("bonds", data=self.bonds.astype(np.int64)).attrs["units"] = "particle index"
-            p = f.create_dataset("polygons", data=self.polygons)
+            f.create_dataset("bonds", data=self.bonds.astype(np.int64), fletcher32=True).attrs["units"] = "particle index"
+            p = f.create_dataset("polygons", data=self.polygons, fletcher32=len(self.polygons) > 0)
             p.attrs["columns"] = json.dumps(["centre_x", "centre_y", "circumradius", "sides", "angle"])
             p.attrs["units"] = json.dumps(["m", "m", "m", "1", "rad"])
 
@@ -154,8 +155,12 @@ def load_sample(path: str | Path) -> Sample:
     except OSError as e:
         raise InputError(f"sample file {path} is not a readable HDF5 file: {e}") from None
     with f:
-        if f.attrs.get("kind") != "pebbledem-sample":
-            raise InputError(f"{path} is not a pebbledem sample (kind = {f.attrs.get('kind')!r})")
+        try:
+            kind = f.attrs.get("kind")
+        except (OSError, RuntimeError) as e:
+            raise InputError(f"sample file {path} is corrupt: {e}") from None
+        if kind != "pebbledem-sample":
+            raise InputError(f"{path} is not a pebbledem sample (kind = {kind!r})")
         try:
             cfg_d = json.loads(f.attrs["config"])
             known = {x.name for x in dataclasses.fields(SampleConfig)}
@@ -173,7 +178,7 @@ def load_sample(path: str | Path) -> Sample:
                 config=cfg,
                 report=json.loads(f.attrs["report"]),
             )
-        except (KeyError, ValueError, TypeError) as e:
+        except (KeyError, ValueError, TypeError, OSError, RuntimeError) as e:
             raise InputError(f"sample file {path} is incomplete or corrupt: {e}") from None
     n = len(s.radii)
     if s.positions.shape != (n, 2) or s.material_ids.shape != (n,):

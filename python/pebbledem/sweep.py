@@ -64,7 +64,7 @@ def load_sweep(path: str | Path) -> dict:
         d = tomllib.loads(p.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise InputError(f"sweep file {p} does not exist") from None
-    except tomllib.TOMLDecodeError as e:
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise InputError(f"sweep file {p} is not valid TOML: {e}") from None
     return validate_sweep(d, str(p))
 
@@ -74,6 +74,8 @@ def validate_sweep(d: dict, source: str = "sweep") -> dict:
     if unknown:
         raise InputError(f"{source}: unknown top-level keys {unknown}; allowed: kind, base, grid, retries")
     kind = d.get("kind", "cut")
+    if not isinstance(kind, str):
+        raise InputError(f"{source}: `kind` = {kind!r}: \"cut\" or \"ucs\"")
     allowed = _fields(kind)
     base, grid = d.get("base", {}), d.get("grid", {})
     if not isinstance(base, dict) or not isinstance(grid, dict):
@@ -93,8 +95,14 @@ def validate_sweep(d: dict, source: str = "sweep") -> dict:
     cases = expand(kind, base, grid)
     # Validate every case's configuration before any starts.
     for c in cases:
-        _config(kind, c["params"]).validate()
-    return {"kind": kind, "base": base, "grid": grid, "retries": int(d.get("retries", 1)), "cases": cases}
+        try:
+            _config(kind, c["params"]).validate()
+        except TypeError as e:  # a value of the wrong type (a string for a number, ...)
+            raise InputError(f"{source}: case {c['grid']}: {e}") from None
+    retries = d.get("retries", 1)
+    if not isinstance(retries, int) or isinstance(retries, bool) or retries < 0:
+        raise InputError(f"{source}: `retries` = {retries!r}: an integer >= 0")
+    return {"kind": kind, "base": base, "grid": grid, "retries": retries, "cases": cases}
 
 
 NON_NEGATIVE = {"q_h", "q_v", "freq", "f_wob", "gravel", "seed", "mass_scaling", "thickness", "cut_length"}
