@@ -73,6 +73,13 @@ def test_case_and_sweep_toml(tmp_path):
     assert fuzz(tmp_path, "s.toml", SWEEP, load_sweep, 300) == 300
 
 
+def test_calibration_target_toml(tmp_path):
+    from pebbledem.calibrate import load_targets
+
+    good = b'[target]\nname = "x"\nucs_mpa = 50\nyoungs_modulus_gpa = 10\npoisson_ratio = 0.25\n'
+    assert fuzz(tmp_path, "t.toml", good, lambda p: load_targets(str(p)), 200) == 200
+
+
 def test_csv_and_las_logs(tmp_path):
     import lasio
 

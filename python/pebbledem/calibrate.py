@@ -89,7 +89,7 @@ def load_targets(spec: str) -> Targets:
         )
     except FileNotFoundError:
         raise InputError(f"target file {p} does not exist") from None
-    except (KeyError, ValueError, TypeError, tomllib.TOMLDecodeError) as e:
+    except (KeyError, ValueError, TypeError, tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise InputError(f"target file {p}: needs [target] with ucs_mpa, youngs_modulus_gpa, poisson_ratio ({e})") from None
     t.validate()
     return t
