@@ -124,7 +124,7 @@ def test_bad_sample_inputs_fail_fast_with_names(kwargs, needle):
 def test_corrupt_sample_file_is_refused(tmp_path):
     p = tmp_path / "bad.h5"
     p.write_bytes(b"not hdf5 at all")
-    with pytest.raises(pd.InputError, match="not a readable HDF5"):
+    with pytest.raises(pd.InputError, match="seal|not a readable HDF5"):
         load_sample(p)
     with pytest.raises(pd.InputError, match="does not exist"):
         load_sample(tmp_path / "missing.h5")

@@ -21,7 +21,7 @@ import numpy as np
 
 from . import _core
 from ._core import InputError, PebbledemError
-from .io import atomic_path
+from .io import SEAL_SIZE, atomic_path, check_seal, seal
 
 __all__ = ["FORMAT_VERSION", "write_checkpoint", "read_checkpoint", "Interrupts", "Interrupted", "Checkpointer"]
 
@@ -34,21 +34,26 @@ class Interrupted(PebbledemError):
 
 def write_checkpoint(path: str | Path, state: bytes, meta: dict, series: dict[str, np.ndarray]) -> None:
     """Writes one checkpoint atomically."""
-    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
-        f.attrs["kind"] = "pebbledem-checkpoint"
-        f.attrs["format_version"] = FORMAT_VERSION
-        f.attrs["pebbledem_version"] = _core.__version__
-        f.attrs["written_at"] = time.time()
-        f.attrs["meta"] = json.dumps(meta)
-        f.create_dataset("state", data=np.frombuffer(state, dtype=np.uint8))
-        g = f.create_group("series")
-        for k, v in series.items():
-            g.create_dataset(k, data=np.asarray(v, dtype=float))
+    with atomic_path(path) as tmp:
+        with h5py.File(tmp, "w", userblock_size=SEAL_SIZE) as f:
+            f.attrs["kind"] = "pebbledem-checkpoint"
+            f.attrs["format_version"] = FORMAT_VERSION
+            f.attrs["pebbledem_version"] = _core.__version__
+            f.attrs["written_at"] = time.time()
+            f.attrs["meta"] = json.dumps(meta)
+            f.create_dataset("state", data=np.frombuffer(state, dtype=np.uint8))
+            g = f.create_group("series")
+            for k, v in series.items():
+                g.create_dataset(k, data=np.asarray(v, dtype=float))
+        seal(tmp)
 
 
 def read_checkpoint(path: str | Path) -> tuple[_core.Simulation, dict, dict[str, np.ndarray]]:
     """(engine simulation, meta, series) of a checkpoint; a bad file is an InputError."""
     p = Path(path)
+    if not p.exists():
+        raise InputError(f"checkpoint {p} does not exist (nothing to resume)")
+    check_seal(p, "checkpoint")
     try:
         f = h5py.File(p, "r")
     except FileNotFoundError:

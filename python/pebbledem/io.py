@@ -108,3 +108,36 @@ def read_h5_group(path: str | Path, group: str) -> dict[str, np.ndarray]:
     """Every dataset of one group, as arrays."""
     with h5py.File(path, "r") as f:
         return {k: v[()] for k, v in f[group].items() if isinstance(v, h5py.Dataset)}
+
+
+#: HDF5 user block holding a SHA-256 of the rest of the file (a "seal").
+SEAL_SIZE = 512
+_SEAL_MAGIC = b"PEBBLEDEM-SEAL-SHA256 "
+
+
+def seal(path: str | Path) -> None:
+    """Writes the SHA-256 of everything after the user block into the user
+    block of an HDF5 file created with ``userblock_size=SEAL_SIZE``."""
+    import hashlib
+
+    with open(path, "r+b") as fh:
+        fh.seek(SEAL_SIZE)
+        digest = hashlib.sha256(fh.read()).hexdigest().encode()
+        fh.seek(0)
+        fh.write(_SEAL_MAGIC + digest + b"\n")
+
+
+def check_seal(path: str | Path, what: str) -> None:
+    """Refuses a sealed HDF5 file whose bytes changed, before HDF5 parses it
+    (a corrupted file can make the HDF5 library fail in odd ways, even hang)."""
+    import hashlib
+
+    from ._core import InputError
+
+    with open(path, "rb") as fh:
+        head = fh.read(SEAL_SIZE)
+        if not head.startswith(_SEAL_MAGIC):
+            raise InputError(f"{what} {path} has no pebbledem seal: not written by pebbledem, or its first bytes are corrupted")
+        want = head[len(_SEAL_MAGIC):len(_SEAL_MAGIC) + 64]
+        if hashlib.sha256(fh.read()).hexdigest().encode() != want:
+            raise InputError(f"{what} {path} is corrupted or truncated (its SHA-256 does not match the seal)")

@@ -31,7 +31,7 @@ import numpy as np
 from . import _core
 from ._core import InputError
 from .engine import Simulation
-from .io import atomic_path
+from .io import SEAL_SIZE, atomic_path, check_seal, seal
 from .materials import Material, resolve
 
 __all__ = ["SampleConfig", "Sample", "make_sample", "load_sample", "plot_sample", "plot_panel"]
@@ -116,29 +116,35 @@ class Sample:
 
     def save(self, path: str | Path) -> None:
         """Writes the sample to HDF5 (atomically; SI units, inputs, seed, version)."""
-        with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
-            f.attrs["kind"] = "pebbledem-sample"
-            f.attrs["format_version"] = 1
-            f.attrs["pebbledem_version"] = _core.__version__
-            f.attrs["units_system"] = "SI"
-            f.attrs["seed"] = self.config.seed
-            f.attrs["config"] = json.dumps(dataclasses.asdict(self.config), sort_keys=True)
-            f.attrs["report"] = json.dumps(self.report, sort_keys=True)
-            f.attrs["materials"] = json.dumps([m.to_core() | {"source": m.source} for m in self.materials])
-            f.attrs["interface"] = json.dumps(self.interface.to_core() | {"source": self.interface.source})
-            g = f.create_group("particles")
-            for name, arr, unit in (
-                ("positions", self.positions, "m"),
-                ("radii", self.radii, "m"),
-                ("material_ids", self.material_ids, "1"),
-            ):
-                # Fletcher-32 checksums: a corrupted sample file fails to load instead of loading wrong.
-                g.create_dataset(name, data=arr, fletcher32=True).attrs["units"] = unit
-            g.attrs["material_names"] = json.dumps([m.name for m in self.materials])
-            f.create_dataset("bonds", data=self.bonds.astype(np.int64), fletcher32=True).attrs["units"] = "particle index"
-            p = f.create_dataset("polygons", data=self.polygons, fletcher32=len(self.polygons) > 0)
-            p.attrs["columns"] = json.dumps(["centre_x", "centre_y", "circumradius", "sides", "angle"])
-            p.attrs["units"] = json.dumps(["m", "m", "m", "1", "rad"])
+        with atomic_path(path) as tmp:
+            with h5py.File(tmp, "w", userblock_size=SEAL_SIZE) as f:
+                self._write(f)
+            seal(tmp)
+
+    def _write(self, f) -> None:
+        """Writes the datasets and attributes into an open HDF5 file."""
+        f.attrs["kind"] = "pebbledem-sample"
+        f.attrs["format_version"] = 1
+        f.attrs["pebbledem_version"] = _core.__version__
+        f.attrs["units_system"] = "SI"
+        f.attrs["seed"] = self.config.seed
+        f.attrs["config"] = json.dumps(dataclasses.asdict(self.config), sort_keys=True)
+        f.attrs["report"] = json.dumps(self.report, sort_keys=True)
+        f.attrs["materials"] = json.dumps([m.to_core() | {"source": m.source} for m in self.materials])
+        f.attrs["interface"] = json.dumps(self.interface.to_core() | {"source": self.interface.source})
+        g = f.create_group("particles")
+        for name, arr, unit in (
+            ("positions", self.positions, "m"),
+            ("radii", self.radii, "m"),
+            ("material_ids", self.material_ids, "1"),
+        ):
+            # Fletcher-32 checksums: a corrupted sample file fails to load instead of loading wrong.
+            g.create_dataset(name, data=arr, fletcher32=True).attrs["units"] = unit
+        g.attrs["material_names"] = json.dumps([m.name for m in self.materials])
+        f.create_dataset("bonds", data=self.bonds.astype(np.int64), fletcher32=True).attrs["units"] = "particle index"
+        p = f.create_dataset("polygons", data=self.polygons, fletcher32=len(self.polygons) > 0)
+        p.attrs["columns"] = json.dumps(["centre_x", "centre_y", "circumradius", "sides", "angle"])
+        p.attrs["units"] = json.dumps(["m", "m", "m", "1", "rad"])
 
 
 def _material_from(d: dict) -> Material:
@@ -148,6 +154,9 @@ def _material_from(d: dict) -> Material:
 def load_sample(path: str | Path) -> Sample:
     """Reads a sample written by :meth:`Sample.save`, exactly."""
     path = Path(path)
+    if not path.exists():
+        raise InputError(f"sample file {path} does not exist")
+    check_seal(path, "sample file")
     try:
         f = h5py.File(path, "r")
     except FileNotFoundError:
