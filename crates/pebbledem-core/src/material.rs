@@ -40,6 +40,58 @@ pub struct ContactProps {
 }
 
 impl ContactProps {
+    /// Names of the twelve parameters, in the order of [`ContactProps::to_array`].
+    pub const KEYS: [&'static str; 12] = [
+        "emod",
+        "kratio",
+        "fric",
+        "damp_n",
+        "damp_s",
+        "pb_emod",
+        "pb_kratio",
+        "pb_ten",
+        "pb_coh",
+        "pb_fa",
+        "pb_rmul",
+        "pb_mcf",
+    ];
+
+    /// The parameters as an array, in the order of [`ContactProps::KEYS`].
+    pub fn to_array(&self) -> [f64; 12] {
+        [
+            self.emod,
+            self.kratio,
+            self.fric,
+            self.damp_n,
+            self.damp_s,
+            self.pb_emod,
+            self.pb_kratio,
+            self.pb_ten,
+            self.pb_coh,
+            self.pb_fa,
+            self.pb_rmul,
+            self.pb_mcf,
+        ]
+    }
+
+    /// The inverse of [`ContactProps::to_array`].
+    pub fn from_array(x: [f64; 12]) -> Self {
+        ContactProps {
+            emod: x[0],
+            kratio: x[1],
+            fric: x[2],
+            damp_n: x[3],
+            damp_s: x[4],
+            pb_emod: x[5],
+            pb_kratio: x[6],
+            pb_ten: x[7],
+            pb_coh: x[8],
+            pb_fa: x[9],
+            pb_rmul: x[10],
+            pb_mcf: x[11],
+        }
+    }
+
     /// Validates every field, naming it as `prefix.field` in the error.
     pub fn validate(&self, prefix: &str) -> Result<()> {
         check_positive(format!("{prefix}.emod"), self.emod)?;

@@ -42,20 +42,7 @@ impl W {
         self.u64(n as u64);
     }
     fn props(&mut self, p: &ContactProps) {
-        for x in [
-            p.emod,
-            p.kratio,
-            p.fric,
-            p.damp_n,
-            p.damp_s,
-            p.pb_emod,
-            p.pb_kratio,
-            p.pb_ten,
-            p.pb_coh,
-            p.pb_fa,
-            p.pb_rmul,
-            p.pb_mcf,
-        ] {
+        for x in p.to_array() {
             self.f64(x);
         }
     }
@@ -108,20 +95,7 @@ impl<'a> R<'a> {
         for v in &mut x {
             *v = self.f64("contact parameters")?;
         }
-        Ok(ContactProps {
-            emod: x[0],
-            kratio: x[1],
-            fric: x[2],
-            damp_n: x[3],
-            damp_s: x[4],
-            pb_emod: x[5],
-            pb_kratio: x[6],
-            pb_ten: x[7],
-            pb_coh: x[8],
-            pb_fa: x[9],
-            pb_rmul: x[10],
-            pb_mcf: x[11],
-        })
+        Ok(ContactProps::from_array(x))
     }
 }
 

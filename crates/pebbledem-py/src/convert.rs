@@ -64,20 +64,7 @@ pub fn pairs_i64(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<(usize, usi
 }
 
 /// The keys of a contact-parameter dict, SI units, angles in radians.
-pub const PROPS_KEYS: [&str; 12] = [
-    "emod",
-    "kratio",
-    "fric",
-    "damp_n",
-    "damp_s",
-    "pb_emod",
-    "pb_kratio",
-    "pb_ten",
-    "pb_coh",
-    "pb_fa",
-    "pb_rmul",
-    "pb_mcf",
-];
+pub const PROPS_KEYS: [&str; 12] = ContactProps::KEYS;
 
 fn get_f64(d: &Bound<'_, PyDict>, key: &str, ctx: &str) -> PyResult<f64> {
     match d.get_item(key)? {
@@ -88,21 +75,11 @@ fn get_f64(d: &Bound<'_, PyDict>, key: &str, ctx: &str) -> PyResult<f64> {
 
 /// A dict with [`PROPS_KEYS`] → ContactProps.
 pub fn props(d: &Bound<'_, PyDict>, ctx: &str) -> PyResult<ContactProps> {
-    let g = |k: &str| get_f64(d, k, ctx);
-    Ok(ContactProps {
-        emod: g("emod")?,
-        kratio: g("kratio")?,
-        fric: g("fric")?,
-        damp_n: g("damp_n")?,
-        damp_s: g("damp_s")?,
-        pb_emod: g("pb_emod")?,
-        pb_kratio: g("pb_kratio")?,
-        pb_ten: g("pb_ten")?,
-        pb_coh: g("pb_coh")?,
-        pb_fa: g("pb_fa")?,
-        pb_rmul: g("pb_rmul")?,
-        pb_mcf: g("pb_mcf")?,
-    })
+    let mut x = [0.0; 12];
+    for (v, k) in x.iter_mut().zip(PROPS_KEYS) {
+        *v = get_f64(d, k, ctx)?;
+    }
+    Ok(ContactProps::from_array(x))
 }
 
 /// A material dict (`name`, `density` and [`PROPS_KEYS`]) → Material.
@@ -117,21 +94,7 @@ pub fn material(d: &Bound<'_, PyDict>, ctx: &str) -> PyResult<pebbledem_core::Ma
 /// ContactProps → dict.
 pub fn props_dict<'py>(py: Python<'py>, p: &ContactProps) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let vals = [
-        p.emod,
-        p.kratio,
-        p.fric,
-        p.damp_n,
-        p.damp_s,
-        p.pb_emod,
-        p.pb_kratio,
-        p.pb_ten,
-        p.pb_coh,
-        p.pb_fa,
-        p.pb_rmul,
-        p.pb_mcf,
-    ];
-    for (k, v) in PROPS_KEYS.iter().zip(vals) {
+    for (k, v) in PROPS_KEYS.iter().zip(p.to_array()) {
         d.set_item(k, v)?;
     }
     Ok(d)
