@@ -6,7 +6,6 @@ import os
 import random
 
 import numpy as np
-import pytest
 
 import pebbledem as pd
 from pebbledem import field as fd

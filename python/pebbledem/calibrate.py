@@ -28,12 +28,11 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 from ._core import InputError
-from .io import write_json
+from .io import read_toml, write_json
 from .materials import Material, dump_toml, resolve
 from .sample import SampleConfig, make_sample
 from .ucs import UcsConfig, run_ucs
@@ -78,8 +77,9 @@ def load_targets(spec: str) -> Targets:
     p = Path(spec)
     if not p.suffix == ".toml":
         raise InputError(f"unknown calibration target `{spec}`: sandstone, gravel or FILE.toml")
+    doc = read_toml(p, "target file")
     try:
-        d = tomllib.loads(p.read_text(encoding="utf-8"))["target"]
+        d = doc["target"]
         t = Targets(
             str(d.get("name", p.stem + "-calibrated")),
             float(d["ucs_mpa"]) * 1e6,
@@ -87,9 +87,7 @@ def load_targets(spec: str) -> Targets:
             float(d["poisson_ratio"]),
             str(d.get("start", "sandstone")),
         )
-    except FileNotFoundError:
-        raise InputError(f"target file {p} does not exist") from None
-    except (KeyError, ValueError, TypeError, tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
+    except (KeyError, ValueError, TypeError, AttributeError) as e:
         raise InputError(f"target file {p}: needs [target] with ucs_mpa, youngs_modulus_gpa, poisson_ratio ({e})") from None
     t.validate()
     return t

@@ -21,7 +21,7 @@ import numpy as np
 
 from . import _core
 from ._core import InputError, PebbledemError
-from .io import SEAL_SIZE, atomic_path, check_seal, seal
+from .io import SEAL_SIZE, atomic_path, open_sealed, seal
 
 __all__ = ["FORMAT_VERSION", "write_checkpoint", "read_checkpoint", "Interrupts", "Interrupted", "Checkpointer"]
 
@@ -51,16 +51,7 @@ def write_checkpoint(path: str | Path, state: bytes, meta: dict, series: dict[st
 def read_checkpoint(path: str | Path) -> tuple[_core.Simulation, dict, dict[str, np.ndarray]]:
     """(engine simulation, meta, series) of a checkpoint; a bad file is an InputError."""
     p = Path(path)
-    if not p.exists():
-        raise InputError(f"checkpoint {p} does not exist (nothing to resume)")
-    check_seal(p, "checkpoint")
-    try:
-        f = h5py.File(p, "r")
-    except FileNotFoundError:
-        raise InputError(f"checkpoint {p} does not exist (nothing to resume)") from None
-    except OSError as e:
-        raise InputError(f"checkpoint {p} is not a readable HDF5 file: {e}") from None
-    with f:
+    with open_sealed(p, "checkpoint", " (nothing to resume)") as f:
         try:
             if f.attrs.get("kind") != "pebbledem-checkpoint":
                 raise InputError(f"{p} is not a pebbledem checkpoint")

@@ -23,7 +23,6 @@ import dataclasses
 import json
 import math
 import time
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -33,7 +32,7 @@ from . import _core
 from ._core import InputError
 from .checkpoint import Checkpointer, Interrupted, Interrupts, read_checkpoint
 from .engine import Simulation
-from .io import atomic_path, write_h5, write_json
+from .io import read_toml, write_h5, write_json
 from .progress import Progress
 from .sample import SampleConfig, make_sample
 from .ucs import fragments
@@ -136,12 +135,7 @@ def load_case(spec: str) -> dict:
     p = Path(spec)
     if p.suffix != ".toml":
         raise InputError(f"unknown case `{spec}`: {sorted(CASES)} or FILE.toml")
-    try:
-        d = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(f"case file {p} does not exist") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
-        raise InputError(f"case file {p} is not valid TOML: {e}") from None
+    d = read_toml(p, "case file")
     known = {f.name for f in dataclasses.fields(CutConfig)}
     bad = sorted(set(d) - known)
     if bad:
@@ -360,7 +354,7 @@ def _plots(out: Path, sim, ts: dict, s: dict, cfg: CutConfig) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .plots import draw_cracks, draw_disks, material_colours
+    from .plots import draw_cracks, draw_disks, material_colours, save
 
     fig, axes = plt.subplots(3, 1, figsize=(7, 6), sharex=True, dpi=150)
     t = 1e3 * ts["time"]
@@ -377,9 +371,7 @@ def _plots(out: Path, sim, ts: dict, s: dict, cfg: CutConfig) -> None:
     axes[2].legend(fontsize=7)
     fig.suptitle(f"{s['case']}: stick fraction {s['stick_fraction_cutter']:.2f}, severity {s['stick_slip_severity']:.2f}", fontsize=9)
     fig.tight_layout()
-    with atomic_path(out / "fig14_signals.png") as tmp:
-        fig.savefig(tmp, format="png")
-    plt.close(fig)
+    save(fig, out / "fig14_signals.png")
     pos, rad, mat = sim.positions(), sim.radii(), sim.material_ids()
     fig, ax = plt.subplots(figsize=(10, 3), dpi=150)
     draw_disks(ax, pos, rad, material_colours(mat))
@@ -395,9 +387,7 @@ def _plots(out: Path, sim, ts: dict, s: dict, cfg: CutConfig) -> None:
     ax.set_yticks([])
     ax.set_title(f"{s['case']}: {s['cracks_tensile']} tensile, {s['cracks_shear']} shear cracks, {s['fragments']} chips", fontsize=9)
     fig.tight_layout()
-    with atomic_path(out / "fig13_rock.png") as tmp:
-        fig.savefig(tmp, format="png")
-    plt.close(fig)
+    save(fig, out / "fig13_rock.png")
 
 
 def run_cases(names: list[str], out: str | Path, base: dict | None = None, progress: bool = True) -> dict:
@@ -453,6 +443,8 @@ def _case_figures(out: Path, rows: list[dict]) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from .plots import save
+
     if not rows:
         return
     names = [r["case"] for r in rows]
@@ -470,9 +462,7 @@ def _case_figures(out: Path, rows: list[dict]) -> None:
     axes[2].set_xticks(x, names)
     axes[2].legend(fontsize=7)
     fig.tight_layout()
-    with atomic_path(out / "fig15_velocity.png") as tmp:
-        fig.savefig(tmp, format="png")
-    plt.close(fig)
+    save(fig, out / "fig15_velocity.png")
     fig, ax = plt.subplots(figsize=(5, 3.5), dpi=150)
     ax.bar(x - 0.2, [(r["mse_pa"] or 0) / 1e6 for r in rows], 0.4, label="MSE (MPa)")
     ax2 = ax.twinx()
@@ -481,6 +471,4 @@ def _case_figures(out: Path, rows: list[dict]) -> None:
     ax.set_ylabel("MSE (MPa)")
     ax2.set_ylabel("mean depth of cut (mm)")
     fig.tight_layout()
-    with atomic_path(out / "fig16_mse_depth.png") as tmp:
-        fig.savefig(tmp, format="png")
-    plt.close(fig)
+    save(fig, out / "fig16_mse_depth.png")

@@ -20,13 +20,13 @@ from __future__ import annotations
 import csv
 import math
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ._core import InputError
+from .io import read_toml
 
 __all__ = [
     "ALIASES", "UNITS", "Log", "Section", "read_log", "read_las", "read_csv", "load_sections", "parse_section",
@@ -298,10 +298,7 @@ def load_sections(path: str | Path) -> list[Section]:
     if not p.exists():
         raise InputError(f"sections file {p} does not exist")
     if p.suffix.lower() == ".toml":
-        try:
-            d = tomllib.loads(p.read_text(encoding="utf-8"))
-        except tomllib.TOMLDecodeError as e:
-            raise InputError(f"{p}: not valid TOML ({e})") from None
+        d = read_toml(p, "sections file")
         f = UNITS["depth"].get(_norm_unit(d.get("depth_unit", "m")))
         if f is None:
             raise InputError(f"{p}: depth_unit {d.get('depth_unit')!r} unknown; use m or ft")
@@ -460,7 +457,8 @@ def plot_log(log: Log | None, rows: list[dict], path: str | Path, title: str = "
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .io import atomic_path
+    from .plots import save
+
 
     fig, axes = plt.subplots(1, 2, figsize=(7, 6), sharey=True, dpi=150)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
@@ -478,9 +476,7 @@ def plot_log(log: Log | None, rows: list[dict], path: str | Path, title: str = "
     axes[1].legend(fontsize=7, loc="lower right")
     fig.suptitle(title or "drilling sections", fontsize=10)
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png")
-    plt.close(fig)
+    save(fig, path)
 
 
 def write_field(rows: list[dict], out: str | Path, log: Log | None = None, extra: dict | None = None) -> dict:

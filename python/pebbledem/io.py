@@ -141,3 +141,35 @@ def check_seal(path: str | Path, what: str) -> None:
         want = head[len(_SEAL_MAGIC):len(_SEAL_MAGIC) + 64]
         if hashlib.sha256(fh.read()).hexdigest().encode() != want:
             raise InputError(f"{what} {path} is corrupted or truncated (its SHA-256 does not match the seal)")
+
+
+def open_sealed(path: str | Path, what: str, missing: str = ""):
+    """Opens a sealed HDF5 file for reading, after :func:`check_seal`; every
+    failure is an InputError naming the file (``missing`` is added to the
+    message for a file that does not exist)."""
+    from ._core import InputError
+
+    path = Path(path)
+    if not path.exists():
+        raise InputError(f"{what} {path} does not exist{missing}")
+    check_seal(path, what)
+    try:
+        return h5py.File(path, "r")
+    except OSError as e:
+        raise InputError(f"{what} {path} is not a readable HDF5 file: {e}") from None
+
+
+def read_toml(path: str | Path, what: str) -> dict:
+    """Parses a TOML file; a missing, undecodable or invalid file is an
+    InputError naming ``what`` and the path (one place for every TOML reader)."""
+    import tomllib
+
+    from ._core import InputError
+
+    path = Path(path)
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(f"{what} {path} does not exist") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
+        raise InputError(f"{what} {path} is not valid TOML: {e}") from None

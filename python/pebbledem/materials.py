@@ -25,11 +25,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ._core import InputError
+from .io import read_toml
 
 __all__ = ["Material", "PRESETS", "preset", "load_toml", "dump_toml", "resolve"]
 
@@ -163,12 +163,7 @@ def _check(f: dict, ctx: str) -> None:
 def load_toml(path: str | Path) -> dict[str, Material]:
     """Reads every material table of a TOML file (convenience units, see module doc)."""
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(f"material file {path} does not exist") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
-        raise InputError(f"material file {path} is not valid TOML: {e}") from None
+    data = read_toml(path, "material file")
     if not data:
         raise InputError(f"material file {path} holds no material table")
     return {name: _from_table(name, table, str(path)) for name, table in data.items()}

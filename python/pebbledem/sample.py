@@ -31,7 +31,7 @@ import numpy as np
 from . import _core
 from ._core import InputError
 from .engine import Simulation
-from .io import SEAL_SIZE, atomic_path, check_seal, seal
+from .io import SEAL_SIZE, atomic_path, open_sealed, seal
 from .materials import Material, resolve
 
 __all__ = ["SampleConfig", "Sample", "make_sample", "load_sample", "plot_sample", "plot_panel"]
@@ -154,16 +154,7 @@ def _material_from(d: dict) -> Material:
 def load_sample(path: str | Path) -> Sample:
     """Reads a sample written by :meth:`Sample.save`, exactly."""
     path = Path(path)
-    if not path.exists():
-        raise InputError(f"sample file {path} does not exist")
-    check_seal(path, "sample file")
-    try:
-        f = h5py.File(path, "r")
-    except FileNotFoundError:
-        raise InputError(f"sample file {path} does not exist") from None
-    except OSError as e:
-        raise InputError(f"sample file {path} is not a readable HDF5 file: {e}") from None
-    with f:
+    with open_sealed(path, "sample file") as f:
         try:
             kind = f.attrs.get("kind")
         except (OSError, RuntimeError) as e:
@@ -276,14 +267,14 @@ def plot_sample(s: Sample, path: str | Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from .plots import save
+
     w, h = s.config.width, s.config.height
     size = (6.0 * w / h + 0.6, 6.6) if h >= w else (10.0, 10.0 * h / w + 0.9)
     fig, ax = plt.subplots(figsize=size, dpi=200)
     _draw(ax, s, f"{len(s.radii)} disks\nP_g = {100 * s.report.get('gravel_fraction_polygons', 0):.1f}%, seed {s.config.seed}")
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png")
-    plt.close(fig)
+    save(fig, path)
 
 
 def plot_panel(samples: list[Sample], path: str | Path) -> None:
@@ -293,10 +284,10 @@ def plot_panel(samples: list[Sample], path: str | Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from .plots import save
+
     fig, axes = plt.subplots(1, len(samples), figsize=(2.0 * len(samples), 4.0), dpi=200, squeeze=False)
     for ax, s in zip(axes[0], samples):
         _draw(ax, s)
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png")
-    plt.close(fig)
+    save(fig, path)

@@ -176,6 +176,8 @@ def _figures(rows: list[dict], summary: dict, out: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from .plots import save
+
     table = summary["table"]
     if not table:
         return
@@ -194,9 +196,7 @@ def _figures(rows: list[dict], summary: dict, out: Path) -> None:
     axes[2].set_xlabel("gravel content (%)")
     axes[2].set_ylabel("peak strength (MPa)")
     fig.tight_layout()
-    with atomic_path(out / "fig8_gravel_study.png") as tmp:
-        fig.savefig(tmp, format="png")
-    plt.close(fig)
+    save(fig, out / "fig8_gravel_study.png")
     fails = sorted((r for r in rows if r.get("failure")), key=lambda r: r["gravel"])
     if fails:
         from .plots import draw_cracks, draw_disks, material_colours
@@ -215,6 +215,4 @@ def _figures(rows: list[dict], summary: dict, out: Path) -> None:
             ax.set_yticks([])
             ax.set_title(f"{100 * r['gravel']:.0f}% gravel", fontsize=8)
         fig.tight_layout()
-        with atomic_path(out / "fig9_failure.png") as tmp:
-            fig.savefig(tmp, format="png")
-        plt.close(fig)
+        save(fig, out / "fig9_failure.png")

@@ -29,14 +29,13 @@ import itertools
 import json
 import math
 import time
-import tomllib
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import numpy as np
 
 from ._core import InputError
-from .io import atomic_path, write_json
+from .io import atomic_path, read_toml, write_json
 from .progress import Progress
 
 __all__ = ["load_sweep", "expand", "run_cases_on", "run_sweep", "executor_for", "optimise", "OBJECTIVES"]
@@ -60,12 +59,7 @@ def _fields(kind: str) -> set[str]:
 def load_sweep(path: str | Path) -> dict:
     """Reads and validates a sweep file; every error names the key."""
     p = Path(path)
-    try:
-        d = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(f"sweep file {p} does not exist") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
-        raise InputError(f"sweep file {p} is not valid TOML: {e}") from None
+    d = read_toml(p, "sweep file")
     return validate_sweep(d, str(p))
 
 
@@ -253,6 +247,8 @@ def _heatmaps(rows: list[dict], out: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from .plots import save
+
     qh = sorted({r["q_h"] for r in ok})
     qv = sorted({r["q_v"] for r in ok})
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.8), dpi=150)
@@ -268,9 +264,7 @@ def _heatmaps(rows: list[dict], out: Path) -> None:
         ax.set_ylabel("q_v")
         ax.set_title(label, fontsize=9)
     fig.tight_layout()
-    with atomic_path(out / "heatmaps.png") as tmp:
-        fig.savefig(tmp, format="png")
-    plt.close(fig)
+    save(fig, out / "heatmaps.png")
 
 
 def run_sweep(spec: dict, out: str | Path, executor: Executor | None = None, progress: bool = True) -> dict:

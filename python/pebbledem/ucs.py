@@ -343,6 +343,8 @@ def plot_curve(res: UcsResult, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from .plots import save
+
     fig, ax = plt.subplots(figsize=(5, 3.6), dpi=150)
     ax.plot(100 * res.strain, res.stress / 1e6, label="axial")
     ax.plot(-100 * res.lateral, res.stress / 1e6, label="lateral (extension plotted negative)", linestyle="--")
@@ -353,9 +355,7 @@ def plot_curve(res: UcsResult, path: Path) -> None:
     ax.set_title(f"UCS {s['ucs_pa'] / 1e6:.2f} MPa, E50 {s['youngs_modulus_pa'] / 1e9:.2f} GPa, ν {s['poisson_ratio']:.3f}", fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png")
-    plt.close(fig)
+    save(fig, path)
 
 
 def plot_failure(res: UcsResult, path: Path) -> None:
@@ -365,7 +365,7 @@ def plot_failure(res: UcsResult, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .plots import draw_cracks, draw_disks
+    from .plots import draw_cracks, draw_disks, save
 
     pos, rad = res.final["positions"], res.final["radii"]
     frag = res.fragment_ids
@@ -389,9 +389,7 @@ def plot_failure(res: UcsResult, path: Path) -> None:
     ax.legend(loc="upper right", fontsize=7, markerscale=5)
     ax.set_title(f"{res.summary['fragments']} fragments (≥ 10 disks)", fontsize=9)
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png")
-    plt.close(fig)
+    save(fig, path)
 
 
 def quasi_static_ratio(cfg: UcsConfig, sample: Sample | None = None, progress: bool = False) -> dict:
