@@ -59,10 +59,8 @@ pub fn bonded_packing(n: usize, threads: usize, seed: u64) -> Result<Simulation>
     Ok(sim)
 }
 
-/// Runs the benchmark.
-pub fn run(n: usize, steps: u64, threads: usize, seed: u64) -> Result<BenchResult> {
-    let t0 = Instant::now();
-    let mut sim = bonded_packing(n, threads, seed)?;
+/// Adds the benchmark's two platens, closing at `v` (m/s) each.
+pub fn add_platens(sim: &mut Simulation, v: f64) -> Result<()> {
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for (p, r) in sim.positions().iter().zip(sim.radii()) {
         for d in 0..2 {
@@ -71,9 +69,16 @@ pub fn run(n: usize, steps: u64, threads: usize, seed: u64) -> Result<BenchResul
         }
     }
     let w = hi[0] - lo[0];
-    let v = 0.05;
     sim.add_wall([lo[0] - w, lo[1]], [hi[0] + w, lo[1]], [0.0, v], 0.0)?;
     sim.add_wall([hi[0] + w, hi[1]], [lo[0] - w, hi[1]], [0.0, -v], 0.0)?;
+    Ok(())
+}
+
+/// Runs the benchmark.
+pub fn run(n: usize, steps: u64, threads: usize, seed: u64) -> Result<BenchResult> {
+    let t0 = Instant::now();
+    let mut sim = bonded_packing(n, threads, seed)?;
+    add_platens(&mut sim, 0.05)?;
     sim.run(1)?;
     let setup = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();

@@ -169,6 +169,11 @@ pub fn pack(pp: &PackParams) -> Result<Packing> {
             [rng.range(r0, pp.width - r0), rng.range(r0, pp.height - r0)]
         })
         .collect();
+    // Number the disks in space order from the start: they move only locally
+    // while packing, so the packing steps already enjoy the locality.
+    let order = band_order(&pos, pp.width, pp.height, 2.0 * pp.rmax);
+    let pos = permute(&pos, &order);
+    let radius = permute(&radius, &order);
     let mut mat = Material::sandstone();
     mat.props.fric = 0.0;
     mat.props.damp_n = 0.3;
@@ -221,7 +226,37 @@ pub fn pack(pp: &PackParams) -> Result<Packing> {
         steps: sim.step_count(),
         rebuilds: sim.rebuild_count(),
     };
-    Ok(Packing { pos: sim.positions().to_vec(), radius, report })
+    // Renumber by the final positions (the disks moved a little).
+    let order = band_order(sim.positions(), pp.width, pp.height, 2.0 * pp.rmax);
+    Ok(Packing { pos: permute(sim.positions(), &order), radius: permute(&radius, &order), report })
+}
+
+/// A numbering of the points that keeps neighbours close in memory: the
+/// rectangle is cut into bands of width `band` across its shorter side, the
+/// bands are taken in order and the points of a band by their coordinate
+/// along it. A disk's neighbours then lie in its own band or the next one,
+/// at most about two bands' worth of disks away in index, so the pair and
+/// gather passes of a step touch a window of memory that stays in cache
+/// whatever the size of the sample (random numbering makes every neighbour
+/// access a trip to main memory: measured 2.3 times slower per disk at
+/// 200,000 disks). Ties are broken by the original index, so the order is
+/// deterministic.
+pub fn band_order(pos: &[[f64; 2]], width: f64, height: f64, band: f64) -> Vec<usize> {
+    // Bands across the shorter side: along x (rows) when the rectangle is
+    // taller than wide, along y (columns) otherwise.
+    let (across, along) = if width <= height { (1, 0) } else { (0, 1) };
+    let band = band.max(f64::MIN_POSITIVE);
+    let key = |p: &[f64; 2]| (p[across] / band).floor().max(0.0) as u64;
+    let mut order: Vec<usize> = (0..pos.len()).collect();
+    order.sort_by(|&a, &b| {
+        key(&pos[a]).cmp(&key(&pos[b])).then(pos[a][along].total_cmp(&pos[b][along])).then(a.cmp(&b))
+    });
+    order
+}
+
+/// `v` renumbered: element `k` of the result is `v[order[k]]`.
+pub fn permute<T: Copy>(v: &[T], order: &[usize]) -> Vec<T> {
+    order.iter().map(|&k| v[k]).collect()
 }
 
 fn count_floaters(sim: &Simulation) -> usize {
@@ -232,3 +267,40 @@ fn count_floaters(sim: &Simulation) -> usize {
 /// radii grow, and a wide skin trades a few more candidate pairs for about
 /// three times fewer neighbour rebuilds (measured: 439 → 140 on 9,000 disks).
 const SKIN: f64 = 1.2;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn band_order_is_a_permutation_in_band_then_coordinate_order() {
+        let mut rng = Rng::new(3);
+        let pos: Vec<[f64; 2]> = (0..500).map(|_| [rng.range(0.0, 1.0), rng.range(0.0, 3.0)]).collect();
+        let order = band_order(&pos, 1.0, 3.0, 0.1);
+        let mut seen = order.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..500).collect::<Vec<_>>());
+        for w in order.windows(2) {
+            let (a, b) = (pos[w[0]], pos[w[1]]);
+            let (ba, bb) = ((a[1] / 0.1).floor(), (b[1] / 0.1).floor());
+            assert!(ba < bb || (ba == bb && a[0] <= b[0]));
+        }
+        // A wide rectangle is cut into columns instead.
+        let wide: Vec<[f64; 2]> = pos.iter().map(|p| [p[1], p[0]]).collect();
+        assert_eq!(band_order(&wide, 3.0, 1.0, 0.1), order);
+    }
+
+    #[test]
+    fn packed_neighbours_are_close_in_index() {
+        // 50 x 10 mm at 0.3-0.5 mm: about 1,100 disks, columns of about 12.
+        let pp = PackParams { width: 0.05, height: 0.01, ..PackParams::default() };
+        let p = pack(&pp).unwrap();
+        let mats = MaterialTable::new(vec![Material::sandstone()]).unwrap();
+        let n = p.pos.len();
+        let mut sim = Simulation::new(p.pos, p.radius, vec![0; n], mats, Params::default()).unwrap();
+        sim.install_bonds(0.05 * pp.rmin).unwrap();
+        let worst = sim.pairs().iter().map(|q| q.j - q.i).max().unwrap();
+        // Two columns of 1 mm hold about 2 * 10 mm / 0.8 mm * 1.4 = 35 disks.
+        assert!(worst < 60, "a contact spans {worst} indices");
+    }
+}
