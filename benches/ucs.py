@@ -1,7 +1,7 @@
 """UCS benchmarks (issue 4). Prints JSON.
 
     python benches/ucs.py single        # one UCS of the 50 x 100 mm sample (target < 60 s)
-    python benches/ucs.py quasistatic   # peak at 0.05 vs 0.025 m/s per platen (target < 2%)
+    python benches/ucs.py quasistatic   # peak at the default 0.025 vs 0.0125 m/s per platen (target < 2%)
     python benches/ucs.py table2        # Table 2 as-is against Table 1, sandstone and gravel
 """
 

@@ -91,3 +91,10 @@ def test_study_records_cases_and_skips_them(tmp_path):
     assert (tmp_path / "fig8_gravel_study.png").exists() and (tmp_path / "study.json").exists()
     s2 = run_study(cfg, tmp_path, progress=False)
     assert s2["table"] == s["table"] and s2["wall_seconds"] < s["wall_seconds"]
+
+
+def test_cli_mirrors_the_default_platen_velocity():
+    from pebbledem import cli, study, ucs
+
+    assert cli.DEFAULT_PLATEN_VELOCITY == ucs.DEFAULT_PLATEN_VELOCITY == ucs.UcsConfig().platen_velocity
+    assert study.StudyConfig().platen_velocity == ucs.DEFAULT_PLATEN_VELOCITY

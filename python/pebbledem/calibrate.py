@@ -14,7 +14,9 @@ dozens:
 Trials run on a smaller sample first (cheap); the parameters are then verified
 on the full-size sample and, when the full sample misses the tolerance (size
 matters: E and ν of a 25 mm and a 50 mm core differ by 10–20%), refined there
-by the same updates for up to ``full_iterations`` more runs.
+by the same updates for up to ``full_iterations`` more runs; once E and ν are
+within tolerance there, only the bond strengths move (the quasi-static curve
+scales with them, so one step lands the UCS).
 
 Trial samples are ``trial_width × 2·trial_width`` with the same disk sizes;
 the values reported are those of the last full-size run. Every trial is
@@ -35,7 +37,7 @@ from ._core import InputError
 from .io import read_toml, write_json
 from .materials import Material, dump_toml, resolve
 from .sample import SampleConfig, make_sample
-from .ucs import UcsConfig, run_ucs
+from .ucs import DEFAULT_PLATEN_VELOCITY, UcsConfig, run_ucs
 
 __all__ = ["Targets", "TARGETS", "load_targets", "calibrate"]
 
@@ -112,7 +114,7 @@ def calibrate(
     nu_tolerance: float = 0.03,
     seed: int = 1,
     threads: int = 2,
-    platen_velocity: float = 0.05,
+    platen_velocity: float = DEFAULT_PLATEN_VELOCITY,
     progress: bool = True,
 ) -> dict:
     """Calibrates ``target.start`` to ``target``; writes ``out/history.json``,
@@ -156,8 +158,17 @@ def calibrate(
     converged = False
     nu_reachable = True
 
-    def update(m: Material, s: dict, prev):
-        """One damped fixed-point step; returns (material, prev, nu_reachable)."""
+    def update(m: Material, s: dict, prev, strengths_only: bool = False):
+        """One damped fixed-point step; returns (material, prev, nu_reachable).
+
+        With ``strengths_only`` only σ̄_c and c̄ move: the elastic response is
+        then untouched and, the contact and bond laws being homogeneous of
+        degree one, the quasi-static stress–strain curve scales with the
+        strengths, so the UCS update hits its target in one step instead of
+        wandering with a re-drawn failure path."""
+        uf = target.ucs_pa / s["ucs_pa"]
+        if strengths_only:
+            return m.replace(pb_ten=m.pb_ten * uf, pb_coh=m.pb_coh * uf), prev, True
         k, nu = m.kratio, s["poisson_ratio"]
         reachable = True
         if prev is not None and abs(nu - prev[1]) > 1e-4:
@@ -169,7 +180,6 @@ def calibrate(
             reachable = False
             k_new = k
         ef = target.youngs_modulus_pa / s["youngs_modulus_pa"]
-        uf = target.ucs_pa / s["ucs_pa"]
         m = m.replace(
             emod=m.emod * ef, pb_emod=m.pb_emod * ef, kratio=k_new, pb_kratio=k_new,
             pb_ten=m.pb_ten * uf, pb_coh=m.pb_coh * uf,
@@ -203,7 +213,10 @@ def calibrate(
             best = (score, mat, verify, vrow)
         if within(vrow, nu_reachable) or it == full_iterations:
             break
-        mat, prev, reach = update(mat, verify, prev)
+        elastic_ok = abs(e["youngs_modulus"]) <= tolerance and (
+            abs(e["poisson_ratio"]) <= nu_tolerance or not nu_reachable
+        )
+        mat, prev, reach = update(mat, verify, prev, strengths_only=elastic_ok)
         nu_reachable = nu_reachable and reach
     # Failure in a bonded-disk sample is stochastic: the fixed point wanders by a
     # few percent around the target, so the closest full-size run is kept.

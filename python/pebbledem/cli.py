@@ -13,6 +13,9 @@ from pathlib import Path
 
 from ._core import InputError, PebbledemError, __version__
 
+#: Mirrors :data:`pebbledem.ucs.DEFAULT_PLATEN_VELOCITY` (m/s) without importing the UCS module at start-up.
+DEFAULT_PLATEN_VELOCITY = 0.025
+
 __all__ = ["main"]
 
 
@@ -259,7 +262,7 @@ def _parser() -> argparse.ArgumentParser:
     u.add_argument("--height", type=float, default=0.1)
     u.add_argument("--seed", type=int, default=1)
     u.add_argument("--threads", type=int, default=2)
-    u.add_argument("--platen-velocity", type=float, default=0.05, help="m/s, each platen")
+    u.add_argument("--platen-velocity", type=float, default=DEFAULT_PLATEN_VELOCITY, help=f"m/s, each platen (default {DEFAULT_PLATEN_VELOCITY})")
     u.add_argument("--stop-fraction", type=float, default=0.8, help="stop when stress < this fraction of the peak")
     u.add_argument("--vtk-every", type=int, default=0, help="steps between VTK frames (0: first and last)")
     u.add_argument("--out", required=True)
@@ -304,7 +307,7 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     st.add_argument("--width", type=float, default=0.05)
     st.add_argument("--height", type=float, default=0.1)
-    st.add_argument("--platen-velocity", type=float, default=0.05)
+    st.add_argument("--platen-velocity", type=float, default=DEFAULT_PLATEN_VELOCITY, help=f"m/s, each platen (default {DEFAULT_PLATEN_VELOCITY})")
     st.add_argument("--workers", type=int, default=2, help="parallel processes (1 thread each)")
     st.add_argument("--out", required=True)
     st.add_argument("--quiet", action="store_true")

@@ -24,6 +24,7 @@ import numpy as np
 from ._core import InputError
 from .io import atomic_path, write_json
 from .progress import Progress
+from .ucs import DEFAULT_PLATEN_VELOCITY
 
 __all__ = ["StudyConfig", "run_study", "PAPER_TRENDS"]
 
@@ -46,7 +47,7 @@ class StudyConfig:
     height: float = 0.10
     material: str = field(default_factory=lambda: _preferred("sandstone"))  #: calibrated preset when shipped
     gravel_material: str = field(default_factory=lambda: _preferred("gravel"))
-    platen_velocity: float = 0.05
+    platen_velocity: float = DEFAULT_PLATEN_VELOCITY
     workers: int = 2
     retries: int = 1  #: a failed case is retried on a rerun at most this often
 

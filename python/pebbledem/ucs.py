@@ -44,6 +44,10 @@ __all__ = ["UcsConfig", "UcsResult", "run_ucs", "fragments", "plot_curve", "plot
 #: sandstone core; above it `run_ucs` warns with the ratio (see docs/ucs.md).
 QUASI_STATIC_VELOCITY = 0.1
 
+#: Default platen velocity (each, m/s): halving it changes the peak of the
+#: 50 × 100 mm sandstone core by 1.2% (docs/ucs.md, benches/ucs.py quasistatic).
+DEFAULT_PLATEN_VELOCITY = 0.025
+
 
 @dataclass
 class UcsConfig:
@@ -56,8 +60,8 @@ class UcsConfig:
     height: float = 0.10
     seed: int = 1
     threads: int = 2
-    platen_velocity: float = 0.05  #: m/s, each platen
-    ramp_steps: int = 4000  #: steps over which the platen speed ramps up from 0
+    platen_velocity: float = DEFAULT_PLATEN_VELOCITY  #: m/s, each platen
+    ramp_steps: int = 8000  #: steps over which the platen speed ramps up from 0
     local_damping: float = 0.7
     stop_fraction: float = 0.8  #: stop when σ < stop_fraction · peak after the peak
     max_strain: float = 0.05

@@ -1,0 +1,82 @@
+"""Cutting benchmarks (issue 5). Prints JSON.
+
+    python benches/cutting.py quick                  # T-1..T-4 at --quick size: wall time each (target < 2 min)
+    python benches/cutting.py mass-scaling [S ...]   # T-1 and T-4 quick at scalings S against unscaled
+    python benches/cutting.py full [--case T-4]      # the full paper case: 200 x 40 mm, 160 mm (target < 30 min)
+
+``mass-scaling`` reports, per case and scaling, the relative difference of
+each summary figure from the unscaled run (mass_scaling = 1) of the same case
+and seed; ``full`` runs at the default mass scaling of ``CutConfig``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import tempfile
+
+from pebbledem.cli import QUICK
+from pebbledem.cutting import CASES, CutConfig, run_cut
+
+#: Summary figures compared by the mass-scaling check.
+FIGURES = ("stick_slip_severity", "vcx_mean", "vcx_std", "vcy_std", "thrust_mean", "thrust_std", "mse_pa", "mean_depth_m")
+
+
+def _cfg(case: str, quick: bool, **over) -> CutConfig:
+    return CutConfig(**(CASES[case] | {"name": case} | (QUICK if quick else {}) | over))
+
+
+def _run(cfg: CutConfig) -> dict:
+    with tempfile.TemporaryDirectory() as d:
+        return run_cut(cfg, out=d, progress=False)
+
+
+def quick() -> dict:
+    rows = []
+    for case in sorted(CASES):
+        s = _run(_cfg(case, True))
+        rows.append({"case": case, "wall_seconds": s["wall_seconds"], "steps": s["steps"], "particles": s["particles"]})
+        print(json.dumps(rows[-1]), flush=True)
+    return {"benchmark": "cutting-quick", "cases": rows, "max_wall_seconds": max(r["wall_seconds"] for r in rows),
+            "target_seconds": 120}
+
+
+def mass_scaling(scalings: list[float]) -> dict:
+    out = {"benchmark": "cutting-mass-scaling", "figures": list(FIGURES), "cases": {}}
+    for case in ("T-1", "T-4"):
+        ref = _run(_cfg(case, True, mass_scaling=1.0))
+        rows = [{"mass_scaling": 1.0, "wall_seconds": ref["wall_seconds"]} | {k: ref[k] for k in FIGURES}]
+        print(json.dumps({"case": case} | rows[0]), flush=True)
+        for s in scalings:
+            r = _run(_cfg(case, True, mass_scaling=s))
+            rel = {k: abs(r[k] - ref[k]) / abs(ref[k]) if ref[k] else abs(r[k]) for k in FIGURES}
+            rows.append({"mass_scaling": s, "wall_seconds": r["wall_seconds"]} | {k: r[k] for k in FIGURES}
+                        | {"relative_difference": rel, "max_relative_difference": max(rel.values())})
+            print(json.dumps({"case": case} | rows[-1]), flush=True)
+        out["cases"][case] = rows
+    return out
+
+
+def full(case: str) -> dict:
+    cfg = _cfg(case, False)
+    s = _run(cfg)
+    return {"benchmark": "cutting-full", "case": case, "config": dataclasses.asdict(cfg), "wall_seconds": s["wall_seconds"],
+            "target_seconds": 1800} | {k: s[k] for k in ("particles", "steps", "simulated_time_s", "mass_scaling") + FIGURES}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="what", required=True)
+    sub.add_parser("quick")
+    m = sub.add_parser("mass-scaling")
+    m.add_argument("scalings", nargs="*", type=float, default=[10.0, 100.0])
+    f = sub.add_parser("full")
+    f.add_argument("--case", default="T-4", choices=sorted(CASES))
+    a = ap.parse_args()
+    r = quick() if a.what == "quick" else mass_scaling(a.scalings) if a.what == "mass-scaling" else full(a.case)
+    print(json.dumps(r, indent=2))
+
+
+if __name__ == "__main__":
+    main()
