@@ -98,3 +98,31 @@ def test_cli_mirrors_the_default_platen_velocity():
 
     assert cli.DEFAULT_PLATEN_VELOCITY == ucs.DEFAULT_PLATEN_VELOCITY == ucs.UcsConfig().platen_velocity
     assert study.StudyConfig().platen_velocity == ucs.DEFAULT_PLATEN_VELOCITY
+
+
+def test_gravel_density_scale_gives_the_matrix_time_step():
+    from pebbledem.sample import GRAVEL, MATRIX
+    from pebbledem.ucs import _ucs_simulation, dt_matching_density_scale
+
+    plain = make_sample(SampleConfig(**SMALL))
+    pebbled = make_sample(SampleConfig(gravel=0.4, **SMALL))
+    m, g = pebbled.materials[MATRIX], pebbled.materials[GRAVEL]
+    s = dt_matching_density_scale(m, g)
+    assert s == pytest.approx((g.emod + g.pb_emod) / g.density / ((m.emod + m.pb_emod) / m.density), rel=1e-12)
+    assert s > 1 and dt_matching_density_scale(g, m) == 1.0
+    dt_plain = _ucs_simulation(plain, UcsConfig(**SMALL)).dt
+    dt_raw = _ucs_simulation(pebbled, UcsConfig(**SMALL)).dt
+    dt_matched = _ucs_simulation(pebbled, UcsConfig(**SMALL, gravel_density_scale=s)).dt
+    # The gravel sets the step unless its density is matched; then the step is the
+    # matrix's up to the spread of coordination numbers between samples (5%).
+    assert dt_raw < 0.7 * dt_plain
+    assert dt_matched == pytest.approx(dt_plain, rel=0.05)
+    # The sample's own materials are left alone, and the factor is reported.
+    assert pebbled.materials[GRAVEL].density == g.density
+    res = run_ucs(UcsConfig(**SMALL, gravel_density_scale=s, max_strain=0.002), sample=pebbled, progress=False)
+    assert res.summary["gravel_density_scale"] == s and res.summary["dt_s"] == pytest.approx(dt_matched)
+
+
+def test_gravel_density_scale_out_of_range_is_refused():
+    with pytest.raises(pd.InputError, match="gravel_density_scale"):
+        run_ucs(UcsConfig(**SMALL, gravel_density_scale=0.5), progress=False)

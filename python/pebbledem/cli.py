@@ -61,6 +61,7 @@ def _cmd_ucs(a: argparse.Namespace) -> dict:
     cfg = UcsConfig(
         material=a.material, gravel=a.gravel, sample=a.sample, width=a.width, height=a.height, seed=a.seed,
         threads=a.threads, platen_velocity=a.platen_velocity, stop_fraction=a.stop_fraction, vtk_every=a.vtk_every,
+        gravel_density_scale=a.gravel_density_scale,
     )
     ck = a.checkpoint or (str(Path(a.out) / "checkpoint.h5") if (a.resume or a.checkpoint_every_s or a.checkpoint_every_steps) else None)
     res = run_ucs(cfg, out=a.out, progress=not a.quiet, checkpoint=ck, checkpoint_every_steps=a.checkpoint_every_steps,
@@ -132,7 +133,7 @@ def _cmd_study(a: argparse.Namespace) -> dict:
 
     cfg = StudyConfig(
         contents=[c / 100 for c in a.contents], seeds=a.seeds, width=a.width, height=a.height,
-        platen_velocity=a.platen_velocity, workers=a.workers,
+        platen_velocity=a.platen_velocity, workers=a.workers, match_gravel_dt=not a.no_gravel_dt_match,
     )
     s = run_study(cfg, a.out, progress=not a.quiet)
     return {"out": a.out, "table": s["table"], "trends": s["trends"], "failed": s["failed"], "wall_seconds": s["wall_seconds"]}
@@ -263,6 +264,8 @@ def _parser() -> argparse.ArgumentParser:
     u.add_argument("--seed", type=int, default=1)
     u.add_argument("--threads", type=int, default=2)
     u.add_argument("--platen-velocity", type=float, default=DEFAULT_PLATEN_VELOCITY, help=f"m/s, each platen (default {DEFAULT_PLATEN_VELOCITY})")
+    u.add_argument("--gravel-density-scale", type=float, default=1.0,
+                   help="density factor of the gravel only (explicit mass scaling, 1-100; default 1)")
     u.add_argument("--stop-fraction", type=float, default=0.8, help="stop when stress < this fraction of the peak")
     u.add_argument("--vtk-every", type=int, default=0, help="steps between VTK frames (0: first and last)")
     u.add_argument("--out", required=True)
@@ -309,6 +312,8 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument("--height", type=float, default=0.1)
     st.add_argument("--platen-velocity", type=float, default=DEFAULT_PLATEN_VELOCITY, help=f"m/s, each platen (default {DEFAULT_PLATEN_VELOCITY})")
     st.add_argument("--workers", type=int, default=2, help="parallel processes (1 thread each)")
+    st.add_argument("--no-gravel-dt-match", action="store_true",
+                    help="keep the gravel's density (default: raise it so gravel disks have the matrix's time step)")
     st.add_argument("--out", required=True)
     st.add_argument("--quiet", action="store_true")
     st.set_defaults(func=_cmd_study)

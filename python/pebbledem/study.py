@@ -48,6 +48,10 @@ class StudyConfig:
     material: str = field(default_factory=lambda: _preferred("sandstone"))  #: calibrated preset when shipped
     gravel_material: str = field(default_factory=lambda: _preferred("gravel"))
     platen_velocity: float = DEFAULT_PLATEN_VELOCITY
+    #: Raise the gravel's density so its disks have the matrix's stable time
+    #: step (explicit mass scaling of the stiff inclusions; see
+    #: :func:`pebbledem.ucs.dt_matching_density_scale` and docs/ucs.md).
+    match_gravel_dt: bool = True
     workers: int = 2
     retries: int = 1  #: a failed case is retried on a rerun at most this often
 
@@ -62,18 +66,22 @@ class StudyConfig:
 
 def _case(args: tuple) -> dict:
     """One UCS test, in a worker process (1 thread each)."""
-    from .sample import SampleConfig, make_sample
-    from .ucs import UcsConfig, run_ucs
+    from .sample import GRAVEL, MATRIX, SampleConfig, make_sample
+    from .ucs import UcsConfig, dt_matching_density_scale, run_ucs
 
     cfg_d, content, seed, out = args
     cfg = StudyConfig(**cfg_d)
     sample = make_sample(
         SampleConfig(width=cfg.width, height=cfg.height, gravel=content, matrix=cfg.material, gravel_material=cfg.gravel_material, seed=seed, threads=1)
     )
-    res = run_ucs(UcsConfig(width=cfg.width, height=cfg.height, seed=seed, threads=1, platen_velocity=cfg.platen_velocity), sample=sample, progress=False)
+    scale = dt_matching_density_scale(sample.materials[MATRIX], sample.materials[GRAVEL]) if cfg.match_gravel_dt and content > 0 else 1.0
+    ucfg = UcsConfig(width=cfg.width, height=cfg.height, seed=seed, threads=1, platen_velocity=cfg.platen_velocity,
+                     gravel_density_scale=scale)
+    res = run_ucs(ucfg, sample=sample, progress=False)
     row = {"gravel": content, "seed": seed} | {k: res.summary[k] for k in (
         "ucs_pa", "youngs_modulus_pa", "poisson_ratio", "cracks_tensile", "cracks_shear", "cracks_by_material",
-        "fragments", "particles", "gravel_fraction_polygons", "steps", "wall_seconds", "stopped_post_peak")}
+        "fragments", "particles", "gravel_fraction_polygons", "gravel_density_scale", "dt_s", "steps", "wall_seconds",
+        "stopped_post_peak")}
     row["curve"] = {"strain": res.strain[::5].tolist(), "stress": res.stress[::5].tolist()}
     row["failure"] = {
         "positions": res.final["positions"].tolist(), "radii": res.final["radii"].tolist(),

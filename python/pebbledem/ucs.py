@@ -38,7 +38,10 @@ from .io import atomic_path, write_h5, write_json
 from .progress import Progress
 from .sample import GRAVEL, MATRIX, Sample, SampleConfig, load_sample, make_sample
 
-__all__ = ["UcsConfig", "UcsResult", "run_ucs", "fragments", "plot_curve", "plot_failure", "quasi_static_ratio"]
+__all__ = [
+    "UcsConfig", "UcsResult", "run_ucs", "fragments", "plot_curve", "plot_failure", "quasi_static_ratio",
+    "dt_matching_density_scale", "DEFAULT_PLATEN_VELOCITY",
+]
 
 #: Largest platen velocity (each, m/s) we call quasi-static for a 0.3–0.5 mm
 #: sandstone core; above it `run_ucs` warns with the ratio (see docs/ucs.md).
@@ -67,8 +70,13 @@ class UcsConfig:
     max_strain: float = 0.05
     record_every: int = 100  #: steps between curve rows
     vtk_every: int = 0  #: steps between VTK frames (0: initial and final frames only)
+    #: Density factor of the gravel material only (explicit mass scaling for
+    #: quasi-static work, SPEC 3; reported). See :func:`dt_matching_density_scale`.
+    gravel_density_scale: float = 1.0
 
     def validate(self) -> None:
+        if not (np.isfinite(self.gravel_density_scale) and 1 <= self.gravel_density_scale <= 100):
+            raise InputError(f"invalid input `gravel_density_scale` = {self.gravel_density_scale}: a number in [1, 100]")
         if not (self.platen_velocity > 0 and np.isfinite(self.platen_velocity)):
             raise InputError(f"invalid input `platen_velocity` = {self.platen_velocity}: a finite number > 0 (m/s)")
         if not (0 < self.stop_fraction < 1):
@@ -79,6 +87,22 @@ class UcsConfig:
             raise InputError("invalid input: `ramp_steps` >= 0, `record_every` >= 1, `vtk_every` >= 0")
         if not (0 <= self.local_damping < 1):
             raise InputError(f"invalid input `local_damping` = {self.local_damping}: a number in [0, 1)")
+
+
+def dt_matching_density_scale(matrix, gravel) -> float:
+    """The density factor that gives gravel disks the critical time step of
+    matrix disks of the same size (at least 1).
+
+    A disk's stable step is ``√(m/Σk)``; its stiffnesses scale with the
+    contact and bond moduli ``E* + Ē*``, its mass with the density, so the
+    factor is ``((E*+Ē*)_g/ρ_g) / ((E*+Ē*)_m/ρ_m)``. Raising the stiff
+    gravel's inertia to it lets a quasi-static test of a pebbled sample run
+    at the matrix's time step (about 2.1 times larger for the calibrated
+    presets) instead of the gravel's."""
+    def rate(m):
+        return (m.emod + m.pb_emod) / m.density
+
+    return max(1.0, rate(gravel) / rate(matrix))
 
 
 @dataclass
@@ -117,6 +141,23 @@ def _secant(strain: np.ndarray, stress: np.ndarray, lateral: np.ndarray, peak: f
     lat = lateral[k - 1] + f * (lateral[k] - lateral[k - 1])
     # Axial strain is compression-positive and lateral strain extension-positive.
     return half / e, lat / e, e
+
+
+def _ucs_materials(sample: Sample, cfg: UcsConfig) -> list:
+    """The sample's materials with the gravel's density scaled by the config."""
+    mats = list(sample.materials)
+    if cfg.gravel_density_scale != 1.0 and len(mats) > GRAVEL:
+        g = mats[GRAVEL]
+        mats[GRAVEL] = g.replace(density=g.density * cfg.gravel_density_scale)
+    return mats
+
+
+def _ucs_simulation(sample: Sample, cfg: UcsConfig) -> Simulation:
+    if cfg.gravel_density_scale == 1.0:
+        return sample.to_simulation(local_damping=cfg.local_damping, threads=cfg.threads)
+    return dataclasses.replace(sample, materials=_ucs_materials(sample, cfg)).to_simulation(
+        local_damping=cfg.local_damping, threads=cfg.threads
+    )
 
 
 def run_ucs(
@@ -160,10 +201,10 @@ def run_ucs(
         core_sim, st, series = read_checkpoint(checkpoint)
         if st.get("kind") != "ucs" or st.get("config") != dataclasses.asdict(cfg):
             raise InputError(f"checkpoint {checkpoint} belongs to another run (kind or inputs differ)")
-        sim = Simulation._wrap(core_sim, sample.materials)
+        sim = Simulation._wrap(core_sim, _ucs_materials(sample, cfg))
         strain, stress, lateral, times = (list(series[k]) for k in ("strain", "stress", "lateral", "time"))
     else:
-        sim = sample.to_simulation(local_damping=cfg.local_damping, threads=cfg.threads)
+        sim = _ucs_simulation(sample, cfg)
         pos, rad = sim.positions(), sim.radii()
         lo = (pos - rad[:, None]).min(axis=0)
         hi = (pos + rad[:, None]).max(axis=0)
@@ -289,6 +330,7 @@ def run_ucs(
         "platen_velocity_m_per_s": cfg.platen_velocity,
         "local_damping": cfg.local_damping,
         "density_scale": sim.density_scale,
+        "gravel_density_scale": cfg.gravel_density_scale,
         "thickness_m": t,
         "dt_s": sim.dt,
         "steps": int(sim.step_count),
