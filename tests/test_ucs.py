@@ -126,3 +126,19 @@ def test_gravel_density_scale_gives_the_matrix_time_step():
 def test_gravel_density_scale_out_of_range_is_refused():
     with pytest.raises(pd.InputError, match="gravel_density_scale"):
         run_ucs(UcsConfig(**SMALL, gravel_density_scale=0.5), progress=False)
+
+
+def test_an_elastic_transient_does_not_end_the_test():
+    # Regression: these gravel parameters (a calibration trial of session 2) made
+    # the 25 x 50 mm core's stress dip early in the loading, before any bond had
+    # broken; the test stopped there and reported a UCS of 0.21 MPa. A drop now
+    # counts as failure only once bonds have broken.
+    from pebbledem.materials import resolve
+
+    mat = resolve("gravel").replace(emod=63.908e9, pb_emod=63.908e9, kratio=2.382, pb_kratio=2.382,
+                                    pb_ten=80.0e6, pb_coh=93.2e6)
+    sample = make_sample(SampleConfig(width=0.025, height=0.05, seed=1, threads=2))
+    sample.materials = [mat, sample.materials[1]]
+    s = run_ucs(UcsConfig(width=0.025, height=0.05, seed=1, threads=2), sample=sample, progress=False).summary
+    assert s["cracks_tensile"] + s["cracks_shear"] > 0
+    assert s["ucs_pa"] > 100e6 and s["strain_at_peak"] > 1e-3

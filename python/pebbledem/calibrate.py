@@ -95,6 +95,10 @@ def load_targets(spec: str) -> Targets:
     return t
 
 
+def _bounded(factor: float, lo: float = 0.5, hi: float = 2.0) -> float:
+    return min(max(factor, lo), hi)
+
+
 def _trial(mat: Material, width: float, seed: int, threads: int, velocity: float) -> dict:
     sample = make_sample(SampleConfig(width=width, height=2 * width, seed=seed, threads=threads, matrix="sandstone"))
     sample.materials = [mat, sample.materials[1]]
@@ -166,7 +170,9 @@ def calibrate(
         degree one, the quasi-static stress–strain curve scales with the
         strengths, so the UCS update hits its target in one step instead of
         wandering with a re-drawn failure path."""
-        uf = target.ucs_pa / s["ucs_pa"]
+        # Each factor is bounded to [1/2, 2]: one odd trial (a run that failed
+        # early, say) must not throw the search orders of magnitude away.
+        uf = _bounded(target.ucs_pa / s["ucs_pa"])
         if strengths_only:
             return m.replace(pb_ten=m.pb_ten * uf, pb_coh=m.pb_coh * uf), prev, True
         k, nu = m.kratio, s["poisson_ratio"]
@@ -179,7 +185,7 @@ def calibrate(
         if k >= KRATIO_MAX and nu < target.poisson_ratio - nu_tolerance:
             reachable = False
             k_new = k
-        ef = target.youngs_modulus_pa / s["youngs_modulus_pa"]
+        ef = _bounded(target.youngs_modulus_pa / s["youngs_modulus_pa"])
         m = m.replace(
             emod=m.emod * ef, pb_emod=m.pb_emod * ef, kratio=k_new, pb_kratio=k_new,
             pb_ten=m.pb_ten * uf, pb_coh=m.pb_coh * uf,

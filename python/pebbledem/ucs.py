@@ -223,7 +223,7 @@ def run_ucs(
         max_steps = int(cfg.max_strain * h0 / (2 * cfg.platen_velocity) / sim.dt) + cfg.ramp_steps + cfg.record_every
         st = {"kind": "ucs", "config": dataclasses.asdict(cfg), "done": 0, "peak": 0.0, "peak_k": 0, "max_steps": max_steps,
               "w0": w0, "h0": h0, "gauge0": gauge0, "left": left.tolist(), "right": right.tolist(), "bottom": bottom,
-              "top": top, "vtk_frames": []}
+              "top": top, "vtk_frames": [], "bonds0": int(sim.intact_bonds())}
         strain, stress, lateral, times = [0.0], [0.0], [0.0], [0.0]
     left, right = np.array(st["left"]), np.array(st["right"])
     bottom, top, w0, h0, gauge0 = st["bottom"], st["top"], st["w0"], st["h0"], st["gauge0"]
@@ -275,7 +275,12 @@ def run_ucs(
                 vtk.write(sim, installed)
             bar.update(done, f"σ = {sig / 1e6:7.2f} MPa  peak {st['peak'] / 1e6:7.2f} MPa")
             peak = st["peak"]
-            if peak > 0 and len(stress) - 1 > st["peak_k"] and sig < cfg.stop_fraction * peak:
+            # A drop counts as failure only once bonds have broken: a bonded core
+            # cannot soften without cracks, and an elastic transient early in
+            # the loading (a wave between the platens) must not end the test.
+            if peak > 0 and len(stress) - 1 > st["peak_k"] and sig < cfg.stop_fraction * peak and (
+                sim.intact_bonds() < st.get("bonds0", 0) or st.get("bonds0", 0) == 0
+            ):
                 break
             if irq.caught is not None:
                 bar.close()
