@@ -14,8 +14,8 @@ dozens:
 Trials run on a smaller sample first (cheap); the parameters are then verified
 on the full-size sample and, when the full sample misses the tolerance (size
 matters: E and ν of a 25 mm and a 50 mm core differ by 10–20%), refined there
-by the same updates for up to ``full_iterations`` more runs; once E and ν are
-within tolerance there, only the bond strengths move (the quasi-static curve
+by the same updates for up to ``full_iterations`` more runs. At either size,
+once E and ν are within tolerance, only the bond strengths move (the quasi-static curve
 scales with them, so one step lands the UCS).
 
 Trial samples are ``trial_width × 2·trial_width`` with the same disk sizes;
@@ -197,6 +197,10 @@ def calibrate(
         ok = abs(e["ucs"]) <= tolerance and abs(e["youngs_modulus"]) <= tolerance
         return ok and (abs(e["poisson_ratio"]) <= nu_tolerance or not nu_required)
 
+    def elastic_ok(row: dict, nu_required: bool) -> bool:
+        e = row["errors"]
+        return abs(e["youngs_modulus"]) <= tolerance and (abs(e["poisson_ratio"]) <= nu_tolerance or not nu_required)
+
     prev = None
     for _ in range(max_trials):
         s = _trial(mat, trial_width, seed, threads, platen_velocity)
@@ -204,7 +208,8 @@ def calibrate(
         if within(row, nu_reachable):
             converged = True
             break
-        mat, prev, nu_reachable = update(mat, s, prev)
+        mat, prev, reach = update(mat, s, prev, strengths_only=elastic_ok(row, nu_reachable))
+        nu_reachable = nu_reachable and reach
     # Verify on the full sample; refine there (same updates) while it misses.
     # ν counts again: size changes it (a κ* cap on the small sample is not one here).
     prev = None
@@ -219,10 +224,7 @@ def calibrate(
             best = (score, mat, verify, vrow)
         if within(vrow, nu_reachable) or it == full_iterations:
             break
-        elastic_ok = abs(e["youngs_modulus"]) <= tolerance and (
-            abs(e["poisson_ratio"]) <= nu_tolerance or not nu_reachable
-        )
-        mat, prev, reach = update(mat, verify, prev, strengths_only=elastic_ok)
+        mat, prev, reach = update(mat, verify, prev, strengths_only=elastic_ok(vrow, nu_reachable))
         nu_reachable = nu_reachable and reach
     # Failure in a bonded-disk sample is stochastic: the fixed point wanders by a
     # few percent around the target, so the closest full-size run is kept.
