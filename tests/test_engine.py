@@ -36,9 +36,10 @@ def test_pulled_bond_breaks_in_tension_and_is_logged(pair, sandstone):
     assert pair.install_bonds(1e-9) == 1
     pair.set_fixed([0, 1])
     pair.set_velocities(np.array([[0.0, 0.0], [1e-2, 0.0]]))
+    assert pair.break_count() == 0
     pair.run(200_000)
     b = pair.breaks()
-    assert len(b["step"]) == 1
+    assert len(b["step"]) == 1 == pair.break_count()
     assert b["mode"][0] == 0  # tension
     assert (b["i"][0], b["j"][0], b["mat_i"][0], b["mat_j"][0]) == (0, 1, 0, 0)
     # Broken at σ̄_c·Ā: the bond stretch at the break is σ̄_c·Ā/(k̄_n·Ā), k̄_n = Ē/(2R).

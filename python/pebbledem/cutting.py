@@ -226,7 +226,7 @@ def run_cut(
             rows.append([
                 sim.time, st.get("x_p", cfg.v_t * sim.time), st.get("x_m", x_c), st.get("v_m", cfg.v_t), x_c, y_c,
                 st["velocity"][0], st["velocity"][1], st.get("thrust", float("nan")), st["contact_force"][0],
-                st["contact_force"][1], top - (tip0 + y_c), float(len(sim.breaks()["step"])),
+                st["contact_force"][1], top - (tip0 + y_c), float(sim.break_count()),
             ])
             bar.update(min(x_c, cfg.cut_length), f"t = {1e3 * sim.time:7.3f} ms  v_c = {st['velocity'][0]:6.3f} m/s  depth = {1e3 * (top - tip0 - y_c):6.3f} mm")
             if x_c >= cfg.cut_length:

@@ -494,6 +494,10 @@ impl Simulation {
     fn intact_bonds(&self) -> usize {
         self.inner.intact_bonds()
     }
+    /// Number of bond breaks logged so far (cheaper than `len(breaks()["step"])`).
+    fn break_count(&self) -> usize {
+        self.inner.breaks().len()
+    }
 }
 
 /// Runs the engine benchmark; returns a dict (see `pebbledem bench`).
