@@ -36,7 +36,8 @@ def quick() -> dict:
     rows = []
     for case in sorted(CASES):
         s = _run(_cfg(case, True))
-        rows.append({"case": case, "wall_seconds": s["wall_seconds"], "steps": s["steps"], "particles": s["particles"]})
+        rows.append({"case": case, "wall_seconds": s["wall_seconds"], "steps": s["steps"], "particles": s["particles"],
+                     "stick_fraction_cutter": s["stick_fraction_cutter"]} | {k: s[k] for k in FIGURES})
         print(json.dumps(rows[-1]), flush=True)
     return {"benchmark": "cutting-quick", "cases": rows, "max_wall_seconds": max(r["wall_seconds"] for r in rows),
             "target_seconds": 120}

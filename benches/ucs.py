@@ -3,6 +3,7 @@
     python benches/ucs.py single        # one UCS of the 50 x 100 mm sample (target < 60 s)
     python benches/ucs.py quasistatic   # peak at the default 0.025 vs 0.0125 m/s per platen (target < 2%)
     python benches/ucs.py table2        # Table 2 as-is against Table 1, sandstone and gravel
+    python benches/ucs.py gravel-dt     # 40% gravel cores with and without the gravel density matched
 """
 
 from __future__ import annotations
@@ -43,6 +44,27 @@ def table2() -> dict:
     return {"benchmark": "ucs-table2-as-is", "rows": rows}
 
 
+def gravel_dt() -> dict:
+    """What matching the gravel's time step to the matrix's (the study default) changes."""
+    from pebbledem.sample import GRAVEL, MATRIX
+    from pebbledem.ucs import dt_matching_density_scale
+
+    rows = []
+    for seed in (1, 2):
+        s = make_sample(SampleConfig(seed=seed, gravel=0.4, matrix="sandstone-calibrated", gravel_material="gravel-calibrated"))
+        k = dt_matching_density_scale(s.materials[MATRIX], s.materials[GRAVEL])
+        for scale in (1.0, k):
+            r = run_ucs(UcsConfig(seed=seed, gravel_density_scale=scale), sample=s, progress=False).summary
+            rows.append({"seed": seed, "gravel_density_scale": scale} | {key: r[key] for key in (
+                "ucs_pa", "youngs_modulus_pa", "poisson_ratio", "cracks_tensile", "cracks_shear", "dt_s", "steps", "wall_seconds")})
+            print(json.dumps(rows[-1]), flush=True)
+    diffs = []
+    for a, b in zip(rows[::2], rows[1::2]):
+        diffs.append({"seed": a["seed"]} | {f"{key}_change_pct": 100 * (b[key] / a[key] - 1)
+                                            for key in ("ucs_pa", "youngs_modulus_pa", "poisson_ratio", "steps", "wall_seconds")})
+    return {"benchmark": "ucs-gravel-dt-match", "rows": rows, "changes": diffs}
+
+
 if __name__ == "__main__":
     which = sys.argv[1] if len(sys.argv) > 1 else "single"
-    print(json.dumps({"single": single, "quasistatic": quasistatic, "table2": table2}[which](), indent=2))
+    print(json.dumps({"single": single, "quasistatic": quasistatic, "table2": table2, "gravel-dt": gravel_dt}[which](), indent=2))

@@ -123,3 +123,14 @@ def test_cut_resume_is_bit_identical(tmp_path):
     res = run_cut(cfg, progress=False, checkpoint=ck, resume=True, checkpoint_every_seconds=0)
     for k in ("stick_slip_severity", "vcx_std", "thrust_std", "mse_pa", "cracks_tensile", "steps", "cut_length_m"):
         assert res[k] == full[k], k
+
+
+def test_atomically_written_files_get_the_ordinary_mode(tmp_path):
+    import os
+
+    from pebbledem.io import write_json
+
+    write_json(tmp_path / "a.json", {"x": 1})
+    mask = os.umask(0)
+    os.umask(mask)
+    assert (tmp_path / "a.json").stat().st_mode & 0o777 == 0o666 & ~mask

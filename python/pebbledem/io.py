@@ -24,6 +24,17 @@ __all__ = ["atomic_path", "write_json", "write_h5", "read_h5_group"]
 FORMAT_VERSION = 1
 
 
+def _read_umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+#: The process umask, read once at import (reading it means setting it, which
+#: is not safe while other threads create files).
+_UMASK = _read_umask()
+
+
 @contextmanager
 def atomic_path(path: str | Path):
     """Yields a temporary path beside ``path``; renames it to ``path`` on success."""
@@ -33,6 +44,9 @@ def atomic_path(path: str | Path):
     os.close(fd)
     try:
         yield Path(tmp)
+        # mkstemp creates the file private (0600); give it the mode an
+        # ordinary open() would have (0666 less the umask).
+        os.chmod(tmp, 0o666 & ~_UMASK)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
