@@ -1,12 +1,12 @@
 """Cutting benchmarks (issue 5). Prints JSON.
 
     python benches/cutting.py quick                  # T-1..T-4 at --quick size: wall time each (target < 2 min)
-    python benches/cutting.py mass-scaling [S ...]   # T-1 and T-4 quick at scalings S against unscaled
+    python benches/cutting.py mass-scaling [S ...] [--seeds 1 2 3]   # T-1, T-4 quick at scalings S vs unscaled
     python benches/cutting.py full [--case T-4]      # the full paper case: 200 x 40 mm, 160 mm (target < 30 min)
 
 ``mass-scaling`` reports, per case and scaling, the relative difference of
-each summary figure from the unscaled run (mass_scaling = 1) of the same case
-and seed; ``full`` runs at the default mass scaling of ``CutConfig``.
+the seed-mean of each summary figure from the unscaled mean (mass_scaling =
+1), next to the unscaled seed-to-seed spread; ``full`` runs at the default mass scaling of ``CutConfig``.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import statistics
 import tempfile
 
 from pebbledem.cli import QUICK
@@ -43,19 +44,31 @@ def quick() -> dict:
             "target_seconds": 120}
 
 
-def mass_scaling(scalings: list[float]) -> dict:
-    out = {"benchmark": "cutting-mass-scaling", "figures": list(FIGURES), "cases": {}}
+def mass_scaling(scalings: list[float], seeds: list[int]) -> dict:
+    """Each case at each scaling (1 = unscaled first) for every seed (rock).
+
+    The cut of a bouncing cutter is chaotic: one run's statistics move with
+    any perturbation. So the check compares seed-ensemble means, and states the
+    seed-to-seed spread of the unscaled runs as the noise floor."""
+    out = {"benchmark": "cutting-mass-scaling", "figures": list(FIGURES), "seeds": seeds, "cases": {}}
     for case in ("T-1", "T-4"):
-        ref = _run(_cfg(case, True, mass_scaling=1.0))
-        rows = [{"mass_scaling": 1.0, "wall_seconds": ref["wall_seconds"]} | {k: ref[k] for k in FIGURES}]
-        print(json.dumps({"case": case} | rows[0]), flush=True)
-        for s in scalings:
-            r = _run(_cfg(case, True, mass_scaling=s))
-            rel = {k: abs(r[k] - ref[k]) / abs(ref[k]) if ref[k] else abs(r[k]) for k in FIGURES}
-            rows.append({"mass_scaling": s, "wall_seconds": r["wall_seconds"]} | {k: r[k] for k in FIGURES}
-                        | {"relative_difference": rel, "max_relative_difference": max(rel.values())})
-            print(json.dumps({"case": case} | rows[-1]), flush=True)
-        out["cases"][case] = rows
+        by: dict[float, list[dict]] = {}
+        for s in [1.0] + [x for x in scalings if x != 1.0]:
+            for seed in seeds:
+                r = _run(_cfg(case, True, mass_scaling=s, seed=seed))
+                by.setdefault(s, []).append(r)
+                print(json.dumps({"case": case, "mass_scaling": s, "seed": seed, "wall_seconds": r["wall_seconds"]}
+                                 | {k: r[k] for k in FIGURES}), flush=True)
+        ref = {k: statistics.mean(r[k] for r in by[1.0]) for k in FIGURES}
+        spread = {k: (statistics.stdev(r[k] for r in by[1.0]) / abs(ref[k]) if len(seeds) > 1 and ref[k] else None)
+                  for k in FIGURES}
+        rows = []
+        for s, runs in by.items():
+            mean = {k: statistics.mean(r[k] for r in runs) for k in FIGURES}
+            rel = {k: abs(mean[k] - ref[k]) / abs(ref[k]) if ref[k] else abs(mean[k]) for k in FIGURES}
+            rows.append({"mass_scaling": s, "wall_seconds_mean": statistics.mean(r["wall_seconds"] for r in runs),
+                         "mean": mean, "relative_difference_of_means": rel, "max_relative_difference": max(rel.values())})
+        out["cases"][case] = {"unscaled_seed_spread_relative": spread, "rows": rows}
     return out
 
 
@@ -71,11 +84,12 @@ def main() -> None:
     sub = ap.add_subparsers(dest="what", required=True)
     sub.add_parser("quick")
     m = sub.add_parser("mass-scaling")
-    m.add_argument("scalings", nargs="*", type=float, default=[10.0, 100.0])
+    m.add_argument("scalings", nargs="*", type=float, default=[4.0, 10.0, 100.0])
+    m.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     f = sub.add_parser("full")
     f.add_argument("--case", default="T-4", choices=sorted(CASES))
     a = ap.parse_args()
-    r = quick() if a.what == "quick" else mass_scaling(a.scalings) if a.what == "mass-scaling" else full(a.case)
+    r = quick() if a.what == "quick" else mass_scaling(a.scalings, a.seeds) if a.what == "mass-scaling" else full(a.case)
     print(json.dumps(r, indent=2))
 
 

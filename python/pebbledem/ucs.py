@@ -97,7 +97,7 @@ def dt_matching_density_scale(matrix, gravel) -> float:
     contact and bond moduli ``E* + Ē*``, its mass with the density, so the
     factor is ``((E*+Ē*)_g/ρ_g) / ((E*+Ē*)_m/ρ_m)``. Raising the stiff
     gravel's inertia to it lets a quasi-static test of a pebbled sample run
-    at the matrix's time step (about 2.1 times larger for the calibrated
+    at the matrix's time step (2.4 times larger for the calibrated
     presets) instead of the gravel's."""
     def rate(m):
         return (m.emod + m.pb_emod) / m.density
