@@ -1,3 +1,5 @@
+//! Index distance of contacts in a saved state (dev tool for the memory layout):
+//! `cargo run --release --example pairdist -- STATE.bin` (a state written by `quickbench ... CACHE`).
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let sim = pebbledem_core::sim::Simulation::from_state_bytes(&std::fs::read(&a[1]).unwrap()).unwrap();
