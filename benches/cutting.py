@@ -44,14 +44,14 @@ def quick() -> dict:
             "target_seconds": 120}
 
 
-def mass_scaling(scalings: list[float], seeds: list[int]) -> dict:
+def mass_scaling(scalings: list[float], seeds: list[int], cases: list[str]) -> dict:
     """Each case at each scaling (1 = unscaled first) for every seed (rock).
 
     The cut of a bouncing cutter is chaotic: one run's statistics move with
     any perturbation. So the check compares seed-ensemble means, and states the
     seed-to-seed spread of the unscaled runs as the noise floor."""
     out = {"benchmark": "cutting-mass-scaling", "figures": list(FIGURES), "seeds": seeds, "cases": {}}
-    for case in ("T-1", "T-4"):
+    for case in cases:
         by: dict[float, list[dict]] = {}
         for s in [1.0] + [x for x in scalings if x != 1.0]:
             for seed in seeds:
@@ -86,10 +86,11 @@ def main() -> None:
     m = sub.add_parser("mass-scaling")
     m.add_argument("scalings", nargs="*", type=float, default=[4.0, 10.0, 100.0])
     m.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    m.add_argument("--cases", nargs="+", default=["T-1", "T-4"], choices=sorted(CASES))
     f = sub.add_parser("full")
     f.add_argument("--case", default="T-4", choices=sorted(CASES))
     a = ap.parse_args()
-    r = quick() if a.what == "quick" else mass_scaling(a.scalings, a.seeds) if a.what == "mass-scaling" else full(a.case)
+    r = quick() if a.what == "quick" else mass_scaling(a.scalings, a.seeds, a.cases) if a.what == "mass-scaling" else full(a.case)
     print(json.dumps(r, indent=2))
 
 

@@ -116,7 +116,7 @@ def test_corrupt_checkpoints_are_refused(tmp_path):
 def test_cut_resume_is_bit_identical(tmp_path):
     from pebbledem.cutting import CutConfig, run_cut
 
-    cfg = CutConfig(rock_width=0.03, rock_height=0.012, cut_length=0.008, gravel=0.3, q_h=0.4, q_v=0.4, seed=3, threads=2)
+    cfg = CutConfig(rock_width=0.03, rock_height=0.012, cut_length=0.008, gravel=0.3, q_h=0.4, q_v=0.4, seed=3, threads=2, mass_scaling=100.0)
     ck = tmp_path / "ck.h5"
     full = run_cut(cfg, progress=False, checkpoint=ck, checkpoint_every_steps=4000, checkpoint_every_seconds=0)
     assert full["checkpoints_written"] >= 1

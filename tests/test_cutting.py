@@ -10,7 +10,8 @@ import pytest
 import pebbledem as pd
 from pebbledem.cutting import CASES, CutConfig, load_case, run_cut, stick_stats
 
-TINY = dict(rock_width=0.03, rock_height=0.012, cut_length=0.012, gravel=0.3, seed=2, threads=2)
+# Mechanics tests: mass scaling 100 keeps them fast (the physics check of scaling is benches/cutting.py).
+TINY = dict(rock_width=0.03, rock_height=0.012, cut_length=0.012, gravel=0.3, seed=2, threads=2, mass_scaling=100.0)
 
 
 def test_stick_detection_on_a_synthetic_signal():

@@ -9,7 +9,7 @@ import pytest
 import pebbledem as pd
 from pebbledem.sweep import executor_for, load_sweep, optimise, run_sweep, validate_sweep
 
-TINY = {"rock_width": 0.03, "rock_height": 0.012, "cut_length": 0.006, "gravel": 0.2, "threads": 1}
+TINY = {"rock_width": 0.03, "rock_height": 0.012, "cut_length": 0.006, "gravel": 0.2, "threads": 1, "mass_scaling": 100.0}
 
 
 def sweep_file(tmp_path, text):
@@ -25,6 +25,7 @@ rock_width = 0.03
 rock_height = 0.012
 cut_length = 0.006
 gravel = 0.2
+mass_scaling = 100.0
 [grid]
 q_h = [0.0, 0.4]
 q_v = [0.0, 0.4]

@@ -328,7 +328,7 @@ def _parser() -> argparse.ArgumentParser:
     ct.add_argument("--cut-length", type=float, default=None, help="m (default 0.16)")
     ct.add_argument("--depth-of-cut", type=float, default=None, help="initial depth of cut, m (default 0.001)")
     ct.add_argument("--thickness", type=float, default=None, help="out-of-plane thickness t, m (default 1)")
-    ct.add_argument("--mass-scaling", type=float, default=None, help="rock density factor (default 100)")
+    ct.add_argument("--mass-scaling", type=float, default=None, help="rock density factor (default 1: none)")
     ct.add_argument("--gravel", type=float, default=None, help="gravel content of the rock (default 0.4)")
     ct.add_argument("--kinematic", action="store_true", help="scratch test: constant speed v_t and depth")
     ct.add_argument("--seed", type=int, default=None)

@@ -85,7 +85,7 @@ class CutConfig:
     gamma: float = 0.001  #: c_hp / c_hb
     thickness: float = 1.0  #: out-of-plane thickness t (m), paper Eq. 10
     local_damping: float = 0.05  #: small: cutting is dynamic
-    mass_scaling: float = 100.0  #: rock density factor (1 = none)
+    mass_scaling: float = 1.0  #: rock density factor (1 = none: a scaled rock changes the cutter's bounce, docs/cutting.md)
     kinematic: bool = False  #: scratch test: constant v_t and depth
     matrix: str = dataclasses.field(default_factory=lambda: _preferred("sandstone"))  #: calibrated preset when shipped
     gravel_material: str = dataclasses.field(default_factory=lambda: _preferred("gravel"))
