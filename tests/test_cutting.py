@@ -86,3 +86,26 @@ def test_cli_cut_quick_flags(tmp_path):
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout.splitlines()[-1])
     assert d["q_h"] == 0.4 and d["q_v"] == 0.2 and d["freq_hz"] == 200.0
+
+
+def test_cases_on_several_rocks_use_the_seed_means(tmp_path):
+    from pebbledem.cutting import TABLE_KEYS, run_cases
+
+    base = {k: v for k, v in TINY.items() if k != "seed"}
+    r = run_cases(["T-1", "T-4"], tmp_path, base, progress=False, seeds=[1, 2])
+    assert r["seeds"] == [1, 2] and len(r["table"]) == 2
+    for row in r["table"]:
+        runs = [json.loads((tmp_path / row["case"] / f"seed-{s}" / "summary.json").read_text()) for s in (1, 2)]
+        assert [x["seed"] for x in runs] == [1, 2]
+        for k in ("vcx_std", "thrust_std", "mean_depth_m"):
+            assert row[k] == pytest.approx((runs[0][k] + runs[1][k]) / 2, rel=1e-12)
+            assert row[f"{k}_seed_std"] == pytest.approx(abs(runs[0][k] - runs[1][k]) / np.sqrt(2), rel=1e-9, abs=1e-15)
+        assert set(TABLE_KEYS) <= set(row)
+    saved = json.loads((tmp_path / "cases.json").read_text())
+    assert saved["seeds"] == [1, 2] and saved["claims"] == [] and (tmp_path / "fig15_velocity.png").exists()
+    # A rerun reuses every finished case.
+    stamp = (tmp_path / "T-1" / "seed-1" / "summary.json").stat().st_mtime_ns
+    run_cases(["T-1", "T-4"], tmp_path, base, progress=False, seeds=[1, 2])
+    assert (tmp_path / "T-1" / "seed-1" / "summary.json").stat().st_mtime_ns == stamp
+    with pytest.raises(pd.InputError, match="seeds"):
+        run_cases(["T-1"], tmp_path, base, progress=False, seeds=[1, 1])

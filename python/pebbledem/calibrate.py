@@ -16,7 +16,7 @@ on the full-size sample and, when the full sample misses the tolerance (size
 matters: E and ν of a 25 mm and a 50 mm core differ by 10–20%), refined there
 by the same updates for up to ``full_iterations`` more runs. At either size,
 once E and ν are within tolerance, only the bond strengths move (the quasi-static curve
-scales with them, so one step lands the UCS).
+scales nearly with them, so a step or two lands the UCS).
 
 Trial samples are ``trial_width × 2·trial_width`` with the same disk sizes;
 the values reported are those of the last full-size run. Every trial is
@@ -167,8 +167,9 @@ def calibrate(
 
         With ``strengths_only`` only σ̄_c and c̄ move: the elastic response is
         then untouched and, the contact and bond laws being homogeneous of
-        degree one, the quasi-static stress–strain curve scales with the
-        strengths, so the UCS update hits its target in one step instead of
+        degree one, the quasi-static stress–strain curve scales nearly with
+        the strengths (exactly but for contacts that close across the packing's
+        fixed gaps), so the UCS update lands within a step or two instead of
         wandering with a re-drawn failure path."""
         # Each factor is bounded to [1/2, 2]: one odd trial (a run that failed
         # early, say) must not throw the search orders of magnitude away.

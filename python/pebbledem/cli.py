@@ -177,7 +177,7 @@ def _cmd_cases(a: argparse.Namespace) -> dict:
         base["mass_scaling"] = a.mass_scaling
     if a.thickness is not None:
         base["thickness"] = a.thickness
-    return run_cases(a.cases, a.out, base, progress=not a.quiet) | {"out": a.out}
+    return run_cases(a.cases, a.out, base, progress=not a.quiet, seeds=a.seeds) | {"out": a.out}
 
 
 def _cmd_sweep(a: argparse.Namespace) -> dict:
@@ -346,6 +346,8 @@ def _parser() -> argparse.ArgumentParser:
     cs.add_argument("--quick", action="store_true")
     cs.add_argument("--mass-scaling", type=float, default=None)
     cs.add_argument("--thickness", type=float, default=None)
+    cs.add_argument("--seeds", type=int, nargs="+", default=None,
+                    help="rocks to run every case on; the table and claims use the seed means (default: seed 1 only)")
     cs.add_argument("--out", required=True)
     cs.add_argument("--quiet", action="store_true")
     cs.set_defaults(func=_cmd_cases)

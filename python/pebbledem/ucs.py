@@ -153,11 +153,9 @@ def _ucs_materials(sample: Sample, cfg: UcsConfig) -> list:
 
 
 def _ucs_simulation(sample: Sample, cfg: UcsConfig) -> Simulation:
-    if cfg.gravel_density_scale == 1.0:
-        return sample.to_simulation(local_damping=cfg.local_damping, threads=cfg.threads)
-    return dataclasses.replace(sample, materials=_ucs_materials(sample, cfg)).to_simulation(
-        local_damping=cfg.local_damping, threads=cfg.threads
-    )
+    """The test's simulation: the sample (its materials as the config scales them)."""
+    scaled = dataclasses.replace(sample, materials=_ucs_materials(sample, cfg))
+    return scaled.to_simulation(local_damping=cfg.local_damping, threads=cfg.threads)
 
 
 def run_ucs(
