@@ -193,14 +193,12 @@ def calibrate(
         )
         return m, (k, nu), reachable
 
-    def within(row: dict, nu_required: bool) -> bool:
-        e = row["errors"]
-        ok = abs(e["ucs"]) <= tolerance and abs(e["youngs_modulus"]) <= tolerance
-        return ok and (abs(e["poisson_ratio"]) <= nu_tolerance or not nu_required)
-
     def elastic_ok(row: dict, nu_required: bool) -> bool:
         e = row["errors"]
         return abs(e["youngs_modulus"]) <= tolerance and (abs(e["poisson_ratio"]) <= nu_tolerance or not nu_required)
+
+    def within(row: dict, nu_required: bool) -> bool:
+        return abs(row["errors"]["ucs"]) <= tolerance and elastic_ok(row, nu_required)
 
     prev = None
     for _ in range(max_trials):

@@ -481,18 +481,11 @@ def plot_log(log: Log | None, rows: list[dict], path: str | Path, title: str = "
 
 def write_field(rows: list[dict], out: str | Path, log: Log | None = None, extra: dict | None = None) -> dict:
     """Writes ``sections.csv``, ``sections.json`` and ``field.png`` into ``out``."""
-    from .io import atomic_path, write_json
+    from .io import write_csv, write_json
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    keys: list[str] = []
-    for r in rows:
-        keys += [k for k in r if k not in keys]
-    with atomic_path(out / "sections.csv") as tmp, tmp.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=keys)
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in keys})
+    write_csv(out / "sections.csv", rows)
     doc = {"sections": rows} | (extra or {})
     if log is not None:
         doc["log"] = {"source": log.source, "rows": int(len(log.depth)), "mnemonics": log.mnemonics, "units_in": log.units_in, "warnings": log.warnings}

@@ -6,6 +6,7 @@ leaves a half-written file or destroys an earlier result.
 
 from __future__ import annotations
 
+import csv
 import json
 import os
 import tempfile
@@ -51,6 +52,18 @@ def atomic_path(path: str | Path):
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def write_csv(path: str | Path, rows: list[Mapping[str, Any]]) -> None:
+    """Writes dict rows as CSV, atomically: the columns are every key in order
+    of first appearance; a missing or ``None`` value is an empty cell."""
+    keys: list[str] = []
+    for row in rows:
+        keys += [k for k in row if k not in keys]
+    with atomic_path(path) as tmp, tmp.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
 
 
 def _jsonable(x: Any) -> Any:

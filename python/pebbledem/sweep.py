@@ -22,7 +22,6 @@ maps of stick–slip severity and MSE over q_h × q_v.
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import hashlib
 import itertools
@@ -35,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from ._core import InputError
-from .io import atomic_path, read_toml, write_json
+from .io import atomic_path, read_toml, write_csv, write_json
 from .progress import Progress
 
 __all__ = ["load_sweep", "expand", "run_cases_on", "run_sweep", "executor_for", "optimise", "OBJECTIVES"]
@@ -228,13 +227,7 @@ def _table(records: list[dict], out: Path) -> list[dict]:
         if r["status"] != "ok":
             row["error"] = r.get("error", "")
         rows.append(row)
-    keys: list[str] = []
-    for row in rows:
-        keys += [k for k in row if k not in keys]
-    with atomic_path(out / "results.csv") as tmp, tmp.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=keys)
-        w.writeheader()
-        w.writerows(rows)
+    write_csv(out / "results.csv", rows)
     return rows
 
 
