@@ -498,6 +498,11 @@ impl Simulation {
     fn break_count(&self) -> usize {
         self.inner.breaks().len()
     }
+    /// Neighbour-list rebuilds so far (a diagnostic of the Verlet skin).
+    #[getter]
+    fn rebuild_count(&self) -> u64 {
+        self.inner.rebuild_count()
+    }
 }
 
 /// Runs the engine benchmark; returns a dict (see `pebbledem bench`).
