@@ -1051,9 +1051,19 @@ impl Simulation {
                 let chunk = unsafe { pairs.chunk_mut(r.clone()) };
                 let ochunk = unsafe { outs.chunk_mut(r) };
                 let mut local = Vec::new();
-                for (p, o) in chunk.iter_mut().zip(ochunk.iter_mut()) {
-                    if let Some(ev) = pair_kernel(p, o, pos, vel, omega, radius, mat, inv_mass, mats, thick, dt) {
-                        local.push(ev);
+                // Blocks of GEO_BLOCK pairs: the square root and the two
+                // reciprocals of a whole block first, in one loop that
+                // vectorises, then the contact laws. Same operations as one
+                // pair at a time, so the same bits; the laws no longer wait
+                // on sqrt -> div latency pair after pair.
+                let mut geo = GeoBlock::default();
+                for (pb, ob) in chunk.chunks_mut(GEO_BLOCK).zip(ochunk.chunks_mut(GEO_BLOCK)) {
+                    geo.fill(pb, pos, radius);
+                    for (l, (p, o)) in pb.iter_mut().zip(ob.iter_mut()).enumerate() {
+                        if let Some(ev) = pair_kernel(p, o, &geo, l, pos, vel, omega, radius, mat, inv_mass, mats, thick, dt)
+                        {
+                            local.push(ev);
+                        }
                     }
                 }
                 // Finiteness check in a second, branch-free sweep over the
@@ -1450,6 +1460,8 @@ fn sign0(x: f64) -> f64 {
 fn pair_kernel(
     p: &mut Pair,
     o: &mut PairOut,
+    geo: &GeoBlock,
+    l: usize,
     pos: &[[f64; 2]],
     vel: &[[f64; 2]],
     omega: &[f64],
@@ -1462,8 +1474,7 @@ fn pair_kernel(
 ) -> Option<BreakEvent> {
     let (i, j) = (p.i as usize, p.j as usize);
     let (ri, rj) = (radius[i], radius[j]);
-    let d = [pos[j][0] - pos[i][0], pos[j][1] - pos[i][1]];
-    let d2 = d[0] * d[0] + d[1] * d[1];
+    let (d, d2) = (geo.d[l], geo.d2[l]);
     let bonded = p.bond == BOND_INTACT;
     let rsum = ri + rj;
     if !bonded && d2 >= rsum * rsum {
@@ -1473,8 +1484,7 @@ fn pair_kernel(
         *o = PairOut::default();
         return None;
     }
-    let dist = d2.sqrt();
-    let inv_d = 1.0 / dist;
+    let (dist, inv_d) = (geo.dist[l], geo.inv_d[l]);
     let n = [d[0] * inv_d, d[1] * inv_d];
     let t = [-n[1], n[0]];
     let g = dist - rsum;
@@ -1486,7 +1496,7 @@ fn pair_kernel(
     let (mi, mj) = (mat[i], mat[j]);
     let props = mats.pair(mi, mj);
     let der = mats.pair_derived(mi, mj);
-    let inv_l = 1.0 / rsum;
+    let inv_l = geo.inv_l[l];
     let kn = linear_kn(props, ri, rj, thick, inv_l);
     let imsum = inv_mass[i] + inv_mass[j];
     let mc = if imsum > 0.0 && (props.damp_n > 0.0 || props.damp_s > 0.0) { 1.0 / imsum } else { 0.0 };
@@ -1516,6 +1526,53 @@ fn pair_kernel(
     o.ti = -ai * fst - m;
     o.tj = -aj * fst + m;
     event
+}
+
+/// Pairs per block of [`GeoBlock`].
+const GEO_BLOCK: usize = 16;
+
+/// Geometry of a block of pairs: centre offset `d` (j − i), `|d|²`, `|d|`,
+/// `1/|d|` and `1/(R_i + R_j)`, exactly as the kernel would compute them.
+struct GeoBlock {
+    d: [[f64; 2]; GEO_BLOCK],
+    d2: [f64; GEO_BLOCK],
+    dist: [f64; GEO_BLOCK],
+    inv_d: [f64; GEO_BLOCK],
+    rsum: [f64; GEO_BLOCK],
+    inv_l: [f64; GEO_BLOCK],
+}
+
+impl Default for GeoBlock {
+    fn default() -> Self {
+        GeoBlock {
+            d: [[0.0; 2]; GEO_BLOCK],
+            d2: [1.0; GEO_BLOCK],
+            dist: [1.0; GEO_BLOCK],
+            inv_d: [1.0; GEO_BLOCK],
+            rsum: [1.0; GEO_BLOCK],
+            inv_l: [1.0; GEO_BLOCK],
+        }
+    }
+}
+
+impl GeoBlock {
+    /// Loads the block's pairs (at most [`GEO_BLOCK`]); lanes past the end
+    /// keep earlier values, computed on but never read.
+    #[inline]
+    fn fill(&mut self, pairs: &[Pair], pos: &[[f64; 2]], radius: &[f64]) {
+        for (l, p) in pairs.iter().enumerate() {
+            let (i, j) = (p.i as usize, p.j as usize);
+            let d = [pos[j][0] - pos[i][0], pos[j][1] - pos[i][1]];
+            self.d[l] = d;
+            self.d2[l] = d[0] * d[0] + d[1] * d[1];
+            self.rsum[l] = radius[i] + radius[j];
+        }
+        for l in 0..GEO_BLOCK {
+            self.dist[l] = self.d2[l].sqrt();
+            self.inv_d[l] = 1.0 / self.dist[l];
+            self.inv_l[l] = 1.0 / self.rsum[l];
+        }
+    }
 }
 
 /// True when any output of a pair is infinite or NaN (exponent bits all set).
