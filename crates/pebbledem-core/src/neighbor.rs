@@ -6,6 +6,10 @@
 //! around its own and keeps partners with a larger index. The result is
 //! sorted by (i, j), which makes the history merge a linear two-pointer walk.
 
+/// Share of the disks, at each end of each axis, left out of the grid's box
+/// when the whole bounding box would need too many cells.
+const OUTLIER_SHARE: f64 = 0.01;
+
 /// Candidate pairs (i < j) with `|x_i − x_j| < R_i + R_j + skin`, as sorted
 /// keys `(i << 32) | j`.
 pub fn candidate_pairs(pos: &[[f64; 2]], radius: &[f64], skin: f64) -> Vec<u64> {
@@ -29,10 +33,31 @@ pub fn candidate_pairs_threads(pos: &[[f64; 2]], radius: &[f64], skin: f64, thre
         }
     }
     let mut cell = 2.0 * rmax + skin;
-    // Keep the number of cells O(N) even for a very spread-out cloud.
-    let span = [(hi[0] - lo[0]).max(cell), (hi[1] - lo[1]).max(cell)];
     let max_cells = (4 * n).max(16) as f64;
-    if (span[0] / cell) * (span[1] / cell) > max_cells {
+    let cells = |lo: [f64; 2], hi: [f64; 2], cell: f64| {
+        ((hi[0] - lo[0]).max(cell) / cell) * ((hi[1] - lo[1]).max(cell) / cell)
+    };
+    if cells(lo, hi, cell) > max_cells {
+        // A few particles far away (chips flying off a cut) would stretch
+        // the grid over metres and, with the cell count capped, make every
+        // cell hold dozens of disks (measured: -17% on a whole cutting step
+        // with 38 such chips). Grid the central part instead, OUTLIER_SHARE
+        // cut off at each end of each axis; the rest clamp into the border
+        // cells. Clamping is monotone and shifts no two indices apart, so
+        // disks within one cell width still sit in the same or adjacent
+        // cells: no pair is missed.
+        let k = (n as f64 * OUTLIER_SHARE) as usize;
+        let mut c: Vec<f64> = Vec::with_capacity(n);
+        for d in 0..2 {
+            c.clear();
+            c.extend(pos.iter().map(|p| p[d]));
+            lo[d] = *c.select_nth_unstable_by(k, f64::total_cmp).1;
+            hi[d] = *c.select_nth_unstable_by(n - 1 - k, f64::total_cmp).1;
+        }
+    }
+    // Keep the number of cells O(N) even for a cloud spread out throughout.
+    let span = [(hi[0] - lo[0]).max(cell), (hi[1] - lo[1]).max(cell)];
+    if cells(lo, hi, cell) > max_cells {
         cell = (span[0] * span[1] / max_cells).sqrt();
     }
     let nx = ((span[0] / cell) as usize + 1).max(1);
@@ -138,6 +163,14 @@ mod tests {
         // A spread-out cloud exercises the cell-count cap.
         let far: Vec<[f64; 2]> = pos.iter().map(|p| [p[0] * 1e4, p[1]]).collect();
         assert_eq!(candidate_pairs(&far, &radius, 1e-4), brute(&far, &radius, 1e-4));
+        // Chips flown far off a dense block: the box shrinks to the block and
+        // the chips clamp into its border cells, pairs among them included.
+        let mut chips = pos.clone();
+        for (k, p) in chips.iter_mut().enumerate().take(12) {
+            let s = if k % 2 == 0 { 1.0 } else { -1.0 };
+            *p = [s * (0.5 + 1e-4 * k as f64), 0.3 * s + 2e-4 * (k / 2) as f64];
+        }
+        assert_eq!(candidate_pairs(&chips, &radius, 1e-4), brute(&chips, &radius, 1e-4));
         let big: Vec<[f64; 2]> = (0..20_000).map(|_| [rnd() * 0.2, rnd() * 0.1]).collect();
         let rb: Vec<f64> = (0..20_000).map(|_| 3e-4 + 2e-4 * rnd()).collect();
         assert_eq!(candidate_pairs_threads(&big, &rb, 1e-4, 2), candidate_pairs_threads(&big, &rb, 1e-4, 1));
