@@ -160,6 +160,17 @@ def _cutter_vertices(cfg: CutConfig, x_face: float, y_tip: float) -> np.ndarray:
     return np.array([tip, tip + up * h, tip + up * h + back * w, tip + back * w])[::-1].copy()
 
 
+def _domain(cfg: CutConfig, pos: np.ndarray, rad: np.ndarray) -> tuple[float, float, float, float]:
+    """The box a chip must leave to be taken out of the run (SI): the rock
+    plus two cutter heights above it (the cutter's top sits one height up, so
+    a bounce of a whole height still clears a chip frozen at the edge), the
+    cutter's width and two heights behind its start, ten largest radii at the
+    far end and below. With no gravity a chip outside never comes back."""
+    h, r = cfg.cutter_height, cfg.rmax
+    return (float((pos[:, 0] - rad).min()) - cfg.cutter_thickness - 2 * h, float((pos[:, 1] - rad).min()) - 10 * r,
+            float((pos[:, 0] + rad).max()) + 10 * r, float((pos[:, 1] + rad).max()) + 2 * h)
+
+
 def run_cut(
     cfg: CutConfig,
     out: str | Path | None = None,
@@ -199,6 +210,7 @@ def run_cut(
         sim.set_body_drive(body, cfg.v_t, k_hp, cfg.c_hp, m_eq, cfg.k_hb, c_hb)
         sim.set_body_impact(body, cfg.f_wob, cfg.q_h, cfg.q_v, cfg.freq)
     sim.set_body_stribeck(body, cfg.mu_s, mu_d, cfg.v_r)
+    sim.set_domain(_domain(cfg, pos, rad))
     dt = sim.dt
     chunk = max(1, int(round(cfg.record_every / dt)))
     t_end = cfg.cut_length / cfg.v_t * (1.0 if cfg.kinematic else 1.5)
@@ -323,6 +335,8 @@ def _summarise(cfg: CutConfig, sim, sample, ts: dict, body: int) -> dict:
         "simulated_time_s": float(sim.time),
         "steps": int(sim.step_count),
         "dt_s": float(sim.dt),
+        "escaped_particles": int(len(sim.escaped())),
+        "neighbour_rebuilds": int(sim.rebuild_count),
         "mass_scaling": cfg.mass_scaling,
         "thickness_m": cfg.thickness,
         "particles": int(sim.particles),

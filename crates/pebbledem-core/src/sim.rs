@@ -164,6 +164,9 @@ pub struct Simulation {
     time: f64,
     dt: f64,
     stable_dt: f64,
+    // --- domain ---
+    domain: Option<[f64; 4]>,
+    escaped: Vec<u32>,
 }
 
 /// Particle count below which extra threads are not worth their barriers.
@@ -252,6 +255,8 @@ impl Simulation {
             time: 0.0,
             dt: 0.0,
             stable_dt: 0.0,
+            domain: None,
+            escaped: Vec::new(),
         };
         sim.update_masses();
         sim.rebuild()?;
@@ -455,6 +460,64 @@ impl Simulation {
         self.fixed[k] = fixed;
         self.update_masses();
         Ok(())
+    }
+
+    /// Sets (or clears) the domain box `[x_min, y_min, x_max, y_max]` (m). A
+    /// free disk found outside it at a neighbour rebuild is taken out of the
+    /// run for good: fixed where it is, at rest (PFC deletes such disks). A
+    /// chip flying off a cut otherwise forces a rebuild every few hundred
+    /// steps for the rest of the run. Every free disk must be inside the box
+    /// when it is set.
+    pub fn set_domain(&mut self, domain: Option<[f64; 4]>) -> Result<()> {
+        if let Some(b) = domain {
+            for (name, v) in [("domain.x_min", b[0]), ("domain.y_min", b[1]), ("domain.x_max", b[2]), ("domain.y_max", b[3])]
+            {
+                check_finite(name, v)?;
+            }
+            if !(b[0] < b[2]) {
+                return Err(Error::input("domain.x_max", b[2], format!("a number > x_min = {}", b[0])));
+            }
+            if !(b[1] < b[3]) {
+                return Err(Error::input("domain.y_max", b[3], format!("a number > y_min = {}", b[1])));
+            }
+            if let Some(k) = (0..self.pos.len()).find(|&k| !self.fixed[k] && outside(b, self.pos[k])) {
+                return Err(Error::input(
+                    "domain",
+                    format!("{b:?} leaves free particle {k} at {:?} outside", self.pos[k]),
+                    "a box that holds every free particle",
+                ));
+            }
+        }
+        self.domain = domain;
+        Ok(())
+    }
+
+    /// The domain box, if one is set.
+    pub fn domain(&self) -> Option<[f64; 4]> {
+        self.domain
+    }
+
+    /// Particles taken out of the run for leaving the domain, in the order
+    /// they left.
+    pub fn escaped(&self) -> &[u32] {
+        &self.escaped
+    }
+
+    /// Takes the free particles outside the domain out of the run.
+    fn remove_escaped(&mut self) {
+        let Some(b) = self.domain else { return };
+        let before = self.escaped.len();
+        for k in 0..self.pos.len() {
+            if !self.fixed[k] && outside(b, self.pos[k]) {
+                self.fixed[k] = true;
+                self.vel[k] = [0.0; 2];
+                self.omega[k] = 0.0;
+                self.escaped.push(k as u32);
+            }
+        }
+        if self.escaped.len() > before {
+            self.update_masses();
+        }
     }
 
     /// Sets velocities (m/s) and angular velocities (rad/s) of all particles.
@@ -680,6 +743,7 @@ impl Simulation {
     /// keeping history, then recomputes the stable time step.
     fn rebuild_with(&mut self, reach: f64) -> Result<()> {
         self.rebuilds += 1;
+        self.remove_escaped();
         let keys = candidate_pairs_threads(&self.pos, &self.radius, reach.max(self.skin), self.params.threads);
         // Merge: keep history of surviving pairs, and bonded pairs even if far.
         let old = std::mem::take(&mut self.pairs);
@@ -816,6 +880,8 @@ impl Simulation {
             time: self.time,
             dt: self.dt,
             stable_dt: self.stable_dt,
+            domain: self.domain,
+            escaped: &self.escaped,
         }
     }
 
@@ -879,7 +945,12 @@ impl Simulation {
             time: p.time,
             dt: p.dt,
             stable_dt: p.stable_dt,
+            domain: p.domain,
+            escaped: p.escaped,
         };
+        if sim.escaped.iter().any(|&k| k as usize >= n) {
+            return Err(Error::input("checkpoint.escaped", "index out of range", format!("indices < {n}")));
+        }
         for a in [&sim.vel, &sim.force, &sim.ext_force, &sim.pos_ref] {
             if a.len() != n {
                 return Err(Error::input("checkpoint", "particle arrays of unequal length", "one entry per particle"));
@@ -1526,6 +1597,12 @@ fn pair_kernel(
     o.ti = -ai * fst - m;
     o.tj = -aj * fst + m;
     event
+}
+
+/// True when `p` lies outside the box `[x_min, y_min, x_max, y_max]`.
+#[inline]
+fn outside(b: [f64; 4], p: [f64; 2]) -> bool {
+    !(p[0] >= b[0] && p[0] <= b[2] && p[1] >= b[1] && p[1] <= b[3])
 }
 
 /// Pairs per block of [`GeoBlock`].

@@ -17,7 +17,7 @@ use crate::wall::{Wall, WallContact};
 
 const MAGIC: &[u8; 8] = b"PBDMSTAT";
 /// Version of the state format.
-pub const STATE_FORMAT: u32 = 1;
+pub const STATE_FORMAT: u32 = 2;
 
 struct W(Vec<u8>);
 
@@ -239,6 +239,15 @@ impl Simulation {
         w.f64(s.time);
         w.f64(s.dt);
         w.f64(s.stable_dt);
+        // Domain and the particles that left it (format 2).
+        w.u8(s.domain.is_some() as u8);
+        for x in s.domain.unwrap_or([0.0; 4]) {
+            w.f64(x);
+        }
+        w.len(s.escaped.len());
+        for &k in s.escaped {
+            w.u32(k);
+        }
         let h = fnv(&w.0);
         w.u64(h);
         w.0
@@ -424,6 +433,16 @@ impl Simulation {
         parts.time = r.f64("time")?;
         parts.dt = r.f64("dt")?;
         parts.stable_dt = r.f64("stable dt")?;
+        let has_domain = r.u8("domain")? == 1;
+        let mut b = [0.0; 4];
+        for x in &mut b {
+            *x = r.f64("domain")?;
+        }
+        parts.domain = has_domain.then_some(b);
+        let ne = r.len("escaped particles", 4)?;
+        for _ in 0..ne {
+            parts.escaped.push(r.u32("escaped particles")?);
+        }
         if r.at != body.len() {
             return Err(corrupt("trailing bytes", r.at));
         }
@@ -458,6 +477,8 @@ pub(crate) struct StateParts {
     pub time: f64,
     pub dt: f64,
     pub stable_dt: f64,
+    pub domain: Option<[f64; 4]>,
+    pub escaped: Vec<u32>,
 }
 
 impl StateParts {
@@ -488,6 +509,8 @@ impl StateParts {
             time: 0.0,
             dt: 0.0,
             stable_dt: 0.0,
+            domain: None,
+            escaped: Vec::new(),
         }
     }
 }
@@ -522,4 +545,6 @@ pub(crate) struct StateView<'a> {
     pub time: f64,
     pub dt: f64,
     pub stable_dt: f64,
+    pub domain: Option<[f64; 4]>,
+    pub escaped: &'a [u32],
 }

@@ -16,6 +16,13 @@ fn cutting_setup() -> Simulation {
     sim.set_body_impact(b, pebbledem_core::drive::Impact { q_h: 0.4, q_v: 0.4, freq: 200.0, f_wob: 2000.0 }).unwrap();
     sim.set_body_stribeck(b, 0.82, 0.574, 0.2).unwrap();
     sim.add_wall([-1.0, 0.0], [1.0, 0.0], [0.0, 0.0], 0.3).unwrap();
+    // A domain, and a chip shot out of it mid-run: the escape is state too.
+    sim.set_domain(Some([x0 - 0.02, -0.01, 1.0, top + 0.02])).unwrap();
+    let mut v = sim.velocities().to_vec();
+    let chip = (0..v.len()).max_by(|&a, &b| sim.positions()[a][1].total_cmp(&sim.positions()[b][1])).unwrap();
+    v[chip] = [0.0, 400.0];
+    let w = sim.angular_velocities().to_vec();
+    sim.set_velocities(&v, &w).unwrap();
     sim
 }
 
@@ -38,6 +45,8 @@ fn resume_is_bit_identical() {
     assert_eq!(ba.disp, bc.disp);
     assert_eq!(ba.vel, bc.vel);
     assert_eq!(ba.drive.as_ref().unwrap().z, bc.drive.as_ref().unwrap().z);
+    assert_eq!(a.escaped(), c.escaped());
+    assert_eq!(a.escaped().len(), 1, "the chip left the domain");
     // A state of a state is the same state.
     assert_eq!(Simulation::from_state_bytes(&c.to_state_bytes()).unwrap().to_state_bytes(), c.to_state_bytes());
 }

@@ -334,6 +334,42 @@ fn nan_stops_the_run_naming_step_particle_quantity() {
 }
 
 #[test]
+fn chip_leaving_the_domain_flies_free_then_is_taken_out() {
+    // A disk shot off a resting row flies in a straight line (exact to 1e-9
+    // of its travel) until it leaves the domain; at the next rebuild it is
+    // fixed at rest, after which the resting row triggers no rebuild at all.
+    let n = 6;
+    let mut pos: Vec<[f64; 2]> = (0..n).map(|k| [2.0 * R * k as f64, 0.0]).collect();
+    pos.push([0.0, 10.0 * R]);
+    let mut sim =
+        Simulation::new(pos.clone(), vec![R; n + 1], vec![0; n + 1], mats(Material::sandstone()), no_damping()).unwrap();
+    sim.install_bonds(0.0).unwrap();
+    let mut v = vec![[0.0; 2]; n + 1];
+    v[n] = [0.0, 50.0];
+    sim.set_velocities(&v, &vec![0.0; n + 1]).unwrap();
+    assert!(sim.set_domain(Some([-2.0 * R, -2.0 * R, 12.0 * R, 8.0 * R])).is_err(), "the chip starts outside");
+    let top = 40.0 * R;
+    sim.set_domain(Some([-2.0 * R, -2.0 * R, 12.0 * R, top])).unwrap();
+    let t_out = (top - 10.0 * R) / 50.0;
+    let steps = (0.5 * t_out / sim.dt()) as u64;
+    sim.run(steps).unwrap();
+    let y = sim.positions()[n][1];
+    let exact = 10.0 * R + 50.0 * sim.time();
+    assert!((y - exact).abs() < 1e-9 * (exact - 10.0 * R), "free flight {y} vs {exact}");
+    assert!(sim.escaped().is_empty());
+    sim.run(steps * 3).unwrap();
+    assert_eq!(sim.escaped(), &[n as u32]);
+    assert!(sim.fixed()[n] && sim.velocities()[n] == [0.0, 0.0]);
+    let (rb, at) = (sim.rebuild_count(), sim.positions()[n]);
+    sim.run(20_000).unwrap();
+    assert_eq!(sim.rebuild_count(), rb, "nothing moves: no rebuild");
+    assert_eq!(sim.positions()[n], at);
+    for k in 0..n {
+        assert_eq!(sim.positions()[k], pos[k], "the row stays at rest");
+    }
+}
+
+#[test]
 fn bad_inputs_are_refused_with_names() {
     let m = || mats(Material::sandstone());
     let e = Simulation::new(vec![[0.0, 0.0]], vec![-1.0], vec![0], m(), Params::default()).unwrap_err();

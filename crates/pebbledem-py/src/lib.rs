@@ -217,6 +217,19 @@ impl Simulation {
         Ok(())
     }
 
+    /// Sets the domain box (x_min, y_min, x_max, y_max) in m, or clears it
+    /// with None: free disks found outside it at a neighbour rebuild are taken
+    /// out of the run (fixed where they are, at rest).
+    #[pyo3(signature = (domain=None))]
+    fn set_domain(&mut self, domain: Option<(f64, f64, f64, f64)>) -> PyResult<()> {
+        self.inner.set_domain(domain.map(|b| [b.0, b.1, b.2, b.3])).map_err(to_py)
+    }
+
+    /// Indices of the disks taken out for leaving the domain, in order.
+    fn escaped<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        arr1(py, self.inner.escaped().iter().map(|&k| k as i64).collect())
+    }
+
     fn set_velocities(&mut self, velocities: &Bound<'_, PyAny>, angular_velocities: &Bound<'_, PyAny>) -> PyResult<()> {
         let v = vec2(velocities, "velocities")?;
         let w = vec1(angular_velocities, "angular_velocities")?;
