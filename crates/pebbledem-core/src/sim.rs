@@ -1214,7 +1214,10 @@ impl Simulation {
                 (v[o], w[o], x[o]) = (vk, wk, xk);
                 th[o] += wk * dt;
                 let (dx, dy) = (xk[0] - pos_ref[k][0], xk[1] - pos_ref[k][1]);
-                dmax2 = dmax2.max(dx * dx + dy * dy);
+                // Not f64::max: its NaN handling chained a compare and a blend
+                // onto every particle. Same result (a NaN never wins either way).
+                let d2 = dx * dx + dy * dy;
+                dmax2 = if d2 > dmax2 { d2 } else { dmax2 };
             }
             if first_bad != u64::MAX {
                 bad.fetch_min(first_bad, Ordering::Relaxed);
