@@ -3,6 +3,7 @@
     python benches/cutting.py quick                  # T-1..T-4 at --quick size: wall time each (target < 2 min)
     python benches/cutting.py mass-scaling [S ...] [--seeds 1 2 3]   # T-1, T-4 quick at scalings S vs unscaled
     python benches/cutting.py full [--case T-4]      # the full paper case: 200 x 40 mm, 160 mm (target < 30 min)
+    python benches/cutting.py damping [C ...] [--seeds 1 2 3]   # T-1 quick at drive dampers c_hp = C (N s/m)
 
 ``mass-scaling`` reports, per case and scaling, the relative difference of
 the seed-mean of each summary figure from the unscaled mean (mass_scaling =
@@ -72,6 +73,34 @@ def mass_scaling(scalings: list[float], seeds: list[int], cases: list[str]) -> d
     return out
 
 
+#: Figures the damping study reports.
+STICK = ("stick_fraction_cutter", "stick_fraction_mass", "stick_episodes") + FIGURES
+
+
+def damping(values: list[float], seeds: list[int], case: str) -> dict:
+    """The case at --quick size with the drive's damper c_hp set to each value
+    (c_hb = c_hp/gamma follows, as in Table 3), on every seed's rock.
+
+    Reports the damping ratio of the mass stage, zeta = c_hp / (2 sqrt(k_hp
+    M_eq)), beside the stick statistics: linear theory of a spring-block with
+    velocity-weakening friction predicts steady sliding while the drive's
+    damping exceeds the friction's negative damping."""
+    out = {"benchmark": "cutting-damping", "case": case, "seeds": seeds, "rows": []}
+    for c in values:
+        runs = []
+        for seed in seeds:
+            cfg = _cfg(case, True, c_hp=c, seed=seed)
+            r = _run(cfg)
+            runs.append(r)
+            print(json.dumps({"c_hp": c, "seed": seed} | {k: r[k] for k in STICK}), flush=True)
+        m_eq = cfg.cutter_density * cfg.cutter_height * cfg.cutter_thickness * cfg.thickness / cfg.alpha
+        zeta = c / (2 * (cfg.beta * cfg.k_hb * m_eq) ** 0.5)
+        out["rows"].append({"c_hp": c, "zeta": zeta, "runs": len(runs)}
+                           | {k: statistics.mean(r[k] for r in runs) for k in STICK}
+                           | {f"{k}_max": max(r[k] for r in runs) for k in ("stick_fraction_cutter", "stick_episodes")})
+    return out
+
+
 def full(case: str) -> dict:
     cfg = _cfg(case, False)
     s = _run(cfg)
@@ -89,8 +118,19 @@ def main() -> None:
     m.add_argument("--cases", nargs="+", default=["T-1", "T-4"], choices=sorted(CASES))
     f = sub.add_parser("full")
     f.add_argument("--case", default="T-4", choices=sorted(CASES))
+    d = sub.add_parser("damping")
+    d.add_argument("values", nargs="*", type=float, default=[5e4, 1e3, 2e2])
+    d.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    d.add_argument("--case", default="T-1", choices=sorted(CASES))
     a = ap.parse_args()
-    r = quick() if a.what == "quick" else mass_scaling(a.scalings, a.seeds, a.cases) if a.what == "mass-scaling" else full(a.case)
+    if a.what == "quick":
+        r = quick()
+    elif a.what == "mass-scaling":
+        r = mass_scaling(a.scalings, a.seeds, a.cases)
+    elif a.what == "damping":
+        r = damping(a.values, a.seeds, a.case)
+    else:
+        r = full(a.case)
     print(json.dumps(r, indent=2))
 
 
