@@ -61,8 +61,10 @@ def test_small_cut_end_to_end(tmp_path):
     s = run_cut(CutConfig(**(TINY | {"q_h": 0.4, "q_v": 0.4, "name": "tiny-T4"})), out=tmp_path, progress=False)
     for k in ("stick_fraction_cutter", "stick_fraction_mass", "stick_episodes", "stick_slip_severity", "vcx_mean", "vcx_std",
               "vcy_std", "thrust_mean", "thrust_std", "mse_pa", "mean_depth_m", "cracks_tensile", "cracks_shear", "fragments",
-              "stripped_gravels", "simulated_time_s", "steps", "wall_seconds", "mass_scaling"):
+              "stripped_gravels", "simulated_time_s", "steps", "wall_seconds", "mass_scaling", "escaped_particles",
+              "neighbour_rebuilds"):
         assert k in s, k
+    assert s["neighbour_rebuilds"] > 0 and s["escaped_particles"] >= 0
     assert s["cut_length_m"] >= 0.012
     assert s["cracks_tensile"] + s["cracks_shear"] > 0
     assert 0.2 < s["vcx_mean"] < 3.0  # pulled along at about v_t = 1 m/s

@@ -102,6 +102,23 @@ def test_unstable_time_step_is_a_time_step_error(sandstone):
     assert isinstance(e.value, pd.InputError)
 
 
+def test_domain_takes_out_a_disk_that_left_and_refuses_bad_boxes(sandstone):
+    # A free disk shot upwards out of the box is fixed at rest at the next
+    # rebuild; the other stays where it was (no contact: the gap is 2R).
+    sim = pd.Simulation(np.array([[0.0, 0.0], [4 * R, 0.0]]), np.array([R, R]), np.array([0, 0]), [sandstone])
+    for box, needle in (((0, 0, -1, 1), "domain.x_max"), ((0, 0, 1, float("nan")), "domain.y_max"),
+                        ((R, -R, 8 * R, R), "free particle 0")):
+        with pytest.raises(pd.InputError, match=needle.replace(".", r"\.")):
+            sim.set_domain(box)
+    sim.set_domain((-2 * R, -2 * R, 6 * R, 20 * R))
+    sim.set_velocities(np.array([[0.0, 0.0], [0.0, 30.0]]), np.zeros(2))
+    sim.run(int(25 * R / 30.0 / sim.dt))
+    assert sim.escaped().tolist() == [1]
+    assert sim.fixed()[1] and np.all(sim.velocities()[1] == 0.0)
+    assert 20 * R < sim.positions()[1, 1] < 25 * R
+    np.testing.assert_array_equal(sim.positions()[0], [0.0, 0.0])
+
+
 def test_non_finite_force_stops_the_run(sandstone):
     sim = pd.Simulation(np.array([[0.0, 0.0], [0.0, 0.0]]), np.array([R, R]), np.array([0, 0]), [sandstone])
     before = sim.positions()
