@@ -11,7 +11,8 @@
 //! 3. **integrate**: local damping `−α·|F|·sign(v)` per degree of freedom,
 //!    then `v(t+Δt/2) = v(t−Δt/2) + Δt·F/m`, `x(t+Δt) = x(t) + Δt·v(t+Δt/2)`;
 //! 4. **serial**: walls move, clocks advance, the neighbour list is rebuilt
-//!    when some particle has moved more than half the skin.
+//!    when some particle has moved more than half the skin (free particles
+//!    that have left the domain box, if one is set, are taken out first).
 //!
 //! Passes 1–3 run on `threads` threads over contiguous chunks. Every number
 //! is computed by exactly one thread and every sum runs in a fixed order, so
