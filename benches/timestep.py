@@ -1,7 +1,7 @@
 """How conservative is the time step? Prints JSON.
 
     python benches/timestep.py            # the cutting rock at --quick size (2,101 disks, seconds)
-    python benches/timestep.py --full     # the paper's 200 x 40 mm rock (14,070 disks, about a minute)
+    python benches/timestep.py --full     # the paper's 200 x 40 mm rock (14,070 disks, a few seconds)
 
 The engine's step is SPEC 3's per-disk estimate, min over free disks of
 sqrt(m/sum k_tran) and sqrt(I/sum k_rot) (candidate pairs counted, bonds
