@@ -34,9 +34,8 @@ pub fn candidate_pairs_threads(pos: &[[f64; 2]], radius: &[f64], skin: f64, thre
     }
     let mut cell = 2.0 * rmax + skin;
     let max_cells = (4 * n).max(16) as f64;
-    let cells = |lo: [f64; 2], hi: [f64; 2], cell: f64| {
-        ((hi[0] - lo[0]).max(cell) / cell) * ((hi[1] - lo[1]).max(cell) / cell)
-    };
+    let cells =
+        |lo: [f64; 2], hi: [f64; 2], cell: f64| ((hi[0] - lo[0]).max(cell) / cell) * ((hi[1] - lo[1]).max(cell) / cell);
     if cells(lo, hi, cell) > max_cells {
         // A few particles far away (chips flying off a cut) would stretch
         // the grid over metres and, with the cell count capped, make every

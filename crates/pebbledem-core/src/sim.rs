@@ -471,7 +471,8 @@ impl Simulation {
     /// when it is set.
     pub fn set_domain(&mut self, domain: Option<[f64; 4]>) -> Result<()> {
         if let Some(b) = domain {
-            for (name, v) in [("domain.x_min", b[0]), ("domain.y_min", b[1]), ("domain.x_max", b[2]), ("domain.y_max", b[3])]
+            for (name, v) in
+                [("domain.x_min", b[0]), ("domain.y_min", b[1]), ("domain.x_max", b[2]), ("domain.y_max", b[3])]
             {
                 check_finite(name, v)?;
             }
@@ -1132,7 +1133,8 @@ impl Simulation {
                 for (pb, ob) in chunk.chunks_mut(GEO_BLOCK).zip(ochunk.chunks_mut(GEO_BLOCK)) {
                     geo.fill(pb, pos, radius);
                     for (l, (p, o)) in pb.iter_mut().zip(ob.iter_mut()).enumerate() {
-                        if let Some(ev) = pair_kernel(p, o, &geo, l, pos, vel, omega, radius, mat, inv_mass, mats, thick, dt)
+                        if let Some(ev) =
+                            pair_kernel(p, o, &geo, l, pos, vel, omega, radius, mat, inv_mass, mats, thick, dt)
                         {
                             local.push(ev);
                         }

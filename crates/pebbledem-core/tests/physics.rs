@@ -342,7 +342,8 @@ fn chip_leaving_the_domain_flies_free_then_is_taken_out() {
     let mut pos: Vec<[f64; 2]> = (0..n).map(|k| [2.0 * R * k as f64, 0.0]).collect();
     pos.push([0.0, 10.0 * R]);
     let mut sim =
-        Simulation::new(pos.clone(), vec![R; n + 1], vec![0; n + 1], mats(Material::sandstone()), no_damping()).unwrap();
+        Simulation::new(pos.clone(), vec![R; n + 1], vec![0; n + 1], mats(Material::sandstone()), no_damping())
+            .unwrap();
     sim.install_bonds(0.0).unwrap();
     let mut v = vec![[0.0; 2]; n + 1];
     v[n] = [0.0, 50.0];
