@@ -93,9 +93,7 @@ def damping(values: list[float], seeds: list[int], case: str) -> dict:
             r = _run(cfg)
             runs.append(r)
             print(json.dumps({"c_hp": c, "seed": seed} | {k: r[k] for k in STICK}), flush=True)
-        m_eq = cfg.cutter_density * cfg.cutter_height * cfg.cutter_thickness * cfg.thickness / cfg.alpha
-        zeta = c / (2 * (cfg.beta * cfg.k_hb * m_eq) ** 0.5)
-        out["rows"].append({"c_hp": c, "zeta": zeta, "runs": len(runs)}
+        out["rows"].append({"c_hp": c, "zeta": cfg.drive_damping_ratio, "runs": len(runs)}
                            | {k: statistics.mean(r[k] for r in runs) for k in STICK}
                            | {f"{k}_max": max(r[k] for r in runs) for k in ("stick_fraction_cutter", "stick_episodes")})
     return out

@@ -111,3 +111,10 @@ def test_cases_on_several_rocks_use_the_seed_means(tmp_path):
     assert (tmp_path / "T-1" / "seed-1" / "summary.json").stat().st_mtime_ns == stamp
     with pytest.raises(pd.InputError, match="seeds"):
         run_cases(["T-1"], tmp_path, base, progress=False, seeds=[1, 1])
+
+
+def test_cutter_mass_and_drive_damping_ratio_of_table_3():
+    c = CutConfig()
+    assert c.cutter_mass == pytest.approx(3200 * 0.016 * 0.008 * 1.0)  # 0.41 kg at t = 1 m
+    # zeta = c_hp / (2 sqrt(k_hp M_eq)), k_hp = 1e7 N/m, M_eq = 0.4096 / 0.005 = 81.92 kg
+    assert c.drive_damping_ratio == pytest.approx(5e4 / (2 * (1e7 * 81.92) ** 0.5))

@@ -95,6 +95,16 @@ class CutConfig:
     stick_threshold: float = 0.05  #: stuck when |v| < threshold · v_t
     name: str = "custom"
 
+    @property
+    def cutter_mass(self) -> float:
+        """m_pdc (kg): density × 16 mm × 8 mm × thickness."""
+        return self.cutter_density * self.cutter_height * self.cutter_thickness * self.thickness
+
+    @property
+    def drive_damping_ratio(self) -> float:
+        """ζ = c_hp / (2 √(k_hp M_eq)) of the drive's mass stage (M_eq = m_pdc/α, k_hp = β k_hb)."""
+        return self.c_hp / (2 * math.sqrt(self.beta * self.k_hb * self.cutter_mass / self.alpha))
+
     def validate(self) -> None:
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
@@ -198,7 +208,7 @@ def run_cut(
     y_tip = top - cfg.depth_of_cut
     verts = _cutter_vertices(cfg, left - 1e-5, y_tip)
     verts[:, 0] -= verts[:, 0].max() - (left - 1e-5)  # whole cutter left of the rock
-    mass = cfg.cutter_density * cfg.cutter_height * cfg.cutter_thickness * cfg.thickness
+    mass = cfg.cutter_mass
     m_eq = mass / cfg.alpha
     k_hp = cfg.beta * cfg.k_hb
     c_hb = cfg.c_hp / cfg.gamma
