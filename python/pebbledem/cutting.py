@@ -100,10 +100,19 @@ class CutConfig:
         """m_pdc (kg): density × 16 mm × 8 mm × thickness."""
         return self.cutter_density * self.cutter_height * self.cutter_thickness * self.thickness
 
+    def drive_params(self) -> dict[str, float]:
+        """The drive chain of paper Table 3 from its ratios, the one place they
+        are turned into springs, dampers and masses (SI): ``k_hp = β·k_hb``,
+        ``M_eq = m_pdc/α``, ``c_hb = c_hp/γ``; keys as
+        :meth:`pebbledem.engine.Simulation.set_body_drive` takes them."""
+        return {"v_t": self.v_t, "k_hp": self.beta * self.k_hb, "c_hp": self.c_hp, "m_eq": self.cutter_mass / self.alpha,
+                "k_hb": self.k_hb, "c_hb": self.c_hp / self.gamma}
+
     @property
     def drive_damping_ratio(self) -> float:
-        """ζ = c_hp / (2 √(k_hp M_eq)) of the drive's mass stage (M_eq = m_pdc/α, k_hp = β k_hb)."""
-        return self.c_hp / (2 * math.sqrt(self.beta * self.k_hb * self.cutter_mass / self.alpha))
+        """ζ = c_hp / (2 √(k_hp M_eq)) of the drive's mass stage."""
+        d = self.drive_params()
+        return d["c_hp"] / (2 * math.sqrt(d["k_hp"] * d["m_eq"]))
 
     def validate(self) -> None:
         for f in dataclasses.fields(self):
@@ -209,17 +218,14 @@ def run_cut(
     verts = _cutter_vertices(cfg, left - 1e-5, y_tip)
     verts[:, 0] -= verts[:, 0].max() - (left - 1e-5)  # whole cutter left of the rock
     mass = cfg.cutter_mass
-    m_eq = mass / cfg.alpha
-    k_hp = cfg.beta * cfg.k_hb
-    c_hb = cfg.c_hp / cfg.gamma
     mu_d = cfg.mu_d_ratio * cfg.mu_s
     if cfg.kinematic:
         body = sim.add_body(verts, mass, velocity=(cfg.v_t, 0.0), friction=cfg.mu_s, dynamic=False)
     else:
         body = sim.add_body(verts, mass, velocity=(0.0, 0.0), friction=cfg.mu_s, dynamic=True)
-        sim.set_body_drive(body, cfg.v_t, k_hp, cfg.c_hp, m_eq, cfg.k_hb, c_hb)
-        sim.set_body_impact(body, cfg.f_wob, cfg.q_h, cfg.q_v, cfg.freq)
-    sim.set_body_stribeck(body, cfg.mu_s, mu_d, cfg.v_r)
+        sim.set_body_drive(body, **cfg.drive_params())
+        sim.set_body_impact(body, f_wob=cfg.f_wob, q_h=cfg.q_h, q_v=cfg.q_v, freq=cfg.freq)
+    sim.set_body_stribeck(body, mu_s=cfg.mu_s, mu_d=mu_d, v_r=cfg.v_r)
     sim.set_domain(_domain(cfg, pos, rad))
     dt = sim.dt
     chunk = max(1, int(round(cfg.record_every / dt)))

@@ -6,6 +6,10 @@ arrays and int64 ids. This module checks shapes and dtypes first and raises
 :class:`pebbledem.InputError` naming the argument; values (radii > 0, finite
 numbers, known material ids, stable time step) are checked by the core before
 anything is built.
+
+Every method of the core has its wrapper here, with keyword arguments and a
+docstring; the constructor's defaults are the core's own
+(``_core.DEFAULT_PARAMS``, from ``Params::default`` in Rust), defined once.
 """
 
 from __future__ import annotations
@@ -18,7 +22,10 @@ from . import _core
 from ._core import InputError
 from .materials import Material
 
-__all__ = ["Simulation", "as_vec2", "as_vec1", "as_ids"]
+__all__ = ["Simulation", "DEFAULTS", "as_vec2", "as_vec1", "as_ids"]
+
+#: The engine's run-parameter defaults (SI), as the core defines them.
+DEFAULTS: dict = dict(_core.DEFAULT_PARAMS)
 
 
 def _array(x, name: str) -> np.ndarray:
@@ -73,12 +80,13 @@ class Simulation:
         :meth:`set_pair` says otherwise (material 0 is the matrix).
     thickness : out-of-plane thickness t (m), default 1.
     local_damping : Cundall's local damping α, default 0.7 (quasi-static).
-    gravity : body acceleration (m/s²).
+    gravity : body acceleration (m/s²), default none.
     safety : time-step safety factor in (0, 1), default 0.8.
     dt : a user time step (s); refused when above the stable one. ``None``
         picks it automatically (recomputed at every neighbour rebuild).
     threads : worker threads; results are bit-identical for any count.
     density_scale : mass scaling factor (explicit, reported), default 1.
+    skin_factor : Verlet skin as a fraction of the smallest radius, default 0.4.
     """
 
     def __init__(
@@ -88,14 +96,14 @@ class Simulation:
         material_ids,
         materials: Sequence[Material],
         *,
-        thickness: float = 1.0,
-        local_damping: float = 0.7,
-        gravity: tuple[float, float] = (0.0, 0.0),
-        safety: float = 0.8,
-        dt: float | None = None,
-        threads: int = 1,
-        density_scale: float = 1.0,
-        skin_factor: float = 0.4,
+        thickness: float = DEFAULTS["thickness"],
+        local_damping: float = DEFAULTS["local_damping"],
+        gravity: tuple[float, float] = DEFAULTS["gravity"],
+        safety: float = DEFAULTS["safety"],
+        dt: float | None = DEFAULTS["dt"],
+        threads: int = DEFAULTS["threads"],
+        density_scale: float = DEFAULTS["density_scale"],
+        skin_factor: float = DEFAULTS["skin_factor"],
     ) -> None:
         pos = as_vec2(positions, "positions")
         n = pos.shape[0]
@@ -115,7 +123,7 @@ class Simulation:
             density_scale=float(density_scale), skin_factor=float(skin_factor),
         )
 
-    # -- set-up ---------------------------------------------------------
+    # -- set-up: materials, walls, bodies --------------------------------
     def set_pair(self, a: int, b: int, material: Material) -> None:
         """Contact parameters between materials ``a`` and ``b`` (e.g. an interface)."""
         d = material.to_core()
@@ -123,10 +131,61 @@ class Simulation:
         d.pop("density")
         self._sim.set_pair(int(a), int(b), d)
 
-    def add_wall(self, a, b, velocity=(0.0, 0.0), friction: float = 0.0) -> int:
-        """Adds a wall segment from ``a`` to ``b`` (m) moving at ``velocity`` (m/s)."""
-        return self._sim.add_wall(tuple(map(float, a)), tuple(map(float, b)), tuple(map(float, velocity)), float(friction))
+    def pair_params(self, a: int, b: int) -> dict[str, float]:
+        """Contact parameters in force between materials ``a`` and ``b`` (SI, radians)."""
+        return self._sim.pair_params(int(a), int(b))
 
+    def add_wall(self, a, b, velocity=(0.0, 0.0), friction: float = 0.0) -> int:
+        """Adds a wall segment from ``a`` to ``b`` (m) moving at ``velocity`` (m/s); returns its index."""
+        return self._sim.add_wall(_pt(a), _pt(b), _pt(velocity), float(friction))
+
+    def set_wall_velocity(self, wall: int, velocity) -> None:
+        """Sets the velocity (m/s) of wall ``wall``."""
+        self._sim.set_wall_velocity(int(wall), _pt(velocity))
+
+    def clear_walls(self) -> None:
+        """Removes every wall and body (e.g. the packing vessel)."""
+        self._sim.clear_walls()
+
+    def add_body(self, vertices, mass: float, *, velocity=(0.0, 0.0), friction: float = 0.0, dynamic: bool = True) -> int:
+        """Adds a translation-only rigid body whose faces are the closed polygon
+        ``vertices`` ((K, 2) m, counter-clockwise); ``dynamic=False`` holds its
+        velocity (a kinematic scratch). Returns the body's index."""
+        return self._sim.add_body(as_vec2(vertices, "vertices"), float(mass), _pt(velocity), float(friction), bool(dynamic))
+
+    def set_body_impact(self, body: int, *, f_wob: float, q_h: float = 0.0, q_v: float = 0.0, freq: float = 0.0) -> None:
+        """Weight on bit ``f_wob`` (N, downwards) and the composite impact of
+        Eq. 13: ``(q·F_wob/2)(1 + sin 2π·freq·t)`` added on x (``q_h``) and
+        down (``q_v``)."""
+        self._sim.set_body_impact(int(body), f_wob=float(f_wob), q_h=float(q_h), q_v=float(q_v), freq=float(freq))
+
+    def set_body_drive(self, body: int, *, v_t: float, k_hp: float, c_hp: float, m_eq: float, k_hb: float, c_hb: float) -> None:
+        """Pulls body ``body`` horizontally through the two-stage drive chain
+        (driving point at ``v_t`` m/s, spring/damper ``k_hp``/``c_hp`` to the
+        mass ``m_eq`` kg, ``k_hb``/``c_hb`` to the body; SI)."""
+        self._sim.set_body_drive(int(body), v_t=float(v_t), k_hp=float(k_hp), c_hp=float(c_hp), m_eq=float(m_eq),
+                                 k_hb=float(k_hb), c_hb=float(c_hb))
+
+    def set_body_stribeck(self, body: int, *, mu_s: float, mu_d: float, v_r: float) -> None:
+        """Stribeck friction (Eq. 12) on the faces of body ``body``: ``mu_s`` at
+        rest falling to ``mu_d`` past a few ``v_r`` (m/s) of sliding."""
+        self._sim.set_body_stribeck(int(body), mu_s=float(mu_s), mu_d=float(mu_d), v_r=float(v_r))
+
+    def set_body_velocity(self, body: int, velocity) -> None:
+        """Sets the velocity (m/s) of body ``body`` (a kinematic body keeps it)."""
+        self._sim.set_body_velocity(int(body), _pt(velocity))
+
+    def body_state(self, body: int) -> dict[str, float | tuple[float, float]]:
+        """velocity, displacement, contact_force (the rock's force on the body),
+        mass and, with a drive chain, x_p, x_m, v_m, x_c, v_c, thrust (SI)."""
+        return self._sim.body_state(int(body))
+
+    def set_domain(self, domain: tuple[float, float, float, float] | None = None) -> None:
+        """Sets (or clears with None) the box (x_min, y_min, x_max, y_max) in m
+        outside which free disks are taken out of the run."""
+        self._sim.set_domain(None if domain is None else tuple(float(x) for x in domain))
+
+    # -- set-up: particles -----------------------------------------------
     def set_fixed(self, indices, fixed: bool = True) -> None:
         """Holds (or frees) every degree of freedom of the given particles."""
         self._sim.set_fixed(as_ids(np.atleast_1d(indices), "indices"), bool(fixed))
@@ -145,6 +204,30 @@ class Simulation:
         m = np.zeros(n) if moments is None else as_vec1(moments, "moments", n)
         self._sim.set_external_loads(f, m)
 
+    def set_positions(self, positions) -> None:
+        """Replaces every position (m)."""
+        self._sim.set_positions(as_vec2(positions, "positions", self.particles))
+
+    def set_radii(self, radii) -> None:
+        """Replaces every radius (m); masses follow."""
+        self._sim.set_radii(as_vec1(radii, "radii", self.particles))
+
+    def set_material_ids(self, material_ids) -> None:
+        """Replaces every material id."""
+        self._sim.set_material_ids(as_ids(material_ids, "material_ids", self.particles))
+
+    def set_local_damping(self, alpha: float) -> None:
+        """Changes Cundall's local damping α ∈ [0, 0.99]."""
+        self._sim.set_local_damping(float(alpha))
+
+    def set_threads(self, threads: int) -> None:
+        """Changes the number of worker threads (results do not depend on it)."""
+        self._sim.set_threads(int(threads))
+
+    def set_dt(self, dt: float | None = None) -> None:
+        """Sets a user time step (s), refused above the stable one; None: automatic."""
+        self._sim.set_dt(None if dt is None else float(dt))
+
     def install_bonds(self, gap: float) -> int:
         """Bonds every pair with a gap of at most ``gap`` (m); returns the count."""
         return self._sim.install_bonds(float(gap))
@@ -155,6 +238,14 @@ class Simulation:
         if p.dtype.kind not in "iu" or p.ndim != 2 or (p.size and p.shape[1] != 2):
             raise InputError(f"`pairs` must be an integer array of shape (M, 2); got dtype {p.dtype}, shape {p.shape}")
         return self._sim.bond_pairs(np.ascontiguousarray(p.reshape(-1, 2), dtype=np.int64))
+
+    def reset_contact_forces(self) -> None:
+        """Makes the current overlaps carry no force (a packing's genesis state)."""
+        self._sim.reset_contact_forces()
+
+    def zero_velocities(self) -> None:
+        """Zeroes every velocity and angular velocity."""
+        self._sim.zero_velocities()
 
     # -- stepping -------------------------------------------------------
     def run(self, steps: int, *, callback: Callable[[int], None] | None = None, chunk: int | None = None) -> None:
@@ -185,27 +276,163 @@ class Simulation:
         obj.materials = list(materials)
         return obj
 
-    # -- read-back ------------------------------------------------------
+    # -- read-back: arrays (copies) ---------------------------------------
     def state(self) -> dict[str, np.ndarray]:
         """Positions, velocities, rotations, angular velocities, forces, moments, radii, ids (copies)."""
-        s = self._sim
-        return {
-            "positions": s.positions(),
-            "velocities": s.velocities(),
-            "rotations": s.rotations(),
-            "angular_velocities": s.angular_velocities(),
-            "forces": s.forces(),
-            "moments": s.moments(),
-            "radii": s.radii(),
-            "material_ids": s.material_ids(),
-        }
+        return {k: getattr(self, k)() for k in ("positions", "velocities", "rotations", "angular_velocities", "forces",
+                                                 "moments", "radii", "material_ids")}
 
-    def __getattr__(self, name: str):
-        # Everything else (positions(), contacts(), bonds(), breaks(),
-        # wall_forces(), step_count, dt, ...) is the core's; see _core.pyi.
-        if name == "_sim":
-            raise AttributeError(name)
-        return getattr(self._sim, name)
+    def positions(self) -> np.ndarray:
+        """(N, 2) centres (m)."""
+        return self._sim.positions()
+
+    def velocities(self) -> np.ndarray:
+        """(N, 2) velocities at the last half step (m/s)."""
+        return self._sim.velocities()
+
+    def rotations(self) -> np.ndarray:
+        """(N,) rotations (rad)."""
+        return self._sim.rotations()
+
+    def angular_velocities(self) -> np.ndarray:
+        """(N,) angular velocities (rad/s)."""
+        return self._sim.angular_velocities()
+
+    def forces(self) -> np.ndarray:
+        """(N, 2) resultant forces of the last step (N)."""
+        return self._sim.forces()
+
+    def moments(self) -> np.ndarray:
+        """(N,) resultant moments of the last step (N·m)."""
+        return self._sim.moments()
+
+    def radii(self) -> np.ndarray:
+        """(N,) radii (m)."""
+        return self._sim.radii()
+
+    def masses(self) -> np.ndarray:
+        """(N,) masses (kg, unscaled)."""
+        return self._sim.masses()
+
+    def material_ids(self) -> np.ndarray:
+        """(N,) material ids."""
+        return self._sim.material_ids()
+
+    def fixed(self) -> np.ndarray:
+        """(N,) fixed flags."""
+        return self._sim.fixed()
+
+    def coordination(self) -> np.ndarray:
+        """(N,) contacts per particle (active pairs and wall contacts)."""
+        return self._sim.coordination()
+
+    def escaped(self) -> np.ndarray:
+        """Indices of the disks taken out for leaving the domain, in order."""
+        return self._sim.escaped()
+
+    def wall_forces(self) -> np.ndarray:
+        """(W, 2) force on each wall in the last step (N)."""
+        return self._sim.wall_forces()
+
+    def wall_segments(self) -> np.ndarray:
+        """(W, 4) wall end points ax, ay, bx, by (m)."""
+        return self._sim.wall_segments()
+
+    def contacts(self) -> dict[str, np.ndarray]:
+        """Pairs carrying force: i, j, normal_force (N), force_x, force_y (on j, N), gap (m), bonded."""
+        return self._sim.contacts()
+
+    def bonds(self) -> dict[str, np.ndarray]:
+        """Bonds: i, j, state (1 intact, 2 broken), normal_force (N, tension +), shear_force (N), moment (N·m)."""
+        return self._sim.bonds()
+
+    def breaks(self) -> dict[str, np.ndarray]:
+        """The break log: step, time (s), x, y (m), mode (0 tension, 1 shear), i, j, mat_i, mat_j."""
+        return self._sim.breaks()
+
+    # -- read-back: scalars ---------------------------------------------
+    def average_stress(self, area: float) -> tuple[float, float, float]:
+        """(σxx, σxy, σyy) of the contact forces over ``area`` m² (Pa, tension +)."""
+        return self._sim.average_stress(float(area))
+
+    def kinetic_energy(self) -> float:
+        """Translational plus rotational kinetic energy (J, unscaled masses)."""
+        return self._sim.kinetic_energy()
+
+    def state_checksum(self) -> int:
+        """FNV-1a hash of every position and rotation: equal means bit-identical."""
+        return self._sim.state_checksum()
+
+    def bytes_per_particle(self) -> float:
+        """State bytes per particle, contacts included."""
+        return self._sim.bytes_per_particle()
+
+    def active_contacts(self) -> int:
+        """Pairs carrying force now."""
+        return self._sim.active_contacts()
+
+    def intact_bonds(self) -> int:
+        """Intact bonds."""
+        return self._sim.intact_bonds()
+
+    def break_count(self) -> int:
+        """Bond breaks so far."""
+        return self._sim.break_count()
+
+    @property
+    def particles(self) -> int:
+        """Number of disks."""
+        return self._sim.particles
+
+    @property
+    def step_count(self) -> int:
+        """Steps done."""
+        return self._sim.step_count
+
+    @property
+    def time(self) -> float:
+        """Simulated time (s)."""
+        return self._sim.time
+
+    @property
+    def dt(self) -> float:
+        """Time step in use (s)."""
+        return self._sim.dt
+
+    @property
+    def stable_dt(self) -> float:
+        """Stable time step, safety factor included (s)."""
+        return self._sim.stable_dt
+
+    @property
+    def thickness(self) -> float:
+        """Out-of-plane thickness (m)."""
+        return self._sim.thickness
+
+    @property
+    def density_scale(self) -> float:
+        """Mass scaling factor."""
+        return self._sim.density_scale
+
+    @property
+    def local_damping(self) -> float:
+        """Local damping α."""
+        return self._sim.local_damping
+
+    @property
+    def threads(self) -> int:
+        """Worker threads."""
+        return self._sim.threads
+
+    @property
+    def rebuild_count(self) -> int:
+        """Neighbour-list rebuilds so far (a diagnostic of the Verlet skin)."""
+        return self._sim.rebuild_count
 
     def __repr__(self) -> str:
         return f"Simulation(particles={self.particles}, step={self.step_count}, dt={self.dt:.3e} s)"
+
+
+def _pt(v) -> tuple[float, float]:
+    """A 2-vector as a tuple of floats."""
+    return (float(v[0]), float(v[1]))

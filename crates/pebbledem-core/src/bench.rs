@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::material::{Material, MaterialTable};
 use crate::packing::{pack, PackParams};
 use crate::sim::{Params, Simulation};
@@ -74,8 +74,13 @@ pub fn add_platens(sim: &mut Simulation, v: f64) -> Result<()> {
     Ok(())
 }
 
-/// Runs the benchmark.
+/// Runs the benchmark on about `n` disks (at least 10) for `steps` steps on
+/// `threads` threads.
 pub fn run(n: usize, steps: u64, threads: usize, seed: u64) -> Result<BenchResult> {
+    if n < 10 {
+        return Err(Error::input("particles", n, "at least 10"));
+    }
+    crate::sim::params::check_threads(threads)?;
     let t0 = Instant::now();
     let mut sim = bonded_packing(n, threads, seed)?;
     add_platens(&mut sim, 0.05)?;

@@ -46,19 +46,9 @@ pub struct DriveParams {
     pub k_hb: f64,
     /// Damper mass – cutter (N·s/m).
     pub c_hb: f64,
-    /// Cutter mass m_pdc (kg).
-    pub m_pdc: f64,
 }
 
 impl DriveParams {
-    /// Paper Table 3 as read in SPEC 7: k_hb = 1e9 N/m, c_hp = 5e4 N·s/m,
-    /// α = m/M_eq = 0.005, β = k_hp/k_hb = 0.01, γ = c_hp/c_hb = 0.001.
-    pub fn table3(m_pdc: f64, v_t: f64) -> Self {
-        let k_hb = 1e9;
-        let c_hp = 5e4;
-        DriveParams { v_t, k_hp: 0.01 * k_hb, c_hp, m_eq: m_pdc / 0.005, k_hb, c_hb: c_hp / 0.001, m_pdc }
-    }
-
     /// Validates every field.
     pub fn validate(&self) -> Result<()> {
         crate::error::check_finite("drive.v_t", self.v_t)?;
@@ -67,12 +57,12 @@ impl DriveParams {
         check_positive("drive.m_eq", self.m_eq)?;
         check_non_negative("drive.k_hb", self.k_hb)?;
         check_non_negative("drive.c_hb", self.c_hb)?;
-        check_positive("drive.m_pdc", self.m_pdc)?;
         Ok(())
     }
 
-    fn a(&self) -> SMatrix<f64, 5, 5> {
-        let (m, mm) = (self.m_pdc, self.m_eq);
+    /// The system matrix for a cutter of mass `m`.
+    fn a(&self, m: f64) -> SMatrix<f64, 5, 5> {
+        let mm = self.m_eq;
         let mut a = SMatrix::<f64, 5, 5>::zeros();
         a[(0, 1)] = -1.0;
         a[(1, 0)] = self.k_hp / mm;
@@ -94,6 +84,8 @@ impl DriveParams {
 pub struct Drive {
     /// Parameters.
     pub params: DriveParams,
+    /// Cutter mass m_pdc (kg): the mass of the body the chain pulls.
+    pub m_pdc: f64,
     /// Time step the propagator was built for (s).
     pub dt: f64,
     phi: SMatrix<f64, 5, 5>,
@@ -106,13 +98,15 @@ pub struct Drive {
 }
 
 impl Drive {
-    /// Builds the propagator for step `dt`, starting at rest with every
-    /// spring unstretched.
-    pub fn new(params: DriveParams, dt: f64) -> Result<Self> {
+    /// Builds the propagator of a chain pulling a cutter of mass `m_pdc`
+    /// (kg) for step `dt`, starting at rest with every spring unstretched.
+    pub fn new(params: DriveParams, m_pdc: f64, dt: f64) -> Result<Self> {
         params.validate()?;
+        check_positive("drive.m_pdc", m_pdc)?;
         check_positive("dt", dt)?;
         let mut d = Drive {
             params,
+            m_pdc,
             dt,
             phi: SMatrix::identity(),
             gam_v: SVector::zeros(),
@@ -126,7 +120,7 @@ impl Drive {
 
     /// Recomputes the propagator for a new time step (state kept).
     pub fn rebuild(&mut self, dt: f64) {
-        let a = self.params.a();
+        let a = self.params.a(self.m_pdc);
         let mut aug = SMatrix::<f64, 7, 7>::zeros();
         for r in 0..5 {
             for c in 0..5 {
@@ -137,7 +131,7 @@ impl Drive {
         aug[(0, 5)] = dt;
         aug[(1, 5)] = self.params.c_hp / self.params.m_eq * dt;
         // Input 1: a force F on the cutter.
-        aug[(3, 6)] = dt / self.params.m_pdc;
+        aug[(3, 6)] = dt / self.m_pdc;
         let e = aug.exp();
         self.phi = e.fixed_view::<5, 5>(0, 0).into_owned();
         self.gam_v = e.fixed_view::<5, 1>(0, 5).into_owned();
@@ -210,15 +204,23 @@ impl Impact {
 mod tests {
     use super::*;
 
+    /// Paper Table 3 as read in SPEC 7 (k_hb = 1e9 N/m, c_hp = 5e4 N·s/m,
+    /// α = 0.005, β = 0.01, γ = 0.001) for a 0.41 kg cutter, written out:
+    /// the one derivation of these from α, β, γ is `CutConfig.drive_params()`.
+    const M_PDC: f64 = 0.41;
+    fn table3() -> DriveParams {
+        DriveParams { v_t: 1.0, k_hp: 1e7, c_hp: 5e4, m_eq: M_PDC / 0.005, k_hb: 1e9, c_hb: 5e7 }
+    }
+
     /// The chain alone, no rock, a constant resisting force −R on the cutter:
     /// compare with the closed form of the linear system (eigen-decomposition
     /// of the same ODE solved independently by an adaptive RK45 would be
     /// circular; the steady state and energy balance are closed-form).
     #[test]
     fn steady_state_of_the_chain_under_a_known_resisting_force() {
-        let p = DriveParams::table3(0.41, 1.0);
+        let p = table3();
         let dt = 5e-8;
-        let mut d = Drive::new(p, dt).unwrap();
+        let mut d = Drive::new(p, M_PDC, dt).unwrap();
         let r = 500.0;
         // Long enough for the slow mode (ω = sqrt(k_hp/M) ≈ 110 rad/s, damped).
         for _ in 0..(0.5 / dt) as usize {
@@ -240,25 +242,26 @@ mod tests {
 
     #[test]
     fn stable_at_table3_where_explicit_is_not() {
-        let p = DriveParams::table3(0.41, 1.0);
+        let p = table3();
         for dt in [1e-8, 5e-8, 1e-6, 1e-4] {
-            let d = Drive::new(p, dt).unwrap();
+            let d = Drive::new(p, M_PDC, dt).unwrap();
             assert!(d.spectral_radius() < 1.0 + 1e-12, "dt {dt}: {}", d.spectral_radius());
         }
         // Explicit Euler on the cutter's damper alone: |1 − c_hb·dt/m| > 1.
-        assert!((1.0f64 - p.c_hb * 5e-8 / p.m_pdc).abs() > 1.0);
+        assert!((1.0f64 - p.c_hb * 5e-8 / M_PDC).abs() > 1.0);
     }
 
     #[test]
     fn undamped_two_mass_oscillation_matches_closed_form() {
         // No dampers, k_hp = 0: the mass and the cutter oscillate about their
         // centre of mass with ω² = k (1/M + 1/m); start with v_c = 1, v_m = 0.
-        let p = DriveParams { v_t: 0.0, k_hp: 0.0, c_hp: 0.0, m_eq: 2.0, k_hb: 1e4, c_hb: 0.0, m_pdc: 0.5 };
+        let p = DriveParams { v_t: 0.0, k_hp: 0.0, c_hp: 0.0, m_eq: 2.0, k_hb: 1e4, c_hb: 0.0 };
+        let m_pdc = 0.5;
         let dt = 1e-4;
-        let mut d = Drive::new(p, dt).unwrap();
+        let mut d = Drive::new(p, m_pdc, dt).unwrap();
         d.z[3] = 1.0;
-        let w = (p.k_hb * (1.0 / p.m_eq + 1.0 / p.m_pdc)).sqrt();
-        let vcm = p.m_pdc / (p.m_eq + p.m_pdc);
+        let w = (p.k_hb * (1.0 / p.m_eq + 1.0 / m_pdc)).sqrt();
+        let vcm = m_pdc / (p.m_eq + m_pdc);
         for n in 1..=2000 {
             d.step(0.0);
             let t = n as f64 * dt;

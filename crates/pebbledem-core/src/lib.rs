@@ -2,24 +2,31 @@
 //!
 //! A pure-Rust 2D bonded-particle discrete-element engine (linear contact with
 //! Coulomb slip and dashpots, linear parallel bond with tensile and shear
-//! breakage, local damping, walls, fixed particles), written for rock-cutting
-//! studies of pebbled sandstone. No Python here: the `pebbledem-py` crate
-//! binds it.
+//! breakage, local damping, walls, fixed particles, translation-only rigid
+//! bodies with a drive chain), written for rock-cutting studies of pebbled
+//! sandstone. No Python here: the `pebbledem-py` crate binds it.
 //!
-//! Modules, by what they hold:
+//! Modules, along the pipeline (geometry → contact law → step → measurement):
 //! - [`material`]: micro-parameters and the material-pair table;
-//! - [`contact`]: the disk–disk contact and bond kernels, the break log;
-//! - [`wall`]: wall segments and their contacts;
+//! - [`packing`], [`sample`]: dense bonded packings and gravel polygons;
 //! - [`neighbor`]: the cell-grid neighbour search;
-//! - [`sim`]: the simulation state and the stepping loop;
-//! - [`packing`]: dense bonded packings (radius expansion) for samples and benchmarks;
+//! - [`contact`]: what a contact is, its laws ([`contact::law`],
+//!   [`contact::friction`]) and its kernels (disk–disk, disk–wall);
+//! - [`wall`], [`body`], [`drive`]: walls, rigid bodies, the drive chain
+//!   and the impact load;
+//! - [`sim`]: the simulation's state groups, set-up, rebuild and the step;
+//! - [`measure`]: diagnostics (stress, energy, tables, checksums);
+//! - [`state`]: the checkpoint format;
 //! - [`bench`]: the engine benchmark behind `pebbledem bench`.
 
 pub mod bench;
+pub mod body;
+pub(crate) mod codec;
 pub mod contact;
 pub mod drive;
 pub mod error;
 pub mod material;
+pub mod measure;
 pub mod neighbor;
 pub mod packing;
 pub mod rng;
@@ -29,10 +36,13 @@ pub mod state;
 pub(crate) mod team;
 pub mod wall;
 
+pub use body::{Body, BodyMotion};
+pub use contact::friction::Stribeck;
 pub use contact::{BreakEvent, BreakMode, Pair, PairOut, BOND_BROKEN, BOND_INTACT, BOND_NONE};
 pub use error::{Error, Result};
 pub use material::{ContactProps, Material, MaterialTable};
-pub use sim::{Body, BodyMotion, Params, Simulation};
+pub use measure::{BondTable, ContactTable};
+pub use sim::{Params, Simulation};
 pub use wall::{Wall, WallContact};
 
 /// Version of the engine, stored in every output file.

@@ -266,3 +266,44 @@ impl MaterialTable {
         &self.derived[a as usize * self.materials.len() + b as usize]
     }
 }
+
+impl MaterialTable {
+    /// Writes the materials and the whole pair table (state format).
+    pub(crate) fn encode(&self, w: &mut crate::codec::W) {
+        let m = self.materials();
+        w.len(m.len());
+        for mat in m {
+            w.len(mat.name.len());
+            w.0.extend_from_slice(mat.name.as_bytes());
+            w.f64(mat.density);
+            w.props(&mat.props);
+        }
+        for a in 0..m.len() {
+            for b in 0..m.len() {
+                w.props(self.pair(a as u8, b as u8));
+            }
+        }
+    }
+
+    /// Reads what [`MaterialTable::encode`] wrote; every value validated.
+    pub(crate) fn decode(r: &mut crate::codec::R<'_>) -> Result<Self> {
+        let nm = r.len("materials", 104)?;
+        let mut mats = Vec::with_capacity(nm);
+        for _ in 0..nm {
+            let l = r.len("material name", 1)?;
+            let name = String::from_utf8(r.take(l, "material name")?.to_vec())
+                .map_err(|_| crate::codec::corrupt("material name not UTF-8", r.at))?;
+            let density = r.f64("material")?;
+            let props = r.props()?;
+            mats.push(Material { name, density, props });
+        }
+        let mut table = MaterialTable::new(mats)?;
+        for a in 0..nm {
+            for b in 0..nm {
+                let p = r.props()?;
+                table.set_pair(a, b, p)?;
+            }
+        }
+        Ok(table)
+    }
+}

@@ -221,7 +221,7 @@ pub fn pack(pp: &PackParams) -> Result<Packing> {
         particles: n,
         porosity: 1.0 - solid / area,
         coordination: coord.iter().map(|&c| c as f64).sum::<f64>() / n as f64,
-        locked_in_stress: sim.mean_pressure(area),
+        locked_in_stress: sim.mean_pressure(area)?,
         floaters,
         steps: sim.step_count(),
         rebuilds: sim.rebuild_count(),

@@ -1,9 +1,8 @@
 //! Walls: line segments with a prescribed velocity and a measured force.
 //!
-//! A wall contact treats the wall as body `i` of the pair kernel (no rotation)
-//! and the disk as `j`: the normal points from the closest point of the
-//! segment to the disk centre. Stiffness `k_n = 2·t·E*` (SPEC: A = 2Rt, L = R),
-//! with the disk's material; friction is the wall's own coefficient.
+//! The force law of a wall contact is in [`crate::contact::disk_wall`].
+
+use crate::contact::friction::Stribeck;
 
 /// A wall segment from `a` to `b`.
 #[derive(Debug, Clone, PartialEq)]
@@ -18,9 +17,8 @@ pub struct Wall {
     pub fric: f64,
     /// Measured force exerted **on the wall** by the disks in the last step (N).
     pub force: [f64; 2],
-    /// Stribeck friction `[μ_s, μ_d, V_r]` instead of `fric` (paper Eq. 12):
-    /// `μ = μ_d + (μ_s − μ_d)·exp(−(|Δv|/V_r)²)`, Δv the sliding speed.
-    pub stribeck: Option<[f64; 3]>,
+    /// Stribeck friction instead of `fric` (paper Eq. 12).
+    pub stribeck: Option<Stribeck>,
 }
 
 impl Wall {
@@ -39,6 +37,16 @@ impl Wall {
         let c = [self.a[0] + s * ab[0], self.a[1] + s * ab[1]];
         let d = ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2)).sqrt();
         (c, d)
+    }
+
+    /// Friction coefficient at sliding speed `vs` (m/s): the Stribeck law
+    /// when one is set, else the constant `fric`.
+    #[inline]
+    pub fn friction(&self, vs: f64) -> f64 {
+        match &self.stribeck {
+            Some(s) => s.coefficient(vs),
+            None => self.fric,
+        }
     }
 
     /// Length of the segment (m).

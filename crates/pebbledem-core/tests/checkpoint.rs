@@ -3,7 +3,7 @@
 
 use pebbledem_core::bench::bonded_packing;
 use pebbledem_core::drive::DriveParams;
-use pebbledem_core::{BodyMotion, Simulation};
+use pebbledem_core::{BodyMotion, Simulation, Stribeck};
 
 fn cutting_setup() -> Simulation {
     let mut sim = bonded_packing(1500, 2, 11).unwrap();
@@ -12,9 +12,10 @@ fn cutting_setup() -> Simulation {
     let verts =
         [[x0 - 3.6e-3, top - 1e-3], [x0 - 0.6e-3, top - 1e-3], [x0 - 0.6e-3, top + 4e-3], [x0 - 3.6e-3, top + 4e-3]];
     let b = sim.add_body(&verts, 0.4, [0.0, 0.0], 0.5, BodyMotion::Dynamic).unwrap();
-    sim.set_body_drive(b, DriveParams::table3(0.4, 1.0)).unwrap();
+    let chain = DriveParams { v_t: 1.0, k_hp: 0.01 * 1e9, c_hp: 5e4, m_eq: 0.4 / 0.005, k_hb: 1e9, c_hb: 5e4 / 0.001 };
+    sim.set_body_drive(b, chain).unwrap();
     sim.set_body_impact(b, pebbledem_core::drive::Impact { q_h: 0.4, q_v: 0.4, freq: 200.0, f_wob: 2000.0 }).unwrap();
-    sim.set_body_stribeck(b, 0.82, 0.574, 0.2).unwrap();
+    sim.set_body_stribeck(b, Stribeck { mu_s: 0.82, mu_d: 0.574, v_r: 0.2 }).unwrap();
     sim.add_wall([-1.0, 0.0], [1.0, 0.0], [0.0, 0.0], 0.3).unwrap();
     // A domain, and a chip shot out of it mid-run: the escape is state too.
     sim.set_domain(Some([x0 - 0.02, -0.01, 1.0, top + 0.02])).unwrap();

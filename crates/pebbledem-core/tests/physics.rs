@@ -457,7 +457,10 @@ mod bodies {
         let wob = 2000.0;
         sim.set_body_impact(b, Impact { q_h: 0.0, q_v: 0.0, freq: 0.0, f_wob: wob }).unwrap();
         // The drive chain with v_t = 0 holds x.
-        sim.set_body_drive(b, DriveParams::table3(0.05, 0.0)).unwrap();
+        // Table 3's springs and dampers (k_hb 1e9, c_hp 5e4, α 0.005, β 0.01, γ 0.001).
+        let chain =
+            DriveParams { v_t: 0.0, k_hp: 0.01 * 1e9, c_hp: 5e4, m_eq: 0.05 / 0.005, k_hb: 1e9, c_hb: 5e4 / 0.001 };
+        sim.set_body_drive(b, chain).unwrap();
         let mut fy = 0.0;
         for _ in 0..40 {
             sim.run(1000).unwrap();

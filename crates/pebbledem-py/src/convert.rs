@@ -44,6 +44,28 @@ pub fn vec1_i64(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<i64>> {
     Ok(arr.readonly().as_array().to_vec())
 }
 
+/// (N,) int64 material ids → u8 (the core checks them against its table).
+pub fn ids_u8(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<u8>> {
+    let v = vec1_i64(obj, name)?;
+    v.iter()
+        .enumerate()
+        .map(|(k, &m)| {
+            u8::try_from(m).map_err(|_| input(format!("invalid input `{name}[{k}]` = {m}: an id in 0..255")))
+        })
+        .collect()
+}
+
+/// (N,) int64 particle indices → usize (the core checks the range).
+pub fn indices_usize(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<usize>> {
+    let v = vec1_i64(obj, name)?;
+    v.iter()
+        .enumerate()
+        .map(|(k, &i)| {
+            usize::try_from(i).map_err(|_| input(format!("invalid input `{name}[{k}]` = {i}: must be >= 0")))
+        })
+        .collect()
+}
+
 /// (M, 2) int64 → pairs of indices.
 pub fn pairs_i64(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<(usize, usize)>> {
     let arr = obj

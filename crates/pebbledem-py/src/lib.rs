@@ -10,7 +10,7 @@ use pebbledem_core as core;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use convert::{material, pairs_i64, props, props_dict, vec1, vec1_i64, vec2};
+use convert::{ids_u8, indices_usize, material, pairs_i64, props, props_dict, vec1, vec2};
 use errors::{input, to_py};
 
 fn arr2<'py>(py: Python<'py>, v: &[[f64; 2]]) -> Bound<'py, PyArray2<f64>> {
@@ -40,46 +40,41 @@ fn material_table(materials: &Bound<'_, PyList>) -> PyResult<core::MaterialTable
 
 #[pymethods]
 impl Simulation {
+    /// Every keyword left out (or None) takes the core's default
+    /// (`DEFAULT_PARAMS`, from `Params::default`); `dt=None` picks the step
+    /// automatically.
     #[new]
-    #[pyo3(signature = (positions, radii, material_ids, materials, *, thickness=1.0, local_damping=0.7,
-                        gravity=(0.0, 0.0), safety=0.8, dt=None, threads=1, density_scale=1.0, skin_factor=0.4))]
+    #[pyo3(signature = (positions, radii, material_ids, materials, *, thickness=None, local_damping=None,
+                        gravity=None, safety=None, dt=None, threads=None, density_scale=None, skin_factor=None))]
+    #[allow(clippy::too_many_arguments)] // a Python keyword signature, one argument per parameter
     fn new(
         positions: &Bound<'_, PyAny>,
         radii: &Bound<'_, PyAny>,
         material_ids: &Bound<'_, PyAny>,
         materials: &Bound<'_, PyList>,
-        thickness: f64,
-        local_damping: f64,
-        gravity: (f64, f64),
-        safety: f64,
+        thickness: Option<f64>,
+        local_damping: Option<f64>,
+        gravity: Option<(f64, f64)>,
+        safety: Option<f64>,
         dt: Option<f64>,
-        threads: usize,
-        density_scale: f64,
-        skin_factor: f64,
+        threads: Option<usize>,
+        density_scale: Option<f64>,
+        skin_factor: Option<f64>,
     ) -> PyResult<Self> {
         let pos = vec2(positions, "positions")?;
         let rad = vec1(radii, "radii")?;
-        let ids = vec1_i64(material_ids, "material_ids")?;
+        let mat = ids_u8(material_ids, "material_ids")?;
         let table = material_table(materials)?;
-        let mut mat = Vec::with_capacity(ids.len());
-        for (k, &m) in ids.iter().enumerate() {
-            if m < 0 || m as usize >= table.len() {
-                return Err(input(format!(
-                    "invalid input `material_ids[{k}]` = {m}: an id of the material table, 0..{}",
-                    table.len() - 1
-                )));
-            }
-            mat.push(m as u8);
-        }
+        let d = core::Params::default();
         let params = core::Params {
-            thickness,
-            local_damping,
-            gravity: [gravity.0, gravity.1],
-            safety,
+            thickness: thickness.unwrap_or(d.thickness),
+            local_damping: local_damping.unwrap_or(d.local_damping),
+            gravity: gravity.map_or(d.gravity, |g| [g.0, g.1]),
+            safety: safety.unwrap_or(d.safety),
             dt,
-            skin_factor,
-            threads,
-            density_scale,
+            skin_factor: skin_factor.unwrap_or(d.skin_factor),
+            threads: threads.unwrap_or(d.threads),
+            density_scale: density_scale.unwrap_or(d.density_scale),
         };
         let inner = core::Simulation::new(pos, rad, mat, table, params).map_err(to_py)?;
         Ok(Simulation { inner })
@@ -125,12 +120,14 @@ impl Simulation {
     }
 
     /// Weight on bit (N, downwards) and composite impact (q_h, q_v, freq Hz) of body `b`.
-    #[pyo3(signature = (body, f_wob, q_h=0.0, q_v=0.0, freq=0.0))]
+    #[pyo3(signature = (body, *, f_wob, q_h, q_v, freq))]
     fn set_body_impact(&mut self, body: usize, f_wob: f64, q_h: f64, q_v: f64, freq: f64) -> PyResult<()> {
         self.inner.set_body_impact(body, core::drive::Impact { q_h, q_v, freq, f_wob }).map_err(to_py)
     }
 
-    /// Horizontal drive chain of body `b` (SI; the body's mass is the cutter mass).
+    /// Horizontal drive chain of body `b` (SI); it pulls the body's own mass.
+    #[pyo3(signature = (body, *, v_t, k_hp, c_hp, m_eq, k_hb, c_hb))]
+    #[allow(clippy::too_many_arguments)] // a Python keyword signature, one argument per parameter
     fn set_body_drive(
         &mut self,
         body: usize,
@@ -141,13 +138,14 @@ impl Simulation {
         k_hb: f64,
         c_hb: f64,
     ) -> PyResult<()> {
-        let p = core::drive::DriveParams { v_t, k_hp, c_hp, m_eq, k_hb, c_hb, m_pdc: 1.0 };
+        let p = core::drive::DriveParams { v_t, k_hp, c_hp, m_eq, k_hb, c_hb };
         self.inner.set_body_drive(body, p).map_err(to_py)
     }
 
     /// Stribeck friction on the faces of body `b`.
+    #[pyo3(signature = (body, *, mu_s, mu_d, v_r))]
     fn set_body_stribeck(&mut self, body: usize, mu_s: f64, mu_d: f64, v_r: f64) -> PyResult<()> {
-        self.inner.set_body_stribeck(body, mu_s, mu_d, v_r).map_err(to_py)
+        self.inner.set_body_stribeck(body, core::Stribeck { mu_s, mu_d, v_r }).map_err(to_py)
     }
 
     fn set_body_velocity(&mut self, body: usize, velocity: (f64, f64)) -> PyResult<()> {
@@ -208,13 +206,8 @@ impl Simulation {
     }
 
     fn set_fixed(&mut self, indices: &Bound<'_, PyAny>, fixed: bool) -> PyResult<()> {
-        for (k, &i) in vec1_i64(indices, "indices")?.iter().enumerate() {
-            if i < 0 {
-                return Err(input(format!("`indices[{k}]` = {i}: must be >= 0")));
-            }
-            self.inner.set_fixed(i as usize, fixed).map_err(to_py)?;
-        }
-        Ok(())
+        let idx = indices_usize(indices, "indices")?;
+        self.inner.set_fixed_many(&idx, fixed).map_err(to_py)
     }
 
     /// Sets the domain box (x_min, y_min, x_max, y_max) in m, or clears it
@@ -239,24 +232,7 @@ impl Simulation {
     fn set_external_loads(&mut self, forces: &Bound<'_, PyAny>, moments: &Bound<'_, PyAny>) -> PyResult<()> {
         let f = vec2(forces, "forces")?;
         let m = vec1(moments, "moments")?;
-        if f.len() != self.inner.len() || m.len() != self.inner.len() {
-            return Err(input(format!(
-                "`forces`/`moments` must have {} rows; got {}/{}",
-                self.inner.len(),
-                f.len(),
-                m.len()
-            )));
-        }
-        // Validate everything before changing anything.
-        for k in 0..f.len() {
-            if !(f[k][0].is_finite() && f[k][1].is_finite() && m[k].is_finite()) {
-                return Err(input(format!("`forces[{k}]`/`moments[{k}]` must be finite")));
-            }
-        }
-        for k in 0..f.len() {
-            self.inner.set_external_load(k, f[k], m[k]).map_err(to_py)?;
-        }
-        Ok(())
+        self.inner.set_external_loads(&f, &m).map_err(to_py)
     }
 
     fn set_positions(&mut self, positions: &Bound<'_, PyAny>) -> PyResult<()> {
@@ -270,20 +246,8 @@ impl Simulation {
     }
 
     fn set_material_ids(&mut self, material_ids: &Bound<'_, PyAny>) -> PyResult<()> {
-        let ids = vec1_i64(material_ids, "material_ids")?;
-        let n = self.inner.materials().len();
-        if ids.len() != self.inner.len() {
-            return Err(input(format!("`material_ids` must have {} rows; got {}", self.inner.len(), ids.len())));
-        }
-        for (k, &m) in ids.iter().enumerate() {
-            if m < 0 || m as usize >= n {
-                return Err(input(format!("invalid input `material_ids[{k}]` = {m}: an id < {n}")));
-            }
-        }
-        for (k, &m) in ids.iter().enumerate() {
-            self.inner.set_material(k, m as u8).map_err(to_py)?;
-        }
-        Ok(())
+        let ids = ids_u8(material_ids, "material_ids")?;
+        self.inner.set_material_ids(&ids).map_err(to_py)
     }
 
     fn set_local_damping(&mut self, alpha: f64) -> PyResult<()> {
@@ -383,51 +347,29 @@ impl Simulation {
     /// dict of arrays i, j, normal_force (N, compression +, linear part),
     /// force_x, force_y (total force on j, N), gap (m), bonded (bool).
     fn contacts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let (mut i, mut j, mut fnl, mut fx, mut fy, mut gap, mut bonded) =
-            (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
-        for (p, o) in self.inner.pairs().iter().zip(self.inner.pair_outputs()) {
-            if p.bond == core::BOND_INTACT || p.lin_fn > 0.0 {
-                i.push(p.i as i64);
-                j.push(p.j as i64);
-                fnl.push(p.lin_fn);
-                fx.push(o.f[0]);
-                fy.push(o.f[1]);
-                gap.push(self.inner.pair_gap(p));
-                bonded.push(p.bond == core::BOND_INTACT);
-            }
-        }
+        let t = self.inner.contact_table();
         let d = PyDict::new(py);
-        d.set_item("i", arr1(py, i))?;
-        d.set_item("j", arr1(py, j))?;
-        d.set_item("normal_force", arr1(py, fnl))?;
-        d.set_item("force_x", arr1(py, fx))?;
-        d.set_item("force_y", arr1(py, fy))?;
-        d.set_item("gap", arr1(py, gap))?;
-        d.set_item("bonded", arr1(py, bonded))?;
+        d.set_item("i", arr1(py, t.i.iter().map(|&k| k as i64).collect()))?;
+        d.set_item("j", arr1(py, t.j.iter().map(|&k| k as i64).collect()))?;
+        d.set_item("normal_force", arr1(py, t.normal_force))?;
+        d.set_item("force_x", arr1(py, t.force_x))?;
+        d.set_item("force_y", arr1(py, t.force_y))?;
+        d.set_item("gap", arr1(py, t.gap))?;
+        d.set_item("bonded", arr1(py, t.bonded))?;
         Ok(d)
     }
 
     /// Bonds, intact and broken: dict of arrays i, j, state (1 intact,
     /// 2 broken), normal_force (N, tension +), shear_force (N), moment (N·m).
     fn bonds<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let (mut i, mut j, mut st, mut fnb, mut fsb, mut mb) = (vec![], vec![], vec![], vec![], vec![], vec![]);
-        for p in self.inner.pairs() {
-            if p.bond != core::BOND_NONE {
-                i.push(p.i as i64);
-                j.push(p.j as i64);
-                st.push(p.bond as i64);
-                fnb.push(p.bond_fn);
-                fsb.push(p.bond_fs);
-                mb.push(p.bond_m);
-            }
-        }
+        let t = self.inner.bond_table();
         let d = PyDict::new(py);
-        d.set_item("i", arr1(py, i))?;
-        d.set_item("j", arr1(py, j))?;
-        d.set_item("state", arr1(py, st))?;
-        d.set_item("normal_force", arr1(py, fnb))?;
-        d.set_item("shear_force", arr1(py, fsb))?;
-        d.set_item("moment", arr1(py, mb))?;
+        d.set_item("i", arr1(py, t.i.iter().map(|&k| k as i64).collect()))?;
+        d.set_item("j", arr1(py, t.j.iter().map(|&k| k as i64).collect()))?;
+        d.set_item("state", arr1(py, t.state.iter().map(|&k| k as i64).collect()))?;
+        d.set_item("normal_force", arr1(py, t.normal_force))?;
+        d.set_item("shear_force", arr1(py, t.shear_force))?;
+        d.set_item("moment", arr1(py, t.moment))?;
         Ok(d)
     }
 
@@ -440,7 +382,7 @@ impl Simulation {
         d.set_item("time", arr1(py, b.iter().map(|e| e.time).collect()))?;
         d.set_item("x", arr1(py, b.iter().map(|e| e.pos[0]).collect()))?;
         d.set_item("y", arr1(py, b.iter().map(|e| e.pos[1]).collect()))?;
-        d.set_item("mode", arr1(py, b.iter().map(|e| core::sim::break_mode_code(e.mode) as i64).collect()))?;
+        d.set_item("mode", arr1(py, b.iter().map(|e| core::measure::break_mode_code(e.mode) as i64).collect()))?;
         d.set_item("i", arr1(py, b.iter().map(|e| e.i as i64).collect()))?;
         d.set_item("j", arr1(py, b.iter().map(|e| e.j as i64).collect()))?;
         d.set_item("mat_i", arr1(py, b.iter().map(|e| e.mat_i as i64).collect()))?;
@@ -449,10 +391,7 @@ impl Simulation {
     }
 
     fn average_stress(&self, area: f64) -> PyResult<(f64, f64, f64)> {
-        if !(area.is_finite() && area > 0.0) {
-            return Err(input(format!("invalid input `area` = {area}: a finite number > 0")));
-        }
-        let s = self.inner.average_stress(area);
+        let s = self.inner.average_stress(area).map_err(to_py)?;
         Ok((s[0], s[1], s[2]))
     }
 
@@ -529,12 +468,6 @@ fn run_bench<'py>(
     threads: usize,
     seed: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    if particles < 10 {
-        return Err(input(format!("invalid input `particles` = {particles}: at least 10")));
-    }
-    if threads == 0 {
-        return Err(input("invalid input `threads` = 0: at least 1"));
-    }
     let r = py.detach(move || core::bench::run(particles, steps, threads, seed)).map_err(to_py)?;
     let d = PyDict::new(py);
     d.set_item("particles", r.particles)?;
@@ -555,6 +488,7 @@ fn run_bench<'py>(
 /// Packs a rectangle by radius expansion; returns (positions, radii, report).
 #[pyfunction]
 #[pyo3(signature = (width, height, rmin, rmax, porosity=0.10, seed=1, threads=1))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)] // a Python keyword signature and its tuple
 fn pack<'py>(
     py: Python<'py>,
     width: f64,
@@ -583,6 +517,7 @@ fn pack<'py>(
 #[pyfunction]
 #[pyo3(signature = (width, height, fraction, rmin, rmax, sides_min=4, sides_max=8, centre_dist="uniform",
                     radius_dist="uniform", angle_dist="uniform", max_rejections=200_000, seed=1))]
+#[allow(clippy::too_many_arguments)] // a Python keyword signature, one argument per parameter
 fn place_gravel<'py>(
     py: Python<'py>,
     width: f64,
@@ -661,5 +596,16 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", core::VERSION)?;
     m.add("BOND_GAP_FACTOR", core::bench::BOND_GAP_FACTOR)?;
     m.add("PROPS_KEYS", convert::PROPS_KEYS.to_vec())?;
+    let d = core::Params::default();
+    let defaults = PyDict::new(py);
+    defaults.set_item("thickness", d.thickness)?;
+    defaults.set_item("local_damping", d.local_damping)?;
+    defaults.set_item("gravity", (d.gravity[0], d.gravity[1]))?;
+    defaults.set_item("safety", d.safety)?;
+    defaults.set_item("dt", d.dt)?;
+    defaults.set_item("skin_factor", d.skin_factor)?;
+    defaults.set_item("threads", d.threads)?;
+    defaults.set_item("density_scale", d.density_scale)?;
+    m.add("DEFAULT_PARAMS", defaults)?;
     Ok(())
 }

@@ -1,0 +1,96 @@
+//! Rigid bodies: translation-only polygons (the PDC cutter of SPEC 4 and 7)
+//! whose faces are walls, moved kinematically or by Newton's law under the
+//! rock's contact forces, the weight on bit, the composite impact and, in x,
+//! the drive chain ([`crate::drive`]).
+
+use crate::drive::{Drive, Impact};
+use crate::wall::Wall;
+
+/// How a rigid body moves.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BodyMotion {
+    /// Velocity prescribed (a scratch test at constant depth and speed).
+    Kinematic,
+    /// Newton's law under the rock's contact forces, the impact load and the
+    /// weight on bit; horizontally through the drive chain when one is given.
+    Dynamic,
+}
+
+/// A translation-only rigid body (its orientation is held) whose contact
+/// geometry is a closed polygon of walls: exact faces, with the disks' own
+/// contact law. The rock's contact forces on its walls are summed into the
+/// body's force each step.
+#[derive(Debug, Clone)]
+pub struct Body {
+    /// Indices of the walls that make up the body.
+    pub walls: Vec<usize>,
+    /// Mass (kg).
+    pub mass: f64,
+    /// Velocity (m/s).
+    pub vel: [f64; 2],
+    /// Displacement since the body was added (m).
+    pub disp: [f64; 2],
+    /// Force of the disks on the body in the last step (N).
+    pub contact_force: [f64; 2],
+    /// Motion law.
+    pub motion: BodyMotion,
+    /// Composite impact load and weight on bit (zero for none).
+    pub impact: Impact,
+    /// Horizontal drive chain (dynamic bodies); `None`: free in x.
+    pub drive: Option<Drive>,
+}
+
+impl Body {
+    /// A body at velocity `vel` made of the walls `walls`, with no load and
+    /// no drive.
+    pub fn new(walls: Vec<usize>, mass: f64, vel: [f64; 2], motion: BodyMotion) -> Self {
+        Body {
+            walls,
+            mass,
+            vel,
+            disp: [0.0; 2],
+            contact_force: [0.0; 2],
+            motion,
+            impact: Impact { q_h: 0.0, q_v: 0.0, freq: 0.0, f_wob: 0.0 },
+            drive: None,
+        }
+    }
+
+    /// Advances the body by one step (serial phase): sums the forces of the
+    /// disks on its faces, applies the weight on bit and the impact load,
+    /// integrates (drive chain exactly, the rest by the same central
+    /// differences as the disks) and sets its faces' velocity to the step's
+    /// mean velocity, so that the faces move by exactly the body's
+    /// displacement.
+    pub(crate) fn step(&mut self, walls: &mut [Wall], time: f64, dt: f64) {
+        let mut f = [0.0; 2];
+        for &w in &self.walls {
+            f[0] += walls[w].force[0];
+            f[1] += walls[w].force[1];
+        }
+        self.contact_force = f;
+        let mut d = [self.vel[0] * dt, self.vel[1] * dt];
+        if self.motion == BodyMotion::Dynamic {
+            let (fx_imp, f_down) = self.impact.at(time);
+            self.vel[1] += (f[1] - f_down) / self.mass * dt;
+            d[1] = self.vel[1] * dt;
+            match &mut self.drive {
+                Some(dr) => {
+                    let x0 = dr.x_c();
+                    dr.step(f[0] + fx_imp);
+                    d[0] = dr.x_c() - x0;
+                    self.vel[0] = dr.v_c();
+                }
+                None => {
+                    self.vel[0] += (f[0] + fx_imp) / self.mass * dt;
+                    d[0] = self.vel[0] * dt;
+                }
+            }
+        }
+        self.disp[0] += d[0];
+        self.disp[1] += d[1];
+        for &w in &self.walls {
+            walls[w].vel = [d[0] / dt, d[1] / dt];
+        }
+    }
+}

@@ -1,0 +1,45 @@
+//! The disk–wall kernel. The wall is body `i` of the linear law (no
+//! rotation, no bond) and the disk is `j`: the normal points from the closest
+//! point of the segment to the disk centre. Stiffness `k_n = 2·t·E*` (SPEC:
+//! A = 2Rt, L = R) with the disk's material; friction is the wall's own law
+//! ([`crate::wall::Wall::friction`]).
+
+use super::disk_disk::KernelCtx;
+use super::law::linear_law;
+use super::{Kin, Law};
+use crate::wall::{Wall, WallContact};
+
+/// Computes wall contact `c` against `wall`: history updated, force and
+/// moment on the disk written into `c`.
+#[inline]
+pub(crate) fn wall_kernel(c: &mut WallContact, wall: &Wall, cx: &KernelCtx<'_>) {
+    let (pos, vel, omega) = (cx.pos, cx.vel, cx.omega);
+    let k = c.p as usize;
+    let r = cx.radius[k];
+    let (cp, dist) = wall.closest(pos[k]);
+    let g = dist - r;
+    if g >= 0.0 || dist == 0.0 {
+        c.gref = 0.0;
+        c.fs = 0.0;
+        c.lin_fn = 0.0;
+        c.f = [0.0; 2];
+        c.t = 0.0;
+        return;
+    }
+    let n = [(pos[k][0] - cp[0]) / dist, (pos[k][1] - cp[1]) / dist];
+    let t = [-n[1], n[0]];
+    let aj = r + 0.5 * g;
+    let dv = [vel[k][0] - wall.vel[0], vel[k][1] - wall.vel[1]];
+    let kin = Kin { g, vn: dv[0] * n[0] + dv[1] * n[1], vs: dv[0] * t[0] + dv[1] * t[1] - aj * omega[k] };
+    let m = cx.mat[k];
+    let mut props = *cx.mats.pair(m, m);
+    props.fric = wall.friction(kin.vs);
+    let kn = 2.0 * cx.thick * props.emod;
+    let mc = if cx.inv_mass[k] > 0.0 { 1.0 / cx.inv_mass[k] } else { 0.0 };
+    let der = *cx.mats.pair_derived(m, m);
+    let law = Law { props: &props, der: &der, dt: cx.dt };
+    let (lin_fn, fnt, fst) = linear_law(&law, &mut c.gref, &mut c.fs, &kin, kn, mc, false);
+    c.lin_fn = lin_fn;
+    c.f = [fnt * n[0] + fst * t[0], fnt * n[1] + fst * t[1]];
+    c.t = -aj * fst;
+}

@@ -1,0 +1,160 @@
+//! The boundary group: wall segments, their disk contacts (with history),
+//! and the rigid bodies made of walls; with their sections of the state
+//! format.
+
+use crate::body::{Body, BodyMotion};
+use crate::codec::{corrupt, R, W};
+use crate::contact::friction::Stribeck;
+use crate::drive::{Drive, DriveParams, Impact};
+use crate::error::{Error, Result};
+use crate::wall::{Wall, WallContact};
+
+/// Walls, wall contacts and bodies.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Boundary {
+    /// Wall segments.
+    pub walls: Vec<Wall>,
+    /// Each wall's first end point at the last neighbour rebuild (m).
+    pub wall_ref: Vec<[f64; 2]>,
+    /// Candidate wall contacts, sorted by (particle, wall).
+    pub wcs: Vec<WallContact>,
+    /// Offsets of each particle's wall contacts; derived.
+    pub wc_off: Vec<u32>,
+    /// Rigid bodies (each a closed polygon of walls).
+    pub bodies: Vec<Body>,
+}
+
+impl Boundary {
+    /// No walls, for `n` particles.
+    pub fn new(n: usize) -> Self {
+        Boundary { wc_off: vec![0; n + 1], ..Default::default() }
+    }
+
+    /// Offsets of each particle's wall contacts (sorted by particle).
+    pub fn build_wall_offsets(&mut self, n: usize) {
+        self.wc_off.clear();
+        self.wc_off.resize(n + 1, 0);
+        for c in &self.wcs {
+            self.wc_off[c.p as usize + 1] += 1;
+        }
+        for k in 0..n {
+            self.wc_off[k + 1] += self.wc_off[k];
+        }
+    }
+
+    /// Writes the wall, wall-contact and body sections.
+    pub fn encode(&self, w: &mut W) {
+        w.len(self.walls.len());
+        for (wl, r) in self.walls.iter().zip(&self.wall_ref) {
+            w.v2(wl.a);
+            w.v2(wl.b);
+            w.v2(wl.vel);
+            w.f64(wl.fric);
+            w.v2(wl.force);
+            w.u8(wl.stribeck.is_some() as u8);
+            for x in wl.stribeck.map_or([0.0; 3], |s| s.to_array()) {
+                w.f64(x);
+            }
+            w.v2(*r);
+        }
+        w.len(self.wcs.len());
+        for c in &self.wcs {
+            w.u32(c.p);
+            w.u32(c.w);
+            for x in [c.gref, c.fs, c.lin_fn, c.f[0], c.f[1], c.t] {
+                w.f64(x);
+            }
+        }
+        w.len(self.bodies.len());
+        for b in &self.bodies {
+            w.len(b.walls.len());
+            for &x in &b.walls {
+                w.u64(x as u64);
+            }
+            w.f64(b.mass);
+            w.v2(b.vel);
+            w.v2(b.disp);
+            w.v2(b.contact_force);
+            w.u8(matches!(b.motion, BodyMotion::Dynamic) as u8);
+            for x in [b.impact.q_h, b.impact.q_v, b.impact.freq, b.impact.f_wob] {
+                w.f64(x);
+            }
+            match &b.drive {
+                Some(d) => {
+                    w.u8(1);
+                    let q = d.params;
+                    for x in [q.v_t, q.k_hp, q.c_hp, q.m_eq, q.k_hb, q.c_hb, d.m_pdc, d.dt, d.t] {
+                        w.f64(x);
+                    }
+                    for k in 0..5 {
+                        w.f64(d.z[k]);
+                    }
+                }
+                None => w.u8(0),
+            }
+        }
+    }
+
+    /// Reads what [`Boundary::encode`] wrote, for `n` particles.
+    pub fn decode(r: &mut R<'_>, n: usize) -> Result<Boundary> {
+        let mut bd = Boundary::new(n);
+        let nw = r.len("walls", 97)?;
+        for _ in 0..nw {
+            let a = r.v2("wall")?;
+            let b = r.v2("wall")?;
+            let vel = r.v2("wall")?;
+            let fric = r.f64("wall")?;
+            let force = r.v2("wall")?;
+            let has = r.u8("wall")? == 1;
+            let st = Stribeck::from_array(r.f64s::<3>("wall")?);
+            bd.walls.push(Wall { a, b, vel, fric, force, stribeck: has.then_some(st) });
+            bd.wall_ref.push(r.v2("wall reference")?);
+        }
+        let nc = r.len("wall contacts", 56)?;
+        for _ in 0..nc {
+            let p = r.u32("wall contact")?;
+            let wi = r.u32("wall contact")?;
+            if p as usize >= n || wi as usize >= nw {
+                return Err(corrupt(&format!("wall contact ({p}, {wi}) out of range"), r.at));
+            }
+            let x = r.f64s::<6>("wall contact")?;
+            bd.wcs.push(WallContact { p, w: wi, gref: x[0], fs: x[1], lin_fn: x[2], f: [x[3], x[4]], t: x[5] });
+        }
+        if bd.wcs.windows(2).any(|w| w[0].key() >= w[1].key()) {
+            return Err(Error::input("checkpoint.wall_contacts", "not sorted", "sorted by (particle, wall)"));
+        }
+        let nb = r.len("bodies", 90)?;
+        for _ in 0..nb {
+            let k = r.len("body walls", 8)?;
+            let mut walls = Vec::with_capacity(k);
+            for _ in 0..k {
+                let x = r.u64("body wall")? as usize;
+                if x >= nw {
+                    return Err(corrupt(&format!("body wall {x} out of range"), r.at));
+                }
+                walls.push(x);
+            }
+            let mass = r.f64("body")?;
+            let vel = r.v2("body")?;
+            let disp = r.v2("body")?;
+            let contact_force = r.v2("body")?;
+            let motion = if r.u8("body")? == 1 { BodyMotion::Dynamic } else { BodyMotion::Kinematic };
+            let [q_h, q_v, freq, f_wob] = r.f64s::<4>("impact")?;
+            let impact = Impact { q_h, q_v, freq, f_wob };
+            let drive = if r.u8("drive")? == 1 {
+                let x = r.f64s::<9>("drive")?;
+                let p = DriveParams { v_t: x[0], k_hp: x[1], c_hp: x[2], m_eq: x[3], k_hb: x[4], c_hb: x[5] };
+                let mut d = Drive::new(p, x[6], x[7])?;
+                d.t = x[8];
+                for k in 0..5 {
+                    d.z[k] = r.f64("drive state")?;
+                }
+                Some(d)
+            } else {
+                None
+            };
+            bd.bodies.push(Body { walls, mass, vel, disp, contact_force, motion, impact, drive });
+        }
+        Ok(bd)
+    }
+}

@@ -1,0 +1,50 @@
+//! The clock group: step counter, simulated time, time steps and the
+//! neighbour-list bookkeeping; with its section of the state format.
+
+use crate::codec::{R, W};
+use crate::error::Result;
+
+/// Clocks and neighbour-list bookkeeping.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Clock {
+    /// Verlet skin (m): `skin_factor × smallest radius`.
+    pub skin: f64,
+    /// The neighbour list must be rebuilt before the next step.
+    pub dirty: bool,
+    /// Neighbour-list rebuilds so far.
+    pub rebuilds: u64,
+    /// Steps done.
+    pub step: u64,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Time step in use (s).
+    pub dt: f64,
+    /// Stable time step (s), safety factor included.
+    pub stable_dt: f64,
+}
+
+impl Clock {
+    /// Writes the clock section.
+    pub fn encode(&self, w: &mut W) {
+        w.f64(self.skin);
+        w.u8(self.dirty as u8);
+        w.u64(self.rebuilds);
+        w.u64(self.step);
+        w.f64(self.time);
+        w.f64(self.dt);
+        w.f64(self.stable_dt);
+    }
+
+    /// Reads the clock section.
+    pub fn decode(r: &mut R<'_>) -> Result<Clock> {
+        Ok(Clock {
+            skin: r.f64("skin")?,
+            dirty: r.u8("flags")? == 1,
+            rebuilds: r.u64("rebuilds")?,
+            step: r.u64("step")?,
+            time: r.f64("time")?,
+            dt: r.f64("dt")?,
+            stable_dt: r.f64("stable dt")?,
+        })
+    }
+}

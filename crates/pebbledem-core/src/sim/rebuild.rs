@@ -1,0 +1,168 @@
+//! The neighbour list (candidate pairs within the skin, wall contacts) and
+//! the time step, recomputed at every rebuild.
+
+use super::Simulation;
+use crate::contact::law::{bond_section, linear_kn};
+use crate::contact::{Pair, PairOut, BOND_INTACT};
+use crate::error::{Error, Result};
+use crate::neighbor::candidate_pairs_threads;
+use crate::wall::WallContact;
+
+impl Simulation {
+    /// Rebuilds the neighbour list within the skin.
+    pub(super) fn rebuild(&mut self) -> Result<()> {
+        self.rebuild_with(self.clock.skin)
+    }
+
+    /// Rebuilds candidate pairs within `reach` (≥ skin) and wall contacts,
+    /// keeping history, then recomputes the stable time step.
+    pub(super) fn rebuild_with(&mut self, reach: f64) -> Result<()> {
+        self.clock.rebuilds += 1;
+        self.remove_escaped();
+        let keys = candidate_pairs_threads(
+            &self.particles.pos,
+            &self.particles.radius,
+            reach.max(self.clock.skin),
+            self.params.threads,
+        );
+        // Merge: keep history of surviving pairs, and bonded pairs even if far.
+        let old = std::mem::take(&mut self.contacts.pairs);
+        let mut merged = Vec::with_capacity(keys.len() + 16);
+        let (mut a, mut b) = (0, 0);
+        while a < old.len() || b < keys.len() {
+            let ko = old.get(a).map_or(u64::MAX, |p| p.key());
+            let kn = keys.get(b).copied().unwrap_or(u64::MAX);
+            if ko == kn {
+                merged.push(old[a]);
+                a += 1;
+                b += 1;
+            } else if ko < kn {
+                if old[a].bond == BOND_INTACT {
+                    merged.push(old[a]);
+                }
+                a += 1;
+            } else {
+                merged.push(Pair::new((kn >> 32) as u32, (kn & 0xffff_ffff) as u32));
+                b += 1;
+            }
+        }
+        self.contacts.pairs = merged;
+        self.contacts.out.clear();
+        self.contacts.out.resize(self.contacts.pairs.len(), PairOut::default());
+        self.contacts.build_adjacency(self.particles.len());
+        // Wall contacts, sorted by (particle, wall).
+        let old_w = std::mem::take(&mut self.boundary.wcs);
+        let mut wk = Vec::new();
+        for (k, &p) in self.particles.pos.iter().enumerate() {
+            for (w, wall) in self.boundary.walls.iter().enumerate() {
+                let (_, d) = wall.closest(p);
+                if d < self.particles.radius[k] + reach.max(self.clock.skin) {
+                    wk.push(((k as u64) << 32) | w as u64);
+                }
+            }
+        }
+        let mut wcs = Vec::with_capacity(wk.len());
+        let mut a = 0;
+        for key in wk {
+            while a < old_w.len() && old_w[a].key() < key {
+                a += 1;
+            }
+            if a < old_w.len() && old_w[a].key() == key {
+                wcs.push(old_w[a]);
+            } else {
+                wcs.push(WallContact::new((key >> 32) as u32, (key & 0xffff_ffff) as u32));
+            }
+        }
+        self.boundary.wcs = wcs;
+        self.boundary.build_wall_offsets(self.particles.len());
+        self.particles.pos_ref.copy_from_slice(&self.particles.pos);
+        for (r, w) in self.boundary.wall_ref.iter_mut().zip(&self.boundary.walls) {
+            *r = w.a;
+        }
+        self.clock.dirty = false;
+        self.clock.stable_dt = self.critical_dt() * self.params.safety;
+        match self.params.dt {
+            Some(dt) if dt > self.clock.stable_dt => Err(Error::UnstableTimeStep { dt, stable: self.clock.stable_dt }),
+            Some(dt) => {
+                self.clock.dt = dt;
+                self.sync_drives();
+                Ok(())
+            }
+            None => {
+                self.clock.dt = self.clock.stable_dt;
+                self.sync_drives();
+                Ok(())
+            }
+        }
+    }
+
+    fn sync_drives(&mut self) {
+        let dt = self.clock.dt;
+        for b in &mut self.boundary.bodies {
+            if let Some(d) = &mut b.drive {
+                if d.dt != dt {
+                    d.rebuild(dt);
+                }
+            }
+        }
+    }
+
+    /// Critical time step without the safety factor: the minimum over free
+    /// particles of `sqrt(m/Σk_tran)` and `sqrt(I/Σk_rot)`, summing the
+    /// stiffnesses of all candidate pairs and wall contacts (bonds included).
+    /// A particle with no candidates counts one contact with its own kind.
+    pub fn critical_dt(&self) -> f64 {
+        let n = self.particles.pos.len();
+        let t = self.params.thickness;
+        let mut kt = vec![0.0f64; n];
+        let mut kr = vec![0.0f64; n];
+        for p in &self.contacts.pairs {
+            let (i, j) = (p.i as usize, p.j as usize);
+            let props = self.mats.pair(self.particles.mat[i], self.particles.mat[j]);
+            let (ri, rj) = (self.particles.radius[i], self.particles.radius[j]);
+            let kn = linear_kn(props, ri, rj, t, 1.0 / (ri + rj));
+            let ks = kn / props.kratio;
+            let (mut ktr, mut ksh, mut krot) = (kn, ks, 0.0);
+            if p.bond == BOND_INTACT {
+                let (_, area, inertia) = bond_section(props, ri, rj, t);
+                let kbn = props.pb_emod / (ri + rj);
+                ktr += kbn * area;
+                ksh += kbn / props.pb_kratio * area;
+                krot += kbn * inertia;
+            }
+            let ktran = ktr.max(ksh);
+            kt[i] += ktran;
+            kt[j] += ktran;
+            kr[i] += ksh * ri * ri + krot;
+            kr[j] += ksh * rj * rj + krot;
+        }
+        for c in &self.boundary.wcs {
+            let k = c.p as usize;
+            let props = self.mats.pair(self.particles.mat[k], self.particles.mat[k]);
+            let kn = 2.0 * t * props.emod;
+            kt[k] += kn;
+            kr[k] += kn / props.kratio * self.particles.radius[k] * self.particles.radius[k];
+        }
+        let mut best = f64::INFINITY;
+        for k in 0..n {
+            if self.particles.fixed[k] {
+                continue;
+            }
+            let (mut a, mut b) = (kt[k], kr[k]);
+            if a == 0.0 {
+                let props = self.mats.pair(self.particles.mat[k], self.particles.mat[k]);
+                a = t * props.emod;
+                b = a / props.kratio * self.particles.radius[k] * self.particles.radius[k];
+            }
+            let m = 1.0 / self.particles.inv_mass[k];
+            let i = 1.0 / self.particles.inv_inertia[k];
+            best = best.min((m / a).sqrt()).min((i / b).sqrt());
+        }
+        if best.is_finite() {
+            best
+        } else {
+            // Every particle fixed: any step is stable; use the stiffest estimate.
+            1.0
+        }
+    }
+}

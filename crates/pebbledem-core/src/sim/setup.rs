@@ -1,0 +1,427 @@
+//! Building a run: walls, rigid bodies and their loads, particle flags and
+//! loads, materials, bonds, time step and threads. Every setter validates its
+//! input before it changes anything.
+
+use super::params::check_threads;
+use super::{dist, Simulation};
+use crate::body::{Body, BodyMotion};
+use crate::contact::friction::Stribeck;
+use crate::contact::{Pair, BOND_INTACT};
+use crate::drive::{Drive, DriveParams, Impact};
+use crate::error::{check_finite, check_non_negative, check_positive, check_range, Error, Result};
+use crate::material::MaterialTable;
+use crate::wall::Wall;
+
+impl Simulation {
+    // ------------------------------------------------------------------
+
+    /// Adds a wall segment; returns its index.
+    pub fn add_wall(&mut self, a: [f64; 2], b: [f64; 2], vel: [f64; 2], fric: f64) -> Result<usize> {
+        let k = self.boundary.walls.len();
+        for (name, v) in
+            [("a[0]", a[0]), ("a[1]", a[1]), ("b[0]", b[0]), ("b[1]", b[1]), ("vel[0]", vel[0]), ("vel[1]", vel[1])]
+        {
+            check_finite(format!("walls[{k}].{name}"), v)?;
+        }
+        check_non_negative(format!("walls[{k}].fric"), fric)?;
+        let w = Wall { a, b, vel, fric, force: [0.0; 2], stribeck: None };
+        if !(w.length() > 0.0) {
+            return Err(Error::input(
+                format!("walls[{k}].length"),
+                w.length(),
+                "a segment of non-zero length (a != b)",
+            ));
+        }
+        if self.boundary.walls.len() >= 255 {
+            return Err(Error::input("walls", self.boundary.walls.len() + 1, "at most 255 walls"));
+        }
+        self.boundary.walls.push(w);
+        self.boundary.wall_ref.push(a);
+        self.clock.dirty = true;
+        Ok(k)
+    }
+
+    /// Adds a translation-only rigid body whose faces are the closed polygon
+    /// `vertices` (m, counter-clockwise), each face a wall with friction
+    /// `fric` (or a Stribeck law, [`Simulation::set_body_stribeck`]); returns its index.
+    pub fn add_body(
+        &mut self,
+        vertices: &[[f64; 2]],
+        mass: f64,
+        vel: [f64; 2],
+        fric: f64,
+        motion: BodyMotion,
+    ) -> Result<usize> {
+        if vertices.len() < 3 {
+            return Err(Error::input("body.vertices", vertices.len(), "at least 3 vertices (a closed polygon)"));
+        }
+        check_positive("body.mass", mass)?;
+        let first = self.boundary.walls.len();
+        let n = vertices.len();
+        let mut added = Vec::new();
+        for k in 0..n {
+            match self.add_wall(vertices[k], vertices[(k + 1) % n], vel, fric) {
+                Ok(w) => added.push(w),
+                Err(e) => {
+                    self.boundary.walls.truncate(first);
+                    self.boundary.wall_ref.truncate(first);
+                    return Err(e);
+                }
+            }
+        }
+        self.boundary.bodies.push(Body::new(added, mass, vel, motion));
+        Ok(self.boundary.bodies.len() - 1)
+    }
+
+    /// Sets the impact load and weight on bit of body `b`.
+    pub fn set_body_impact(&mut self, b: usize, impact: Impact) -> Result<()> {
+        self.check_body(b)?;
+        check_non_negative("impact.q_h", impact.q_h)?;
+        check_non_negative("impact.q_v", impact.q_v)?;
+        check_non_negative("impact.freq", impact.freq)?;
+        check_finite("impact.f_wob", impact.f_wob)?;
+        if impact.freq > 0.0 && impact.freq * self.clock.dt > 0.05 {
+            return Err(Error::input(
+                "impact.freq",
+                impact.freq,
+                format!(
+                    "at most {:.4e} Hz: the time step {:.3e} s must resolve it with 20 steps a period",
+                    0.05 / self.clock.dt,
+                    self.clock.dt
+                ),
+            ));
+        }
+        self.boundary.bodies[b].impact = impact;
+        Ok(())
+    }
+
+    /// Attaches the horizontal drive chain to body `b`; the chain pulls the
+    /// body's own mass.
+    pub fn set_body_drive(&mut self, b: usize, params: DriveParams) -> Result<()> {
+        self.check_body(b)?;
+        let mut d = Drive::new(params, self.boundary.bodies[b].mass, self.clock.dt)?;
+        d.z[3] = self.boundary.bodies[b].vel[0];
+        d.z[1] = self.boundary.bodies[b].vel[0];
+        self.boundary.bodies[b].drive = Some(d);
+        Ok(())
+    }
+
+    /// Sets the Stribeck friction law of every face of body `b`.
+    pub fn set_body_stribeck(&mut self, b: usize, law: Stribeck) -> Result<()> {
+        self.check_body(b)?;
+        check_non_negative("stribeck.mu_s", law.mu_s)?;
+        check_non_negative("stribeck.mu_d", law.mu_d)?;
+        check_positive("stribeck.v_r", law.v_r)?;
+        for &w in &self.boundary.bodies[b].walls {
+            self.boundary.walls[w].stribeck = Some(law);
+        }
+        Ok(())
+    }
+
+    /// Sets the velocity of body `b` (kinematic bodies keep it).
+    pub fn set_body_velocity(&mut self, b: usize, vel: [f64; 2]) -> Result<()> {
+        self.check_body(b)?;
+        check_finite("vel[0]", vel[0])?;
+        check_finite("vel[1]", vel[1])?;
+        self.boundary.bodies[b].vel = vel;
+        for &w in &self.boundary.bodies[b].walls {
+            self.boundary.walls[w].vel = vel;
+        }
+        Ok(())
+    }
+
+    /// Removes every wall (e.g. the packing vessel).
+    pub fn clear_walls(&mut self) {
+        self.boundary.bodies.clear();
+        self.boundary.walls.clear();
+        self.boundary.wall_ref.clear();
+        self.boundary.wcs.clear();
+        self.clock.dirty = true;
+    }
+
+    /// Sets the velocity of wall `w` (m/s).
+    pub fn set_wall_velocity(&mut self, w: usize, vel: [f64; 2]) -> Result<()> {
+        if w >= self.boundary.walls.len() {
+            return Err(Error::input("wall", w, format!("a wall index < {}", self.boundary.walls.len())));
+        }
+        check_finite("vel[0]", vel[0])?;
+        check_finite("vel[1]", vel[1])?;
+        self.boundary.walls[w].vel = vel;
+        Ok(())
+    }
+
+    /// Fixes (all degrees of freedom held at their current velocity, zero by
+    /// default) or frees particle `k`.
+    pub fn set_fixed(&mut self, k: usize, fixed: bool) -> Result<()> {
+        self.check_index("fixed", k)?;
+        self.particles.fixed[k] = fixed;
+        self.update_masses();
+        Ok(())
+    }
+
+    /// Fixes or frees every particle of `indices`; all are checked first.
+    pub fn set_fixed_many(&mut self, indices: &[usize], fixed: bool) -> Result<()> {
+        for (k, &i) in indices.iter().enumerate() {
+            self.check_index(&format!("indices[{k}]"), i)?;
+        }
+        for &i in indices {
+            self.particles.fixed[i] = fixed;
+        }
+        self.update_masses();
+        Ok(())
+    }
+
+    /// Sets the applied forces (N) and moments (N·m) of all particles; every
+    /// value is checked before any is set.
+    pub fn set_external_loads(&mut self, f: &[[f64; 2]], m: &[f64]) -> Result<()> {
+        let n = self.particles.len();
+        if f.len() != n || m.len() != n {
+            return Err(Error::input(
+                "forces/moments",
+                format!("lengths {}/{}", f.len(), m.len()),
+                format!("length {n}"),
+            ));
+        }
+        for k in 0..n {
+            check_finite(format!("forces[{k}][0]"), f[k][0])?;
+            check_finite(format!("forces[{k}][1]"), f[k][1])?;
+            check_finite(format!("moments[{k}]"), m[k])?;
+        }
+        self.particles.ext_force.copy_from_slice(f);
+        self.particles.ext_moment.copy_from_slice(m);
+        Ok(())
+    }
+
+    /// Sets the material id of every particle; all are checked first.
+    pub fn set_material_ids(&mut self, ids: &[u8]) -> Result<()> {
+        let n = self.particles.len();
+        if ids.len() != n {
+            return Err(Error::input("material_ids", format!("length {}", ids.len()), format!("length {n}")));
+        }
+        for (k, &m) in ids.iter().enumerate() {
+            if m as usize >= self.mats.len() {
+                return Err(Error::input(format!("material_ids[{k}]"), m, format!("an id < {}", self.mats.len())));
+            }
+        }
+        self.particles.mat.copy_from_slice(ids);
+        self.update_masses();
+        self.clock.dirty = true;
+        Ok(())
+    }
+
+    /// Sets velocities (m/s) and angular velocities (rad/s) of all particles.
+    pub fn set_velocities(&mut self, vel: &[[f64; 2]], omega: &[f64]) -> Result<()> {
+        let n = self.particles.pos.len();
+        if vel.len() != n || omega.len() != n {
+            return Err(Error::input(
+                "velocities",
+                format!("lengths {}/{}", vel.len(), omega.len()),
+                format!("length {n}"),
+            ));
+        }
+        for k in 0..n {
+            check_finite(format!("velocities[{k}][0]"), vel[k][0])?;
+            check_finite(format!("velocities[{k}][1]"), vel[k][1])?;
+            check_finite(format!("angular_velocities[{k}]"), omega[k])?;
+        }
+        self.particles.vel.copy_from_slice(vel);
+        self.particles.omega.copy_from_slice(omega);
+        Ok(())
+    }
+
+    /// Sets the applied (external) force (N) and moment (N·m) on particle `k`.
+    pub fn set_external_load(&mut self, k: usize, f: [f64; 2], m: f64) -> Result<()> {
+        self.check_index("external_load", k)?;
+        check_finite("force[0]", f[0])?;
+        check_finite("force[1]", f[1])?;
+        check_finite("moment", m)?;
+        self.particles.ext_force[k] = f;
+        self.particles.ext_moment[k] = m;
+        Ok(())
+    }
+
+    /// Replaces positions (m), e.g. after a geometric relaxation.
+    pub fn set_positions(&mut self, pos: &[[f64; 2]]) -> Result<()> {
+        if pos.len() != self.particles.pos.len() {
+            return Err(Error::input(
+                "positions",
+                format!("length {}", pos.len()),
+                format!("length {}", self.particles.pos.len()),
+            ));
+        }
+        for (k, p) in pos.iter().enumerate() {
+            check_finite(format!("positions[{k}][0]"), p[0])?;
+            check_finite(format!("positions[{k}][1]"), p[1])?;
+        }
+        self.particles.pos.copy_from_slice(pos);
+        self.clock.dirty = true;
+        Ok(())
+    }
+
+    /// Replaces radii (m), e.g. for radius expansion; masses follow.
+    pub fn set_radii(&mut self, radius: &[f64]) -> Result<()> {
+        if radius.len() != self.particles.pos.len() {
+            return Err(Error::input(
+                "radii",
+                format!("length {}", radius.len()),
+                format!("length {}", self.particles.pos.len()),
+            ));
+        }
+        for (k, &r) in radius.iter().enumerate() {
+            check_positive(format!("radii[{k}]"), r)?;
+        }
+        self.particles.radius.copy_from_slice(radius);
+        self.update_masses();
+        self.clock.dirty = true;
+        Ok(())
+    }
+
+    /// Replaces the material table (same number of materials or more).
+    pub fn set_materials(&mut self, mats: MaterialTable) -> Result<()> {
+        if let Some(&m) = self.particles.mat.iter().max() {
+            if m as usize >= mats.len() {
+                return Err(Error::input(
+                    "materials",
+                    mats.len(),
+                    format!("at least {} materials (ids in use)", m as usize + 1),
+                ));
+            }
+        }
+        self.mats = mats;
+        self.update_masses();
+        self.clock.dirty = true;
+        Ok(())
+    }
+
+    /// Sets the material id of particle `k`.
+    pub fn set_material(&mut self, k: usize, m: u8) -> Result<()> {
+        self.check_index("material", k)?;
+        if m as usize >= self.mats.len() {
+            return Err(Error::input("material_id", m, format!("an id < {}", self.mats.len())));
+        }
+        self.particles.mat[k] = m;
+        self.update_masses();
+        self.clock.dirty = true;
+        Ok(())
+    }
+
+    /// Changes the local damping coefficient α ∈ [0, 0.99].
+    pub fn set_local_damping(&mut self, alpha: f64) -> Result<()> {
+        check_range("local_damping", alpha, 0.0, 0.99)?;
+        self.params.local_damping = alpha;
+        Ok(())
+    }
+
+    /// Changes the number of worker threads (results do not depend on it).
+    pub fn set_threads(&mut self, threads: usize) -> Result<()> {
+        check_threads(threads)?;
+        self.params.threads = threads;
+        Ok(())
+    }
+
+    /// Sets or clears the user time step (s); refused when above the stable one.
+    pub fn set_dt(&mut self, dt: Option<f64>) -> Result<()> {
+        if let Some(d) = dt {
+            check_positive("dt", d)?;
+        }
+        let old = self.params.dt;
+        self.params.dt = dt;
+        if let Err(e) = self.rebuild() {
+            self.params.dt = old;
+            self.rebuild()?;
+            return Err(e);
+        }
+        Ok(())
+    }
+
+    /// Installs parallel bonds on every pair whose gap is at most `gap` (m)
+    /// and that is not bonded yet; returns how many were installed.
+    pub fn install_bonds(&mut self, gap: f64) -> Result<usize> {
+        check_non_negative("gap", gap)?;
+        if gap > self.clock.skin {
+            self.rebuild_with(gap)?;
+        } else {
+            self.rebuild()?;
+        }
+        let mut count = 0;
+        for p in &mut self.contacts.pairs {
+            let (i, j) = (p.i as usize, p.j as usize);
+            let g = dist(self.particles.pos[i], self.particles.pos[j])
+                - self.particles.radius[i]
+                - self.particles.radius[j];
+            if g <= gap
+                && p.bond != BOND_INTACT
+                && self.mats.pair(self.particles.mat[i], self.particles.mat[j]).pb_emod > 0.0
+            {
+                *p = Pair { gref: p.gref, fs: p.fs, ..Pair::new(p.i, p.j) };
+                p.bond = BOND_INTACT;
+                count += 1;
+            }
+        }
+        self.rebuild()?;
+        Ok(count)
+    }
+
+    /// Bonds the given pairs explicitly; each must be closer than `R_i + R_j`
+    /// plus the skin. Returns how many new bonds were installed.
+    pub fn bond_pairs(&mut self, pairs: &[(usize, usize)]) -> Result<usize> {
+        for (k, &(a, b)) in pairs.iter().enumerate() {
+            self.check_index(&format!("pairs[{k}][0]"), a)?;
+            self.check_index(&format!("pairs[{k}][1]"), b)?;
+            if a == b {
+                return Err(Error::input(format!("pairs[{k}]"), format!("({a}, {b})"), "two different particles"));
+            }
+        }
+        self.rebuild()?;
+        let mut keys: Vec<u64> = pairs.iter().map(|&(a, b)| ((a.min(b) as u64) << 32) | a.max(b) as u64).collect();
+        keys.sort_unstable();
+        keys.dedup();
+        let mut count = 0;
+        for key in keys {
+            let Ok(k) = self.contacts.pairs.binary_search_by_key(&key, |p| p.key()) else {
+                let (a, b) = ((key >> 32) as usize, (key & 0xffff_ffff) as usize);
+                return Err(Error::input(
+                    "pairs",
+                    format!("({a}, {b})"),
+                    "pairs within R_a + R_b + skin of each other (bond only near neighbours)",
+                ));
+            };
+            let p = &mut self.contacts.pairs[k];
+            if p.bond != BOND_INTACT {
+                *p = Pair { gref: p.gref, fs: p.fs, ..Pair::new(p.i, p.j) };
+                p.bond = BOND_INTACT;
+                count += 1;
+            }
+        }
+        self.rebuild()?;
+        Ok(count)
+    }
+
+    /// Resets contact forces so the current overlaps carry no force (the
+    /// packing's genesis state): `gref = min(g, 0)`, shear forces zeroed,
+    /// bond forces zeroed.
+    pub fn reset_contact_forces(&mut self) {
+        for p in &mut self.contacts.pairs {
+            let (i, j) = (p.i as usize, p.j as usize);
+            let g = dist(self.particles.pos[i], self.particles.pos[j])
+                - self.particles.radius[i]
+                - self.particles.radius[j];
+            p.gref = g.min(0.0);
+            p.fs = 0.0;
+            p.bond_fn = 0.0;
+            p.bond_fs = 0.0;
+            p.bond_m = 0.0;
+        }
+        for c in &mut self.boundary.wcs {
+            let (_, d) = self.boundary.walls[c.w as usize].closest(self.particles.pos[c.p as usize]);
+            c.gref = (d - self.particles.radius[c.p as usize]).min(0.0);
+            c.fs = 0.0;
+        }
+    }
+
+    /// Zeroes all velocities and angular velocities.
+    pub fn zero_velocities(&mut self) {
+        self.particles.vel.iter_mut().for_each(|v| *v = [0.0; 2]);
+        self.particles.omega.iter_mut().for_each(|w| *w = 0.0);
+    }
+}
