@@ -18,7 +18,7 @@ import json
 import statistics
 import tempfile
 
-from pebbledem.cli import QUICK
+from pebbledem.cutting import QUICK
 from pebbledem.cutting import CASES, CutConfig, run_cut
 
 #: Summary figures compared by the mass-scaling check.

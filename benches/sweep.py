@@ -16,7 +16,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from pebbledem.cli import QUICK
+from pebbledem.cutting import QUICK
 from pebbledem.sweep import executor_for, run_sweep, validate_sweep
 
 

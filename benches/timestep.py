@@ -24,7 +24,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
-from pebbledem.cli import QUICK
+from pebbledem.cutting import QUICK
 from pebbledem.cutting import CutConfig
 from pebbledem.sample import SampleConfig, make_sample
 

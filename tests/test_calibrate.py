@@ -8,6 +8,7 @@ import pebbledem as pd
 from pebbledem.calibrate import TARGETS, Targets, calibrate, load_targets
 
 
+@pytest.mark.slow
 def test_calibration_moves_towards_the_target_and_writes_its_files(tmp_path):
     t = Targets("tiny-calibrated", 30e6, 7e9, 0.2, "sandstone")
     r = calibrate(t, tmp_path, trial_width=0.015, full_width=0.015, max_trials=3, full_iterations=0, progress=False)

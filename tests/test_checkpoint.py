@@ -40,6 +40,7 @@ def _ucs_cmd(out, *extra):
             "--out", str(out), "--quiet", *extra]
 
 
+@pytest.mark.slow
 def test_sigterm_writes_a_checkpoint_and_resume_finishes_identically(tmp_path):
     ref = subprocess.run(_ucs_cmd(tmp_path / "ref"), capture_output=True, text=True, timeout=600)
     assert ref.returncode == 0, ref.stderr

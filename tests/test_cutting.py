@@ -64,7 +64,8 @@ def test_small_cut_end_to_end(tmp_path):
               "stripped_gravels", "simulated_time_s", "steps", "wall_seconds", "mass_scaling", "escaped_particles",
               "neighbour_rebuilds"):
         assert k in s, k
-    assert s["neighbour_rebuilds"] > 0 and s["escaped_particles"] >= 0
+    # (escape itself is provoked and counted in test_engine's domain test)
+    assert s["neighbour_rebuilds"] > 0 and s["escaped_particles"] < s["particles"]
     assert s["cut_length_m"] >= 0.012
     assert s["cracks_tensile"] + s["cracks_shear"] > 0
     assert 0.2 < s["vcx_mean"] < 3.0  # pulled along at about v_t = 1 m/s
@@ -79,6 +80,7 @@ def test_kinematic_scratch_moves_at_constant_speed(tmp_path):
     assert s["mean_force_x_n"] > 0  # the rock resists the scratch
 
 
+@pytest.mark.slow
 def test_cli_cut_quick_flags(tmp_path):
     r = subprocess.run(
         [sys.executable, "-m", "pebbledem.cli", "cut", "--q-h", "0.4", "--q-v", "0.2", "--freq", "200", "--cut-length", "0.01",
@@ -90,6 +92,7 @@ def test_cli_cut_quick_flags(tmp_path):
     assert d["q_h"] == 0.4 and d["q_v"] == 0.2 and d["freq_hz"] == 200.0
 
 
+@pytest.mark.slow
 def test_cases_on_several_rocks_use_the_seed_means(tmp_path):
     from pebbledem.cutting import TABLE_KEYS, run_cases
 

@@ -1,6 +1,7 @@
 """Fuzz every file the project reads: truncated, corrupted or hostile inputs
 give an InputError (a clear message), never another exception or a hang.
-Each test reports how many malformed inputs it tried (`-s` shows them)."""
+Each test counts what the reader refused and what it accepted (`-s` shows
+them): a reader that refused nothing, or accepted junk as a valid file, fails."""
 
 import os
 import random
@@ -37,17 +38,26 @@ def mutations(data: bytes, n: int):
 
 
 def fuzz(tmp_path, name: str, valid: bytes, reader, n: int) -> int:
-    tried = 0
+    """Feeds ``n`` mutations of ``valid`` to ``reader``; returns how many it
+    refused with an InputError (any other exception fails the test). The
+    accepted ones passed whatever checks ``reader`` itself makes."""
+    refused = 0
     p = tmp_path / name
     for bad in mutations(valid, n):
         p.write_bytes(bad)
         try:
             reader(p)
         except pd.InputError:
-            pass
-        tried += 1
-    print(f"{name}: {tried} malformed inputs")
-    return tried
+            refused += 1
+    print(f"{name}: {n} malformed inputs, {refused} refused, {n - refused} accepted")
+    return refused
+
+
+def mostly_refused(refused: int, n: int) -> bool:
+    """At least the random-junk quarter of the mutations must be refused (a
+    few junk strings can be valid, e.g. an empty TOML), and not all inputs
+    may be accepted."""
+    return n // 5 <= refused <= n
 
 
 MATERIAL = b'[m]\nbase = "sandstone"\nemod_gpa = 3.0\npb_ten_mpa = 8.0\npb_fa_deg = 30\n'
@@ -57,7 +67,7 @@ CSV = b"DEPT (m),WOB (kN),ROP (m/h)\n1000,100,2\n1001,110,2.5\n1002,90,1.5\n"
 
 
 def test_material_toml(tmp_path):
-    assert fuzz(tmp_path, "m.toml", MATERIAL, load_toml, 400) == 400
+    assert mostly_refused(fuzz(tmp_path, "m.toml", MATERIAL, load_toml, 400), 400)
 
 
 def test_case_and_sweep_toml(tmp_path):
@@ -66,17 +76,17 @@ def test_case_and_sweep_toml(tmp_path):
         d = load_case(str(p))
         from pebbledem.cutting import CutConfig
 
-        CutConfig(**{k: v for k, v in d.items() if k != "name"}).validate()
+        CutConfig.from_dict(d).validate()
 
-    assert fuzz(tmp_path, "c.toml", CASE, case, 300) == 300
-    assert fuzz(tmp_path, "s.toml", SWEEP, load_sweep, 300) == 300
+    assert mostly_refused(fuzz(tmp_path, "c.toml", CASE, case, 300), 300)
+    assert mostly_refused(fuzz(tmp_path, "s.toml", SWEEP, load_sweep, 300), 300)
 
 
 def test_calibration_target_toml(tmp_path):
     from pebbledem.calibrate import load_targets
 
     good = b'[target]\nname = "x"\nucs_mpa = 50\nyoungs_modulus_gpa = 10\npoisson_ratio = 0.25\n'
-    assert fuzz(tmp_path, "t.toml", good, lambda p: load_targets(str(p)), 200) == 200
+    assert mostly_refused(fuzz(tmp_path, "t.toml", good, lambda p: load_targets(str(p)), 200), 200)
 
 
 def test_csv_and_las_logs(tmp_path):
@@ -87,7 +97,7 @@ def test_csv_and_las_logs(tmp_path):
         rows = fd.reduce_sections(log, [fd.Section("a", float(log.depth.min()), float(log.depth.max()) + 1e-3)])
         assert all(np.isfinite(v) for v in rows[0].values() if isinstance(v, float) and v != float("inf"))
 
-    assert fuzz(tmp_path, "log.csv", CSV, csv_reader, 400) == 400
+    assert mostly_refused(fuzz(tmp_path, "log.csv", CSV, csv_reader, 400), 400)
     las = lasio.LASFile()
     las.append_curve("DEPT", np.arange(1000.0, 1010.0), unit="m")
     las.append_curve("WOB", np.linspace(90, 110, 10), unit="kN")
@@ -95,7 +105,7 @@ def test_csv_and_las_logs(tmp_path):
     src = tmp_path / "src.las"
     with open(src, "w") as fh:
         las.write(fh)
-    assert fuzz(tmp_path, "log.las", src.read_bytes(), fd.read_las, 300) == 300
+    assert mostly_refused(fuzz(tmp_path, "log.las", src.read_bytes(), fd.read_las, 300), 300)
 
 
 def test_sample_hdf5(tmp_path):
@@ -109,10 +119,10 @@ def test_sample_hdf5(tmp_path):
         np.testing.assert_array_equal(t.radii, s.radii)
         np.testing.assert_array_equal(t.bonds, s.bonds)
 
-    assert fuzz(tmp_path, "s.h5", (tmp_path / "good.h5").read_bytes(), reader, 200) == 200
+    assert mostly_refused(fuzz(tmp_path, "s.h5", (tmp_path / "good.h5").read_bytes(), reader, 200), 200)
 
 
 def test_checkpoint_hdf5(tmp_path):
     sim = pd.Simulation(np.array([[0.0, 0.0], [1e-3, 0.0]]), np.array([5e-4, 5e-4]), np.array([0, 0]), [pd.preset("sandstone")])
     write_checkpoint(tmp_path / "good.h5", sim.to_state_bytes(), {"kind": "ucs"}, {"stress": np.zeros(3)})
-    assert fuzz(tmp_path, "ck.h5", (tmp_path / "good.h5").read_bytes(), read_checkpoint, 120) == 120
+    assert mostly_refused(fuzz(tmp_path, "ck.h5", (tmp_path / "good.h5").read_bytes(), read_checkpoint, 120), 120)

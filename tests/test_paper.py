@@ -2,7 +2,8 @@
 
 import json
 
-from pebbledem.paper import _verdicts, run_paper
+from pebbledem.paper import run_paper
+from pebbledem.paper.claims import verdicts as _verdicts
 
 
 def test_field_stage_report_and_reuse(tmp_path):
@@ -30,3 +31,18 @@ def test_verdicts_follow_the_numbers():
     assert v["E rises about linearly with gravel content (+87.86% at 40%)"] == "reproduced"
     assert v["peak strength dips then rises (+12.41% at 40%)"] == "not"
     assert v["T-4 has the least stick-slip"] == "not"
+
+
+def test_field_verdict_is_computed_from_the_reductions():
+    from pebbledem import field as fd
+
+    rows = fd.reference_table()
+    good = {"field": {"reductions": [fd.reductions(rows, "composite-impactor", "conventional")]}}
+    v = {x["claim"]: x for x in _verdicts(good)}
+    claim = "field: mean WOB −57.13%, σ(WOB) −57.29%, ROP +98.31%"
+    assert v[claim]["verdict"] == "reproduced"
+    # The same claim on numbers that miss the paper's: not reproduced.
+    off = dict(good["field"]["reductions"][0]) | {"wob_std_pct": -40.0}
+    assert {x["claim"]: x for x in _verdicts({"field": {"reductions": [off]}})}[claim]["verdict"] == "partly"
+    wrong = dict(off) | {"rop_mean_pct": -10.0}
+    assert {x["claim"]: x for x in _verdicts({"field": {"reductions": [wrong]}})}[claim]["verdict"] == "not"

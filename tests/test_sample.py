@@ -36,11 +36,19 @@ def test_paper_core_has_about_8750_disks_and_reaches_gravel_content():
 
 
 def test_same_seed_same_sample_bit_for_bit_on_1_and_2_threads():
-    a = make_sample(SampleConfig(gravel=0.3, **(SMALL | {"threads": 1})))
-    b = make_sample(SampleConfig(gravel=0.3, **SMALL))
+    # Large enough that the engine really runs two threads (it keeps one below
+    # MIN_PARTICLES_PER_THREAD disks a thread), in the packing and after it.
+    two = SMALL | {"width": 0.03, "height": 0.03}
+    a = make_sample(SampleConfig(gravel=0.3, **(two | {"threads": 1})))
+    b = make_sample(SampleConfig(gravel=0.3, **two))
+    assert len(a.radii) >= 2 * pd._core.MIN_PARTICLES_PER_THREAD
     for k in ("positions", "radii", "material_ids", "bonds", "polygons"):
         np.testing.assert_array_equal(getattr(a, k), getattr(b, k))
-    c = make_sample(SampleConfig(gravel=0.3, **(SMALL | {"seed": 4})))
+    sa, sb = a.to_simulation(threads=1), b.to_simulation(threads=2)
+    sa.run(200)
+    sb.run(200)
+    assert sa.state_checksum() == sb.state_checksum()
+    c = make_sample(SampleConfig(gravel=0.3, **(two | {"seed": 4})))
     assert not np.array_equal(a.positions[:10], c.positions[:10])
 
 

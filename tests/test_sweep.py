@@ -79,6 +79,7 @@ def test_bad_sweep_files_fail_before_any_case(tmp_path, text, needle):
         load_sweep(sweep_file(tmp_path, text))
 
 
+@pytest.mark.slow
 def test_unreachable_scheduler_is_an_error(tmp_path):
     p = sweep_file(tmp_path, GOOD)
     r = subprocess.run([sys.executable, "-m", "pebbledem.cli", "sweep", str(p), "--out", str(tmp_path / "o"),

@@ -10,7 +10,8 @@ import pytest
 
 import pebbledem as pd
 from pebbledem.sample import SampleConfig, make_sample
-from pebbledem.ucs import UcsConfig, _secant, fragments, run_ucs
+from pebbledem.ucs import UcsConfig, fragments, run_ucs
+from pebbledem.ucs.metrics import secant as _secant
 
 SMALL = dict(width=0.02, height=0.04, seed=2, threads=2)
 
@@ -93,16 +94,10 @@ def test_study_records_cases_and_skips_them(tmp_path):
     assert s2["table"] == s["table"] and s2["wall_seconds"] < s["wall_seconds"]
 
 
-def test_cli_mirrors_the_default_platen_velocity():
-    from pebbledem import cli, study, ucs
-
-    assert cli.DEFAULT_PLATEN_VELOCITY == ucs.DEFAULT_PLATEN_VELOCITY == ucs.UcsConfig().platen_velocity
-    assert study.StudyConfig().platen_velocity == ucs.DEFAULT_PLATEN_VELOCITY
-
-
 def test_gravel_density_scale_gives_the_matrix_time_step():
     from pebbledem.sample import GRAVEL, MATRIX
-    from pebbledem.ucs import _ucs_simulation, dt_matching_density_scale
+    from pebbledem.ucs import dt_matching_density_scale
+    from pebbledem.ucs.run import _ucs_simulation
 
     plain = make_sample(SampleConfig(**SMALL))
     pebbled = make_sample(SampleConfig(gravel=0.4, **SMALL))
@@ -128,6 +123,7 @@ def test_gravel_density_scale_out_of_range_is_refused():
         run_ucs(UcsConfig(**SMALL, gravel_density_scale=0.5), progress=False)
 
 
+@pytest.mark.slow
 def test_an_elastic_transient_does_not_end_the_test():
     # Regression: these gravel parameters (a calibration trial of session 2) made
     # the 25 x 50 mm core's stress dip early in the loading, before any bond had

@@ -8,6 +8,11 @@ import numpy.typing as npt
 __version__: str
 BOND_GAP_FACTOR: float
 PROPS_KEYS: list[str]
+#: Particles per thread below which the engine uses fewer threads.
+MIN_PARTICLES_PER_THREAD: int
+#: The run-parameter defaults (``Params::default`` in Rust): thickness,
+#: local_damping, gravity, safety, dt, skin_factor, threads, density_scale.
+DEFAULT_PARAMS: dict[str, object]
 
 class PebbledemError(Exception):
     """Base class of every pebbledem error."""
@@ -32,19 +37,31 @@ class Simulation:
         material_ids: I64,
         materials: list[dict[str, float | str]],
         *,
-        thickness: float = 1.0,
-        local_damping: float = 0.7,
-        gravity: tuple[float, float] = (0.0, 0.0),
-        safety: float = 0.8,
+        thickness: float | None = None,
+        local_damping: float | None = None,
+        gravity: tuple[float, float] | None = None,
+        safety: float | None = None,
         dt: float | None = None,
-        threads: int = 1,
-        density_scale: float = 1.0,
-        skin_factor: float = 0.4,
-    ) -> None: ...
+        threads: int | None = None,
+        density_scale: float | None = None,
+        skin_factor: float | None = None,
+    ) -> None:
+        """A keyword left out (None) takes its value from DEFAULT_PARAMS; dt=None picks the step."""
     def set_pair(self, a: int, b: int, params: dict[str, float]) -> None: ...
     def pair_params(self, a: int, b: int) -> dict[str, float]: ...
     def add_wall(self, a: tuple[float, float], b: tuple[float, float], velocity: tuple[float, float] = ..., friction: float = ...) -> int: ...
     def clear_walls(self) -> None: ...
+    def add_body(self, vertices: F64, mass: float, velocity: tuple[float, float] = ..., friction: float = ..., dynamic: bool = ...) -> int:
+        """A translation-only rigid polygon body ((K, 2) m, counter-clockwise); returns its index."""
+    def set_body_impact(self, body: int, *, f_wob: float, q_h: float, q_v: float, freq: float) -> None: ...
+    def set_body_drive(self, body: int, *, v_t: float, k_hp: float, c_hp: float, m_eq: float, k_hb: float, c_hb: float) -> None: ...
+    def set_body_stribeck(self, body: int, *, mu_s: float, mu_d: float, v_r: float) -> None: ...
+    def set_body_velocity(self, body: int, velocity: tuple[float, float]) -> None: ...
+    def body_state(self, body: int) -> dict[str, object]:
+        """velocity, displacement, contact_force, mass; with a drive x_p, x_m, v_m, x_c, v_c, thrust (SI)."""
+    def to_state_bytes(self) -> bytes: ...
+    @staticmethod
+    def from_state_bytes(data: bytes) -> "Simulation": ...
     def set_wall_velocity(self, wall: int, velocity: tuple[float, float]) -> None: ...
     def wall_forces(self) -> F64:
         """(W, 2) force on each wall in the last step (N)."""
@@ -115,3 +132,20 @@ class Simulation:
 
 def bench(particles: int, steps: int, threads: int = 1, seed: int = 1) -> dict[str, object]: ...
 def pack(width: float, height: float, rmin: float, rmax: float, porosity: float = 0.1, seed: int = 1, threads: int = 1) -> tuple[F64, F64, dict[str, float]]: ...
+def place_gravel(
+    width: float,
+    height: float,
+    fraction: float,
+    rmin: float,
+    rmax: float,
+    sides_min: int = 4,
+    sides_max: int = 8,
+    centre_dist: str = "uniform",
+    radius_dist: str = "uniform",
+    angle_dist: str = "uniform",
+    max_rejections: int = 200_000,
+    seed: int = 1,
+) -> F64:
+    """(P, 5) polygons: centre x, centre y, circumradius (m), sides, angle of the first vertex (rad)."""
+def containing_polygon(positions: F64, polygons: F64) -> I64:
+    """Index of the polygon containing each position, -1 for none."""

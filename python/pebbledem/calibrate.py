@@ -34,7 +34,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ._core import InputError
-from .io import read_toml, write_json
+from .config import read_toml
+from .io import write_json
 from .materials import Material, dump_toml, resolve
 from .sample import SampleConfig, make_sample
 from .ucs import DEFAULT_PLATEN_VELOCITY, UcsConfig, run_ucs
@@ -55,6 +56,10 @@ class Targets:
     poisson_ratio: float
     start: str  #: preset or FILE.toml[:NAME] to start from
 
+    def table(self) -> dict[str, float]:
+        """The targets as a dict of summary keys (SI)."""
+        return {"ucs_pa": self.ucs_pa, "youngs_modulus_pa": self.youngs_modulus_pa, "poisson_ratio": self.poisson_ratio}
+
     def validate(self) -> None:
         for k in ("ucs_pa", "youngs_modulus_pa"):
             v = getattr(self, k)
@@ -64,7 +69,7 @@ class Targets:
             raise InputError(f"invalid target `poisson_ratio` = {self.poisson_ratio}: a number in (0, 0.5)")
 
 
-#: Paper Table 1 (lab values).
+#: Paper Table 1 (lab values): the one copy of it in the package.
 TARGETS = {
     "sandstone": Targets("sandstone-calibrated", 33.10e6, 8.25e9, 0.33, "sandstone"),
     "gravel": Targets("gravel-calibrated", 203.45e6, 70.47e9, 0.177, "gravel"),

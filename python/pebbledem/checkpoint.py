@@ -3,10 +3,12 @@ state (partial time series, counters), in one HDF5 file written atomically
 (temporary file and rename), so a crash or ``kill -9`` during a write leaves the
 previous checkpoint intact.
 
-Signals: :class:`Interrupts` turns SIGINT and SIGTERM into a flag that the run
-loops check between chunks; they then write a final checkpoint and a partial
-summary, and raise :class:`Interrupted` (the CLI exits non-zero and says how to
-resume).
+The one run loop of long jobs is :class:`RunLoop`: the UCS test and the cut
+step their simulation in chunks and call :meth:`RunLoop.tick` after each; it
+writes a checkpoint when one is due, and on SIGINT/SIGTERM (turned into a flag
+by :class:`Interrupts`) writes a final checkpoint and a partial summary and
+raises :class:`Interrupted`, whose ``exit_code`` (128 + the signal number) the
+CLI returns.
 """
 
 from __future__ import annotations
@@ -21,15 +23,30 @@ import numpy as np
 
 from . import _core
 from ._core import InputError, PebbledemError
-from .io import SEAL_SIZE, atomic_path, open_sealed, seal
+from .io import SEAL_SIZE, atomic_path, open_sealed, seal, write_json
 
-__all__ = ["FORMAT_VERSION", "write_checkpoint", "read_checkpoint", "Interrupts", "Interrupted", "Checkpointer"]
+__all__ = ["FORMAT_VERSION", "write_checkpoint", "read_checkpoint", "Interrupts", "Interrupted", "Checkpointer", "RunLoop"]
 
 FORMAT_VERSION = 1
 
 
 class Interrupted(PebbledemError):
-    """A run stopped on SIGINT/SIGTERM after writing its checkpoint."""
+    """A run stopped on a signal after writing its checkpoint (if it keeps one).
+
+    ``signum`` is the signal, ``step`` the last step done, ``checkpoint`` the
+    file written (or None); ``exit_code`` is the shell's convention, 128 +
+    signal number (130 for Ctrl-C, 143 for SIGTERM)."""
+
+    def __init__(self, signum: int, step: int, checkpoint: Path | None = None) -> None:
+        self.signum = int(signum)
+        self.step = int(step)
+        self.checkpoint = checkpoint
+        hint = f"; checkpoint {checkpoint} written: rerun the same command with --resume to continue" if checkpoint else ""
+        super().__init__(f"interrupted by signal {self.signum} at step {self.step}{hint}")
+
+    @property
+    def exit_code(self) -> int:
+        return 128 + self.signum
 
 
 def write_checkpoint(path: str | Path, state: bytes, meta: dict, series: dict[str, np.ndarray]) -> None:
@@ -114,3 +131,78 @@ class Checkpointer:
         self._last_t = time.perf_counter()
         self._last_step = step
         self.written += 1
+
+
+class RunLoop:
+    """Checkpoint cadence, SIGINT/SIGTERM, partial summary and resume of one
+    chunked run of kind ``kind`` with inputs ``config`` (a dict; a checkpoint
+    of another kind or with other inputs is refused on resume).
+
+    Use as a context manager around the stepping loop::
+
+        loop = RunLoop("cut", cfg.to_dict(), checkpoint=ck, resume=resume, out=out)
+        if resume:
+            core_sim, meta, series = loop.load()
+        with loop:
+            while ...:
+                sim.run(chunk)
+                loop.tick(done, sim, meta, series=lambda: {...}, partial=lambda: {...})
+    """
+
+    def __init__(self, kind: str, config: dict, *, checkpoint: str | Path | None = None, every_steps: int = 0,
+                 every_seconds: float = 60.0, resume: bool = False, out: str | Path | None = None) -> None:
+        if resume and checkpoint is None:
+            raise InputError("--resume needs a checkpoint path")
+        self.kind = kind
+        self.config = config
+        self.resume = bool(resume)
+        self.out = Path(out) if out is not None else None
+        self.ckpt = Checkpointer(checkpoint, every_steps, every_seconds)
+        self._irq = Interrupts()
+
+    def load(self) -> tuple[_core.Simulation, dict, dict[str, np.ndarray]]:
+        """(core simulation, loop meta, series) of the checkpoint to resume."""
+        core_sim, meta, series = read_checkpoint(self.ckpt.path)
+        if meta.get("kind") != self.kind or meta.get("config") != self.config:
+            raise InputError(f"checkpoint {self.ckpt.path} belongs to another run (kind or inputs differ)")
+        return core_sim, meta, series
+
+    def __enter__(self) -> "RunLoop":
+        self._irq.__enter__()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._irq.__exit__(*exc)
+
+    @property
+    def written(self) -> int:
+        """Checkpoints written so far."""
+        return self.ckpt.written
+
+    @property
+    def seconds(self) -> float:
+        """Wall seconds spent writing checkpoints."""
+        return self.ckpt.seconds
+
+    def tick(self, done: int, sim, meta: dict, *, series, partial, before_stop=None) -> None:
+        """After a chunk ending at step ``done``: a checkpoint of ``sim``,
+        ``meta`` and ``series()`` when one is due; on a caught signal also the
+        final checkpoint, ``partial()`` merged into OUT/partial_summary.json,
+        ``before_stop()`` (e.g. closing a progress bar), then
+        :class:`Interrupted`."""
+        caught = self._irq.caught
+        if caught is None and not self.ckpt.due(done):
+            return
+        if self.ckpt.path is not None:
+            data = series()
+            self.ckpt.write(done, sim.to_state_bytes(), meta, data)
+        if caught is None:
+            return
+        if before_stop is not None:
+            before_stop()
+        if self.out is not None:
+            write_json(self.out / "partial_summary.json", {
+                "partial": True, "steps": done, "simulated_time_s": sim.time, **partial(),
+                "checkpoint": str(self.ckpt.path) if self.ckpt.path else None, "signal": caught,
+            })
+        raise Interrupted(caught, done, self.ckpt.path)

@@ -12,9 +12,10 @@ import sys
 from pathlib import Path
 
 from ._core import InputError, PebbledemError, __version__
-
-#: Mirrors :data:`pebbledem.ucs.DEFAULT_PLATEN_VELOCITY` (m/s) without importing the UCS module at start-up.
-DEFAULT_PLATEN_VELOCITY = 0.025
+from .cutting.config import QUICK, CutConfig
+from .sample import SampleConfig
+from .study import StudyConfig
+from .ucs.config import UcsConfig
 
 __all__ = ["main"]
 
@@ -32,7 +33,7 @@ def _cmd_bench(a: argparse.Namespace) -> dict:
 
 
 def _cmd_sample(a: argparse.Namespace) -> dict:
-    from .sample import SampleConfig, make_sample, plot_sample
+    from .sample import make_sample, plot_sample
 
     cfg = SampleConfig(
         width=a.width, height=a.height, rmin=a.rmin, rmax=a.rmax, porosity=a.porosity, gravel=a.gravel,
@@ -48,7 +49,7 @@ def _cmd_sample(a: argparse.Namespace) -> dict:
 
 
 def _cmd_panel(a: argparse.Namespace) -> dict:
-    from .sample import SampleConfig, make_sample, plot_panel
+    from .sample import make_sample, plot_panel
 
     samples = [make_sample(SampleConfig(gravel=g / 100, seed=a.seed, threads=a.threads)) for g in a.contents]
     plot_panel(samples, a.out)
@@ -56,7 +57,7 @@ def _cmd_panel(a: argparse.Namespace) -> dict:
 
 
 def _cmd_ucs(a: argparse.Namespace) -> dict:
-    from .ucs import UcsConfig, run_ucs
+    from .ucs import run_ucs
 
     cfg = UcsConfig(
         material=a.material, gravel=a.gravel, sample=a.sample, width=a.width, height=a.height, seed=a.seed,
@@ -129,7 +130,7 @@ def _cmd_compare(a: argparse.Namespace) -> dict:
 
 
 def _cmd_study(a: argparse.Namespace) -> dict:
-    from .study import StudyConfig, run_study
+    from .study import run_study
 
     cfg = StudyConfig(
         contents=[c / 100 for c in a.contents], seeds=a.seeds, width=a.width, height=a.height,
@@ -139,13 +140,8 @@ def _cmd_study(a: argparse.Namespace) -> dict:
     return {"out": a.out, "table": s["table"], "trends": s["trends"], "failed": s["failed"], "wall_seconds": s["wall_seconds"]}
 
 
-QUICK = {"rock_width": 0.06, "rock_height": 0.02, "cut_length": 0.03}
-
-
 def _cmd_cut(a: argparse.Namespace) -> dict:
-    import dataclasses
-
-    from .cutting import CutConfig, load_case, run_cut
+    from .cutting import load_case, run_cut
 
     fields: dict = {}
     if a.case:
@@ -162,8 +158,7 @@ def _cmd_cut(a: argparse.Namespace) -> dict:
         fields["kinematic"] = True
     if "name" not in fields:
         fields["name"] = f"q_h={fields.get('q_h', 0)} q_v={fields.get('q_v', 0)}"
-    known = {f.name for f in dataclasses.fields(CutConfig)}
-    cfg = CutConfig(**{k: v for k, v in fields.items() if k in known})
+    cfg = CutConfig.from_dict(fields, "cut options")
     ck = a.checkpoint or (str(Path(a.out) / "checkpoint.h5") if (a.resume or a.checkpoint_every_s or a.checkpoint_every_steps) else None)
     return run_cut(cfg, out=a.out, progress=not a.quiet, checkpoint=ck, checkpoint_every_steps=a.checkpoint_every_steps,
                    checkpoint_every_seconds=a.checkpoint_every_s or 0.0, resume=a.resume) | {"out": a.out}
@@ -213,6 +208,18 @@ def _cmd_paper(a: argparse.Namespace) -> dict:
             "verdicts": [{k: v[k] for k in ("claim", "verdict")} for v in s["verdicts"]]}
 
 
+def _h(cfg, key: str, unit: str = "", what: str = "") -> str:
+    """Help text ending in the default, read off the config dataclass (the one definition)."""
+    v = cfg.default(key)
+    head = ", ".join(x for x in (what, unit) if x)
+    return f"{head} (default {v})" if head else f"default {v}"
+
+
+def _quick_help() -> str:
+    mm = {k: round(1e3 * v) for k, v in QUICK.items()}
+    return f"{mm['rock_width']} x {mm['rock_height']} mm rock, {mm['cut_length']} mm of cut (under 2 minutes)"
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="pebbledem", description="Open, fast 2D bonded-particle DEM for rock cutting.")
     p.add_argument("--version", action="version", version=f"pebbledem {__version__}")
@@ -235,39 +242,39 @@ def _parser() -> argparse.ArgumentParser:
     d.set_defaults(func=_cmd_demo)
 
     s = sub.add_parser("sample", help="make a pebbled-sandstone sample (HDF5, optional PNG)")
-    s.add_argument("--width", type=float, default=0.05, help="m (default 0.05)")
-    s.add_argument("--height", type=float, default=0.1, help="m (default 0.1)")
-    s.add_argument("--rmin", type=float, default=0.3e-3, help="smallest disk radius, m")
-    s.add_argument("--rmax", type=float, default=0.5e-3, help="largest disk radius, m")
-    s.add_argument("--porosity", type=float, default=0.10)
-    s.add_argument("--gravel", type=float, default=0.0, help="gravel content P_g as a fraction (0.4 = 40%%)")
-    s.add_argument("--gravel-rmin", type=float, default=1.5e-3, help="smallest polygon circumradius, m")
-    s.add_argument("--gravel-rmax", type=float, default=5.0e-3, help="largest polygon circumradius, m")
-    s.add_argument("--sides", type=int, nargs=2, default=[4, 8], metavar=("MIN", "MAX"))
-    s.add_argument("--matrix", default="sandstone", help="preset or FILE.toml[:NAME]")
-    s.add_argument("--gravel-material", default="gravel", help="preset or FILE.toml[:NAME]")
-    s.add_argument("--interface", default="interface", help="preset or FILE.toml[:NAME]")
-    s.add_argument("--thickness", type=float, default=1.0, help="out-of-plane thickness t, m")
-    s.add_argument("--seed", type=int, default=1)
-    s.add_argument("--threads", type=int, default=2)
+    s.add_argument("--width", type=float, default=SampleConfig.default("width"), help=_h(SampleConfig, "width", "m"))
+    s.add_argument("--height", type=float, default=SampleConfig.default("height"), help=_h(SampleConfig, "height", "m"))
+    s.add_argument("--rmin", type=float, default=SampleConfig.default("rmin"), help=_h(SampleConfig, "rmin", "m", "smallest disk radius"))
+    s.add_argument("--rmax", type=float, default=SampleConfig.default("rmax"), help=_h(SampleConfig, "rmax", "m", "largest disk radius"))
+    s.add_argument("--porosity", type=float, default=SampleConfig.default("porosity"), help=_h(SampleConfig, "porosity"))
+    s.add_argument("--gravel", type=float, default=SampleConfig.default("gravel"), help=_h(SampleConfig, "gravel", "", "gravel content P_g as a fraction (0.4 = 40%%)"))
+    s.add_argument("--gravel-rmin", type=float, default=SampleConfig.default("gravel_rmin"), help=_h(SampleConfig, "gravel_rmin", "m", "smallest polygon circumradius"))
+    s.add_argument("--gravel-rmax", type=float, default=SampleConfig.default("gravel_rmax"), help=_h(SampleConfig, "gravel_rmax", "m", "largest polygon circumradius"))
+    s.add_argument("--sides", type=int, nargs=2, default=[SampleConfig.default("sides_min"), SampleConfig.default("sides_max")], metavar=("MIN", "MAX"))
+    s.add_argument("--matrix", default=SampleConfig.default("matrix"), help=_h(SampleConfig, "matrix", "", "preset or FILE.toml[:NAME]"))
+    s.add_argument("--gravel-material", default=SampleConfig.default("gravel_material"), help=_h(SampleConfig, "gravel_material", "", "preset or FILE.toml[:NAME]"))
+    s.add_argument("--interface", default=SampleConfig.default("interface"), help=_h(SampleConfig, "interface", "", "preset or FILE.toml[:NAME]"))
+    s.add_argument("--thickness", type=float, default=SampleConfig.default("thickness"), help=_h(SampleConfig, "thickness", "m", "out-of-plane thickness t"))
+    s.add_argument("--seed", type=int, default=SampleConfig.default("seed"))
+    s.add_argument("--threads", type=int, default=SampleConfig.default("threads"))
     s.add_argument("--out", default="sample.h5")
     s.add_argument("--png", default=None)
     s.add_argument("--quiet", action="store_true")
     s.set_defaults(func=_cmd_sample)
 
     u = sub.add_parser("ucs", help="uniaxial compression test (summary.json, curve.csv, ucs.h5, figures, VTK)")
-    u.add_argument("--material", default="sandstone", help="matrix material: sandstone|gravel|FILE.toml[:NAME]")
-    u.add_argument("--gravel", type=float, default=0.0, help="gravel content of the generated sample (fraction)")
+    u.add_argument("--material", default=UcsConfig.default("material"), help=_h(UcsConfig, "material", "", "matrix material: sandstone|gravel|FILE.toml[:NAME]"))
+    u.add_argument("--gravel", type=float, default=UcsConfig.default("gravel"), help=_h(UcsConfig, "gravel", "", "gravel content of the generated sample (fraction)"))
     u.add_argument("--sample", default=None, help="a saved sample (HDF5) instead of a generated one")
-    u.add_argument("--width", type=float, default=0.05)
-    u.add_argument("--height", type=float, default=0.1)
-    u.add_argument("--seed", type=int, default=1)
-    u.add_argument("--threads", type=int, default=2)
-    u.add_argument("--platen-velocity", type=float, default=DEFAULT_PLATEN_VELOCITY, help=f"m/s, each platen (default {DEFAULT_PLATEN_VELOCITY})")
-    u.add_argument("--gravel-density-scale", type=float, default=1.0,
-                   help="density factor of the gravel only (explicit mass scaling, 1-100; default 1)")
-    u.add_argument("--stop-fraction", type=float, default=0.8, help="stop when stress < this fraction of the peak")
-    u.add_argument("--vtk-every", type=int, default=0, help="steps between VTK frames (0: first and last)")
+    u.add_argument("--width", type=float, default=UcsConfig.default("width"), help=_h(UcsConfig, "width", "m"))
+    u.add_argument("--height", type=float, default=UcsConfig.default("height"), help=_h(UcsConfig, "height", "m"))
+    u.add_argument("--seed", type=int, default=UcsConfig.default("seed"))
+    u.add_argument("--threads", type=int, default=UcsConfig.default("threads"))
+    u.add_argument("--platen-velocity", type=float, default=UcsConfig.default("platen_velocity"), help=_h(UcsConfig, "platen_velocity", "m/s", "each platen"))
+    u.add_argument("--gravel-density-scale", type=float, default=UcsConfig.default("gravel_density_scale"),
+                   help=_h(UcsConfig, "gravel_density_scale", "", "density factor of the gravel only (explicit mass scaling, 1-100)"))
+    u.add_argument("--stop-fraction", type=float, default=UcsConfig.default("stop_fraction"), help=_h(UcsConfig, "stop_fraction", "", "stop when stress < this fraction of the peak"))
+    u.add_argument("--vtk-every", type=int, default=UcsConfig.default("vtk_every"), help=_h(UcsConfig, "vtk_every", "", "steps between VTK frames (0: first and last)"))
     u.add_argument("--out", required=True)
     u.add_argument("--checkpoint", default=None, help="checkpoint file (default OUT/checkpoint.h5 when checkpointing)")
     u.add_argument("--checkpoint-every-s", type=float, default=None, help="wall seconds between checkpoints (e.g. 60)")
@@ -306,12 +313,12 @@ def _parser() -> argparse.ArgumentParser:
     cp.set_defaults(func=_cmd_compare)
 
     st = sub.add_parser("study", help="gravel-content study: UCS from 0 to 45%% gravel, several seeds (Fig. 8, 9)")
-    st.add_argument("--contents", type=float, nargs="+", default=[5 * k for k in range(10)], help="percent")
-    st.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
-    st.add_argument("--width", type=float, default=0.05)
-    st.add_argument("--height", type=float, default=0.1)
-    st.add_argument("--platen-velocity", type=float, default=DEFAULT_PLATEN_VELOCITY, help=f"m/s, each platen (default {DEFAULT_PLATEN_VELOCITY})")
-    st.add_argument("--workers", type=int, default=2, help="parallel processes (1 thread each)")
+    st.add_argument("--contents", type=float, nargs="+", default=[round(100 * c, 6) for c in StudyConfig.default("contents")], help="percent")
+    st.add_argument("--seeds", type=int, nargs="+", default=StudyConfig.default("seeds"))
+    st.add_argument("--width", type=float, default=StudyConfig.default("width"), help=_h(StudyConfig, "width", "m"))
+    st.add_argument("--height", type=float, default=StudyConfig.default("height"), help=_h(StudyConfig, "height", "m"))
+    st.add_argument("--platen-velocity", type=float, default=StudyConfig.default("platen_velocity"), help=_h(StudyConfig, "platen_velocity", "m/s", "each platen"))
+    st.add_argument("--workers", type=int, default=StudyConfig.default("workers"), help=_h(StudyConfig, "workers", "", "parallel processes (1 thread each)"))
     st.add_argument("--no-gravel-dt-match", action="store_true",
                     help="keep the gravel's density (default: raise it so gravel disks have the matrix's time step)")
     st.add_argument("--out", required=True)
@@ -320,16 +327,16 @@ def _parser() -> argparse.ArgumentParser:
 
     ct = sub.add_parser("cut", help="PDC cutting under a spring-mass drive and composite impact (paper Fig. 13-16)")
     ct.add_argument("--case", default=None, help="T-1|T-2|T-3|T-4 or FILE.toml of CutConfig fields")
-    ct.add_argument("--quick", action="store_true", help="60 x 20 mm rock, 30 mm of cut (under 2 minutes)")
+    ct.add_argument("--quick", action="store_true", help=_quick_help())
     ct.add_argument("--q-h", type=float, default=None, help="horizontal impact amplitude coefficient (0.4 = 40%%)")
     ct.add_argument("--q-v", type=float, default=None, help="vertical impact amplitude coefficient")
-    ct.add_argument("--freq", type=float, default=None, help="impact frequency, Hz (default 200)")
-    ct.add_argument("--wob", type=float, default=None, help="weight on bit, N (default 2000)")
-    ct.add_argument("--cut-length", type=float, default=None, help="m (default 0.16)")
-    ct.add_argument("--depth-of-cut", type=float, default=None, help="initial depth of cut, m (default 0.001)")
-    ct.add_argument("--thickness", type=float, default=None, help="out-of-plane thickness t, m (default 1)")
-    ct.add_argument("--mass-scaling", type=float, default=None, help="rock density factor (default 1: none)")
-    ct.add_argument("--gravel", type=float, default=None, help="gravel content of the rock (default 0.4)")
+    ct.add_argument("--freq", type=float, default=None, help=_h(CutConfig, "freq", "Hz", "impact frequency"))
+    ct.add_argument("--wob", type=float, default=None, help=_h(CutConfig, "f_wob", "N", "weight on bit"))
+    ct.add_argument("--cut-length", type=float, default=None, help=_h(CutConfig, "cut_length", "m"))
+    ct.add_argument("--depth-of-cut", type=float, default=None, help=_h(CutConfig, "depth_of_cut", "m", "initial depth of cut"))
+    ct.add_argument("--thickness", type=float, default=None, help=_h(CutConfig, "thickness", "m", "out-of-plane thickness t"))
+    ct.add_argument("--mass-scaling", type=float, default=None, help=_h(CutConfig, "mass_scaling", "", "rock density factor (1: none)"))
+    ct.add_argument("--gravel", type=float, default=None, help=_h(CutConfig, "gravel", "", "gravel content of the rock"))
     ct.add_argument("--kinematic", action="store_true", help="scratch test: constant speed v_t and depth")
     ct.add_argument("--seed", type=int, default=None)
     ct.add_argument("--threads", type=int, default=None)
@@ -397,7 +404,7 @@ def main(argv: list[str] | None = None) -> int:
         result = args.func(args)
     except Interrupted as e:
         print(f"pebbledem {args.command}: {e}", file=sys.stderr)
-        return 130 if "signal 2" in str(e) else 143
+        return e.exit_code
     except PebbledemError as e:
         print(f"pebbledem {args.command}: error: {e}", file=sys.stderr)
         return 2

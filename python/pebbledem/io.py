@@ -186,17 +186,3 @@ def open_sealed(path: str | Path, what: str, missing: str = ""):
         raise InputError(f"{what} {path} is not a readable HDF5 file: {e}") from None
 
 
-def read_toml(path: str | Path, what: str) -> dict:
-    """Parses a TOML file; a missing, undecodable or invalid file is an
-    InputError naming ``what`` and the path (one place for every TOML reader)."""
-    import tomllib
-
-    from ._core import InputError
-
-    path = Path(path)
-    try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(f"{what} {path} does not exist") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
-        raise InputError(f"{what} {path} is not valid TOML: {e}") from None

@@ -29,9 +29,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ._core import InputError
-from .io import read_toml
+from .config import read_toml
 
-__all__ = ["Material", "PRESETS", "preset", "load_toml", "dump_toml", "resolve"]
+__all__ = ["Material", "PRESETS", "preset", "preferred", "load_toml", "dump_toml", "resolve"]
 
 
 @dataclass(frozen=True)
@@ -110,6 +110,12 @@ _TOML_KEYS = {
     "pb_rmul": ("pb_rmul", 1.0),
     "pb_mcf": ("pb_mcf", 1.0),
 }
+
+
+def preferred(name: str) -> str:
+    """``NAME-calibrated`` when that preset ships with the package, else
+    ``NAME``: the default material of the cutting and gravel studies."""
+    return f"{name}-calibrated" if f"{name}-calibrated" in PRESETS else name
 
 
 def preset(name: str) -> Material:

@@ -32,6 +32,7 @@ from . import _core
 from ._core import InputError
 from .engine import Simulation
 from .io import SEAL_SIZE, atomic_path, open_sealed, seal
+from .config import Config
 from .materials import Material, resolve
 
 __all__ = ["SampleConfig", "Sample", "make_sample", "load_sample", "plot_sample", "plot_panel"]
@@ -40,7 +41,7 @@ MATRIX, GRAVEL = 0, 1
 
 
 @dataclass
-class SampleConfig:
+class SampleConfig(Config):
     """Inputs of a sample (SI: metres). Defaults: the paper's 50 × 100 mm UCS core."""
 
     width: float = 0.05
@@ -67,6 +68,7 @@ class SampleConfig:
 
     def validate(self) -> None:
         """Cheap checks, before any work; the core checks the rest up front too."""
+        self.check_types("sample config")
         for name in ("width", "height", "rmin", "rmax", "thickness", "gravel_rmin", "gravel_rmax"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):

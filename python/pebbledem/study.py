@@ -24,29 +24,25 @@ import numpy as np
 from ._core import InputError
 from .io import atomic_path, write_json
 from .progress import Progress
-from .ucs import DEFAULT_PLATEN_VELOCITY
+from .config import Config
+from .materials import preferred
+from .ucs.config import DEFAULT_PLATEN_VELOCITY
 
 __all__ = ["StudyConfig", "run_study", "PAPER_TRENDS"]
 
 PAPER_TRENDS = {"E_change_pct_at_40": 87.86, "peak_change_pct_at_40": 12.41}
 
 
-def _preferred(name: str) -> str:
-    from .cutting import _preferred as pref
-
-    return pref(name)
-
-
 @dataclass
-class StudyConfig:
+class StudyConfig(Config):
     """Inputs of the gravel study (SI)."""
 
     contents: list[float] = field(default_factory=lambda: [round(0.05 * k, 2) for k in range(10)])
     seeds: list[int] = field(default_factory=lambda: [1, 2, 3])
     width: float = 0.05
     height: float = 0.10
-    material: str = field(default_factory=lambda: _preferred("sandstone"))  #: calibrated preset when shipped
-    gravel_material: str = field(default_factory=lambda: _preferred("gravel"))
+    material: str = field(default_factory=lambda: preferred("sandstone"))  #: calibrated preset when shipped
+    gravel_material: str = field(default_factory=lambda: preferred("gravel"))
     platen_velocity: float = DEFAULT_PLATEN_VELOCITY
     #: Raise the gravel's density so its disks have the matrix's stable time
     #: step (explicit mass scaling of the stiff inclusions; see
@@ -56,6 +52,7 @@ class StudyConfig:
     retries: int = 1  #: a failed case is retried on a rerun at most this often
 
     def validate(self) -> None:
+        self.check_types("study config")
         if not self.contents or any(not (0 <= c <= 0.6) for c in self.contents):
             raise InputError(f"invalid input `contents` = {self.contents}: fractions in [0, 0.6]")
         if not self.seeds:
@@ -67,7 +64,8 @@ class StudyConfig:
 def _case(args: tuple) -> dict:
     """One UCS test, in a worker process (1 thread each)."""
     from .sample import GRAVEL, MATRIX, SampleConfig, make_sample
-    from .ucs import UcsConfig, dt_matching_density_scale, run_ucs
+    from .scaling import dt_matching_density_scale
+    from .ucs import UcsConfig, run_ucs
 
     cfg_d, content, seed, out = args
     cfg = StudyConfig(**cfg_d)

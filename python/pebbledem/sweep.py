@@ -22,7 +22,6 @@ maps of stick–slip severity and MSE over q_h × q_v.
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import itertools
 import json
@@ -34,7 +33,8 @@ from pathlib import Path
 import numpy as np
 
 from ._core import InputError
-from .io import atomic_path, read_toml, write_csv, write_json
+from .config import read_toml
+from .io import atomic_path, write_csv, write_json
 from .progress import Progress
 
 __all__ = ["load_sweep", "expand", "run_cases_on", "run_sweep", "executor_for", "optimise", "OBJECTIVES"]
@@ -45,13 +45,13 @@ RESULT_KEYS = ["stick_slip_severity", "stick_fraction_cutter", "vcx_std", "vcy_s
 
 def _fields(kind: str) -> set[str]:
     if kind == "cut":
-        from .cutting import CutConfig
+        from .cutting.config import CutConfig
 
-        return {f.name for f in dataclasses.fields(CutConfig)}
+        return set(CutConfig.keys())
     if kind == "ucs":
-        from .ucs import UcsConfig
+        from .ucs.config import UcsConfig
 
-        return {f.name for f in dataclasses.fields(UcsConfig)}
+        return set(UcsConfig.keys())
     raise InputError(f"sweep `kind` = {kind!r}: \"cut\" or \"ucs\"")
 
 
@@ -114,12 +114,12 @@ def expand(kind: str, base: dict, grid: dict) -> list[dict]:
 
 def _config(kind: str, params: dict):
     if kind == "cut":
-        from .cutting import CutConfig
+        from .cutting.config import CutConfig
 
-        return CutConfig(**({"threads": 1} | params))
-    from .ucs import UcsConfig
+        return CutConfig.from_dict({"threads": 1} | params, "sweep case")
+    from .ucs.config import UcsConfig
 
-    return UcsConfig(**({"threads": 1} | params))
+    return UcsConfig.from_dict({"threads": 1} | params, "sweep case")
 
 
 def run_case(case: dict) -> dict:

@@ -596,6 +596,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", core::VERSION)?;
     m.add("BOND_GAP_FACTOR", core::bench::BOND_GAP_FACTOR)?;
     m.add("PROPS_KEYS", convert::PROPS_KEYS.to_vec())?;
+    m.add("MIN_PARTICLES_PER_THREAD", core::sim::MIN_PARTICLES_PER_THREAD)?;
     let d = core::Params::default();
     let defaults = PyDict::new(py);
     defaults.set_item("thickness", d.thickness)?;

@@ -37,6 +37,7 @@ mod setup;
 mod step;
 
 pub use params::Params;
+pub use step::MIN_PARTICLES_PER_THREAD;
 
 pub(crate) use boundary::Boundary;
 pub(crate) use clock::Clock;

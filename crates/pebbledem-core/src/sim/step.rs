@@ -13,7 +13,7 @@ use crate::error::{Error, Result};
 use crate::team::{chunk, Shared, SpinBarrier};
 
 /// Particle count below which extra threads are not worth their barriers.
-pub(crate) const MIN_PARTICLES_PER_THREAD: usize = 512;
+pub const MIN_PARTICLES_PER_THREAD: usize = 512;
 
 /// sign with sign(0) = 0 (SPEC 3: a particle at rest gets no damping force).
 /// Branch-free: velocity signs are random and a branch would mispredict.

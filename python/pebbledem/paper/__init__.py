@@ -22,23 +22,20 @@ import json
 import time
 from pathlib import Path
 
-from .io import write_json
-from .progress import Progress
+from ..io import write_json
+from ..progress import Progress
+from . import claims
 
 __all__ = ["run_paper", "STAGES"]
 
 STAGES = ["samples", "ucs", "study", "cutting", "field"]
-
-TABLE1 = {"sandstone": {"ucs_pa": 33.10e6, "youngs_modulus_pa": 8.25e9, "poisson_ratio": 0.33},
-          "gravel": {"ucs_pa": 203.45e6, "youngs_modulus_pa": 70.47e9, "poisson_ratio": 0.177}}
-
 
 def _size(quick: bool) -> dict:
     return {"width": 0.025, "height": 0.05} if quick else {"width": 0.05, "height": 0.1}
 
 
 def _stage_samples(d: Path, quick: bool, progress: bool = False) -> dict:
-    from .sample import SampleConfig, make_sample, plot_panel
+    from ..sample import SampleConfig, make_sample, plot_panel
 
     samples = [make_sample(SampleConfig(gravel=g, seed=1, **_size(quick))) for g in (0.05, 0.15, 0.25, 0.35, 0.45)]
     plot_panel(samples, d / "fig7_samples.png")
@@ -46,9 +43,10 @@ def _stage_samples(d: Path, quick: bool, progress: bool = False) -> dict:
 
 
 def _stage_ucs(d: Path, quick: bool, progress: bool = False) -> dict:
-    from .materials import PRESETS
-    from .sample import SampleConfig, make_sample
-    from .ucs import UcsConfig, run_ucs
+    from ..calibrate import TARGETS
+    from ..materials import PRESETS
+    from ..sample import SampleConfig, make_sample
+    from ..ucs import UcsConfig, run_ucs
 
     rows = []
     for mat in ("sandstone", "gravel", "sandstone-calibrated", "gravel-calibrated"):
@@ -58,12 +56,12 @@ def _stage_ucs(d: Path, quick: bool, progress: bool = False) -> dict:
         r = run_ucs(UcsConfig(seed=1, **_size(quick)), out=d / mat, sample=s, progress=progress).summary
         base = mat.split("-")[0]
         rows.append({"material": mat, "ucs_pa": r["ucs_pa"], "youngs_modulus_pa": r["youngs_modulus_pa"],
-                     "poisson_ratio": r["poisson_ratio"], "table1": TABLE1[base]})
+                     "poisson_ratio": r["poisson_ratio"], "table1": TARGETS[base].table()})
     return {"rows": rows, "figures": [f"{r['material']}/curve.png" for r in rows] + [f"{rows[0]['material']}/failure.png"] if rows else []}
 
 
 def _stage_study(d: Path, quick: bool, progress: bool = False) -> dict:
-    from .study import StudyConfig, run_study
+    from ..study import StudyConfig, run_study
 
     cfg = StudyConfig(contents=[0.0, 0.1, 0.2, 0.3, 0.4], seeds=[1, 2], **_size(True)) if quick else StudyConfig()
     s = run_study(cfg, d, progress=progress)
@@ -71,15 +69,14 @@ def _stage_study(d: Path, quick: bool, progress: bool = False) -> dict:
 
 
 def _stage_cutting(d: Path, quick: bool, progress: bool = False) -> dict:
-    from .cli import QUICK
-    from .cutting import run_cases
+    from ..cutting import QUICK, run_cases
 
     r = run_cases(["T-1", "T-2", "T-3", "T-4"], d, dict(QUICK) if quick else {}, progress=progress)
     return r | {"figures": ["T-1/fig13_rock.png", "T-4/fig14_signals.png", "fig15_velocity.png", "fig16_mse_depth.png"]}
 
 
 def _stage_field(d: Path, quick: bool, out: Path) -> dict:
-    from . import field as fd
+    from .. import field as fd
 
     rows = fd.reference_table()
     fd.write_field(rows, d, None)
@@ -89,47 +86,6 @@ def _stage_field(d: Path, quick: bool, out: Path) -> dict:
     if t1.exists() and t4.exists():
         cmp = fd.compare(rows, "composite-impactor", "conventional", json.loads(t1.read_text()), json.loads(t4.read_text()))
     return {"sections": rows, "reductions": red, "compare": cmp, "figures": ["field.png"]}
-
-
-def _verdicts(res: dict) -> list[dict]:
-    v = []
-    for r in res.get("ucs", {}).get("rows", []):
-        if not r["material"].endswith("calibrated"):
-            continue
-        t = r["table1"]
-        eu, ee = r["ucs_pa"] / t["ucs_pa"] - 1, r["youngs_modulus_pa"] / t["youngs_modulus_pa"] - 1
-        en = r["poisson_ratio"] - t["poisson_ratio"]
-        good = abs(eu) <= 0.05 and abs(ee) <= 0.05
-        v.append({"claim": f"Table 1 {r['material']}: UCS, E, ν", "paper": f"{t['ucs_pa'] / 1e6:.2f} MPa, {t['youngs_modulus_pa'] / 1e9:.2f} GPa, {t['poisson_ratio']}",
-                  "ours": f"{r['ucs_pa'] / 1e6:.2f} MPa, {r['youngs_modulus_pa'] / 1e9:.2f} GPa, {r['poisson_ratio']:.3f}",
-                  "verdict": "reproduced" if good and abs(en) <= 0.03 else "partly" if good or abs(eu) <= 0.1 else "not",
-                  "reason": f"errors UCS {100 * eu:+.1f}%, E {100 * ee:+.1f}%, ν {en:+.3f} (calibrated on the full 50 × 100 mm core; a quick run uses a 25 × 50 mm core)"})
-    tr = res.get("study", {}).get("trends", {})
-    if "E_change_pct_at_40" in tr:
-        v.append({"claim": "E rises about linearly with gravel content (+87.86% at 40%)", "paper": "+87.86%",
-                  "ours": f"{tr['E_change_pct_at_40']:+.1f}% (linear fit R² {tr['E_linear_fit_r2']:.2f})",
-                  "verdict": "reproduced" if tr["verdict_E"] == "reproduced" and abs(tr["E_change_pct_at_40"] - 87.86) < 40 else "partly" if tr["verdict_E"] == "reproduced" else "not",
-                  "reason": "sign and linearity of the trend; magnitude depends on the gravel/matrix stiffness contrast of the presets"})
-        v.append({"claim": "peak strength dips then rises (+12.41% at 40%)", "paper": "+12.41%", "ours": f"{tr['peak_change_pct_at_40']:+.1f}%, dips first: {tr['peak_dips_before_rising']}",
-                  "verdict": {"reproduced": "reproduced", "partly": "partly"}.get(tr["verdict_peak"], "not"),
-                  "reason": "mean of the seeds at each content"})
-    for c in res.get("cutting", {}).get("claims", []):
-        v.append({"claim": c["claim"], "paper": "holds (section 4)", "ours": json.dumps(c["numbers"], default=float)[:160],
-                  "verdict": "reproduced" if c["holds"] else "not", "reason": "our T-1…T-4 runs (see docs/paper.md for the settings)"})
-    fl = res.get("field", {})
-    if fl.get("reductions"):
-        r = fl["reductions"][0]
-        v.append({"claim": "field: mean WOB −57.13%, σ(WOB) −57.29%, ROP +98.31%", "paper": "−57.13%, −57.29%, +98.31%",
-                  "ours": f"{r['wob_mean_pct']:+.2f}%, {r['wob_std_pct']:+.2f}%, {r['rop_mean_pct']:+.2f}%",
-                  "verdict": "reproduced", "reason": "computed from the published Table 6 section values (not from a raw log)"})
-    if fl.get("compare"):
-        row = next(x for x in fl["compare"] if x["quantity"].startswith("std WOB"))
-        sim = row["simulated_pct"]
-        v.append({"claim": "simulation: impacts reduce thrust fluctuation as the field reduces σ(WOB)", "paper": f"{row['field_pct']:+.1f}% (field)",
-                  "ours": "n/a" if sim is None else f"{sim:+.1f}% (T-4 vs T-1)",
-                  "verdict": "n/a" if sim is None else "reproduced" if sim < -20 else "partly" if sim < 0 else "not",
-                  "reason": "same sign and order of magnitude counts as reproduced"})
-    return v
 
 
 def _img(path: Path) -> str:
@@ -205,7 +161,7 @@ def run_paper(out: str | Path, quick: bool = True, progress: bool = True, stages
         res[st] = r
         bar.update(k + 1, f"{st}: {r['stage_seconds']:.0f} s")
     bar.close()
-    verdicts = _verdicts(res)
+    verdicts = claims.verdicts(res)
     _report(out, res, verdicts, quick)
     summary = {"mode": mode, "verdicts": verdicts, "wall_seconds": time.perf_counter() - t0, "report": str(out / "report.html")}
     write_json(out / "paper.json", summary)

@@ -1,0 +1,130 @@
+"""Inputs of a cutting run: :class:`CutConfig`, the paper's cases and the quick
+size (light: the command line builds its help from these defaults)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from .._core import InputError
+from ..config import Config, read_toml
+from ..materials import preferred
+
+__all__ = ["CutConfig", "CASES", "QUICK", "load_case"]
+
+
+#: The paper's test set (our reading of its text, SPEC 7).
+CASES = {
+    "T-1": {"q_h": 0.0, "q_v": 0.0},
+    "T-2": {"q_h": 0.0, "q_v": 0.4},
+    "T-3": {"q_h": 0.4, "q_v": 0.0},
+    "T-4": {"q_h": 0.4, "q_v": 0.4},
+}
+
+#: The quick size of `cut --quick`, `cases --quick` and `paper --quick`: a
+#: 60 x 20 mm rock and 30 mm of cut (under 2 minutes a case).
+QUICK = {"rock_width": 0.06, "rock_height": 0.02, "cut_length": 0.03}
+
+
+@dataclass
+class CutConfig(Config):
+    """Inputs of a cutting run (SI)."""
+
+    q_h: float = 0.0  #: horizontal impact amplitude coefficient
+    q_v: float = 0.0  #: vertical impact amplitude coefficient
+    freq: float = 200.0  #: impact frequency (Hz)
+    f_wob: float = 2000.0  #: weight on bit (N); section 4.3 of the paper
+    v_t: float = 1.0  #: driving-point velocity (m/s)
+    cut_length: float = 0.16  #: horizontal cutter travel (m)
+    rock_width: float = 0.20
+    rock_height: float = 0.04
+    gravel: float = 0.4
+    rmin: float = 0.3e-3
+    rmax: float = 0.5e-3
+    depth_of_cut: float = 1e-3  #: initial depth of cut (m)
+    cutter_height: float = 0.016
+    cutter_thickness: float = 0.008
+    back_rake_deg: float = 15.0
+    cutter_density: float = 3200.0
+    mu_s: float = 0.82  #: Stribeck static coefficient
+    mu_d_ratio: float = 0.7  #: μ_d = ratio · μ_s
+    v_r: float = 0.2  #: Stribeck velocity (m/s)
+    k_hb: float = 1e9
+    c_hp: float = 5e4
+    alpha: float = 0.005  #: m_pdc / M_eq
+    beta: float = 0.01  #: k_hp / k_hb
+    gamma: float = 0.001  #: c_hp / c_hb
+    thickness: float = 1.0  #: out-of-plane thickness t (m), paper Eq. 10
+    local_damping: float = 0.05  #: small: cutting is dynamic
+    mass_scaling: float = 1.0  #: rock density factor (1 = none: a scaled rock changes the cutter's bounce, docs/cutting.md)
+    kinematic: bool = False  #: scratch test: constant v_t and depth
+    matrix: str = dataclasses.field(default_factory=lambda: preferred("sandstone"))  #: calibrated preset when shipped
+    gravel_material: str = dataclasses.field(default_factory=lambda: preferred("gravel"))
+    seed: int = 1
+    threads: int = 2
+    record_every: float = 2e-5  #: s between time-series rows
+    stick_threshold: float = 0.05  #: stuck when |v| < threshold · v_t
+    name: str = "custom"
+
+    @property
+    def cutter_mass(self) -> float:
+        """m_pdc (kg): density × 16 mm × 8 mm × thickness."""
+        return self.cutter_density * self.cutter_height * self.cutter_thickness * self.thickness
+
+    def drive_params(self) -> dict[str, float]:
+        """The drive chain of paper Table 3 from its ratios, the one place they
+        are turned into springs, dampers and masses (SI): ``k_hp = β·k_hb``,
+        ``M_eq = m_pdc/α``, ``c_hb = c_hp/γ``; keys as
+        :meth:`pebbledem.engine.Simulation.set_body_drive` takes them."""
+        return {"v_t": self.v_t, "k_hp": self.beta * self.k_hb, "c_hp": self.c_hp, "m_eq": self.cutter_mass / self.alpha,
+                "k_hb": self.k_hb, "c_hb": self.c_hp / self.gamma}
+
+    @property
+    def drive_damping_ratio(self) -> float:
+        """ζ = c_hp / (2 √(k_hp M_eq)) of the drive's mass stage."""
+        d = self.drive_params()
+        return d["c_hp"] / (2 * math.sqrt(d["k_hp"] * d["m_eq"]))
+
+    def validate(self) -> None:
+        """Types (the config layer) and ranges, before any work."""
+        self.check_types("cut config")
+
+        def pos(k):
+            v = getattr(self, k)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise InputError(f"invalid input `{k}` = {v}: a finite number > 0")
+
+        for k in ("v_t", "cut_length", "rock_width", "rock_height", "rmin", "rmax", "depth_of_cut", "cutter_height",
+                  "cutter_thickness", "cutter_density", "v_r", "k_hb", "c_hp", "alpha", "beta", "gamma", "thickness",
+                  "mass_scaling", "record_every"):
+            pos(k)
+        for k in ("q_h", "q_v", "freq", "f_wob", "mu_s"):
+            v = getattr(self, k)
+            if not (math.isfinite(v) and v >= 0):
+                raise InputError(f"invalid input `{k}` = {v}: a finite number >= 0")
+        if not (0 < self.mu_d_ratio <= 1):
+            raise InputError(f"invalid input `mu_d_ratio` = {self.mu_d_ratio}: in (0, 1]")
+        if self.depth_of_cut >= self.rock_height:
+            raise InputError(f"invalid input `depth_of_cut` = {self.depth_of_cut} m: must be smaller than the rock height {self.rock_height} m")
+        if self.cut_length + self.cutter_thickness + 0.004 > self.rock_width:
+            raise InputError(
+                f"invalid input `cut_length` = {self.cut_length} m: the cutter must stay on the rock "
+                f"(at most {self.rock_width - self.cutter_thickness - 0.004:.4f} m for a {self.rock_width} m rock)"
+            )
+        if not (0 <= self.back_rake_deg < 60):
+            raise InputError(f"invalid input `back_rake_deg` = {self.back_rake_deg}: in [0, 60)")
+
+
+def load_case(spec: str) -> dict:
+    """A named case (T-1 … T-4) or a TOML file of CutConfig fields, as a dict
+    of fields (with ``name``); unknown keys and wrong types are refused."""
+    if spec in CASES:
+        return dict(CASES[spec]) | {"name": spec}
+    p = Path(spec)
+    if p.suffix != ".toml":
+        raise InputError(f"unknown case `{spec}`: {sorted(CASES)} or FILE.toml")
+    d = read_toml(p, "case file")
+    CutConfig.from_dict(d, f"case file {p}")  # keys and types checked here, once
+    return d | {"name": d.get("name", p.stem)}

@@ -1,0 +1,121 @@
+"""Running one cut: the rock, the cutter body with its drive, impact and
+Stribeck friction, the domain, and the recording loop (through the shared
+:class:`~pebbledem.checkpoint.RunLoop`)."""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..checkpoint import RunLoop
+from ..engine import Simulation
+from ..progress import Progress
+from ..sample import SampleConfig, make_sample
+from .config import CutConfig
+from .metrics import SERIES, summarise
+from .output import write_cut
+
+__all__ = ["run_cut"]
+
+
+def _cutter_vertices(cfg: CutConfig, x_face: float, y_tip: float) -> np.ndarray:
+    """Counter-clockwise rectangle: the cutting face leans back by the rake angle."""
+    a = math.radians(cfg.back_rake_deg)
+    h, w = cfg.cutter_height, cfg.cutter_thickness
+    up = np.array([-math.sin(a), math.cos(a)])  # along the face, leaning back (−x)
+    back = np.array([-math.cos(a), -math.sin(a)])  # into the cutter body
+    tip = np.array([x_face, y_tip])
+    return np.array([tip, tip + up * h, tip + up * h + back * w, tip + back * w])[::-1].copy()
+
+
+def _domain(cfg: CutConfig, pos: np.ndarray, rad: np.ndarray) -> tuple[float, float, float, float]:
+    """The box a chip must leave to be taken out of the run (SI): the rock
+    plus two cutter heights above it (the cutter's top sits one height up, so
+    a bounce of a whole height still clears a chip frozen at the edge), the
+    cutter's width and two heights behind its start, ten largest radii at the
+    far end and below. With no gravity a chip outside never comes back."""
+    h, r = cfg.cutter_height, cfg.rmax
+    return (float((pos[:, 0] - rad).min()) - cfg.cutter_thickness - 2 * h, float((pos[:, 1] - rad).min()) - 10 * r,
+            float((pos[:, 0] + rad).max()) + 10 * r, float((pos[:, 1] + rad).max()) + 2 * h)
+
+
+def run_cut(
+    cfg: CutConfig,
+    out: str | Path | None = None,
+    progress: bool = True,
+    *,
+    checkpoint: str | Path | None = None,
+    checkpoint_every_steps: int = 0,
+    checkpoint_every_seconds: float = 60.0,
+    resume: bool = False,
+) -> dict:
+    """Runs one cutting case; writes results into ``out`` when given; returns
+    the summary. Checkpoints and ``resume`` work as in :func:`pebbledem.ucs.run_ucs`."""
+    cfg.validate()
+    t0 = time.perf_counter()
+    sample = make_sample(
+        SampleConfig(width=cfg.rock_width, height=cfg.rock_height, rmin=cfg.rmin, rmax=cfg.rmax, gravel=cfg.gravel,
+                     matrix=cfg.matrix, gravel_material=cfg.gravel_material, thickness=cfg.thickness, seed=cfg.seed, threads=cfg.threads)
+    )
+    sim = sample.to_simulation(local_damping=cfg.local_damping, density_scale=cfg.mass_scaling, threads=cfg.threads)
+    pos, rad = sim.positions(), sim.radii()
+    base = np.flatnonzero(pos[:, 1] - rad < 2 * cfg.rmax)
+    sim.set_fixed(base)
+    top = float((pos[:, 1] + rad).max())
+    left = float((pos[:, 0] - rad).min())
+    y_tip = top - cfg.depth_of_cut
+    verts = _cutter_vertices(cfg, left - 1e-5, y_tip)
+    verts[:, 0] -= verts[:, 0].max() - (left - 1e-5)  # whole cutter left of the rock
+    mass = cfg.cutter_mass
+    mu_d = cfg.mu_d_ratio * cfg.mu_s
+    if cfg.kinematic:
+        body = sim.add_body(verts, mass, velocity=(cfg.v_t, 0.0), friction=cfg.mu_s, dynamic=False)
+    else:
+        body = sim.add_body(verts, mass, velocity=(0.0, 0.0), friction=cfg.mu_s, dynamic=True)
+        sim.set_body_drive(body, **cfg.drive_params())
+        sim.set_body_impact(body, f_wob=cfg.f_wob, q_h=cfg.q_h, q_v=cfg.q_v, freq=cfg.freq)
+    sim.set_body_stribeck(body, mu_s=cfg.mu_s, mu_d=mu_d, v_r=cfg.v_r)
+    sim.set_domain(_domain(cfg, pos, rad))
+    dt = sim.dt
+    chunk = max(1, int(round(cfg.record_every / dt)))
+    t_end = cfg.cut_length / cfg.v_t * (1.0 if cfg.kinematic else 1.5)
+    lp = {"kind": "cut", "config": cfg.to_dict(), "done": 0, "chunk": chunk, "max_steps": int(t_end / dt) + chunk,
+          "tip0": float(verts[:, 1].min()), "top": top, "body": body}
+    rows: list = []
+    loop = RunLoop("cut", lp["config"], checkpoint=checkpoint, every_steps=checkpoint_every_steps,
+                   every_seconds=checkpoint_every_seconds, resume=resume, out=out)
+    if resume:
+        core_sim, lp, series = loop.load()
+        sim = Simulation._wrap(core_sim, sim.materials)
+        rows = np.asarray(series["rows"]).reshape(-1, len(SERIES)).tolist() if len(series["rows"]) else []
+    chunk, max_steps, tip0, top, body = lp["chunk"], lp["max_steps"], lp["tip0"], lp["top"], lp["body"]
+    bar = Progress(cfg.cut_length, f"cut {cfg.name}", enabled=progress)
+    with loop:
+        while lp["done"] < max_steps:
+            sim.run(chunk)
+            lp["done"] += chunk
+            st = sim.body_state(body)
+            x_c, y_c = st["displacement"]
+            rows.append([
+                sim.time, st.get("x_p", cfg.v_t * sim.time), st.get("x_m", x_c), st.get("v_m", cfg.v_t), x_c, y_c,
+                st["velocity"][0], st["velocity"][1], st.get("thrust", float("nan")), st["contact_force"][0],
+                st["contact_force"][1], top - (tip0 + y_c), float(sim.break_count()),
+            ])
+            bar.update(min(x_c, cfg.cut_length), f"t = {1e3 * sim.time:7.3f} ms  v_c = {st['velocity'][0]:6.3f} m/s  depth = {1e3 * (top - tip0 - y_c):6.3f} mm")
+            if x_c >= cfg.cut_length:
+                break
+            loop.tick(lp["done"], sim, lp, series=lambda: {"rows": np.asarray(rows, dtype=float).ravel()},
+                      partial=lambda: {"cut_so_far_m": x_c}, before_stop=bar.close)
+    bar.close()
+    ts = {c: np.array([r[k] for r in rows]) for k, c in enumerate(SERIES)}
+    summary = summarise(cfg, sim, sample, ts, body)
+    summary["wall_seconds"] = time.perf_counter() - t0
+    summary["checkpoints_written"] = loop.written
+    summary["checkpoint_seconds"] = loop.seconds
+    summary["resumed"] = resume
+    if out is not None:
+        write_cut(cfg, out, sim, sample, ts, summary)
+    return summary
