@@ -1,8 +1,11 @@
-"""Field-log benchmark (issue 6): a one-million-row log reduced to section
-statistics. Prints JSON: seconds to read the CSV, to read the LAS (lasio), and
-to reduce (the figure the issue sets at under 5 s).
+"""Field-log benchmark: one-million-row logs reduced to section statistics.
+Prints JSON: for a depth-indexed log, seconds to read the CSV (and the LAS
+with --las) and to reduce (issue 6: under 5 s); for a time-indexed log (time,
+bit depth, hole depth, WOB, RPM, torque; on and off bottom), seconds to read
+it and to reduce it with on-bottom detection, MSE and the rolling statistics
+(issue 17: the reduction under 2 s).
 
-    python benches/field.py [--rows 1000000]
+    python benches/field.py [--rows 1000000] [--las]
 """
 
 from __future__ import annotations
@@ -57,7 +60,43 @@ def main() -> None:
             out["read_las_seconds"] = time.perf_counter() - t
     out["total_csv_seconds"] = out["read_csv_seconds"] + out["reduce_seconds"]
     out["target_seconds"] = 5.0
+    out["time_log"] = time_log(n, rng)
     print(json.dumps(out, indent=2))
+
+
+def time_log(n: int, rng) -> dict:
+    """A one-second time log: drilling at about 8 m/h on bottom, with a
+    connection (bit 3 m off bottom, no WOB, 10 minutes) every 28 m."""
+    t = np.arange(n, dtype=float)
+    rop = np.clip(8.0 + 2.0 * rng.standard_normal(n), 0.5, None) / 3600
+    on = (np.arange(n) % 13_200) >= 600  # 10 minutes off in every ~3.7 h (28 m at 8 m/h)
+    hole = 3000.0 + np.concatenate([[0.0], np.cumsum(np.where(on, rop, 0.0)[:-1])])
+    bit = np.where(on, hole, hole - 3.0)
+    wob = np.where(on, 80.0 + 10.0 * rng.standard_normal(n), 0.0)
+    rpm = np.where(on, 120.0, 0.0)
+    tq = np.where(on, 12.0 + rng.standard_normal(n), 0.0)
+    out = {"rows": n}
+    with tempfile.TemporaryDirectory() as d:
+        p = Path(d) / "time.csv"
+        with p.open("w") as fh:
+            fh.write("TIME (s),BDEP (m),HDEP (m),WOB (kN),RPM (rpm),TQ (kN.m)\n")
+            np.savetxt(fh, np.column_stack([t, bit, hole, wob, rpm, tq]), delimiter=",", fmt="%.6f")
+        tt = time.perf_counter()
+        log = fd.read_csv(p)
+        out["read_csv_seconds"] = time.perf_counter() - tt
+    top, base = float(log.depth[0]), float(log.depth[-1])
+    edges = np.linspace(top, base, 11)
+    sections = [fd.Section(f"s{k}", float(edges[k]), float(edges[k + 1])) for k in range(10)]
+    tt = time.perf_counter()
+    rows = fd.reduce_sections(log, sections, bit_diameter=8.5 * 0.0254)
+    roll = fd.rolling(log)
+    out["reduce_seconds"] = time.perf_counter() - tt
+    out["sections"] = len(rows)
+    out["rolling_windows"] = int(len(roll["depth_m"]))
+    out["on_bottom_fraction"] = float(sum(r["on_bottom_rows"] for r in rows) / n)
+    out["rop_m_per_h_section_0"] = rows[0]["rop_mean_m_per_h"]
+    out["target_reduce_seconds"] = 2.0
+    return out
 
 
 if __name__ == "__main__":

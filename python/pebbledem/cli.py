@@ -100,16 +100,24 @@ def _cmd_field(a: argparse.Namespace) -> dict:
         doc = fd.write_field(rows, a.out, None, {"reference": "paper Table 6", "reductions": [
             fd.reductions(rows, "composite-impactor", "conventional"), fd.reductions(rows, "composite-impactor", "turbine")]})
         return {"out": a.out, "sections": rows, "reductions": doc["reductions"]}
+    # Convenience units at the edge, SI inside: inches, kN.
+    bit = None if a.bit_diameter_in is None else a.bit_diameter_in * 0.0254
+    if a.bit_diameter_in is not None and not a.bit_diameter_in > 0:
+        raise InputError(f"invalid input `--bit-diameter-in` = {a.bit_diameter_in}: a bit diameter > 0 (inches)")
+    opts = {"on_bottom_tolerance": a.on_bottom_tolerance, "wob_threshold": a.wob_threshold * 1e3}
+    fd.check_options(bit, **opts)
     sections = fd.load_sections(a.sections) if a.sections else []
     sections += [fd.parse_section(t) for t in a.section]
     if not sections:
         raise InputError("no sections: give --sections FILE or --section NAME:TOP:BASE[:METHOD]")
-    log = fd.read_log(a.log, aliases=_aliases(a.alias))
-    rows = fd.reduce_sections(log, sections, a.baseline)
-    fd.write_field(rows, a.out, log)
+    log = fd.read_log(a.log, aliases=_aliases(a.alias), index=a.index, section=a.las_section)
+    rows = fd.reduce_sections(log, sections, a.baseline, bit_diameter=bit, **opts)
+    roll = fd.rolling(log, a.window, **opts) if a.window > 0 else None
+    fd.write_field(rows, a.out, log, {"options": {"bit_diameter_m": bit, "on_bottom_tolerance_m": a.on_bottom_tolerance,
+                                                  "wob_threshold_n": a.wob_threshold * 1e3, "window_m": a.window}}, roll)
     for w in log.warnings:
         print(f"pebbledem field: warning: {w}", file=sys.stderr)
-    return {"out": a.out, "sections": rows, "warnings": log.warnings}
+    return {"out": a.out, "index": log.index, "sections": rows, "warnings": log.warnings}
 
 
 def _cmd_compare(a: argparse.Namespace) -> dict:
@@ -215,6 +223,12 @@ def _h(cfg, key: str, unit: str = "", what: str = "") -> str:
     return f"{head} (default {v})" if head else f"default {v}"
 
 
+def _field_default(name: str) -> float:
+    from .field import reduce
+
+    return float(getattr(reduce, name))
+
+
 def _quick_help() -> str:
     mm = {k: round(1e3 * v) for k, v in QUICK.items()}
     return f"{mm['rock_width']} x {mm['rock_height']} mm rock, {mm['cut_length']} mm of cut (under 2 minutes)"
@@ -300,6 +314,16 @@ def _parser() -> argparse.ArgumentParser:
     fl.add_argument("--section", action="append", default=[], help="NAME:TOP:BASE[:METHOD] in metres (repeatable)")
     fl.add_argument("--baseline", default=None, help="section the ROP enhancement is measured against (default: first)")
     fl.add_argument("--alias", action="append", default=[], help="extra mnemonic, CURVE=NAME (e.g. wob=MYWOB)")
+    fl.add_argument("--index", default="auto", choices=["auto", "depth", "time"],
+                    help="depth- or time-indexed log (default auto: time when the first column is a time curve)")
+    fl.add_argument("--las-section", default=None, help="LAS 3.0 data section to read, e.g. Drilling (default: the one with the drilling curves)")
+    fl.add_argument("--bit-diameter-in", type=float, default=None, help="bit diameter, inches: adds the mechanical specific energy (Teale 1965)")
+    fl.add_argument("--on-bottom-tolerance", type=float, default=_field_default("ON_BOTTOM_TOLERANCE_M"),
+                    help="time logs: on bottom when the bit is within this of hole depth, m (default %(default)s)")
+    fl.add_argument("--wob-threshold", type=float, default=_field_default("WOB_THRESHOLD_N") / 1e3,
+                    help="time logs: on bottom when WOB is above this, kN (default %(default)s)")
+    fl.add_argument("--window", type=float, default=_field_default("STAND_M"),
+                    help="rolling-statistics window, m (default %(default)s: one stand; 0: none)")
     fl.add_argument("--out", required=True)
     fl.set_defaults(func=_cmd_field)
 

@@ -77,3 +77,39 @@ fn corrupted_states_are_refused() {
     assert!(Simulation::from_state_bytes(b"not a state at all").is_err());
     assert!(tried > 900);
 }
+
+/// FNV-1a, as the state trailer uses it.
+fn fnv(b: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &x in b {
+        h ^= x as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+#[test]
+fn another_state_format_is_refused_by_name() {
+    let sim = cutting_setup();
+    let mut bytes = sim.to_state_bytes();
+    // Format 1 (before the domain section), with a valid trailer: the version
+    // is read and refused by name, not misread as format 2.
+    bytes[8..12].copy_from_slice(&1u32.to_le_bytes());
+    let n = bytes.len();
+    let h = fnv(&bytes[..n - 8]);
+    bytes[n - 8..].copy_from_slice(&h.to_le_bytes());
+    let e = Simulation::from_state_bytes(&bytes).unwrap_err().to_string();
+    assert!(e.contains("checkpoint.format_version") && e.contains('1'), "{e}");
+}
+
+#[test]
+fn every_state_group_round_trips_byte_for_byte() {
+    // Encoding what was decoded gives the same bytes: each group writes back
+    // exactly what it read (particles, pairs, walls, bodies with drives,
+    // break log, clock, domain).
+    let mut sim = cutting_setup();
+    sim.run(400).unwrap();
+    let a = sim.to_state_bytes();
+    let b = Simulation::from_state_bytes(&a).unwrap().to_state_bytes();
+    assert_eq!(a, b);
+}

@@ -25,7 +25,9 @@ _EXPORTS = {
     "ALIASES": ".log", "UNITS": ".log", "REPORT": ".log", "LAS_NULL": ".log", "Log": ".log",
     "read_log": ".log", "read_las": ".log", "read_csv": ".log", "Section": ".sections",
     "parse_section": ".sections", "load_sections": ".sections", "reduce_sections": ".reduce",
-    "TABLE6": ".reduce", "reference_table": ".reduce", "reductions": ".reduce", "compare": ".reduce",
+    "TABLE6": ".reduce", "reference_table": ".reduce", "rolling": ".reduce", "increments": ".reduce",
+    "on_bottom": ".reduce", "ON_BOTTOM_TOLERANCE_M": ".reduce", "WOB_THRESHOLD_N": ".reduce", "STAND_M": ".reduce",
+    "INDEXES": ".log", "las_data_sections": ".log", "reductions": ".reduce", "compare": ".reduce", "check_options": ".reduce",
     "plot_log": ".figures", "write_field": ".output",
 }
 

@@ -1,6 +1,14 @@
 """Reading drilling logs (LAS via lasio, CSV): curves found by mnemonic through
 an alias table the user can extend, units converted to SI once, nulls and
-depth order checked."""
+index order checked.
+
+Two kinds of log: *depth-indexed* (one row per depth step: depth, WOB, ROP,
+...) and *time-indexed* (one row per time sample: time, bit depth, hole depth,
+WOB, ...; the index is time, so rows stay in time order and on-bottom drilling
+is decided later from bit depth against hole depth and WOB). LAS 3.0 files may
+hold their drilling data in a section of its own (``~Drilling_Data``); lasio
+reads its definition, the rows are read here.
+"""
 
 from __future__ import annotations
 
@@ -14,7 +22,10 @@ import numpy as np
 
 from .._core import InputError
 
-__all__ = ["ALIASES", "UNITS", "REPORT", "LAS_NULL", "Log", "read_log", "read_las", "read_csv"]
+__all__ = ["ALIASES", "UNITS", "REPORT", "LAS_NULL", "INDEXES", "Log", "read_log", "read_las", "read_csv", "las_data_sections"]
+
+#: How a log may be indexed: by depth, by time, or decided from its first column.
+INDEXES = ("auto", "depth", "time")
 
 
 #: canonical curve -> mnemonics (upper case) recognised for it.
@@ -25,6 +36,10 @@ ALIASES: dict[str, list[str]] = {
     "torque": ["TQ", "TQA", "TORQUE", "STOR", "TOR", "TRQ", "TORQUE_AVG", "TQX"],
     "rpm": ["RPM", "SRPM", "RPMA", "RPMB", "TRPM", "RPM_AVG", "ROTARY_RPM"],
     "hookload": ["HKLD", "HKL", "HKLA", "HOOKLOAD", "HKLX", "HOOK_LOAD"],
+    # Time-indexed logs (WITS-style mnemonics among them: DBTM bit depth, DMEA hole depth).
+    "time": ["TIME", "TIM", "ETIM", "ELTIM", "TIME_S", "ETIME", "SECONDS"],
+    "bit_depth": ["BDEP", "BITDEP", "BIT_DEPTH", "BITDEPTH", "DBTM", "BDTH", "BDMD"],
+    "hole_depth": ["HDEP", "HOLEDEPTH", "HOLE_DEPTH", "DMEA", "HDTH", "HDMD", "TDH"],
 }
 
 
@@ -49,11 +64,23 @@ UNITS: dict[str, dict[str, float]] = {
         "klbf.ft": 1355.8179483314, "kgf.m": _G,
     },
     "rpm": {"rpm": 2 * math.pi / 60, "1/min": 2 * math.pi / 60, "c/min": 2 * math.pi / 60, "rev/min": 2 * math.pi / 60, "rad/s": 1.0},
+    "time": {"s": 1.0, "sec": 1.0, "secs": 1.0, "second": 1.0, "seconds": 1.0, "ms": 1e-3, "min": 60.0, "minute": 60.0,
+             "minutes": 60.0, "h": 3600.0, "hr": 3600.0, "hrs": 3600.0, "hour": 3600.0, "hours": 3600.0, "d": 86400.0,
+             "day": 86400.0, "days": 86400.0},
 }
 
 
+UNITS["hookload"] = UNITS["wob"]
+UNITS["bit_depth"] = UNITS["depth"]
+UNITS["hole_depth"] = UNITS["depth"]
+
+
 #: SI -> report unit factor and name.
-REPORT = {"depth": (1.0, "m"), "wob": (1e-3, "kN"), "rop": (3600.0, "m/h"), "torque": (1e-3, "kN.m"), "rpm": (60 / (2 * math.pi), "rpm"), "hookload": (1e-3, "kN")}
+REPORT = {"depth": (1.0, "m"), "wob": (1e-3, "kN"), "rop": (3600.0, "m/h"), "torque": (1e-3, "kN.m"), "rpm": (60 / (2 * math.pi), "rpm"),
+          "hookload": (1e-3, "kN"), "time": (1 / 3600, "h"), "bit_depth": (1.0, "m"), "hole_depth": (1.0, "m")}
+
+#: Curves a log of each index kind must have.
+REQUIRED = {"depth": ("depth", "wob", "rop"), "time": ("time", "bit_depth", "hole_depth", "wob")}
 
 
 LAS_NULL = -999.25
@@ -65,7 +92,12 @@ def norm_unit(u: str) -> str:
 
 @dataclass
 class Log:
-    """A drilling log in SI: ``curves[name]`` arrays aligned with ``depth``."""
+    """A drilling log in SI: ``curves[name]`` arrays aligned with ``depth``.
+
+    A depth-indexed log (``index == "depth"``) is sorted by depth. A
+    time-indexed one (``index == "time"``) keeps its rows in time order
+    (``time``, s, strictly increasing); its ``depth`` is the hole depth, and
+    ``curves`` holds ``bit_depth`` and ``hole_depth`` too."""
 
     depth: np.ndarray
     curves: dict[str, np.ndarray]
@@ -73,6 +105,9 @@ class Log:
     units_in: dict[str, str] = field(default_factory=dict)
     mnemonics: dict[str, str] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
+    index: str = "depth"
+    time: np.ndarray | None = None
+    section: str = ""  #: the LAS data section read (LAS 3.0), else empty
 
 
 def _find(names: list[str], aliases: dict[str, list[str]]) -> dict[str, int]:
@@ -95,44 +130,81 @@ def _merge_aliases(extra: dict[str, list[str]] | None) -> dict[str, list[str]]:
     return al
 
 
-def _to_si(canon: str, values: np.ndarray, unit: str, source: str, mnemonic: str) -> np.ndarray:
-    u = norm_unit(unit)
-    table = UNITS[canon]
-    if u not in table:
-        raise InputError(
-            f"{source}: curve `{mnemonic}` ({canon}) has unit {unit!r}, which pebbledem cannot convert; "
-            f"known units: {sorted(table)}"
-        )
-    return values * table[u]
+def _factor(canon: str, unit: str) -> float | None:
+    """The factor from ``unit`` to SI for a ``canon`` curve, or None if unknown."""
+    return UNITS[canon].get(norm_unit(unit))
 
 
-def _assemble(names, units, data: np.ndarray, source: str, null: float | None, aliases, required) -> Log:
+def _unit_error(canon: str, unit: str, source: str, mnemonic: str) -> InputError:
+    return InputError(
+        f"{source}: curve `{mnemonic}` ({canon}) has unit {unit!r}, which pebbledem cannot convert; "
+        f"known units: {sorted(UNITS[canon])}"
+    )
+
+
+#: Extra curves a depth-indexed / time-indexed log must have by default.
+DEFAULT_REQUIRED = {"depth": ("wob", "rop"), "time": ("wob",)}
+
+
+def _index_kind(names: list[str], al: dict[str, list[str]], index: str, source: str) -> str:
+    if index not in INDEXES:
+        raise InputError(f"invalid input `index` = {index!r}: one of {list(INDEXES)}")
+    if index != "auto":
+        return index
+    first = names[0].strip().upper() if names else ""
+    return "time" if first in {a.upper() for a in al["time"]} else "depth"
+
+
+def _drop_rows(data: np.ndarray, bad: np.ndarray, what: str, warnings: list[str]) -> np.ndarray:
+    if bad.any():
+        first = int(np.flatnonzero(bad)[0])
+        warnings.append(f"{int(bad.sum())} rows without {what} dropped (first: data row {first + 1})")
+        data = data[~bad]
+    return data
+
+
+def _assemble(names, units, data: np.ndarray, source: str, null: float | None, aliases, required, index: str = "auto") -> Log:
     al = _merge_aliases(aliases)
     idx = _find(names, al)
-    for need in ("depth", *required):
-        if need not in idx:
-            raise InputError(f"{source}: no {need} curve; looked for mnemonics {al[need]} (extend with --alias {need}=NAME)")
+    kind = _index_kind(names, al, index, source)
+    need = ("depth",) if kind == "depth" else ("time", "bit_depth", "hole_depth")
+    extra = DEFAULT_REQUIRED[kind] if required is None else tuple(required)
+    for c in (*need, *extra):
+        if c not in idx:
+            why = " (a time-indexed log needs bit and hole depth: on-bottom drilling cannot be decided without them)" \
+                if c in ("bit_depth", "hole_depth") else ""
+            raise InputError(f"{source}: no {c.replace('_', ' ')} curve{why}; looked for mnemonics {al[c]} "
+                             f"(extend with --alias {c}=NAME)")
+    if kind == "time":
+        idx.pop("depth", None)  # the hole depth stands for depth
     data = np.array(data, dtype=float)
     for nv in {LAS_NULL, null} - {None}:
         data[np.isclose(data, nv, rtol=0, atol=1e-9)] = np.nan
-    d_col = data[:, idx["depth"]]
     warnings: list[str] = []
-    bad_depth = ~np.isfinite(d_col)
-    if bad_depth.any():
-        first = int(np.flatnonzero(bad_depth)[0])
-        warnings.append(f"{int(bad_depth.sum())} rows without depth dropped (first: data row {first + 1})")
-        data = data[~bad_depth]
+    key = "depth" if kind == "depth" else "time"
+    data = _drop_rows(data, ~np.isfinite(data[:, idx[key]]), key, warnings)
     if len(data) == 0:
-        raise InputError(f"{source}: no data rows with a depth")
-    log = Log(np.zeros(0), {}, source, warnings=warnings)
+        raise InputError(f"{source}: no data rows with a {key}")
+    log = Log(np.zeros(0), {}, source, warnings=warnings, index=kind)
     for canon, k in idx.items():
+        f = _factor(canon, units[k])
+        if f is None:
+            if canon in (*need, *extra):
+                raise _unit_error(canon, units[k], source, names[k])
+            warnings.append(f"curve `{names[k]}` ({canon}) in {units[k]!r} cannot be converted to SI: left out")
+            continue
         log.units_in[canon] = units[k]
         log.mnemonics[canon] = names[k]
-        v = _to_si(canon, data[:, k], units[k], source, names[k])
+        v = data[:, k] * f
         if canon == "depth":
             log.depth = v
+        elif canon == "time":
+            log.time = v
         else:
             log.curves[canon] = v
+    if kind == "time":
+        _check_time(log, source)
+        return log
     d = log.depth
     step = np.diff(d)
     if len(d) > 1 and (step < 0).all():
@@ -152,8 +224,79 @@ def _assemble(names, units, data: np.ndarray, source: str, null: float | None, a
     return log
 
 
-def read_las(path: str | Path, aliases: dict[str, list[str]] | None = None, required=("wob", "rop")) -> Log:
-    """Reads a LAS 2.0 (or LAS 3.0, as far as lasio reads it) file."""
+def _check_time(log: Log, source: str) -> None:
+    """A time index must increase strictly; the hole depth stands for depth."""
+    t = log.time
+    back = np.flatnonzero(np.diff(t) <= 0)
+    if len(back):
+        k = int(back[0]) + 1
+        raise InputError(f"{source}: the time index does not increase at data row {k + 1} "
+                         f"({t[k - 1]:.6g} s then {t[k]:.6g} s): a time-indexed log must be in time order")
+    log.depth = log.curves["hole_depth"]
+    ok = np.isfinite(log.depth)
+    if not ok.any():
+        raise InputError(f"{source}: the hole depth curve holds no value")
+
+
+def las_data_sections(path: str | Path) -> list[str]:
+    """Names of the data sections of a LAS file that hold numbers: ``Log``
+    (lasio's ``~Log_Data`` / ``~ASCII``) and, in LAS 3.0, every other
+    ``~<Name>_Data`` section (``Drilling``, ...)."""
+    return ["Log"] + list(_las3_blocks(Path(path).read_text(encoding="utf-8", errors="replace")))
+
+
+_DATA_HEADER = re.compile(r"^~\s*([A-Za-z0-9_]+?)_Data(\[\d+\])?\s*\|\s*([A-Za-z0-9_]+)", re.I)
+
+
+def _las3_blocks(text: str) -> dict[str, tuple[str, list[str]]]:
+    """LAS 3.0 data sections other than the log: name -> (definition section, rows)."""
+    out: dict[str, tuple[str, list[str]]] = {}
+    cur = None
+    for line in text.splitlines():
+        st = line.strip()
+        if st.startswith("~"):
+            m = _DATA_HEADER.match(st)
+            cur = None
+            if m and m.group(1).lower() not in ("log", "ascii"):
+                cur = m.group(1) + (m.group(2) or "")
+                out[cur] = (m.group(3), [])
+            continue
+        if cur is not None and st and not st.startswith("#"):
+            out[cur][1].append(st)
+    return out
+
+
+def _split_rows(rows: list[str], dlm: str, ncols: int) -> list[list[str]]:
+    sep = {"COMMA": ",", "TAB": "\t"}.get(dlm.upper())
+    out = []
+    for r in rows:
+        cells = [c.strip() for c in (r.split(sep) if sep else r.split())]
+        out.append((cells + [""] * ncols)[:ncols])
+    return out
+
+
+def _numeric_columns(names, units, cells: list[list[str]]):
+    """The numeric columns of text rows (text columns are left out, named)."""
+    keep_n, keep_u, cols, text = [], [], [], []
+    for k, (n, u) in enumerate(zip(names, units)):
+        try:
+            col = np.array([float(r[k]) if r[k] != "" else np.nan for r in cells], dtype=float)
+        except ValueError:
+            text.append(n)
+            continue
+        keep_n.append(n)
+        keep_u.append(u)
+        cols.append(col)
+    return keep_n, keep_u, cols, text
+
+
+def read_las(path: str | Path, aliases: dict[str, list[str]] | None = None, required=None, index: str = "auto",
+             section: str | None = None) -> Log:
+    """Reads a LAS 2.0 or 3.0 file. In LAS 3.0 the drilling data may sit in a
+    section of its own (``~Drilling_Data``): ``section`` names the data
+    section to read (``"Log"``, ``"Drilling"``, ...); without it the log
+    section is read when it has the needed curves, else the one other data
+    section that has them (several: an error asking for ``section``)."""
     import lasio
 
     path = Path(path)
@@ -163,6 +306,13 @@ def read_las(path: str | Path, aliases: dict[str, list[str]] | None = None, requ
         raise InputError(f"log file {path} does not exist") from None
     except Exception as e:  # lasio raises many kinds on bad files
         raise InputError(f"{path}: not a readable LAS file ({type(e).__name__}: {e})") from None
+    null = None
+    if "NULL" in las.well:
+        try:
+            null = float(las.well["NULL"].value)
+        except (TypeError, ValueError):
+            null = None
+    candidates: dict[str, tuple] = {}
     names, units, cols, skipped = [], [], [], []
     for c in las.curves:
         try:
@@ -172,16 +322,50 @@ def read_las(path: str | Path, aliases: dict[str, list[str]] | None = None, requ
             continue
         names.append(c.mnemonic)
         units.append(c.unit)
-    if not names:
+    if names and cols and len(cols[0]):
+        candidates["Log"] = (names, units, np.column_stack(cols), skipped)
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except OSError as e:
+        raise InputError(f"{path}: cannot read ({e})") from None
+    dlm = str(las.version["DLM"].value) if "DLM" in las.version else "SPACE"
+    for name, (defn, rows) in _las3_blocks(text).items():
+        if defn not in las.sections or not rows:
+            continue
+        items = list(las.sections[defn])
+        n_, u_ = [i.mnemonic for i in items], [i.unit for i in items]
+        kn, ku, kc, txt = _numeric_columns(n_, u_, _split_rows(rows, dlm, len(n_)))
+        if kn:
+            candidates[name] = (kn, ku, np.column_stack(kc), txt)
+    if not candidates:
         raise InputError(f"{path}: the LAS file has no numeric curves")
-    data = np.column_stack(cols)
-    null = None
-    if "NULL" in las.well:
-        try:
-            null = float(las.well["NULL"].value)
-        except (TypeError, ValueError):
-            null = None
-    log = _assemble(names, units, data, str(path), null, aliases, required)
+    if section is not None:
+        match = [k for k in candidates if k.lower() == section.lower()]
+        if not match:
+            raise InputError(f"invalid input `las_section` = {section!r}: {path} has the data sections {sorted(candidates)}")
+        chosen = match[0]
+    else:
+        al = _merge_aliases(aliases)
+
+        def fits(k: str) -> bool:
+            n_ = candidates[k][0]
+            kind = _index_kind(n_, al, index, str(path))
+            need = ("depth",) if kind == "depth" else ("time", "bit_depth", "hole_depth")
+            extra = DEFAULT_REQUIRED[kind] if required is None else tuple(required)
+            return all(c in _find(n_, al) for c in (*need, *extra))
+
+        ok = [k for k in candidates if fits(k)]
+        if "Log" in ok or not ok:
+            chosen = "Log" if "Log" in candidates else next(iter(candidates))
+        elif len(ok) == 1:
+            chosen = ok[0]
+        else:
+            raise InputError(f"{path}: the data sections {ok} all hold drilling curves; choose one with --las-section NAME")
+    names, units, data, skipped = candidates[chosen]
+    log = _assemble(names, units, data, str(path), null, aliases, required, index)
+    log.section = chosen
+    if chosen != "Log":
+        log.warnings.append(f"read the LAS 3.0 section ~{chosen}_Data")
     if skipped:
         log.warnings.append(f"non-numeric curves skipped: {skipped}")
     return log
@@ -190,7 +374,8 @@ def read_las(path: str | Path, aliases: dict[str, list[str]] | None = None, requ
 _HEADER = re.compile(r"^\s*([^\[\(]+?)\s*(?:[\[\(]\s*([^\]\)]*)\s*[\]\)])?\s*$")
 
 
-def read_csv(path: str | Path, aliases: dict[str, list[str]] | None = None, required=("wob", "rop"), units: dict[str, str] | None = None) -> Log:
+def read_csv(path: str | Path, aliases: dict[str, list[str]] | None = None, required=None, units: dict[str, str] | None = None,
+             index: str = "auto") -> Log:
     """Reads a CSV log: a header of mnemonics, each optionally with its unit as
     ``WOB (kN)`` or ``WOB [kN]``; or a second header row of units; or units
     given by ``units`` (mnemonic -> unit)."""
@@ -247,14 +432,16 @@ def read_csv(path: str | Path, aliases: dict[str, list[str]] | None = None, requ
                     data[r, c] = float(cell)
                 except ValueError:
                     raise InputError(f"{path}: data row {r + 1}, column `{names[c]}`: {cell!r} is not a number") from None
-    return _assemble(names, uns, data, str(path), None, aliases, required)
+    return _assemble(names, uns, data, str(path), None, aliases, required, index)
 
 
 def read_log(path: str | Path, **kw) -> Log:
-    """LAS or CSV by extension."""
+    """LAS or CSV by extension (keywords of :func:`read_las` / :func:`read_csv`)."""
     p = Path(path)
     if p.suffix.lower() in (".las", ".las3"):
         return read_las(p, **{k: v for k, v in kw.items() if k != "units"})
     if p.suffix.lower() in (".csv", ".txt"):
-        return read_csv(p, **kw)
+        if kw.get("section") is not None:
+            raise InputError(f"--las-section {kw['section']!r}: {p} is a CSV log, not LAS")
+        return read_csv(p, **{k: v for k, v in kw.items() if k != "section"})
     raise InputError(f"log file {p}: unknown type {p.suffix!r}; use .las or .csv")

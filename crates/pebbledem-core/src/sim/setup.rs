@@ -79,7 +79,7 @@ impl Simulation {
         check_non_negative("impact.q_h", impact.q_h)?;
         check_non_negative("impact.q_v", impact.q_v)?;
         check_non_negative("impact.freq", impact.freq)?;
-        check_finite("impact.f_wob", impact.f_wob)?;
+        check_non_negative("impact.f_wob", impact.f_wob)?;
         if impact.freq > 0.0 && impact.freq * self.clock.dt > 0.05 {
             return Err(Error::input(
                 "impact.freq",
