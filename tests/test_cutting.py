@@ -45,6 +45,8 @@ def test_named_cases_and_case_files(tmp_path):
         (dict(cut_length=0.5), "cut_length"),
         (dict(k_hb=-1.0), "k_hb"),
         (dict(cutter_density=0.0), "cutter_density"),
+        (dict(back_rake_deg=0.0), "back_rake_deg"),
+        (dict(back_rake_deg=45.0), "back_rake_deg"),
     ],
 )
 def test_bad_cut_inputs_fail_before_the_run(kw, needle):
@@ -121,3 +123,53 @@ def test_cutter_mass_and_drive_damping_ratio_of_table_3():
     assert c.cutter_mass == pytest.approx(3200 * 0.016 * 0.008 * 1.0)  # 0.41 kg at t = 1 m
     # zeta = c_hp / (2 sqrt(k_hp M_eq)), k_hp = 1e7 N/m, M_eq = 0.4096 / 0.005 = 81.92 kg
     assert c.drive_damping_ratio == pytest.approx(5e4 / (2 * (1e7 * 81.92) ** 0.5))
+
+
+def test_cutter_geometry_is_a_back_raked_pdc_cutter():
+    from pebbledem.cutting import cutter_vertices
+
+    for theta in (5.0, 15.0, 30.0):
+        cfg = CutConfig(back_rake_deg=theta)
+        v = cutter_vertices(cfg, 0.01, 0.002)
+        t = np.radians(theta)
+        # The cutting edge is the first vertex and the lowest point (strictly).
+        assert np.all(v[1:, 1] > v[0, 1]) and tuple(v[0]) == (0.01, 0.002)
+        # Counter-clockwise (positive area) and the 16 x 8 mm rectangle.
+        x, y = v[:, 0], v[:, 1]
+        area = 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)
+        assert area == pytest.approx(cfg.cutter_height * cfg.cutter_thickness, rel=1e-12)
+        # The face's outward normal points forward and down by θ: the face runs
+        # along (sin θ, cos θ) from the edge, the rest of the body lies behind it.
+        face = v[1] - v[0]
+        normal = np.array([face[1], -face[0]]) / np.hypot(*face)  # right of the edge→top direction: outward for CCW
+        np.testing.assert_allclose(normal, [np.cos(t), -np.sin(t)], atol=1e-12)
+        # The clearance: the underside rises behind the edge at θ.
+        under = v[3] - v[0]
+        assert np.degrees(np.arctan2(under[1], -under[0])) == pytest.approx(theta)
+
+
+def test_shallow_cut_warns_with_the_resolution():
+    w = CutConfig(depth_of_cut=0.2e-3).warnings()
+    assert len(w) == 1 and "0.4 mm" in w[0] and "not resolved" in w[0]
+    assert CutConfig().warnings() == []
+
+
+def test_scratch_on_homogeneous_rock_pushes_the_cutter_back_and_up():
+    # Kinematic scratch, 1 mm deep, no gravel: the rock's force on the cutter
+    # points back and up, and F_n/F_s lies within a factor 5 of the sharp-cutter
+    # value tan(θ + ψ) = 0.99 (θ = 15°, ψ = atan μ_d = 29.9°; Detournay &
+    # Defourny 1992). Our DEM gives 0.28–0.65 on three rocks at this size
+    # (docs/cutting.md); the band is wide on purpose: it checks the direction
+    # and order of the reaction, the ratio's value is the scratch study's.
+    import math
+
+    cfg = CutConfig(kinematic=True, gravel=0.0, depth_of_cut=1e-3, rock_width=0.03, rock_height=0.012, cut_length=0.015,
+                    seed=1, threads=2, mass_scaling=100.0)
+    s = run_cut(cfg, progress=False)
+    fs, fn = s["mean_force_x_n"], s["mean_force_y_n"]
+    assert fs > 0 and fn > 0, (fs, fn)
+    ideal = math.tan(math.radians(cfg.back_rake_deg) + math.atan(cfg.mu_d_ratio * cfg.mu_s))
+    assert ideal / 5 < fn / fs < 5 * ideal, fn / fs
+    # The edge cuts at the nominal depth below the original surface (within a particle radius).
+    assert abs(s["mean_depth_m"] - 1e-3) < 0.5 * (cfg.rmin + cfg.rmax)
+    assert s["work_j"] > 0 and s["mse_pa"] > 0 and s["warnings"] == []

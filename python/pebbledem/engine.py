@@ -177,7 +177,8 @@ class Simulation:
 
     def body_state(self, body: int) -> dict[str, float | tuple[float, float]]:
         """velocity, displacement, contact_force (the rock's force on the body),
-        mass and, with a drive chain, x_p, x_m, v_m, x_c, v_c, thrust (SI)."""
+        mass, work_on_rock (J: −Σ F_contact·Δx over every step, integrated in the
+        core) and, with a drive chain, x_p, x_m, v_m, x_c, v_c, thrust (SI)."""
         return self._sim.body_state(int(body))
 
     def set_domain(self, domain: tuple[float, float, float, float] | None = None) -> None:

@@ -32,6 +32,10 @@ pub struct Body {
     pub disp: [f64; 2],
     /// Force of the disks on the body in the last step (N).
     pub contact_force: [f64; 2],
+    /// Work done by the body on the rock since it was added (J):
+    /// `−Σ F_contact · Δx` over every step, `F_contact` the disks' force on
+    /// the body and `Δx` the body's displacement in that step.
+    pub work: f64,
     /// Motion law.
     pub motion: BodyMotion,
     /// Composite impact load and weight on bit (zero for none).
@@ -50,6 +54,7 @@ impl Body {
             vel,
             disp: [0.0; 2],
             contact_force: [0.0; 2],
+            work: 0.0,
             motion,
             impact: Impact { q_h: 0.0, q_v: 0.0, freq: 0.0, f_wob: 0.0 },
             drive: None,
@@ -89,6 +94,7 @@ impl Body {
         }
         self.disp[0] += d[0];
         self.disp[1] += d[1];
+        self.work -= f[0] * d[0] + f[1] * d[1];
         for &w in &self.walls {
             walls[w].vel = [d[0] / dt, d[1] / dt];
         }

@@ -4,7 +4,7 @@
 use crate::contact::{BreakMode, Pair, PairOut, BOND_INTACT, BOND_NONE};
 use crate::error::{check_positive, Result};
 use crate::sim::{dist, Simulation};
-use crate::wall::WallContact;
+use crate::wall::{nearest_feature, WallContact};
 
 /// The pairs that carry force now (linear part active or bond intact), as
 /// columns.
@@ -68,7 +68,7 @@ impl Simulation {
             s[2] += o.f[1] * l[1];
         }
         for c in &self.boundary.wcs {
-            let (cp, _) = self.boundary.walls[c.w as usize].closest(pos[c.p as usize]);
+            let (cp, _) = nearest_feature(self.boundary.faces(c.w as usize), pos[c.p as usize]);
             let l = [pos[c.p as usize][0] - cp[0], pos[c.p as usize][1] - cp[1]];
             s[0] += c.f[0] * l[0];
             s[1] += 0.5 * (c.f[0] * l[1] + c.f[1] * l[0]);

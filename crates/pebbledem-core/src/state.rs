@@ -10,7 +10,9 @@
 //! bodies, break log, clock, domain. Every read is bounds checked
 //! ([`crate::codec`]).
 //!
-//! Format history: 1 (no domain section) is refused by name; 2 is current.
+//! Format history: 1 (no domain section) and 2 (a body's faces as separate
+//! walls, no body work) are refused by name; 3 is current: one contact per
+//! (disk, body) and the work each body has done on the rock.
 
 use crate::codec::{corrupt, fnv, R, W};
 use crate::error::{Error, Result};
@@ -19,7 +21,7 @@ use crate::sim::{Boundary, Clock, Contacts, Domain, Params, Particles, Simulatio
 
 const MAGIC: &[u8; 8] = b"PBDMSTAT";
 /// Version of the state format.
-pub const STATE_FORMAT: u32 = 2;
+pub const STATE_FORMAT: u32 = 3;
 
 impl Simulation {
     /// The whole state as bytes (see the module doc).

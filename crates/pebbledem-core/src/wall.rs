@@ -55,7 +55,37 @@ impl Wall {
     }
 }
 
-/// A candidate wall–disk contact with its history.
+/// Closest point of a wall or of a closed polygon of walls to `p`, and the
+/// distance to it: `faces` is one plain wall, or the faces of a rigid body in
+/// order (counter-clockwise, each face ending where the next begins). For a
+/// polygon the distance is signed, negative when `p` lies inside, so that a
+/// disk whose centre crossed a face is still pushed out through the nearest
+/// feature (face or vertex) instead of being pulled through.
+#[inline]
+pub fn nearest_feature(faces: &[Wall], p: [f64; 2]) -> ([f64; 2], f64) {
+    let mut best = faces[0].closest(p);
+    if faces.len() == 1 {
+        return best;
+    }
+    let mut inside = true;
+    for f in faces {
+        let c = f.closest(p);
+        if c.1 < best.1 {
+            best = c;
+        }
+        let (e, q) = ([f.b[0] - f.a[0], f.b[1] - f.a[1]], [p[0] - f.a[0], p[1] - f.a[1]]);
+        inside &= e[0] * q[1] - e[1] * q[0] > 0.0;
+    }
+    if inside {
+        (best.0, -best.1)
+    } else {
+        best
+    }
+}
+
+/// A candidate wall–disk contact with its history. For a rigid body, one
+/// contact per (disk, body): `w` is the body's first wall and the contact
+/// acts at the nearest feature of the whole polygon.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WallContact {
     /// Particle index.

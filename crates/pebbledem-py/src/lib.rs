@@ -153,8 +153,8 @@ impl Simulation {
     }
 
     /// State of body `b`: dict with velocity, displacement, contact_force
-    /// (force of the rock on the body) and, with a drive chain, x_p, x_m, v_m,
-    /// x_c, v_c, thrust (SI).
+    /// (force of the rock on the body), mass, work_on_rock (J, integrated
+    /// every step) and, with a drive chain, x_p, x_m, v_m, x_c, v_c, thrust (SI).
     fn body_state<'py>(&self, py: Python<'py>, body: usize) -> PyResult<Bound<'py, PyDict>> {
         let b = self.inner.bodies().get(body).ok_or_else(|| input(format!("`body` = {body}: no such body")))?;
         let d = PyDict::new(py);
@@ -162,6 +162,7 @@ impl Simulation {
         d.set_item("displacement", (b.disp[0], b.disp[1]))?;
         d.set_item("contact_force", (b.contact_force[0], b.contact_force[1]))?;
         d.set_item("mass", b.mass)?;
+        d.set_item("work_on_rock", b.work)?;
         if let Some(dr) = &b.drive {
             d.set_item("x_p", dr.x_p())?;
             d.set_item("x_m", dr.x_m())?;

@@ -46,7 +46,7 @@ class CutConfig(Config):
     depth_of_cut: float = 1e-3  #: initial depth of cut (m)
     cutter_height: float = 0.016
     cutter_thickness: float = 0.008
-    back_rake_deg: float = 15.0
+    back_rake_deg: float = 15.0  #: θ: the face's normal points forward and down by θ, the body rises behind the edge
     cutter_density: float = 3200.0
     mu_s: float = 0.82  #: Stribeck static coefficient
     mu_d_ratio: float = 0.7  #: μ_d = ratio · μ_s
@@ -113,8 +113,18 @@ class CutConfig(Config):
                 f"invalid input `cut_length` = {self.cut_length} m: the cutter must stay on the rock "
                 f"(at most {self.rock_width - self.cutter_thickness - 0.004:.4f} m for a {self.rock_width} m rock)"
             )
-        if not (0 <= self.back_rake_deg < 60):
-            raise InputError(f"invalid input `back_rake_deg` = {self.back_rake_deg}: in [0, 60)")
+        if not (0 < self.back_rake_deg < 45):
+            raise InputError(f"invalid input `back_rake_deg` = {self.back_rake_deg}: a back-rake angle in (0, 45) degrees")
+
+    def warnings(self) -> list[str]:
+        """What the run can do but may not resolve (said before the run and
+        kept in the summary)."""
+        out = []
+        r_mean = 0.5 * (self.rmin + self.rmax)
+        if self.depth_of_cut < r_mean:
+            out.append(f"depth_of_cut {1e3 * self.depth_of_cut:.3g} mm is below one mean particle radius "
+                       f"({1e3 * r_mean:.3g} mm): the groove is not resolved by the particles")
+        return out
 
 
 def load_case(spec: str) -> dict:

@@ -14,7 +14,36 @@ __all__ = ["SERIES", "stick_stats", "summarise"]
 #: Columns of the recorded time series, in order (SI): time, driving point,
 #: mass position and velocity, cutter position, velocities, drive thrust, the
 #: rock's force on the cutter, depth of cut and bonds broken so far.
-SERIES = ("time", "x_p", "x_m", "v_m", "x_c", "y_c", "v_cx", "v_cy", "thrust", "f_x", "f_y", "depth", "bonds_broken")
+#: ``depth`` is the cutting edge's depth below the rock's original surface at
+#: the edge's position (NaN before the edge reaches the rock); ``work`` the
+#: work done on the rock so far, integrated every step in the core (J).
+SERIES = ("time", "x_p", "x_m", "v_m", "x_c", "y_c", "v_cx", "v_cy", "thrust", "f_x", "f_y", "depth", "bonds_broken", "work")
+
+
+class SurfaceProfile:
+    """The rock's original top surface as a function of x: in bins of
+    ``bin`` m (two largest radii), the highest disk top ``y + R`` of the disks
+    centred in the bin, linearly interpolated between bin centres; NaN off
+    the rock."""
+
+    def __init__(self, x: np.ndarray, y: np.ndarray) -> None:
+        self.x, self.y = x, y
+        self.mean = float(np.mean(y))
+
+    @classmethod
+    def of(cls, pos: np.ndarray, rad: np.ndarray, rmax: float) -> "SurfaceProfile":
+        width = 2.0 * rmax
+        lo, hi = float(pos[:, 0].min()), float(pos[:, 0].max())
+        nb = max(1, int(np.ceil((hi - lo) / width)))
+        k = np.minimum(((pos[:, 0] - lo) / width).astype(int), nb - 1)
+        top = np.full(nb, -np.inf)
+        np.maximum.at(top, k, pos[:, 1] + rad)
+        ok = np.isfinite(top)
+        return cls(lo + (np.arange(nb)[ok] + 0.5) * width, top[ok])
+
+    def at(self, x: float | np.ndarray) -> float | np.ndarray:
+        """Surface height at ``x`` (m); NaN beyond the first and last bin centres."""
+        return np.interp(x, self.x, self.y, left=np.nan, right=np.nan)
 
 
 def stick_stats(v: np.ndarray, v_ref: float, threshold: float) -> tuple[float, int]:
@@ -24,8 +53,18 @@ def stick_stats(v: np.ndarray, v_ref: float, threshold: float) -> tuple[float, i
     return float(stuck.mean()) if len(stuck) else 0.0, episodes
 
 
-def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int) -> dict:
-    """The summary of a finished cut (SI; the keys of summary.json)."""
+def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[float, float] | None = None,
+              surface: SurfaceProfile | None = None) -> dict:
+    """The summary of a finished cut (SI; the keys of summary.json).
+
+    The measuring window is the steady part of the cut (the cutter past 10%
+    of its travel). Over that one window: the work done on the rock (the
+    core's every-step integral, its increase over the window), the depth of
+    the cutting edge below the original surface at the edge's position, and
+    the swept volume ``t·∫ max(depth, 0) dx_edge``; MSE = work / swept volume.
+    Chips are counted against the bonded clusters at t = 0: a particle is
+    detached when it belonged to the main rock then and not to the main rock
+    at the end."""
     n = len(ts["time"])
     steady = ts["x_c"] >= 0.1 * min(cfg.cut_length, ts["x_c"].max()) if n else np.zeros(0, bool)
     if steady.sum() < 3:
@@ -34,19 +73,24 @@ def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int) -> dict:
     frac_c, episodes = stick_stats(vcx, cfg.v_t, cfg.stick_threshold)
     frac_m, _ = stick_stats(vm, cfg.v_t, cfg.stick_threshold)
     vmean = float(vcx.mean())
-    # Work done on the rock: −∫ F_contact · v dt (F_contact is the rock's force on the cutter).
-    dx = np.diff(np.concatenate([[0.0], ts["x_c"]]))
-    dy = np.diff(np.concatenate([[0.0], ts["y_c"]]))
-    work = float(-np.sum(ts["f_x"] * dx + ts["f_y"] * dy))
-    depth = ts["depth"][steady]
-    mean_depth = float(np.clip(depth, 0, None).mean())
-    swept = mean_depth * float(ts["x_c"][-1]) * cfg.thickness
+    i0 = int(np.argmax(steady)) if n else 0
+    w_all = ts["work"]
+    work = float(w_all[-1] - (w_all[i0 - 1] if i0 > 0 else 0.0)) if n else 0.0
+    inrock = steady & np.isfinite(ts["depth"])
+    depth = np.clip(ts["depth"][inrock], 0, None)
+    mean_depth = float(depth.mean()) if len(depth) else 0.0
+    xe = ts["x_c"][inrock]
+    swept = float(np.sum(0.5 * (depth[1:] + depth[:-1]) * np.diff(xe)) * cfg.thickness) if len(depth) > 1 else 0.0
     b = sim.bonds()
     ok = b["state"] == 1
     frag = fragments(sim.particles, b["i"][ok], b["j"][ok])
+    frag0 = fragments(sim.particles, sample.bonds[:, 0], sample.bonds[:, 1]) if len(sample.bonds) else np.arange(sim.particles)
+    main0 = frag0 == np.argmax(np.bincount(frag0))
+    main = int(np.argmax(np.bincount(frag[main0])))  # the final cluster holding most of the original rock
+    detached = main0 & (frag != main)
     sizes = np.bincount(frag)
-    main = int(np.argmax(sizes))
-    detached = frag != main
+    from_rock = np.bincount(frag, weights=main0.astype(float), minlength=len(sizes))
+    chips = (np.arange(len(sizes)) != main) & (sizes >= 2) & (from_rock == sizes)
     rad = sim.radii()
     detached_volume = float(np.sum(np.pi * rad[detached] ** 2) * cfg.thickness)
     brk = sim.breaks()
@@ -82,9 +126,12 @@ def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int) -> dict:
         "removed_volume_swept_m3": swept,
         "removed_volume_detached_m3": detached_volume,
         "mean_depth_m": mean_depth,
+        "depth_definition": "cutting edge below the original surface at the edge's x, over the measuring window",
+        "measuring_window_s": [float(ts["time"][i0]), float(ts["time"][-1])] if n else None,
+        "back_rake_deg": cfg.back_rake_deg,
         "cracks_tensile": int(np.sum(brk["mode"] == 0)),
         "cracks_shear": int(np.sum(brk["mode"] == 1)),
-        "fragments": int(np.sum(sizes[np.arange(len(sizes)) != main] >= 2)),
+        "fragments": int(chips.sum()),
         "stripped_gravels": stripped,
         "cut_length_m": float(ts["x_c"][-1]) if len(ts["x_c"]) else 0.0,
         "simulated_time_s": float(sim.time),

@@ -5,6 +5,7 @@ Stribeck friction, the domain, and the recording loop (through the shared
 from __future__ import annotations
 
 import math
+import sys
 import time
 from pathlib import Path
 
@@ -15,20 +16,28 @@ from ..engine import Simulation
 from ..progress import Progress
 from ..sample import SampleConfig, make_sample
 from .config import CutConfig
-from .metrics import SERIES, summarise
+from .metrics import SERIES, SurfaceProfile, summarise
 from .output import write_cut
 
-__all__ = ["run_cut"]
+__all__ = ["run_cut", "cutter_vertices"]
 
 
-def _cutter_vertices(cfg: CutConfig, x_face: float, y_tip: float) -> np.ndarray:
-    """Counter-clockwise rectangle: the cutting face leans back by the rake angle."""
+def cutter_vertices(cfg: CutConfig, x_edge: float, y_edge: float) -> np.ndarray:
+    """The cutter's 2D section, counter-clockwise from the cutting edge: a
+    rectangle ``cutter_height`` along the face by ``cutter_thickness`` along
+    the cutter's axis, tilted by the back-rake angle θ as a PDC cutter sits on
+    a bit. The face rises from the edge along ``(sin θ, cos θ)``, so its
+    outward normal ``(cos θ, −sin θ)`` points forward and down (the rock
+    pushes the cutter back and up: ``F_n/F_s = tan(θ + ψ)`` for a sharp
+    cutter, Detournay & Defourny 1992); the body runs back from the edge along
+    ``(−cos θ, sin θ)``, rising behind it with a clearance angle θ, so the
+    cutting edge is the lowest point."""
     a = math.radians(cfg.back_rake_deg)
     h, w = cfg.cutter_height, cfg.cutter_thickness
-    up = np.array([-math.sin(a), math.cos(a)])  # along the face, leaning back (−x)
-    back = np.array([-math.cos(a), -math.sin(a)])  # into the cutter body
-    tip = np.array([x_face, y_tip])
-    return np.array([tip, tip + up * h, tip + up * h + back * w, tip + back * w])[::-1].copy()
+    up = np.array([math.sin(a), math.cos(a)])
+    back = np.array([-math.cos(a), math.sin(a)])
+    edge = np.array([x_edge, y_edge])
+    return np.array([edge, edge + up * h, edge + up * h + back * w, edge + back * w])
 
 
 def _domain(cfg: CutConfig, pos: np.ndarray, rad: np.ndarray) -> tuple[float, float, float, float]:
@@ -55,6 +64,8 @@ def run_cut(
     """Runs one cutting case; writes results into ``out`` when given; returns
     the summary. Checkpoints and ``resume`` work as in :func:`pebbledem.ucs.run_ucs`."""
     cfg.validate()
+    for w in cfg.warnings():
+        print(f"pebbledem cut: warning: {w}", file=sys.stderr)
     t0 = time.perf_counter()
     sample = make_sample(
         SampleConfig(width=cfg.rock_width, height=cfg.rock_height, rmin=cfg.rmin, rmax=cfg.rmax, gravel=cfg.gravel,
@@ -64,11 +75,12 @@ def run_cut(
     pos, rad = sim.positions(), sim.radii()
     base = np.flatnonzero(pos[:, 1] - rad < 2 * cfg.rmax)
     sim.set_fixed(base)
-    top = float((pos[:, 1] + rad).max())
+    surface = SurfaceProfile.of(pos, rad, cfg.rmax)
     left = float((pos[:, 0] - rad).min())
-    y_tip = top - cfg.depth_of_cut
-    verts = _cutter_vertices(cfg, left - 1e-5, y_tip)
-    verts[:, 0] -= verts[:, 0].max() - (left - 1e-5)  # whole cutter left of the rock
+    # The edge at the nominal depth below the rock's mean original surface,
+    # the whole cutter left of the rock (the top of the face is its front).
+    verts = cutter_vertices(cfg, 0.0, surface.mean - cfg.depth_of_cut)
+    verts[:, 0] += (left - 1e-5) - verts[:, 0].max()
     mass = cfg.cutter_mass
     mu_d = cfg.mu_d_ratio * cfg.mu_s
     if cfg.kinematic:
@@ -83,7 +95,7 @@ def run_cut(
     chunk = max(1, int(round(cfg.record_every / dt)))
     t_end = cfg.cut_length / cfg.v_t * (1.0 if cfg.kinematic else 1.5)
     lp = {"kind": "cut", "config": cfg.to_dict(), "done": 0, "chunk": chunk, "max_steps": int(t_end / dt) + chunk,
-          "tip0": float(verts[:, 1].min()), "top": top, "body": body}
+          "edge0": [float(verts[0, 0]), float(verts[0, 1])], "body": body}
     rows: list = []
     loop = RunLoop("cut", lp["config"], checkpoint=checkpoint, every_steps=checkpoint_every_steps,
                    every_seconds=checkpoint_every_seconds, resume=resume, out=out)
@@ -91,7 +103,7 @@ def run_cut(
         core_sim, lp, series = loop.load()
         sim = Simulation._wrap(core_sim, sim.materials)
         rows = np.asarray(series["rows"]).reshape(-1, len(SERIES)).tolist() if len(series["rows"]) else []
-    chunk, max_steps, tip0, top, body = lp["chunk"], lp["max_steps"], lp["tip0"], lp["top"], lp["body"]
+    chunk, max_steps, (xe0, ye0), body = lp["chunk"], lp["max_steps"], lp["edge0"], lp["body"]
     bar = Progress(cfg.cut_length, f"cut {cfg.name}", enabled=progress)
     with loop:
         while lp["done"] < max_steps:
@@ -99,19 +111,21 @@ def run_cut(
             lp["done"] += chunk
             st = sim.body_state(body)
             x_c, y_c = st["displacement"]
+            depth = surface.at(xe0 + x_c) - (ye0 + y_c)
             rows.append([
                 sim.time, st.get("x_p", cfg.v_t * sim.time), st.get("x_m", x_c), st.get("v_m", cfg.v_t), x_c, y_c,
                 st["velocity"][0], st["velocity"][1], st.get("thrust", float("nan")), st["contact_force"][0],
-                st["contact_force"][1], top - (tip0 + y_c), float(sim.break_count()),
+                st["contact_force"][1], depth, float(sim.break_count()), st["work_on_rock"],
             ])
-            bar.update(min(x_c, cfg.cut_length), f"t = {1e3 * sim.time:7.3f} ms  v_c = {st['velocity'][0]:6.3f} m/s  depth = {1e3 * (top - tip0 - y_c):6.3f} mm")
+            bar.update(min(x_c, cfg.cut_length), f"t = {1e3 * sim.time:7.3f} ms  v_c = {st['velocity'][0]:6.3f} m/s  depth = {1e3 * depth:6.3f} mm")
             if x_c >= cfg.cut_length:
                 break
             loop.tick(lp["done"], sim, lp, series=lambda: {"rows": np.asarray(rows, dtype=float).ravel()},
                       partial=lambda: {"cut_so_far_m": x_c}, before_stop=bar.close)
     bar.close()
     ts = {c: np.array([r[k] for r in rows]) for k, c in enumerate(SERIES)}
-    summary = summarise(cfg, sim, sample, ts, body)
+    summary = summarise(cfg, sim, sample, ts, body, edge0=(xe0, ye0), surface=surface)
+    summary["warnings"] = cfg.warnings()
     summary["wall_seconds"] = time.perf_counter() - t0
     summary["checkpoints_written"] = loop.written
     summary["checkpoint_seconds"] = loop.seconds

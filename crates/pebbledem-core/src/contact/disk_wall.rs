@@ -1,22 +1,32 @@
 //! The disk–wall kernel. The wall is body `i` of the linear law (no
 //! rotation, no bond) and the disk is `j`: the normal points from the closest
-//! point of the segment to the disk centre. Stiffness `k_n = 2·t·E*` (SPEC:
-//! A = 2Rt, L = R) with the disk's material; friction is the wall's own law
+//! point to the disk centre. Stiffness `k_n = 2·t·E*` (SPEC: A = 2Rt, L = R)
+//! with the disk's material; friction is the wall's own law
 //! ([`crate::wall::Wall::friction`]).
+//!
+//! A rigid body's faces make *one* contact per disk, at the nearest feature of
+//! the polygon ([`crate::wall::nearest_feature`]): a disk at a convex vertex
+//! touches the vertex once (as it would touch a corner rounded to radius
+//! zero), not each of the two faces, and as it slides round the vertex the
+//! normal turns continuously from one face's normal to the next, carrying the
+//! shear force with it.
 
 use super::disk_disk::KernelCtx;
 use super::law::linear_law;
 use super::{Kin, Law};
-use crate::wall::{Wall, WallContact};
+use crate::wall::{nearest_feature, WallContact};
 
-/// Computes wall contact `c` against `wall`: history updated, force and
-/// moment on the disk written into `c`.
+/// Computes wall contact `c` against `faces` (one wall, or a body's faces):
+/// history updated, force and moment on the disk written into `c`.
 #[inline]
-pub(crate) fn wall_kernel(c: &mut WallContact, wall: &Wall, cx: &KernelCtx<'_>) {
+pub(crate) fn wall_kernel(c: &mut WallContact, faces: &[crate::wall::Wall], cx: &KernelCtx<'_>) {
     let (pos, vel, omega) = (cx.pos, cx.vel, cx.omega);
+    let wall = &faces[0];
     let k = c.p as usize;
     let r = cx.radius[k];
-    let (cp, dist) = wall.closest(pos[k]);
+    // `dist` is signed for a polygon (negative inside): the normal below then
+    // points from the centre out through the nearest feature.
+    let (cp, dist) = nearest_feature(faces, pos[k]);
     let g = dist - r;
     if g >= 0.0 || dist == 0.0 {
         c.gref = 0.0;

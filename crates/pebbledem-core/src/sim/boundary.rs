@@ -22,12 +22,36 @@ pub(crate) struct Boundary {
     pub wc_off: Vec<u32>,
     /// Rigid bodies (each a closed polygon of walls).
     pub bodies: Vec<Body>,
+    /// For each wall, the faces its contacts act on, as `(first, count)`:
+    /// `(w, 1)` for a plain wall, the whole polygon for a body's first wall,
+    /// `(w, 0)` for a body's other walls (no contact of their own); derived.
+    pub spans: Vec<(u32, u32)>,
 }
 
 impl Boundary {
     /// No walls, for `n` particles.
     pub fn new(n: usize) -> Self {
         Boundary { wc_off: vec![0; n + 1], ..Default::default() }
+    }
+
+    /// Rebuilds [`Boundary::spans`] from the walls and bodies.
+    pub fn build_spans(&mut self) {
+        self.spans = (0..self.walls.len() as u32).map(|w| (w, 1)).collect();
+        for b in &self.bodies {
+            let first = b.walls[0];
+            for &w in &b.walls {
+                self.spans[w] = (w as u32, 0);
+            }
+            self.spans[first] = (first as u32, b.walls.len() as u32);
+        }
+    }
+
+    /// The faces the contacts of wall `w` act on (empty for a body's
+    /// non-first walls).
+    #[inline]
+    pub fn faces(&self, w: usize) -> &[Wall] {
+        let (a, n) = self.spans[w];
+        &self.walls[a as usize..(a + n) as usize]
     }
 
     /// Offsets of each particle's wall contacts (sorted by particle).
@@ -75,6 +99,7 @@ impl Boundary {
             w.v2(b.vel);
             w.v2(b.disp);
             w.v2(b.contact_force);
+            w.f64(b.work);
             w.u8(matches!(b.motion, BodyMotion::Dynamic) as u8);
             for x in [b.impact.q_h, b.impact.q_v, b.impact.freq, b.impact.f_wob] {
                 w.f64(x);
@@ -138,6 +163,7 @@ impl Boundary {
             let vel = r.v2("body")?;
             let disp = r.v2("body")?;
             let contact_force = r.v2("body")?;
+            let work = r.f64("body")?;
             let motion = if r.u8("body")? == 1 { BodyMotion::Dynamic } else { BodyMotion::Kinematic };
             let [q_h, q_v, freq, f_wob] = r.f64s::<4>("impact")?;
             let impact = Impact { q_h, q_v, freq, f_wob };
@@ -153,8 +179,12 @@ impl Boundary {
             } else {
                 None
             };
-            bd.bodies.push(Body { walls, mass, vel, disp, contact_force, motion, impact, drive });
+            if walls.is_empty() || walls.windows(2).any(|p| p[1] != p[0] + 1) {
+                return Err(corrupt("body walls not consecutive", r.at));
+            }
+            bd.bodies.push(Body { walls, mass, vel, disp, contact_force, work, motion, impact, drive });
         }
+        bd.build_spans();
         Ok(bd)
     }
 }

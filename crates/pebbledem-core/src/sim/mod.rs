@@ -150,6 +150,7 @@ impl Simulation {
             return Err(Error::input("checkpoint.skin", skin, "the skin implied by the radii and skin_factor"));
         }
         sim.contacts.build_adjacency(n);
+        sim.boundary.build_spans();
         sim.boundary.build_wall_offsets(n);
         Ok(sim)
     }

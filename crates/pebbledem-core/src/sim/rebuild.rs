@@ -6,7 +6,7 @@ use crate::contact::law::{bond_section, linear_kn};
 use crate::contact::{Pair, PairOut, BOND_INTACT};
 use crate::error::{Error, Result};
 use crate::neighbor::candidate_pairs_threads;
-use crate::wall::WallContact;
+use crate::wall::{nearest_feature, WallContact};
 
 impl Simulation {
     /// Rebuilds the neighbour list within the skin.
@@ -51,11 +51,17 @@ impl Simulation {
         self.contacts.out.resize(self.contacts.pairs.len(), PairOut::default());
         self.contacts.build_adjacency(self.particles.len());
         // Wall contacts, sorted by (particle, wall).
+        // A body's faces make one contact per disk, keyed by its first wall.
+        self.boundary.build_spans();
         let old_w = std::mem::take(&mut self.boundary.wcs);
         let mut wk = Vec::new();
         for (k, &p) in self.particles.pos.iter().enumerate() {
-            for (w, wall) in self.boundary.walls.iter().enumerate() {
-                let (_, d) = wall.closest(p);
+            for w in 0..self.boundary.walls.len() {
+                let faces = self.boundary.faces(w);
+                if faces.is_empty() {
+                    continue;
+                }
+                let (_, d) = nearest_feature(faces, p);
                 if d < self.particles.radius[k] + reach.max(self.clock.skin) {
                     wk.push(((k as u64) << 32) | w as u64);
                 }

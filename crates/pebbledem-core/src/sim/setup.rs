@@ -10,7 +10,7 @@ use crate::contact::{Pair, BOND_INTACT};
 use crate::drive::{Drive, DriveParams, Impact};
 use crate::error::{check_finite, check_non_negative, check_positive, check_range, Error, Result};
 use crate::material::MaterialTable;
-use crate::wall::Wall;
+use crate::wall::{nearest_feature, Wall};
 
 impl Simulation {
     // ------------------------------------------------------------------
@@ -413,7 +413,9 @@ impl Simulation {
             p.bond_m = 0.0;
         }
         for c in &mut self.boundary.wcs {
-            let (_, d) = self.boundary.walls[c.w as usize].closest(self.particles.pos[c.p as usize]);
+            let (a, n) = self.boundary.spans[c.w as usize];
+            let (_, d) =
+                nearest_feature(&self.boundary.walls[a as usize..(a + n) as usize], self.particles.pos[c.p as usize]);
             c.gref = (d - self.particles.radius[c.p as usize]).min(0.0);
             c.fs = 0.0;
         }

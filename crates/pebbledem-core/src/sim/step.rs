@@ -63,6 +63,7 @@ impl Simulation {
         let wc_off = &bd.wc_off[..];
         let pos_ref = &ps.pos_ref[..];
         let wall_ref = &bd.wall_ref[..];
+        let spans = &bd.spans[..];
         let pos = Shared::new(&mut ps.pos);
         let vel = Shared::new(&mut ps.vel);
         let rot = Shared::new(&mut ps.rot);
@@ -242,7 +243,8 @@ impl Simulation {
                     let cx = KernelCtx { pos, vel, omega, radius, mat, inv_mass, mats, thick, dt };
                     let wc = unsafe { wcs.chunk_mut(0..wcs.all().len()) };
                     for c in wc.iter_mut() {
-                        wall_kernel(c, &walls[c.w as usize], &cx);
+                        let (a, nf) = spans[c.w as usize];
+                        wall_kernel(c, &walls[a as usize..(a + nf) as usize], &cx);
                         if !(c.f[0].is_finite() && c.f[1].is_finite() && c.t.is_finite()) {
                             bad.fetch_min((c.p as u64) << 2, Ordering::Relaxed);
                         }
