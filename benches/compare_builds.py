@@ -7,6 +7,9 @@ ratios and whether the final states are bit-identical.
     # a baseline build: git worktree add ../base OLD && (cd ../base && python3 -m venv .venv && .venv/bin/pip install .)
     python benches/compare_builds.py --baseline ../base/.venv/bin/python --candidate .venv/bin/python [--rounds 3]
 
+With ``--competitor`` a busy process runs beside the measurements (the
+two-thread engine shares its cores with it, as on a loaded machine).
+
 Prints one JSON line per measurement and a final JSON summary.
 """
 
@@ -57,7 +60,18 @@ def main() -> None:
     ap.add_argument("--candidate", required=True, help="python of the candidate build")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--no-cut", action="store_true", help="engine benchmark only")
+    ap.add_argument("--competitor", action="store_true",
+                    help="run a busy process beside the measurements (one spinning Python loop: a shared vCPU)")
     a = ap.parse_args()
+    busy = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if a.competitor else None
+    try:
+        run(a)
+    finally:
+        if busy is not None:
+            busy.kill()
+
+
+def run(a: argparse.Namespace) -> None:
     builds = {"baseline": a.baseline, "candidate": a.candidate}
     rows: dict[str, dict[str, list]] = {b: {"engine_1": [], "engine_2": [], "cut": []} for b in builds}
     sums: dict[str, dict[str, set]] = {b: {"engine": set(), "cut": set()} for b in builds}
@@ -80,6 +94,7 @@ def main() -> None:
         "ratio_engine_2_threads": med["candidate"]["engine_2"] / med["baseline"]["engine_2"],
         "checksums": {b: {k: sorted(v) for k, v in sums[b].items()} for b in builds},
         "bit_identical": sums["baseline"] == sums["candidate"],
+        "competitor": a.competitor,
     }
     if not a.no_cut:
         out["ratio_quick_cut_seconds"] = med["candidate"]["cut"] / med["baseline"]["cut"]
