@@ -69,3 +69,7 @@ def test_interrupted_exit_code_is_128_plus_the_signal():
     assert Interrupted(signal.SIGTERM, 10).exit_code == 143
     e = Interrupted(signal.SIGTERM, 42, None)
     assert e.signum == signal.SIGTERM and e.step == 42 and "signal 15 at step 42" in str(e)
+    import pickle
+
+    back = pickle.loads(pickle.dumps(e))  # crosses worker processes
+    assert (back.signum, back.step, str(back)) == (e.signum, e.step, str(e))

@@ -48,6 +48,9 @@ class Interrupted(PebbledemError):
     def exit_code(self) -> int:
         return 128 + self.signum
 
+    def __reduce__(self):  # picklable across worker processes despite the custom signature
+        return (Interrupted, (self.signum, self.step, self.checkpoint))
+
 
 def write_checkpoint(path: str | Path, state: bytes, meta: dict, series: dict[str, np.ndarray]) -> None:
     """Writes one checkpoint atomically."""

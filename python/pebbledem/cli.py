@@ -12,7 +12,9 @@ import sys
 from pathlib import Path
 
 from ._core import InputError, PebbledemError, __version__
+from .calibrate import calibrate
 from .cutting.config import QUICK, CutConfig
+from .demo import DemoConfig
 from .sample import SampleConfig
 from .study import StudyConfig
 from .ucs.config import UcsConfig
@@ -73,7 +75,7 @@ def _cmd_ucs(a: argparse.Namespace) -> dict:
 
 
 def _cmd_calibrate(a: argparse.Namespace) -> dict:
-    from .calibrate import calibrate, load_targets
+    from .calibrate import load_targets
 
     t = load_targets(a.target)
     return calibrate(
@@ -223,6 +225,13 @@ def _h(cfg, key: str, unit: str = "", what: str = "") -> str:
     return f"{head} (default {v})" if head else f"default {v}"
 
 
+def _arg_default(func, name: str):
+    """The default of keyword ``name`` of ``func`` (its one definition)."""
+    import inspect
+
+    return inspect.signature(func).parameters[name].default
+
+
 def _field_default(name: str) -> float:
     from .field import reduce
 
@@ -250,8 +259,8 @@ def _parser() -> argparse.ArgumentParser:
 
     d = sub.add_parser("demo", help="pack, bond and crush a small sandstone sample")
     d.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
-    d.add_argument("--seed", type=int, default=1)
-    d.add_argument("--threads", type=int, default=2)
+    d.add_argument("--seed", type=int, default=DemoConfig.default("seed"))
+    d.add_argument("--threads", type=int, default=DemoConfig.default("threads"))
     d.add_argument("--quiet", action="store_true", help="no progress bar")
     d.set_defaults(func=_cmd_demo)
 
@@ -300,9 +309,11 @@ def _parser() -> argparse.ArgumentParser:
     c = sub.add_parser("calibrate", help="calibrate micro-parameters to lab UCS targets (writes a material TOML)")
     c.add_argument("--target", required=True, help="sandstone|gravel (paper Table 1) or FILE.toml with a [target] table")
     c.add_argument("--out", required=True)
-    c.add_argument("--trial-width", type=float, default=0.025, help="width of the trial samples, m (height 2x)")
-    c.add_argument("--full-width", type=float, default=0.05, help="width of the verification sample, m (height 2x)")
-    c.add_argument("--max-trials", type=int, default=12)
+    c.add_argument("--trial-width", type=float, default=_arg_default(calibrate, "trial_width"),
+                   help="width of the trial samples, m (height 2x; default %(default)s)")
+    c.add_argument("--full-width", type=float, default=_arg_default(calibrate, "full_width"),
+                   help="width of the verification sample, m (height 2x; default %(default)s)")
+    c.add_argument("--max-trials", type=int, default=_arg_default(calibrate, "max_trials"), help="default %(default)s")
     c.add_argument("--seed", type=int, default=1)
     c.add_argument("--threads", type=int, default=2)
     c.add_argument("--quiet", action="store_true")

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
+from .config import Config
 from .engine import Simulation
 from .io import write_h5, write_json
 from .materials import preset
@@ -23,7 +24,7 @@ __all__ = ["DemoConfig", "run_demo"]
 
 
 @dataclass
-class DemoConfig:
+class DemoConfig(Config):
     """Inputs of the demo (SI)."""
 
     width: float = 0.02
