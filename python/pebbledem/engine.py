@@ -183,7 +183,8 @@ class Simulation:
 
     def set_domain(self, domain: tuple[float, float, float, float] | None = None) -> None:
         """Sets (or clears with None) the box (x_min, y_min, x_max, y_max) in m
-        outside which free disks are taken out of the run."""
+        outside which free disks are taken out of the run: fixed at rest, their
+        contacts and bonds deleted (not logged as breaks)."""
         self._sim.set_domain(None if domain is None else tuple(float(x) for x in domain))
 
     # -- set-up: particles -----------------------------------------------

@@ -213,7 +213,8 @@ impl Simulation {
 
     /// Sets the domain box (x_min, y_min, x_max, y_max) in m, or clears it
     /// with None: free disks found outside it at a neighbour rebuild are taken
-    /// out of the run (fixed where they are, at rest).
+    /// out of the run (fixed where they are, at rest, their contacts and bonds
+    /// deleted).
     #[pyo3(signature = (domain=None))]
     fn set_domain(&mut self, domain: Option<(f64, f64, f64, f64)>) -> PyResult<()> {
         self.inner.set_domain(domain.map(|b| [b.0, b.1, b.2, b.3])).map_err(to_py)

@@ -1,6 +1,12 @@
-//! The domain box: free disks that leave it are taken out of the run (PFC
-//! deletes such disks). A chip flying off a cut otherwise forces a rebuild
+//! The domain box: free disks that leave it are taken out of the run, as PFC
+//! deletes such disks. A chip flying off a cut otherwise forces a rebuild
 //! every few hundred steps for the rest of the run.
+//!
+//! A removed disk keeps its index (every array stays aligned) but is deleted
+//! from the mechanics: fixed at rest where it left, and at the rebuild that
+//! removes it its contacts and bonds are dropped (not logged as breaks), so it
+//! touches nothing again; a chip half outside the box loses only the bonds to
+//! its removed part instead of being held by disks pinned in space.
 
 use super::Simulation;
 use crate::codec::{R, W};
@@ -13,6 +19,8 @@ pub(crate) struct Domain {
     pub bounds: Option<[f64; 4]>,
     /// Particles taken out, in the order they left.
     pub escaped: Vec<u32>,
+    /// Whether each particle has been taken out; derived from `escaped`.
+    pub removed: Vec<bool>,
 }
 
 /// True when `p` lies outside the box `[x_min, y_min, x_max, y_max]`.
@@ -46,15 +54,37 @@ impl Domain {
         if escaped.iter().any(|&k| k as usize >= n) {
             return Err(Error::input("checkpoint.escaped", "index out of range", format!("indices < {n}")));
         }
-        Ok(Domain { bounds: has.then_some(b), escaped })
+        let mut d = Domain { bounds: has.then_some(b), escaped, removed: Vec::new() };
+        d.build_removed(n);
+        Ok(d)
+    }
+
+    /// No box, nothing removed, for `n` particles.
+    pub fn new(n: usize) -> Domain {
+        Domain { bounds: None, escaped: Vec::new(), removed: vec![false; n] }
+    }
+
+    /// Rebuilds [`Domain::removed`] from the escaped list.
+    pub fn build_removed(&mut self, n: usize) {
+        self.removed = vec![false; n];
+        for &k in &self.escaped {
+            self.removed[k as usize] = true;
+        }
+    }
+
+    /// True when pair (i, j) involves a removed particle.
+    #[inline]
+    pub fn touches_removed(&self, i: u32, j: u32) -> bool {
+        self.removed[i as usize] || self.removed[j as usize]
     }
 }
 
 impl Simulation {
     /// Sets (or clears) the domain box `[x_min, y_min, x_max, y_max]` (m). A
     /// free disk found outside it at a neighbour rebuild is taken out of the
-    /// run for good: fixed where it is, at rest. Every free disk must be
-    /// inside the box when it is set.
+    /// run for good: fixed where it is, at rest, its contacts and bonds
+    /// deleted (see the module doc). Every free disk must be inside the box
+    /// when it is set.
     pub fn set_domain(&mut self, domain: Option<[f64; 4]>) -> Result<()> {
         if let Some(b) = domain {
             for (name, v) in
@@ -103,6 +133,7 @@ impl Simulation {
                 ps.vel[k] = [0.0; 2];
                 ps.omega[k] = 0.0;
                 self.domain.escaped.push(k as u32);
+                self.domain.removed[k] = true;
             }
         }
         if self.domain.escaped.len() > before {

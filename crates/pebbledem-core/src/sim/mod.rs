@@ -118,7 +118,7 @@ impl Simulation {
             contacts: Contacts::new(n),
             boundary: Boundary::new(n),
             clock: Clock { dirty: true, ..Clock::default() },
-            domain: Domain::default(),
+            domain: Domain::new(n),
         };
         sim.update_masses();
         sim.rebuild()?;

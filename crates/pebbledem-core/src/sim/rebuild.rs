@@ -46,6 +46,12 @@ impl Simulation {
                 b += 1;
             }
         }
+        // Removed disks (they left the domain) are deleted from the mechanics:
+        // no pair, no bond, no wall contact.
+        let none_removed = self.domain.escaped.is_empty();
+        if !none_removed {
+            merged.retain(|p| !self.domain.touches_removed(p.i, p.j));
+        }
         self.contacts.pairs = merged;
         self.contacts.out.clear();
         self.contacts.out.resize(self.contacts.pairs.len(), PairOut::default());
@@ -56,6 +62,9 @@ impl Simulation {
         let old_w = std::mem::take(&mut self.boundary.wcs);
         let mut wk = Vec::new();
         for (k, &p) in self.particles.pos.iter().enumerate() {
+            if !none_removed && self.domain.removed[k] {
+                continue;
+            }
             for w in 0..self.boundary.walls.len() {
                 let faces = self.boundary.faces(w);
                 if faces.is_empty() {

@@ -154,8 +154,21 @@ impl Simulation {
     /// default) or frees particle `k`.
     pub fn set_fixed(&mut self, k: usize, fixed: bool) -> Result<()> {
         self.check_index("fixed", k)?;
+        self.check_not_removed("fixed", k, fixed)?;
         self.particles.fixed[k] = fixed;
         self.update_masses();
+        Ok(())
+    }
+
+    /// A particle that left the domain cannot be freed again.
+    fn check_not_removed(&self, field: &str, k: usize, fixed: bool) -> Result<()> {
+        if !fixed && self.domain.removed[k] {
+            return Err(Error::input(
+                field,
+                k,
+                "a particle still in the run (this one left the domain and was removed)",
+            ));
+        }
         Ok(())
     }
 
@@ -163,6 +176,7 @@ impl Simulation {
     pub fn set_fixed_many(&mut self, indices: &[usize], fixed: bool) -> Result<()> {
         for (k, &i) in indices.iter().enumerate() {
             self.check_index(&format!("indices[{k}]"), i)?;
+            self.check_not_removed(&format!("indices[{k}]"), i, fixed)?;
         }
         for &i in indices {
             self.particles.fixed[i] = fixed;
