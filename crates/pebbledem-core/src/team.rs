@@ -6,7 +6,7 @@
 //! a pass each thread writes only its own chunk of an array and reads others
 //! only in a later pass; [`Shared`] is the raw view that lets the passes do so.
 //! Results never depend on the number of threads, because every quantity is
-//! computed by one thread in a fixed order (see `sim.rs`).
+//! computed by one thread in a fixed order (see `sim/step.rs`).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
