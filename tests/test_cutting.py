@@ -47,6 +47,9 @@ def test_named_cases_and_case_files(tmp_path):
         (dict(cutter_density=0.0), "cutter_density"),
         (dict(back_rake_deg=0.0), "back_rake_deg"),
         (dict(back_rake_deg=45.0), "back_rake_deg"),
+        (dict(vertical_mass=0.0), "vertical_mass"),
+        (dict(vertical_mass=-1.0), "vertical_mass"),
+        (dict(contact_damping=1.5), "contact_damping"),
     ],
 )
 def test_bad_cut_inputs_fail_before_the_run(kw, needle):
@@ -173,3 +176,4 @@ def test_scratch_on_homogeneous_rock_pushes_the_cutter_back_and_up():
     # The edge cuts at the nominal depth below the original surface (within a particle radius).
     assert abs(s["mean_depth_m"] - 1e-3) < 0.5 * (cfg.rmin + cfg.rmax)
     assert s["work_j"] > 0 and s["mse_pa"] > 0 and s["warnings"] == []
+    assert s["vertical_mass_kg"] == s["cutter_mass_kg"] == pytest.approx(cfg.cutter_mass) and s["contact_damping"] == 0.0

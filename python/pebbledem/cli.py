@@ -160,7 +160,8 @@ def _cmd_cut(a: argparse.Namespace) -> dict:
         fields |= QUICK
     for flag, key in (("q_h", "q_h"), ("q_v", "q_v"), ("freq", "freq"), ("wob", "f_wob"), ("cut_length", "cut_length"),
                       ("thickness", "thickness"), ("mass_scaling", "mass_scaling"), ("gravel", "gravel"), ("seed", "seed"),
-                      ("threads", "threads"), ("depth_of_cut", "depth_of_cut")):
+                      ("threads", "threads"), ("depth_of_cut", "depth_of_cut"), ("vertical_mass", "vertical_mass"),
+                      ("contact_damping", "contact_damping")):
         v = getattr(a, flag)
         if v is not None:
             fields[key] = v
@@ -373,6 +374,9 @@ def _parser() -> argparse.ArgumentParser:
     ct.add_argument("--mass-scaling", type=float, default=None, help=_h(CutConfig, "mass_scaling", "", "rock density factor (1: none)"))
     ct.add_argument("--gravel", type=float, default=None, help=_h(CutConfig, "gravel", "", "gravel content of the rock"))
     ct.add_argument("--kinematic", action="store_true", help="scratch test: constant speed v_t and depth")
+    ct.add_argument("--vertical-mass", type=float, default=None, help="the cutter's vertical inertia, kg (default: its mass)")
+    ct.add_argument("--contact-damping", type=float, default=None,
+                    help=_h(CutConfig, "contact_damping", "", "normal dashpot ratio of the cutter's contacts, 0-1"))
     ct.add_argument("--seed", type=int, default=None)
     ct.add_argument("--threads", type=int, default=None)
     ct.add_argument("--out", required=True)

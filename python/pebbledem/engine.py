@@ -171,13 +171,23 @@ class Simulation:
         rest falling to ``mu_d`` past a few ``v_r`` (m/s) of sliding."""
         self._sim.set_body_stribeck(int(body), mu_s=float(mu_s), mu_d=float(mu_d), v_r=float(v_r))
 
+    def set_body_vertical_mass(self, body: int, mass: float) -> None:
+        """The vertical inertia (kg) of body ``body``: the mass its vertical
+        motion answers with (default: its mass, which the drive chain pulls)."""
+        self._sim.set_body_vertical_mass(int(body), float(mass))
+
+    def set_body_contact_damping(self, body: int, damp_n: float) -> None:
+        """The normal dashpot of body ``body``'s contacts, a critical-damping
+        ratio in [0, 1] in place of the disk material's."""
+        self._sim.set_body_contact_damping(int(body), float(damp_n))
+
     def set_body_velocity(self, body: int, velocity) -> None:
         """Sets the velocity (m/s) of body ``body`` (a kinematic body keeps it)."""
         self._sim.set_body_velocity(int(body), _pt(velocity))
 
     def body_state(self, body: int) -> dict[str, float | tuple[float, float]]:
         """velocity, displacement, contact_force (the rock's force on the body),
-        mass, work_on_rock (J: −Σ F_contact·Δx over every step, integrated in the
+        mass, vertical_mass, work_on_rock (J: −Σ F_contact·Δx over every step, integrated in the
         core) and, with a drive chain, x_p, x_m, v_m, x_c, v_c, thrust (SI)."""
         return self._sim.body_state(int(body))
 

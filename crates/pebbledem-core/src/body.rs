@@ -24,8 +24,10 @@ pub enum BodyMotion {
 pub struct Body {
     /// Indices of the walls that make up the body.
     pub walls: Vec<usize>,
-    /// Mass (kg).
+    /// Mass (kg): the cutter's, pulled by the drive chain.
     pub mass: f64,
+    /// Vertical inertia (kg); the body's mass unless set.
+    pub mass_v: f64,
     /// Velocity (m/s).
     pub vel: [f64; 2],
     /// Displacement since the body was added (m).
@@ -51,6 +53,7 @@ impl Body {
         Body {
             walls,
             mass,
+            mass_v: mass,
             vel,
             disp: [0.0; 2],
             contact_force: [0.0; 2],
@@ -77,7 +80,7 @@ impl Body {
         let mut d = [self.vel[0] * dt, self.vel[1] * dt];
         if self.motion == BodyMotion::Dynamic {
             let (fx_imp, f_down) = self.impact.at(time);
-            self.vel[1] += (f[1] - f_down) / self.mass * dt;
+            self.vel[1] += (f[1] - f_down) / self.mass_v * dt;
             d[1] = self.vel[1] * dt;
             match &mut self.drive {
                 Some(dr) => {

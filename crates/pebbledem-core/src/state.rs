@@ -12,7 +12,8 @@
 //!
 //! Format history: 1 (no domain section) and 2 (a body's faces as separate
 //! walls, no body work) are refused by name; 3 is current: one contact per
-//! (disk, body) and the work each body has done on the rock.
+//! (disk, body), each body's vertical inertia and the work it has done on
+//! the rock, each wall's own contact dashpot.
 
 use crate::codec::{corrupt, fnv, R, W};
 use crate::error::{Error, Result};

@@ -19,12 +19,15 @@ pub struct Wall {
     pub force: [f64; 2],
     /// Stribeck friction instead of `fric` (paper Eq. 12).
     pub stribeck: Option<Stribeck>,
+    /// Normal critical-damping ratio of this wall's contacts (a cutter's own
+    /// dashpot); `None`: the disk material's.
+    pub damp_n: Option<f64>,
 }
 
 impl Wall {
     /// A wall at rest, frictionless.
     pub fn new(a: [f64; 2], b: [f64; 2]) -> Self {
-        Wall { a, b, vel: [0.0; 2], fric: 0.0, force: [0.0; 2], stribeck: None }
+        Wall { a, b, vel: [0.0; 2], fric: 0.0, force: [0.0; 2], stribeck: None, damp_n: None }
     }
 
     /// Closest point of the segment to `p` and the distance to it.

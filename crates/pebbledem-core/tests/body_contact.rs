@@ -110,3 +110,56 @@ fn body_work_is_force_times_displacement() {
     let w = sim.bodies()[b].work;
     assert!((w / expect - 1.0).abs() < 0.01, "work {w} vs ½ k_n δ² = {expect}");
 }
+
+#[test]
+fn vertical_inertia_is_its_own_parameter() {
+    // A dynamic body with no contact, pressed down by a weight on bit W: its
+    // vertical velocity after time T is −W T / m_v, whatever its mass (which
+    // the drive chain would pull). Central differences are exact here.
+    use pebbledem_core::drive::Impact;
+    let mats = MaterialTable::new(vec![Material::sandstone()]).unwrap();
+    let mut sim = Simulation::new(vec![[1.0, 1.0]], vec![R], vec![0], mats, Params::default()).unwrap();
+    sim.set_fixed(0, true).unwrap();
+    let verts = [[0.0, 0.0], [A, 0.0], [A, A], [0.0, A]];
+    let b = sim.add_body(&verts, 0.4, [0.0, 0.0], 0.0, BodyMotion::Dynamic).unwrap();
+    sim.set_body_impact(b, Impact { q_h: 0.0, q_v: 0.0, freq: 0.0, f_wob: 100.0 }).unwrap();
+    sim.set_body_vertical_mass(b, 50.0).unwrap();
+    sim.set_dt(Some(1e-6)).unwrap();
+    sim.run(1000).unwrap();
+    let vy = sim.bodies()[b].vel[1];
+    assert!((vy / (-100.0 * 1e-3 / 50.0) - 1.0).abs() < 1e-9, "{vy}");
+    assert_eq!(sim.bodies()[b].vel[0], 0.0);
+    assert!(sim.set_body_vertical_mass(b, 0.0).unwrap_err().to_string().contains("body.vertical_mass"));
+}
+
+#[test]
+fn a_cutter_dashpot_sets_the_restitution_of_a_bounce() {
+    // A free disk thrown at a body face bounces back with e = exp(−πβ/√(1−β²))
+    // (linear spring-dashpot, the disk's mass against a rigid face); 2%.
+    for beta in [0.1, 0.3] {
+        let mats = MaterialTable::new(vec![Material::sandstone()]).unwrap();
+        let mut sim = Simulation::new(
+            vec![[A + R + 1e-6, 0.5 * A]],
+            vec![R],
+            vec![0],
+            mats,
+            Params { local_damping: 0.0, ..Params::default() },
+        )
+        .unwrap();
+        let verts = [[0.0, 0.0], [A, 0.0], [A, A], [0.0, A]];
+        let b = sim.add_body(&verts, 1.0, [0.0, 0.0], 0.0, BodyMotion::Kinematic).unwrap();
+        sim.set_body_contact_damping(b, beta).unwrap();
+        let dt = sim.stable_dt() / 50.0;
+        sim.set_dt(Some(dt)).unwrap();
+        sim.set_velocities(&[[-0.1, 0.0]], &[0.0]).unwrap();
+        for _ in 0..200 {
+            sim.run(100).unwrap();
+            if sim.velocities()[0][0] > 0.0 && sim.wall_contacts().iter().all(|c| c.lin_fn == 0.0) {
+                break;
+            }
+        }
+        let e = sim.velocities()[0][0] / 0.1;
+        let expect = (-std::f64::consts::PI * beta / (1.0 - beta * beta).sqrt()).exp();
+        assert!((e / expect - 1.0).abs() < 0.02, "beta {beta}: e {e} vs {expect}");
+    }
+}

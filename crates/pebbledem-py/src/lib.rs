@@ -148,6 +148,16 @@ impl Simulation {
         self.inner.set_body_stribeck(body, core::Stribeck { mu_s, mu_d, v_r }).map_err(to_py)
     }
 
+    /// Vertical inertia of body `b` (kg); default its mass.
+    fn set_body_vertical_mass(&mut self, body: usize, mass: f64) -> PyResult<()> {
+        self.inner.set_body_vertical_mass(body, mass).map_err(to_py)
+    }
+
+    /// Normal dashpot ratio β_n of body `b`'s contacts, in [0, 1].
+    fn set_body_contact_damping(&mut self, body: usize, damp_n: f64) -> PyResult<()> {
+        self.inner.set_body_contact_damping(body, damp_n).map_err(to_py)
+    }
+
     fn set_body_velocity(&mut self, body: usize, velocity: (f64, f64)) -> PyResult<()> {
         self.inner.set_body_velocity(body, [velocity.0, velocity.1]).map_err(to_py)
     }
@@ -162,6 +172,7 @@ impl Simulation {
         d.set_item("displacement", (b.disp[0], b.disp[1]))?;
         d.set_item("contact_force", (b.contact_force[0], b.contact_force[1]))?;
         d.set_item("mass", b.mass)?;
+        d.set_item("vertical_mass", b.mass_v)?;
         d.set_item("work_on_rock", b.work)?;
         if let Some(dr) = &b.drive {
             d.set_item("x_p", dr.x_p())?;

@@ -47,6 +47,14 @@ class CutConfig(Config):
     cutter_height: float = 0.016
     cutter_thickness: float = 0.008
     back_rake_deg: float = 15.0  #: θ: the face's normal points forward and down by θ, the body rises behind the edge
+    #: Vertical inertia of the cutter (kg); None: the cutter's own mass. The
+    #: paper ignores vertical elasticity and damping, not inertia (a cutter rides
+    #: on a bit and a drill string); the default keeps session 3's choice until
+    #: the thickness reading (SPEC 10) fixes what one cutter's share is.
+    vertical_mass: float | None = None
+    #: Normal dashpot of the cutter's contacts (critical-damping ratio, 0-1);
+    #: 0: the rock's own contact law (undamped), as before session 4.
+    contact_damping: float = 0.0
     cutter_density: float = 3200.0
     mu_s: float = 0.82  #: Stribeck static coefficient
     mu_d_ratio: float = 0.7  #: μ_d = ratio · μ_s
@@ -113,6 +121,10 @@ class CutConfig(Config):
                 f"invalid input `cut_length` = {self.cut_length} m: the cutter must stay on the rock "
                 f"(at most {self.rock_width - self.cutter_thickness - 0.004:.4f} m for a {self.rock_width} m rock)"
             )
+        if self.vertical_mass is not None and not (math.isfinite(self.vertical_mass) and self.vertical_mass > 0):
+            raise InputError(f"invalid input `vertical_mass` = {self.vertical_mass} kg: a finite mass > 0 (or none: the cutter's)")
+        if not (0 <= self.contact_damping <= 1):
+            raise InputError(f"invalid input `contact_damping` = {self.contact_damping}: a critical-damping ratio in [0, 1]")
         if not (0 < self.back_rake_deg < 45):
             raise InputError(f"invalid input `back_rake_deg` = {self.back_rake_deg}: a back-rake angle in (0, 45) degrees")
 

@@ -44,6 +44,9 @@ pub(crate) fn wall_kernel(c: &mut WallContact, faces: &[crate::wall::Wall], cx: 
     let m = cx.mat[k];
     let mut props = *cx.mats.pair(m, m);
     props.fric = wall.friction(kin.vs);
+    if let Some(beta) = wall.damp_n {
+        props.damp_n = beta;
+    }
     let kn = 2.0 * cx.thick * props.emod;
     let mc = if cx.inv_mass[k] > 0.0 { 1.0 / cx.inv_mass[k] } else { 0.0 };
     let der = *cx.mats.pair_derived(m, m);

@@ -79,6 +79,8 @@ impl Boundary {
             for x in wl.stribeck.map_or([0.0; 3], |s| s.to_array()) {
                 w.f64(x);
             }
+            w.u8(wl.damp_n.is_some() as u8);
+            w.f64(wl.damp_n.unwrap_or(0.0));
             w.v2(*r);
         }
         w.len(self.wcs.len());
@@ -96,6 +98,7 @@ impl Boundary {
                 w.u64(x as u64);
             }
             w.f64(b.mass);
+            w.f64(b.mass_v);
             w.v2(b.vel);
             w.v2(b.disp);
             w.v2(b.contact_force);
@@ -132,7 +135,17 @@ impl Boundary {
             let force = r.v2("wall")?;
             let has = r.u8("wall")? == 1;
             let st = Stribeck::from_array(r.f64s::<3>("wall")?);
-            bd.walls.push(Wall { a, b, vel, fric, force, stribeck: has.then_some(st) });
+            let has_damp = r.u8("wall")? == 1;
+            let damp = r.f64("wall")?;
+            bd.walls.push(Wall {
+                a,
+                b,
+                vel,
+                fric,
+                force,
+                stribeck: has.then_some(st),
+                damp_n: has_damp.then_some(damp),
+            });
             bd.wall_ref.push(r.v2("wall reference")?);
         }
         let nc = r.len("wall contacts", 56)?;
@@ -160,6 +173,7 @@ impl Boundary {
                 walls.push(x);
             }
             let mass = r.f64("body")?;
+            let mass_v = r.f64("body")?;
             let vel = r.v2("body")?;
             let disp = r.v2("body")?;
             let contact_force = r.v2("body")?;
@@ -182,7 +196,7 @@ impl Boundary {
             if walls.is_empty() || walls.windows(2).any(|p| p[1] != p[0] + 1) {
                 return Err(corrupt("body walls not consecutive", r.at));
             }
-            bd.bodies.push(Body { walls, mass, vel, disp, contact_force, work, motion, impact, drive });
+            bd.bodies.push(Body { walls, mass, mass_v, vel, disp, contact_force, work, motion, impact, drive });
         }
         bd.build_spans();
         Ok(bd)

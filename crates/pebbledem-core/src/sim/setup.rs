@@ -24,7 +24,7 @@ impl Simulation {
             check_finite(format!("walls[{k}].{name}"), v)?;
         }
         check_non_negative(format!("walls[{k}].fric"), fric)?;
-        let w = Wall { a, b, vel, fric, force: [0.0; 2], stribeck: None };
+        let w = Wall { a, b, vel, fric, force: [0.0; 2], stribeck: None, damp_n: None };
         if !(w.length() > 0.0) {
             return Err(Error::input(
                 format!("walls[{k}].length"),
@@ -114,6 +114,29 @@ impl Simulation {
         check_positive("stribeck.v_r", law.v_r)?;
         for &w in &self.boundary.bodies[b].walls {
             self.boundary.walls[w].stribeck = Some(law);
+        }
+        Ok(())
+    }
+
+    /// Sets the vertical inertia of body `b` (kg): the mass its vertical
+    /// motion answers with (a cutter rides on a bit and a drill string, so
+    /// this may differ from the mass the drive chain pulls). Default: the
+    /// body's mass.
+    pub fn set_body_vertical_mass(&mut self, b: usize, mass_v: f64) -> Result<()> {
+        self.check_body(b)?;
+        check_positive("body.vertical_mass", mass_v)?;
+        self.boundary.bodies[b].mass_v = mass_v;
+        Ok(())
+    }
+
+    /// Sets the normal dashpot of body `b`'s contacts: critical-damping ratio
+    /// β_n in [0, 1] (`F^d = −2β_n·sqrt(m·k_n)·δ̇_n`, m the disk's mass),
+    /// in place of the disk material's.
+    pub fn set_body_contact_damping(&mut self, b: usize, damp_n: f64) -> Result<()> {
+        self.check_body(b)?;
+        check_range("body.contact_damping", damp_n, 0.0, 1.0)?;
+        for &w in &self.boundary.bodies[b].walls {
+            self.boundary.walls[w].damp_n = Some(damp_n);
         }
         Ok(())
     }
