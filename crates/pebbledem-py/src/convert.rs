@@ -44,26 +44,24 @@ pub fn vec1_i64(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<i64>> {
     Ok(arr.readonly().as_array().to_vec())
 }
 
+/// (N,) int64 → a narrower integer type, or an error naming the entry and
+/// what is `allowed` (the core checks the values' own range).
+fn narrowed<T: TryFrom<i64>>(obj: &Bound<'_, PyAny>, name: &str, allowed: &str) -> PyResult<Vec<T>> {
+    vec1_i64(obj, name)?
+        .iter()
+        .enumerate()
+        .map(|(k, &x)| T::try_from(x).map_err(|_| input(format!("invalid input `{name}[{k}]` = {x}: {allowed}"))))
+        .collect()
+}
+
 /// (N,) int64 material ids → u8 (the core checks them against its table).
 pub fn ids_u8(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<u8>> {
-    let v = vec1_i64(obj, name)?;
-    v.iter()
-        .enumerate()
-        .map(|(k, &m)| {
-            u8::try_from(m).map_err(|_| input(format!("invalid input `{name}[{k}]` = {m}: an id in 0..255")))
-        })
-        .collect()
+    narrowed(obj, name, "an id in 0..255")
 }
 
 /// (N,) int64 particle indices → usize (the core checks the range).
 pub fn indices_usize(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<usize>> {
-    let v = vec1_i64(obj, name)?;
-    v.iter()
-        .enumerate()
-        .map(|(k, &i)| {
-            usize::try_from(i).map_err(|_| input(format!("invalid input `{name}[{k}]` = {i}: must be >= 0")))
-        })
-        .collect()
+    narrowed(obj, name, "must be >= 0")
 }
 
 /// (M, 2) int64 → pairs of indices.

@@ -211,21 +211,24 @@ impl Simulation {
     /// Sets the applied forces (N) and moments (N·m) of all particles; every
     /// value is checked before any is set.
     pub fn set_external_loads(&mut self, f: &[[f64; 2]], m: &[f64]) -> Result<()> {
-        let n = self.particles.len();
-        if f.len() != n || m.len() != n {
-            return Err(Error::input(
-                "forces/moments",
-                format!("lengths {}/{}", f.len(), m.len()),
-                format!("length {n}"),
-            ));
-        }
-        for k in 0..n {
-            check_finite(format!("forces[{k}][0]"), f[k][0])?;
-            check_finite(format!("forces[{k}][1]"), f[k][1])?;
-            check_finite(format!("moments[{k}]"), m[k])?;
-        }
+        self.check_vectors_and_scalars(("forces/moments", "forces", "moments"), f, m)?;
         self.particles.ext_force.copy_from_slice(f);
         self.particles.ext_moment.copy_from_slice(m);
+        Ok(())
+    }
+
+    /// One finite 2-vector and one finite scalar per particle, or an error
+    /// naming the array (`names`: the pair's label, the vectors', the scalars').
+    fn check_vectors_and_scalars(&self, names: (&str, &str, &str), v: &[[f64; 2]], s: &[f64]) -> Result<()> {
+        let n = self.particles.len();
+        if v.len() != n || s.len() != n {
+            return Err(Error::input(names.0, format!("lengths {}/{}", v.len(), s.len()), format!("length {n}")));
+        }
+        for k in 0..n {
+            check_finite(format!("{}[{k}][0]", names.1), v[k][0])?;
+            check_finite(format!("{}[{k}][1]", names.1), v[k][1])?;
+            check_finite(format!("{}[{k}]", names.2), s[k])?;
+        }
         Ok(())
     }
 
@@ -248,19 +251,7 @@ impl Simulation {
 
     /// Sets velocities (m/s) and angular velocities (rad/s) of all particles.
     pub fn set_velocities(&mut self, vel: &[[f64; 2]], omega: &[f64]) -> Result<()> {
-        let n = self.particles.pos.len();
-        if vel.len() != n || omega.len() != n {
-            return Err(Error::input(
-                "velocities",
-                format!("lengths {}/{}", vel.len(), omega.len()),
-                format!("length {n}"),
-            ));
-        }
-        for k in 0..n {
-            check_finite(format!("velocities[{k}][0]"), vel[k][0])?;
-            check_finite(format!("velocities[{k}][1]"), vel[k][1])?;
-            check_finite(format!("angular_velocities[{k}]"), omega[k])?;
-        }
+        self.check_vectors_and_scalars(("velocities", "velocities", "angular_velocities"), vel, omega)?;
         self.particles.vel.copy_from_slice(vel);
         self.particles.omega.copy_from_slice(omega);
         Ok(())

@@ -22,6 +22,19 @@ fn sign0(x: f64) -> f64 {
     f64::from(u8::from(x > 0.0)) - f64::from(u8::from(x < 0.0))
 }
 
+/// The error of a non-finite force or moment: `code` is `particle << 2 |
+/// (1 for a moment)`, `overflow` says it appeared in the sum of finite
+/// contact forces (the motion pass) rather than in a contact (the pair pass).
+fn non_finite_error(step: u64, code: u64, overflow: bool) -> Error {
+    let quantity = match (code & 3 == 0, overflow) {
+        (true, false) => "force",
+        (false, false) => "moment",
+        (true, true) => "force (overflow of the sum)",
+        (false, true) => "moment (overflow of the sum)",
+    };
+    Error::NonFinite { step, particle: (code >> 2) as usize, quantity }
+}
+
 impl Simulation {
     // ------------------------------------------------------------------
 
@@ -253,26 +266,14 @@ impl Simulation {
                 barrier.wait();
                 let b = bad.load(Ordering::Relaxed);
                 if b != u64::MAX {
-                    failure = Some(Error::NonFinite {
-                        step: *step_ctr,
-                        particle: (b >> 2) as usize,
-                        quantity: if b & 3 == 0 { "force" } else { "moment" },
-                    });
+                    failure = Some(non_finite_error(*step_ctr, b, false));
                     return;
                 }
                 motion_pass(0);
                 barrier.wait();
                 let b = bad.load(Ordering::Relaxed);
                 if b != u64::MAX {
-                    failure = Some(Error::NonFinite {
-                        step: *step_ctr,
-                        particle: (b >> 2) as usize,
-                        quantity: if b & 3 == 0 {
-                            "force (overflow of the sum)"
-                        } else {
-                            "moment (overflow of the sum)"
-                        },
-                    });
+                    failure = Some(non_finite_error(*step_ctr, b, true));
                     return;
                 }
                 // Serial work of step `done`, while the others start the next.
