@@ -126,6 +126,33 @@ def test_cutter_mass_and_drive_damping_ratio_of_table_3():
     assert c.cutter_mass == pytest.approx(3200 * 0.016 * 0.008 * 1.0)  # 0.41 kg at t = 1 m
     # zeta = c_hp / (2 sqrt(k_hp M_eq)), k_hp = 1e7 N/m, M_eq = 0.4096 / 0.005 = 81.92 kg
     assert c.drive_damping_ratio == pytest.approx(5e4 / (2 * (1e7 * 81.92) ** 0.5))
+    # The cutter moves vertically with the mass unit: m_pdc + M_eq = 201 m_pdc.
+    assert c.vertical_inertia == pytest.approx(0.4096 * 201)
+    assert CutConfig(vertical_mass=3.0).vertical_inertia == 3.0
+
+
+def test_slice_params_scale_with_thickness_so_damping_ratios_do_not():
+    a, b = CutConfig(), CutConfig(thickness=0.008, f_wob=200.0)
+    pa, pb = a.slice_params(), b.slice_params()
+    for k in ("m_pdc", "m_eq", "k_hb", "k_hp", "c_hp", "c_hb", "vertical_mass"):
+        assert pb[k] == pytest.approx(0.008 * pa[k], rel=1e-12), k
+    assert b.drive_damping_ratio == pytest.approx(a.drive_damping_ratio, rel=1e-12)  # 0.87 at any t
+    assert pa["line_load_n_per_m"] == 2e3 and pb["line_load_n_per_m"] == pytest.approx(25e3)  # SPEC 10
+
+
+def test_cut_depends_on_thickness_only_through_the_line_load():
+    # Every force, stiffness and mass of rock, cutter and drive is proportional
+    # to t and the WOB is given on the slice: (t, F_wob) and (t/2, F_wob/2)
+    # are the same problem, so the motion must agree (halving is exact in
+    # binary floating point; the tolerance allows for the drive's matrix
+    # exponential). A drive that kept k and c fixed while M_eq fell with t
+    # would fail this.
+    runs = [run_cut(CutConfig(**(TINY | {"q_h": 0.4, "q_v": 0.4, "thickness": t, "f_wob": 2000.0 * t})), progress=False)
+            for t in (1.0, 0.5)]
+    for k in ("vcx_mean", "vcx_std", "vcy_std", "mean_depth_m", "steps"):
+        assert runs[1][k] == pytest.approx(runs[0][k], rel=1e-7, abs=1e-12), k
+    for k in ("thrust_mean", "work_j", "mean_force_y_n"):
+        assert runs[1][k] == pytest.approx(0.5 * runs[0][k], rel=1e-7), k
 
 
 def test_cutter_geometry_is_a_back_raked_pdc_cutter():
@@ -176,4 +203,4 @@ def test_scratch_on_homogeneous_rock_pushes_the_cutter_back_and_up():
     # The edge cuts at the nominal depth below the original surface (within a particle radius).
     assert abs(s["mean_depth_m"] - 1e-3) < 0.5 * (cfg.rmin + cfg.rmax)
     assert s["work_j"] > 0 and s["mse_pa"] > 0 and s["warnings"] == []
-    assert s["vertical_mass_kg"] == s["cutter_mass_kg"] == pytest.approx(cfg.cutter_mass) and s["contact_damping"] == 0.0
+    assert s["vertical_mass_kg"] is None and s["contact_damping"] == 0.0  # a kinematic cutter has no dynamics

@@ -374,7 +374,7 @@ def _parser() -> argparse.ArgumentParser:
     ct.add_argument("--mass-scaling", type=float, default=None, help=_h(CutConfig, "mass_scaling", "", "rock density factor (1: none)"))
     ct.add_argument("--gravel", type=float, default=None, help=_h(CutConfig, "gravel", "", "gravel content of the rock"))
     ct.add_argument("--kinematic", action="store_true", help="scratch test: constant speed v_t and depth")
-    ct.add_argument("--vertical-mass", type=float, default=None, help="the cutter's vertical inertia, kg (default: its mass)")
+    ct.add_argument("--vertical-mass", type=float, default=None, help="the cutter's vertical inertia on the slice, kg (default: m_pdc + M_eq, it moves vertically with the drive's mass unit)")
     ct.add_argument("--contact-damping", type=float, default=None,
                     help=_h(CutConfig, "contact_damping", "", "normal dashpot ratio of the cutter's contacts, 0-1"))
     ct.add_argument("--seed", type=int, default=None)

@@ -408,8 +408,14 @@ class Simulation:
 
     @property
     def dt(self) -> float:
-        """Time step in use (s)."""
+        """Time step in use (s): chosen at the first step after set-up and held
+        (a rebuild lowers it only when it exceeds the critical step)."""
         return self._sim.dt
+
+    @property
+    def dt_changes(self) -> int:
+        """Times a rebuild lowered the held step (it exceeded the critical step)."""
+        return self._sim.dt_changes
 
     @property
     def stable_dt(self) -> float:

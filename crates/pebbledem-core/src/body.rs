@@ -69,8 +69,9 @@ impl Body {
     /// integrates (drive chain exactly, the rest by the same central
     /// differences as the disks) and sets its faces' velocity to the step's
     /// mean velocity, so that the faces move by exactly the body's
-    /// displacement.
-    pub(crate) fn step(&mut self, walls: &mut [Wall], time: f64, dt: f64) {
+    /// displacement. `dtv` is the velocity step (`dt`, or the mean of the old
+    /// and new step on the one step after a step change).
+    pub(crate) fn step(&mut self, walls: &mut [Wall], time: f64, dt: f64, dtv: f64) {
         let mut f = [0.0; 2];
         for &w in &self.walls {
             f[0] += walls[w].force[0];
@@ -80,7 +81,7 @@ impl Body {
         let mut d = [self.vel[0] * dt, self.vel[1] * dt];
         if self.motion == BodyMotion::Dynamic {
             let (fx_imp, f_down) = self.impact.at(time);
-            self.vel[1] += (f[1] - f_down) / self.mass_v * dt;
+            self.vel[1] += (f[1] - f_down) / self.mass_v * dtv;
             d[1] = self.vel[1] * dt;
             match &mut self.drive {
                 Some(dr) => {
@@ -90,7 +91,7 @@ impl Body {
                     self.vel[0] = dr.v_c();
                 }
                 None => {
-                    self.vel[0] += (f[0] + fx_imp) / self.mass * dt;
+                    self.vel[0] += (f[0] + fx_imp) / self.mass * dtv;
                     d[0] = self.vel[0] * dt;
                 }
             }

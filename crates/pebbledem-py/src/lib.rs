@@ -429,6 +429,10 @@ impl Simulation {
         self.inner.stable_dt()
     }
     #[getter]
+    fn dt_changes(&self) -> u64 {
+        self.inner.dt_changes()
+    }
+    #[getter]
     fn thickness(&self) -> f64 {
         self.inner.params().thickness
     }

@@ -35,7 +35,7 @@ class CutConfig(Config):
     q_h: float = 0.0  #: horizontal impact amplitude coefficient
     q_v: float = 0.0  #: vertical impact amplitude coefficient
     freq: float = 200.0  #: impact frequency (Hz)
-    f_wob: float = 2000.0  #: weight on bit (N); section 4.3 of the paper
+    f_wob: float = 2000.0  #: weight on bit (N) on the slice of thickness t; section 4.3 of the paper
     v_t: float = 1.0  #: driving-point velocity (m/s)
     cut_length: float = 0.16  #: horizontal cutter travel (m)
     rock_width: float = 0.20
@@ -47,10 +47,10 @@ class CutConfig(Config):
     cutter_height: float = 0.016
     cutter_thickness: float = 0.008
     back_rake_deg: float = 15.0  #: θ: the face's normal points forward and down by θ, the body rises behind the edge
-    #: Vertical inertia of the cutter (kg); None: the cutter's own mass. The
-    #: paper ignores vertical elasticity and damping, not inertia (a cutter rides
-    #: on a bit and a drill string); the default keeps session 3's choice until
-    #: the thickness reading (SPEC 10) fixes what one cutter's share is.
+    #: Vertical inertia of the cutter (kg, on the slice of thickness t); None:
+    #: ``m_pdc + M_eq``, the cutter moving vertically with the drive's mass unit
+    #: (the paper has no vertical spring or damper between them; docs/cutting.md,
+    #: "Vertical inertia").
     vertical_mass: float | None = None
     #: Normal dashpot of the cutter's contacts (critical-damping ratio, 0-1);
     #: 0: the rock's own contact law (undamped), as before session 4.
@@ -59,12 +59,12 @@ class CutConfig(Config):
     mu_s: float = 0.82  #: Stribeck static coefficient
     mu_d_ratio: float = 0.7  #: μ_d = ratio · μ_s
     v_r: float = 0.2  #: Stribeck velocity (m/s)
-    k_hb: float = 1e9
-    c_hp: float = 5e4
+    k_hb: float = 1e9  #: bit-stage spring (N/m) per metre of thickness (Table 3 at t = 1 m); the run uses k_hb·t
+    c_hp: float = 5e4  #: mass-stage damper (N·s/m) per metre of thickness (Table 3 at t = 1 m); the run uses c_hp·t
     alpha: float = 0.005  #: m_pdc / M_eq
     beta: float = 0.01  #: k_hp / k_hb
     gamma: float = 0.001  #: c_hp / c_hb
-    thickness: float = 1.0  #: out-of-plane thickness t (m), paper Eq. 10
+    thickness: float = 1.0  #: out-of-plane thickness t (m), paper Eq. 10; see :meth:`slice_params`
     local_damping: float = 0.05  #: small: cutting is dynamic
     mass_scaling: float = 1.0  #: rock density factor (1 = none: a scaled rock changes the cutter's bounce, docs/cutting.md)
     kinematic: bool = False  #: scratch test: constant v_t and depth
@@ -81,13 +81,43 @@ class CutConfig(Config):
         """m_pdc (kg): density × 16 mm × 8 mm × thickness."""
         return self.cutter_density * self.cutter_height * self.cutter_thickness * self.thickness
 
+    def slice_params(self) -> dict[str, float]:
+        """Every force, stiffness, damper and mass of the cutter and its drive
+        on the slice of thickness ``t`` (SI), the one place where thickness
+        enters them (SPEC 10):
+
+        - per metre of thickness, multiplied by ``t``: the drive's springs and
+          dampers (``k_hb``, ``c_hp``, as Table 3 gives them for the paper's
+          t = 1 m; ``k_hp = β·k_hb``, ``c_hb = c_hp/γ`` follow) and the masses
+          (``m_pdc`` = density × 16 mm × 8 mm × t, ``M_eq = m_pdc/α``), like
+          every force and stiffness of the rock;
+        - absolute, on the slice: ``f_wob`` (and the impact amplitudes
+          ``q·F_wob``) and an explicit ``vertical_mass``.
+
+        So the drive's damping ratios do not move with ``t`` and the whole cut
+        depends on ``t`` only through the line load ``F_wob/t`` (a test runs
+        (t, F_wob) and (t/2, F_wob/2) and gets the same motion)."""
+        t = self.thickness
+        m = self.cutter_mass
+        m_eq = m / self.alpha
+        return {"m_pdc": m, "m_eq": m_eq, "k_hb": self.k_hb * t, "k_hp": self.beta * self.k_hb * t,
+                "c_hp": self.c_hp * t, "c_hb": self.c_hp * t / self.gamma, "f_wob": self.f_wob,
+                "vertical_mass": self.vertical_mass if self.vertical_mass is not None else m + m_eq,
+                "line_load_n_per_m": self.f_wob / t}
+
     def drive_params(self) -> dict[str, float]:
-        """The drive chain of paper Table 3 from its ratios, the one place they
-        are turned into springs, dampers and masses (SI): ``k_hp = β·k_hb``,
-        ``M_eq = m_pdc/α``, ``c_hb = c_hp/γ``; keys as
-        :meth:`pebbledem.engine.Simulation.set_body_drive` takes them."""
-        return {"v_t": self.v_t, "k_hp": self.beta * self.k_hb, "c_hp": self.c_hp, "m_eq": self.cutter_mass / self.alpha,
-                "k_hb": self.k_hb, "c_hb": self.c_hp / self.gamma}
+        """The drive chain of paper Table 3 from its ratios on the slice
+        (:meth:`slice_params`): ``k_hp = β·k_hb``, ``M_eq = m_pdc/α``,
+        ``c_hb = c_hp/γ``; keys as :meth:`pebbledem.engine.Simulation.set_body_drive`
+        takes them."""
+        p = self.slice_params()
+        return {"v_t": self.v_t} | {k: p[k] for k in ("k_hp", "c_hp", "m_eq", "k_hb", "c_hb")}
+
+    @property
+    def vertical_inertia(self) -> float:
+        """The cutter's vertical inertia on the slice (kg): ``vertical_mass``
+        or, by default, ``m_pdc + M_eq``."""
+        return self.slice_params()["vertical_mass"]
 
     @property
     def drive_damping_ratio(self) -> float:

@@ -90,8 +90,8 @@ def run_cut(
         sim.set_body_drive(body, **cfg.drive_params())
         sim.set_body_impact(body, f_wob=cfg.f_wob, q_h=cfg.q_h, q_v=cfg.q_v, freq=cfg.freq)
     sim.set_body_stribeck(body, mu_s=cfg.mu_s, mu_d=mu_d, v_r=cfg.v_r)
-    if cfg.vertical_mass is not None:
-        sim.set_body_vertical_mass(body, cfg.vertical_mass)
+    if not cfg.kinematic:
+        sim.set_body_vertical_mass(body, cfg.vertical_inertia)
     if cfg.contact_damping > 0:
         sim.set_body_contact_damping(body, cfg.contact_damping)
     sim.set_domain(_domain(cfg, pos, rad))

@@ -188,6 +188,7 @@ def run_ucs(
         "gravel_density_scale": cfg.gravel_density_scale,
         "thickness_m": t,
         "dt_s": sim.dt,
+        "dt_changes": int(sim.dt_changes),
         "steps": int(sim.step_count),
         "simulated_time_s": float(sim.time),
         "stopped_post_peak": stopped_post_peak,

@@ -21,6 +21,23 @@ pub(crate) struct Clock {
     pub dt: f64,
     /// Stable time step (s), safety factor included.
     pub stable_dt: f64,
+    /// The automatic step is chosen and held: set at the first step after
+    /// set-up, cleared by every set-up change (see [`super::rebuild`]).
+    pub fixed: bool,
+    /// Times a rebuild found the held step above the critical one and lowered it.
+    pub dt_changes: u64,
+    /// Position step of the last step done (s): differs from `dt` on the one
+    /// step after a change (variable-step leapfrog, see the step loop).
+    pub dt_prev: f64,
+}
+
+impl Clock {
+    /// A set-up change (particles, materials, walls, bonds, fixity): the
+    /// neighbour list is rebuilt and the automatic step chosen again.
+    pub fn setup_changed(&mut self) {
+        self.dirty = true;
+        self.fixed = false;
+    }
 }
 
 impl Clock {
@@ -33,6 +50,9 @@ impl Clock {
         w.f64(self.time);
         w.f64(self.dt);
         w.f64(self.stable_dt);
+        w.u8(self.fixed as u8);
+        w.u64(self.dt_changes);
+        w.f64(self.dt_prev);
     }
 
     /// Reads the clock section.
@@ -45,6 +65,9 @@ impl Clock {
             time: r.f64("time")?,
             dt: r.f64("dt")?,
             stable_dt: r.f64("stable dt")?,
+            fixed: r.u8("dt fixed")? == 1,
+            dt_changes: r.u64("dt changes")?,
+            dt_prev: r.f64("previous step")?,
         })
     }
 }

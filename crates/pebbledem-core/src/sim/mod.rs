@@ -281,6 +281,11 @@ impl Simulation {
     pub fn stable_dt(&self) -> f64 {
         self.clock.stable_dt
     }
+    /// Times a rebuild lowered the held automatic step because it exceeded
+    /// the critical step ([`crate::sim`]'s rebuild module doc).
+    pub fn dt_changes(&self) -> u64 {
+        self.clock.dt_changes
+    }
 }
 
 /// Distance between two points (m).

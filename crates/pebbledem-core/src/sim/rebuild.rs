@@ -1,5 +1,19 @@
 //! The neighbour list (candidate pairs within the skin, wall contacts) and
-//! the time step, recomputed at every rebuild.
+//! the time step.
+//!
+//! The time step is chosen once, at the first step after set-up (any set-up
+//! change chooses it again), as `safety × critical_dt`, and then held: the
+//! record cadence and the impact-frequency check of a run stay true for the
+//! whole run. Every rebuild recomputes the critical step (the contact set has
+//! changed); if the held step exceeds it (a disk gained contacts: the run
+//! would go unstable), the step is lowered to `safety × critical_dt` and the
+//! change counted (`dt_changes`). Velocities live at half steps, so the one
+//! step after a change from `h0` to `h1` takes the contacts' incremental
+//! displacements as `v·h0` (the motion of the last step), kicks velocities by
+//! `a·(h0 + h1)/2` and moves positions by `v·h1` (variable-step leapfrog,
+//! second order). A user step is
+//! never changed: a rebuild that finds it above `safety × critical_dt`
+//! raises [`Error::UnstableTimeStep`].
 
 use super::Simulation;
 use crate::contact::law::{bond_section, linear_kn};
@@ -95,20 +109,30 @@ impl Simulation {
             *r = w.a;
         }
         self.clock.dirty = false;
-        self.clock.stable_dt = self.critical_dt() * self.params.safety;
-        match self.params.dt {
-            Some(dt) if dt > self.clock.stable_dt => Err(Error::UnstableTimeStep { dt, stable: self.clock.stable_dt }),
-            Some(dt) => {
-                self.clock.dt = dt;
-                self.sync_drives();
-                Ok(())
+        let critical = self.critical_dt();
+        self.clock.stable_dt = critical * self.params.safety;
+        let h0 = self.clock.dt;
+        let h1 = match self.params.dt {
+            Some(dt) if dt > self.clock.stable_dt => {
+                return Err(Error::UnstableTimeStep { dt, stable: self.clock.stable_dt })
             }
-            None => {
-                self.clock.dt = self.clock.stable_dt;
-                self.sync_drives();
-                Ok(())
+            Some(dt) => dt,
+            None if !self.clock.fixed => self.clock.stable_dt,
+            None if h0 > critical => {
+                self.clock.dt_changes += 1;
+                self.clock.stable_dt
             }
+            None => h0,
+        };
+        // Variable-step leapfrog across a change once steps have been taken
+        // (velocities then live at half steps of h0, see the step loop);
+        // before the first step the run starts plainly.
+        if self.clock.step == 0 || !(h0 > 0.0) {
+            self.clock.dt_prev = h1;
         }
+        self.clock.dt = h1;
+        self.sync_drives();
+        Ok(())
     }
 
     fn sync_drives(&mut self) {

@@ -37,7 +37,7 @@ impl Simulation {
         }
         self.boundary.walls.push(w);
         self.boundary.wall_ref.push(a);
-        self.clock.dirty = true;
+        self.clock.setup_changed();
         Ok(k)
     }
 
@@ -159,7 +159,7 @@ impl Simulation {
         self.boundary.walls.clear();
         self.boundary.wall_ref.clear();
         self.boundary.wcs.clear();
-        self.clock.dirty = true;
+        self.clock.setup_changed();
     }
 
     /// Sets the velocity of wall `w` (m/s).
@@ -180,6 +180,7 @@ impl Simulation {
         self.check_not_removed("fixed", k, fixed)?;
         self.particles.fixed[k] = fixed;
         self.update_masses();
+        self.clock.fixed = false;
         Ok(())
     }
 
@@ -205,6 +206,7 @@ impl Simulation {
             self.particles.fixed[i] = fixed;
         }
         self.update_masses();
+        self.clock.fixed = false;
         Ok(())
     }
 
@@ -245,7 +247,7 @@ impl Simulation {
         }
         self.particles.mat.copy_from_slice(ids);
         self.update_masses();
-        self.clock.dirty = true;
+        self.clock.setup_changed();
         Ok(())
     }
 
@@ -282,7 +284,7 @@ impl Simulation {
             check_finite(format!("positions[{k}][1]"), p[1])?;
         }
         self.particles.pos.copy_from_slice(pos);
-        self.clock.dirty = true;
+        self.clock.setup_changed();
         Ok(())
     }
 
@@ -300,7 +302,7 @@ impl Simulation {
         }
         self.particles.radius.copy_from_slice(radius);
         self.update_masses();
-        self.clock.dirty = true;
+        self.clock.setup_changed();
         Ok(())
     }
 
@@ -317,7 +319,7 @@ impl Simulation {
         }
         self.mats = mats;
         self.update_masses();
-        self.clock.dirty = true;
+        self.clock.setup_changed();
         Ok(())
     }
 
@@ -329,7 +331,7 @@ impl Simulation {
         }
         self.particles.mat[k] = m;
         self.update_masses();
-        self.clock.dirty = true;
+        self.clock.setup_changed();
         Ok(())
     }
 
@@ -354,6 +356,7 @@ impl Simulation {
         }
         let old = self.params.dt;
         self.params.dt = dt;
+        self.clock.fixed = false;
         if let Err(e) = self.rebuild() {
             self.params.dt = old;
             self.rebuild()?;
@@ -366,6 +369,7 @@ impl Simulation {
     /// and that is not bonded yet; returns how many were installed.
     pub fn install_bonds(&mut self, gap: f64) -> Result<usize> {
         check_non_negative("gap", gap)?;
+        self.clock.fixed = false;
         if gap > self.clock.skin {
             self.rebuild_with(gap)?;
         } else {
@@ -400,6 +404,7 @@ impl Simulation {
                 return Err(Error::input(format!("pairs[{k}]"), format!("({a}, {b})"), "two different particles"));
             }
         }
+        self.clock.fixed = false;
         self.rebuild()?;
         let mut keys: Vec<u64> = pairs.iter().map(|&(a, b)| ((a.min(b) as u64) << 32) | a.max(b) as u64).collect();
         keys.sort_unstable();

@@ -45,6 +45,8 @@ impl Simulation {
             if self.clock.dirty {
                 self.rebuild()?;
             }
+            // Set-up is over: the automatic step is held from here on.
+            self.clock.fixed = true;
             let done = self.segment(left)?;
             left -= done;
         }
@@ -58,6 +60,15 @@ impl Simulation {
         let n = ps.pos.len();
         let nthr = params.threads.min((n / MIN_PARTICLES_PER_THREAD).max(1));
         let dt = clock.dt;
+        // Across a step change from h0 to h1 (variable-step leapfrog): on the
+        // first step the contact increments are the motion of the last step
+        // (v·h0), the velocities are kicked by a·(h0 + h1)/2, positions move
+        // by v·h1. Without a change all three are dt (0.5·(h + h) = h).
+        let dt_prev = clock.dt_prev;
+        clock.dt_prev = dt;
+        let kick0 = 0.5 * (dt_prev + dt);
+        let kernel_dt = |done: u64| if done == 0 { dt_prev } else { dt };
+        let kick = |done: u64| if done == 0 { kick0 } else { dt };
         let alpha = params.local_damping;
         let thick = params.thickness;
         let gravity = params.gravity;
@@ -120,7 +131,7 @@ impl Simulation {
                 // SAFETY: pass 1 writes only pairs in this thread's chunk and reads
                 // particle state, which no thread writes during pass 1.
                 let (pos, vel, omega) = unsafe { (pos.all(), vel.all(), omega.all()) };
-                let cx = KernelCtx { pos, vel, omega, radius, mat, inv_mass, mats, thick, dt };
+                let cx = KernelCtx { pos, vel, omega, radius, mat, inv_mass, mats, thick, dt: kernel_dt(step_in_segment) };
                 let chunk = unsafe { pairs.chunk_mut(r.clone()) };
                 let ochunk = unsafe { outs.chunk_mut(r) };
                 let mut local = Vec::new();
@@ -152,7 +163,7 @@ impl Simulation {
             };
         // Pass 2: gather the forces of a particle chunk in a fixed order, then
         // local damping and the central-difference update of that chunk.
-        let motion_pass = |t: usize| {
+        let motion_pass = |t: usize, dtv: f64| {
             let r = chunk(n, nthr, t);
             // SAFETY: pass 2 reads pair and wall-contact outputs (written in
             // pass 1) and writes only this chunk of the particle state.
@@ -201,10 +212,10 @@ impl Simulation {
                 if !fixed[k] {
                     for d in 0..2 {
                         let fd = f[d] - alpha * f[d].abs() * sign0(vk[d]);
-                        vk[d] += fd * inv_mass[k] * dt;
+                        vk[d] += fd * inv_mass[k] * dtv;
                     }
                     let md = m - alpha * m.abs() * sign0(wk);
-                    wk += md * inv_inertia[k] * dt;
+                    wk += md * inv_inertia[k] * dtv;
                 }
                 xk[0] += vk[0] * dt;
                 xk[1] += vk[1] * dt;
@@ -235,7 +246,7 @@ impl Simulation {
                     if bad.load(Ordering::Relaxed) != u64::MAX {
                         return;
                     }
-                    motion_pass(t);
+                    motion_pass(t, kick(done));
                     barrier.wait();
                     done += 1;
                     if bad.load(Ordering::Relaxed) != u64::MAX || must_stop(done) {
@@ -253,7 +264,7 @@ impl Simulation {
                     // SAFETY: only thread 0 touches wall contacts in pass 1; the
                     // particle state is read-only during pass 1.
                     let (pos, vel, omega) = unsafe { (pos.all(), vel.all(), omega.all()) };
-                    let cx = KernelCtx { pos, vel, omega, radius, mat, inv_mass, mats, thick, dt };
+                    let cx = KernelCtx { pos, vel, omega, radius, mat, inv_mass, mats, thick, dt: kernel_dt(done) };
                     let wc = unsafe { wcs.chunk_mut(0..wcs.all().len()) };
                     for c in wc.iter_mut() {
                         let (a, nf) = spans[c.w as usize];
@@ -269,7 +280,7 @@ impl Simulation {
                     failure = Some(non_finite_error(*step_ctr, b, false));
                     return;
                 }
-                motion_pass(0);
+                motion_pass(0, kick(done));
                 barrier.wait();
                 let b = bad.load(Ordering::Relaxed);
                 if b != u64::MAX {
@@ -294,7 +305,7 @@ impl Simulation {
                     wl.force[1] -= c.f[1];
                 }
                 for b in bodies.iter_mut() {
-                    b.step(walls, *time_ctr, dt);
+                    b.step(walls, *time_ctr, dt, kick(done));
                 }
                 let mut wmax = 0.0f64;
                 for (wl, r) in walls.iter_mut().zip(wall_ref) {
