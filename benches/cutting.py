@@ -4,6 +4,8 @@
     python benches/cutting.py mass-scaling [S ...] [--seeds 1 2 3]   # T-1, T-4 quick at scalings S vs unscaled
     python benches/cutting.py full [--case T-4]      # the full paper case: 200 x 40 mm, 160 mm (target < 30 min)
     python benches/cutting.py damping [C ...] [--seeds 1 2 3]   # T-1 quick at drive dampers c_hp = C (N s/m)
+    python benches/cutting.py scratch [--out DIR]    # the scratch study (issue 14 item 7; target < 20 min)
+    python benches/cutting.py line-load [W ...] [--seeds 1 2 3]   # T-1 quick at line loads F_wob/t = W (N/m)
 
 ``mass-scaling`` reports, per case and scaling, the relative difference of
 the seed-mean of each summary figure from the unscaled mean (mass_scaling =
@@ -106,6 +108,34 @@ def full(case: str) -> dict:
             "target_seconds": 1800} | {k: s[k] for k in ("particles", "steps", "simulated_time_s", "mass_scaling") + FIGURES}
 
 
+def scratch(out: str | None) -> dict:
+    """The scratch study at its defaults (pebbledem.cutting.scratch): the
+    wall time is the figure (target 20 minutes), the rows are the result."""
+    from pebbledem.cutting.scratch import ScratchConfig, run_scratch_study
+
+    r = run_scratch_study(ScratchConfig(), out=out)
+    return {"benchmark": "scratch-study", "wall_seconds": r["wall_seconds"], "target_seconds": 1200} | r
+
+
+def line_load(loads: list[float], seeds: list[int], thickness: float) -> dict:
+    """T-1 at quick size with F_wob = W·t for each line load W (N/m): the
+    depth the drive holds. The cut depends on t only through W (a test shows
+    it), so one t stands for all."""
+    out = {"benchmark": "cutting-line-load", "thickness_m": thickness, "seeds": seeds, "rows": []}
+    for w in loads:
+        runs = []
+        for seed in seeds:
+            r = _run(_cfg("T-1", True, f_wob=w * thickness, thickness=thickness, seed=seed))
+            runs.append(r)
+            print(json.dumps({"line_load_n_per_m": w, "seed": seed, "wall_seconds": r["wall_seconds"]}
+                             | {k: r[k] for k in STICK}), flush=True)
+        out["rows"].append({"line_load_n_per_m": w, "f_wob_n": w * thickness,
+                            "mean": {k: statistics.mean(r[k] for r in runs) for k in STICK},
+                            "std": {k: statistics.stdev(r[k] for r in runs) if len(runs) > 1 else 0.0 for k in STICK},
+                            "wall_seconds_mean": statistics.mean(r["wall_seconds"] for r in runs)})
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="what", required=True)
@@ -120,8 +150,18 @@ def main() -> None:
     d.add_argument("values", nargs="*", type=float, default=[5e4, 1e3, 2e2])
     d.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     d.add_argument("--case", default="T-1", choices=sorted(CASES))
+    sc = sub.add_parser("scratch")
+    sc.add_argument("--out", default=None, help="write scratch.json and fig_scratch.png here")
+    ll = sub.add_parser("line-load")
+    ll.add_argument("loads", nargs="*", type=float, default=[2e3, 5e3, 1e4, 2.5e4])
+    ll.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    ll.add_argument("--thickness", type=float, default=1.0)
     a = ap.parse_args()
-    if a.what == "quick":
+    if a.what == "scratch":
+        r = scratch(a.out)
+    elif a.what == "line-load":
+        r = line_load(a.loads, a.seeds, a.thickness)
+    elif a.what == "quick":
         r = quick()
     elif a.what == "mass-scaling":
         r = mass_scaling(a.scalings, a.seeds, a.cases)

@@ -204,3 +204,32 @@ def test_scratch_on_homogeneous_rock_pushes_the_cutter_back_and_up():
     assert abs(s["mean_depth_m"] - 1e-3) < 0.5 * (cfg.rmin + cfg.rmax)
     assert s["work_j"] > 0 and s["mse_pa"] > 0 and s["warnings"] == []
     assert s["vertical_mass_kg"] is None and s["contact_damping"] == 0.0  # a kinematic cutter has no dynamics
+
+
+@pytest.mark.slow
+def test_scratch_study_reports_specific_energy_from_the_forces(tmp_path):
+    # Two rocks, one depth, the coarse size: eps = F_s / (d t) per run from
+    # the run's own forces and depth, the seed mean and spread of it, and the
+    # files. (The study's numbers are docs/cutting.md's, from the bench.)
+    from pebbledem.cutting.scratch import ScratchConfig, run_scratch_study
+
+    cfg = ScratchConfig(depths=[1e-3], sizes=["coarse"], local_dampings=[0.7], seeds=[1, 2], measure_ucs=False, jobs=1)
+    r = run_scratch_study(cfg, out=tmp_path, progress=False)
+    (row,) = r["rows"]
+    for run in row["runs"]:
+        assert run["force_s_n"] > 0 and run["force_n_n"] > 0 and abs(run["mean_depth_m"] - 1e-3) < 0.4e-3
+        assert run["specific_energy_pa"] == pytest.approx(run["force_s_n"] / (run["mean_depth_m"] * 1.0), rel=1e-12)
+        assert 0 < run["contact_fraction"] <= 1
+    eps = [x["specific_energy_pa"] for x in row["runs"]]
+    assert row["specific_energy_pa"]["mean"] == pytest.approx(np.mean(eps), rel=1e-12)
+    assert row["specific_energy_over_ucs"]["mean"] == pytest.approx(np.mean(eps) / 33.10e6, rel=1e-12)
+    assert (tmp_path / "scratch.json").exists() and (tmp_path / "fig_scratch.png").exists()
+
+
+def test_scratch_study_refuses_bad_options():
+    from pebbledem.cutting.scratch import ScratchConfig
+
+    for kw, needle in ((dict(depths=[0.0]), "depths"), (dict(depths=[0.01]), "depths"), (dict(sizes=["tiny"]), "sizes"),
+                       (dict(local_dampings=[1.0]), "local_dampings"), (dict(seeds=[1, 1]), "seeds"), (dict(jobs=0), "jobs")):
+        with pytest.raises(pd.InputError, match=needle):
+            ScratchConfig(**kw).validate()

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from ._core import InputError, PebbledemError, __version__
 from .calibrate import calibrate
-from .cutting.config import QUICK, CutConfig
+from .cutting.config import DRIVE_READINGS, QUICK, CutConfig
 from .demo import DemoConfig
 from .sample import SampleConfig
 from .study import StudyConfig
@@ -161,7 +161,7 @@ def _cmd_cut(a: argparse.Namespace) -> dict:
     for flag, key in (("q_h", "q_h"), ("q_v", "q_v"), ("freq", "freq"), ("wob", "f_wob"), ("cut_length", "cut_length"),
                       ("thickness", "thickness"), ("mass_scaling", "mass_scaling"), ("gravel", "gravel"), ("seed", "seed"),
                       ("threads", "threads"), ("depth_of_cut", "depth_of_cut"), ("vertical_mass", "vertical_mass"),
-                      ("contact_damping", "contact_damping")):
+                      ("contact_damping", "contact_damping"), ("drive", "drive")):
         v = getattr(a, flag)
         if v is not None:
             fields[key] = v
@@ -175,6 +175,24 @@ def _cmd_cut(a: argparse.Namespace) -> dict:
                    checkpoint_every_seconds=a.checkpoint_every_s or 0.0, resume=a.resume) | {"out": a.out}
 
 
+def _cmd_scratch(a: argparse.Namespace) -> dict:
+    from .cutting.scratch import QUICK_SCRATCH, ScratchConfig, run_scratch_study
+
+    fields: dict = dict(QUICK_SCRATCH) if a.quick else {}
+    for flag in ("depths", "sizes", "local_dampings", "seeds", "jobs"):
+        v = getattr(a, flag)
+        if v is not None:
+            fields[flag] = v
+    if a.no_ucs:
+        fields["measure_ucs"] = False
+    cfg = ScratchConfig.from_dict(fields, "scratch options")
+    r = run_scratch_study(cfg, out=a.out, progress=not a.quiet)
+    return {"out": a.out, "ucs": r["ucs"], "wall_seconds": r["wall_seconds"],
+            "rows": [{k: row[k] for k in ("size", "local_damping", "depth_of_cut_m")}
+                     | {k: row[k]["mean"] for k in ("specific_energy_over_ucs", "force_ratio", "contact_fraction")}
+                     for row in r["rows"]]}
+
+
 def _cmd_cases(a: argparse.Namespace) -> dict:
     from .cutting import run_cases
 
@@ -183,6 +201,8 @@ def _cmd_cases(a: argparse.Namespace) -> dict:
         base["mass_scaling"] = a.mass_scaling
     if a.thickness is not None:
         base["thickness"] = a.thickness
+    if a.drive is not None:
+        base["drive"] = a.drive
     return run_cases(a.cases, a.out, base, progress=not a.quiet, seeds=a.seeds) | {"out": a.out}
 
 
@@ -367,7 +387,7 @@ def _parser() -> argparse.ArgumentParser:
     ct.add_argument("--q-h", type=float, default=None, help="horizontal impact amplitude coefficient (0.4 = 40%%)")
     ct.add_argument("--q-v", type=float, default=None, help="vertical impact amplitude coefficient")
     ct.add_argument("--freq", type=float, default=None, help=_h(CutConfig, "freq", "Hz", "impact frequency"))
-    ct.add_argument("--wob", type=float, default=None, help=_h(CutConfig, "f_wob", "N", "weight on bit"))
+    ct.add_argument("--wob", type=float, default=None, help=_h(CutConfig, "f_wob", "N", "weight on bit on the slice of thickness t"))
     ct.add_argument("--cut-length", type=float, default=None, help=_h(CutConfig, "cut_length", "m"))
     ct.add_argument("--depth-of-cut", type=float, default=None, help=_h(CutConfig, "depth_of_cut", "m", "initial depth of cut"))
     ct.add_argument("--thickness", type=float, default=None, help=_h(CutConfig, "thickness", "m", "out-of-plane thickness t"))
@@ -377,6 +397,8 @@ def _parser() -> argparse.ArgumentParser:
     ct.add_argument("--vertical-mass", type=float, default=None, help="the cutter's vertical inertia on the slice, kg (default: m_pdc + M_eq, it moves vertically with the drive's mass unit)")
     ct.add_argument("--contact-damping", type=float, default=None,
                     help=_h(CutConfig, "contact_damping", "", "normal dashpot ratio of the cutter's contacts, 0-1"))
+    ct.add_argument("--drive", choices=DRIVE_READINGS, default=None,
+                    help=f"reading of Table 3's damper (default {CutConfig.default('drive')}; docs/cutting.md)")
     ct.add_argument("--seed", type=int, default=None)
     ct.add_argument("--threads", type=int, default=None)
     ct.add_argument("--out", required=True)
@@ -387,11 +409,24 @@ def _parser() -> argparse.ArgumentParser:
     ct.add_argument("--quiet", action="store_true")
     ct.set_defaults(func=_cmd_cut)
 
+    sc = sub.add_parser("scratch", help="scratch study: specific energy and F_n/F_s against depth at two particle sizes")
+    sc.add_argument("--depths", type=float, nargs="+", default=None, help="depths of cut, m (default 0.25-3 mm)")
+    sc.add_argument("--sizes", nargs="+", default=None, help="particle sizes: coarse (0.3-0.5 mm), fine (0.15-0.25 mm)")
+    sc.add_argument("--local-dampings", type=float, nargs="+", default=None, help="local damping values (default 0.05 0.7)")
+    sc.add_argument("--seeds", type=int, nargs="+", default=None, help="rocks (default 1 2)")
+    sc.add_argument("--jobs", type=int, default=None, help="parallel processes (default 2)")
+    sc.add_argument("--no-ucs", action="store_true", help="use the target UCS 33.1 MPa instead of measuring it per size")
+    sc.add_argument("--quick", action="store_true", help="coarse size, three depths, no UCS runs (about a minute)")
+    sc.add_argument("--out", required=True)
+    sc.add_argument("--quiet", action="store_true")
+    sc.set_defaults(func=_cmd_scratch)
+
     cs = sub.add_parser("cases", help="run T-1..T-4 and compare them (paper Fig. 15, 16; claims of section 4)")
     cs.add_argument("--cases", nargs="+", default=["T-1", "T-2", "T-3", "T-4"])
     cs.add_argument("--quick", action="store_true")
     cs.add_argument("--mass-scaling", type=float, default=None)
     cs.add_argument("--thickness", type=float, default=None)
+    cs.add_argument("--drive", choices=DRIVE_READINGS, default=None, help="reading of Table 3's damper")
     cs.add_argument("--seeds", type=int, nargs="+", default=None,
                     help="rocks to run every case on; the table and claims use the seed means (default: seed 1 only)")
     cs.add_argument("--out", required=True)
