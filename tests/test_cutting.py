@@ -233,3 +233,15 @@ def test_scratch_study_refuses_bad_options():
                        (dict(local_dampings=[1.0]), "local_dampings"), (dict(seeds=[1, 1]), "seeds"), (dict(jobs=0), "jobs")):
         with pytest.raises(pd.InputError, match=needle):
             ScratchConfig(**kw).validate()
+
+
+def test_two_readings_of_table_3s_damper():
+    # SPEC 7: literal, c_hp = 5e4 (mass stage zeta 0.87, bit stage welded);
+    # table-b, c_hb = 5e4 and c_hp = gamma c_hb = 50 (zeta 0.0009 and 1.2).
+    lit, tb = CutConfig(), CutConfig(drive="table-b")
+    assert lit.drive_params()["c_hp"] == 5e4 and lit.drive_params()["c_hb"] == pytest.approx(5e7)
+    assert tb.drive_params()["c_hb"] == 5e4 and tb.drive_params()["c_hp"] == pytest.approx(50.0)
+    assert lit.drive_damping_ratio == pytest.approx(0.873, abs=1e-3) and tb.drive_damping_ratio == pytest.approx(8.73e-4, rel=1e-3)
+    assert tb.bit_stage_damping_ratio == pytest.approx(1.235, abs=1e-3)
+    with pytest.raises(pd.InputError, match="drive"):
+        CutConfig(drive="table-c").validate()

@@ -12,7 +12,10 @@ from .._core import InputError
 from ..config import Config, read_toml
 from ..materials import preferred
 
-__all__ = ["CutConfig", "CASES", "QUICK", "load_case"]
+__all__ = ["CutConfig", "CASES", "QUICK", "load_case", "DRIVE_READINGS"]
+
+#: The two readings of Table 3's damper (SPEC 7), `--drive`.
+DRIVE_READINGS = ("literal", "table-b")
 
 
 #: The paper's test set (our reading of its text, SPEC 7).
@@ -60,7 +63,14 @@ class CutConfig(Config):
     mu_d_ratio: float = 0.7  #: μ_d = ratio · μ_s
     v_r: float = 0.2  #: Stribeck velocity (m/s)
     k_hb: float = 1e9  #: bit-stage spring (N/m) per metre of thickness (Table 3 at t = 1 m); the run uses k_hb·t
-    c_hp: float = 5e4  #: mass-stage damper (N·s/m) per metre of thickness (Table 3 at t = 1 m); the run uses c_hp·t
+    #: Table 3's one absolute damper (N·s/m per metre of thickness, at the
+    #: paper's t = 1 m; the run uses it × t): the mass stage's c_hp under the
+    #: `literal` reading, the bit stage's c_hb under `table-b` (see `drive`).
+    c_hp: float = 5e4
+    #: Reading of Table 3's damper (SPEC 7): `literal`, c_hp = 5e4 and
+    #: c_hb = c_hp/γ (mass stage ζ ≈ 0.87, cutter stage welded); `table-b`, the
+    #: absolute value is the second stage's, c_hb = 5e4 and c_hp = γ·c_hb.
+    drive: str = "literal"
     alpha: float = 0.005  #: m_pdc / M_eq
     beta: float = 0.01  #: k_hp / k_hb
     gamma: float = 0.001  #: c_hp / c_hb
@@ -91,6 +101,9 @@ class CutConfig(Config):
           t = 1 m; ``k_hp = β·k_hb``, ``c_hb = c_hp/γ`` follow) and the masses
           (``m_pdc`` = density × 16 mm × 8 mm × t, ``M_eq = m_pdc/α``), like
           every force and stiffness of the rock;
+        The one absolute damper is placed by ``drive`` (``literal``: it is
+        c_hp; ``table-b``: it is c_hb).
+
         - absolute, on the slice: ``f_wob`` (and the impact amplitudes
           ``q·F_wob``) and an explicit ``vertical_mass``.
 
@@ -100,8 +113,14 @@ class CutConfig(Config):
         t = self.thickness
         m = self.cutter_mass
         m_eq = m / self.alpha
+        if self.drive == "table-b":
+            c_hb = self.c_hp * t
+            c_hp = self.gamma * c_hb
+        else:
+            c_hp = self.c_hp * t
+            c_hb = c_hp / self.gamma
         return {"m_pdc": m, "m_eq": m_eq, "k_hb": self.k_hb * t, "k_hp": self.beta * self.k_hb * t,
-                "c_hp": self.c_hp * t, "c_hb": self.c_hp * t / self.gamma, "f_wob": self.f_wob,
+                "c_hp": c_hp, "c_hb": c_hb, "f_wob": self.f_wob,
                 "vertical_mass": self.vertical_mass if self.vertical_mass is not None else m + m_eq,
                 "line_load_n_per_m": self.f_wob / t}
 
@@ -124,6 +143,13 @@ class CutConfig(Config):
         """ζ = c_hp / (2 √(k_hp M_eq)) of the drive's mass stage."""
         d = self.drive_params()
         return d["c_hp"] / (2 * math.sqrt(d["k_hp"] * d["m_eq"]))
+
+    @property
+    def bit_stage_damping_ratio(self) -> float:
+        """ζ = c_hb / (2 √(k_hb m_pdc)) of the cutter stage (the cutter on k_hb
+        against a fixed mass unit)."""
+        d = self.slice_params()
+        return d["c_hb"] / (2 * math.sqrt(d["k_hb"] * d["m_pdc"]))
 
     def validate(self) -> None:
         """Types (the config layer) and ranges, before any work."""
@@ -155,6 +181,8 @@ class CutConfig(Config):
             raise InputError(f"invalid input `vertical_mass` = {self.vertical_mass} kg: a finite mass > 0 (or none: the cutter's)")
         if not (0 <= self.contact_damping <= 1):
             raise InputError(f"invalid input `contact_damping` = {self.contact_damping}: a critical-damping ratio in [0, 1]")
+        if self.drive not in DRIVE_READINGS:
+            raise InputError(f"invalid input `drive` = {self.drive!r}: one of {', '.join(DRIVE_READINGS)}")
         if not (0 < self.back_rake_deg < 45):
             raise InputError(f"invalid input `back_rake_deg` = {self.back_rake_deg}: a back-rake angle in (0, 45) degrees")
 

@@ -133,6 +133,7 @@ def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[
         "cutter_mass_kg": cfg.cutter_mass,
         "vertical_mass_kg": cfg.vertical_inertia if not cfg.kinematic else None,
         "line_load_n_per_m": cfg.f_wob / cfg.thickness,
+        "drive_reading": cfg.drive,
         "drive_on_slice": cfg.drive_params() if not cfg.kinematic else None,
         "contact_damping": cfg.contact_damping,
         "cracks_tensile": int(np.sum(brk["mode"] == 0)),
