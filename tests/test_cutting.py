@@ -102,7 +102,9 @@ def test_cases_on_several_rocks_use_the_seed_means(tmp_path):
     from pebbledem.cutting import TABLE_KEYS, run_cases
 
     base = {k: v for k, v in TINY.items() if k != "seed"}
-    r = run_cases(["T-1", "T-4"], tmp_path, base, progress=False, seeds=[1, 2])
+    # Two worker processes, one thread each; the rerun below, in this process
+    # with two threads, must find and reuse every run (threads change nothing).
+    r = run_cases(["T-1", "T-4"], tmp_path, base, progress=False, seeds=[1, 2], workers=2)
     assert r["seeds"] == [1, 2] and len(r["table"]) == 2
     for row in r["table"]:
         runs = [json.loads((tmp_path / row["case"] / f"seed-{s}" / "summary.json").read_text()) for s in (1, 2)]
@@ -119,6 +121,10 @@ def test_cases_on_several_rocks_use_the_seed_means(tmp_path):
     assert (tmp_path / "T-1" / "seed-1" / "summary.json").stat().st_mtime_ns == stamp
     with pytest.raises(pd.InputError, match="seeds"):
         run_cases(["T-1"], tmp_path, base, progress=False, seeds=[1, 1])
+    # A changed option never reuses a stale run: refused, naming the field.
+    with pytest.raises(pd.InputError, match="other inputs.*`drive`"):
+        run_cases(["T-1"], tmp_path, base | {"drive": "table-b"}, progress=False, seeds=[1, 2])
+    assert (tmp_path / "T-1" / "seed-1" / "summary.json").stat().st_mtime_ns == stamp
 
 
 def test_cutter_mass_and_drive_damping_ratio_of_table_3():

@@ -24,13 +24,14 @@ def test_verdicts_follow_the_numbers():
                           "table1": {"ucs_pa": 33.1e6, "youngs_modulus_pa": 8.25e9, "poisson_ratio": 0.33}}]},
         "study": {"trends": {"E_change_pct_at_40": 80.0, "E_linear_fit_r2": 0.95, "verdict_E": "reproduced",
                              "peak_change_pct_at_40": -5.0, "peak_dips_before_rising": False, "verdict_peak": "not reproduced"}},
-        "cutting": {"claims": [{"claim": "T-4 has the least stick-slip", "holds": False, "numbers": {}}]},
+        "cutting": {"claims": [{"claim": "T-4 has the least stick-slip", "verdict": "contradicted", "direction": "> 0",
+                                "estimates": {"T-1 - T-4": {"mean": -0.1, "lo": -0.2, "hi": -0.05, "n": 3, "level": 0.9}}}]},
     }
     v = {x["claim"]: x["verdict"] for x in _verdicts(res)}
     assert v["Table 1 sandstone-calibrated: UCS, E, ν"] == "reproduced"
     assert v["E rises about linearly with gravel content (+87.86% at 40%)"] == "reproduced"
     assert v["peak strength dips then rises (+12.41% at 40%)"] == "not"
-    assert v["T-4 has the least stick-slip"] == "not"
+    assert v["T-4 has the least stick-slip"] == "contradicted"
 
 
 def test_field_verdict_is_computed_from_the_reductions():

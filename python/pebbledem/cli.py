@@ -203,7 +203,7 @@ def _cmd_cases(a: argparse.Namespace) -> dict:
         base["thickness"] = a.thickness
     if a.drive is not None:
         base["drive"] = a.drive
-    return run_cases(a.cases, a.out, base, progress=not a.quiet, seeds=a.seeds) | {"out": a.out}
+    return run_cases(a.cases, a.out, base, progress=not a.quiet, seeds=a.seeds, workers=a.workers) | {"out": a.out}
 
 
 def _cmd_sweep(a: argparse.Namespace) -> dict:
@@ -387,7 +387,7 @@ def _parser() -> argparse.ArgumentParser:
     ct.add_argument("--q-h", type=float, default=None, help="horizontal impact amplitude coefficient (0.4 = 40%%)")
     ct.add_argument("--q-v", type=float, default=None, help="vertical impact amplitude coefficient")
     ct.add_argument("--freq", type=float, default=None, help=_h(CutConfig, "freq", "Hz", "impact frequency"))
-    ct.add_argument("--wob", type=float, default=None, help=_h(CutConfig, "f_wob", "N", "weight on bit on the slice of thickness t"))
+    ct.add_argument("--wob", type=float, default=None, help=_h(CutConfig, "f_wob", "N", "weight on bit on the slice"))
     ct.add_argument("--cut-length", type=float, default=None, help=_h(CutConfig, "cut_length", "m"))
     ct.add_argument("--depth-of-cut", type=float, default=None, help=_h(CutConfig, "depth_of_cut", "m", "initial depth of cut"))
     ct.add_argument("--thickness", type=float, default=None, help=_h(CutConfig, "thickness", "m", "out-of-plane thickness t"))
@@ -428,7 +428,8 @@ def _parser() -> argparse.ArgumentParser:
     cs.add_argument("--thickness", type=float, default=None)
     cs.add_argument("--drive", choices=DRIVE_READINGS, default=None, help="reading of Table 3's damper")
     cs.add_argument("--seeds", type=int, nargs="+", default=None,
-                    help="rocks to run every case on; the table and claims use the seed means (default: seed 1 only)")
+                    help="rocks to run every case on: seed means in the table, claims judged on intervals (default: seed 1 only)")
+    cs.add_argument("--workers", type=int, default=1, help="cuts run in parallel processes, one thread each (default 1)")
     cs.add_argument("--out", required=True)
     cs.add_argument("--quiet", action="store_true")
     cs.set_defaults(func=_cmd_cases)

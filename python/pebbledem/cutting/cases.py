@@ -4,7 +4,10 @@ checked (:mod:`pebbledem.paper.claims`)."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import numpy as np
@@ -26,36 +29,76 @@ TABLE_KEYS = ("stick_fraction_cutter", "stick_fraction_mass", "stick_episodes", 
 
 
 def run_cases(names: list[str], out: str | Path, base: dict | None = None, progress: bool = True,
-              seeds: list[int] | None = None) -> dict:
+              seeds: list[int] | None = None, workers: int = 1) -> dict:
     """Runs named cases (T-1 … T-4) into ``out/<case>/`` (a case already there
-    is reused), then the cross-case figures (paper Fig. 15, 16) and table.
+    with the same inputs is reused), then the cross-case figures (paper
+    Fig. 15, 16), the table and the claims.
 
     With several ``seeds`` every case runs on each seed's rock, into
-    ``out/<case>/seed-<s>/``, and the table and the claims use the seed means
-    (with their standard deviations beside them): one cut of a bouncing cutter
-    is chaotic, and a single rock cannot tell two cases apart
-    (docs/cutting.md)."""
+    ``out/<case>/seed-<s>/``; the table holds the seed means (with their
+    standard deviations beside them) and the claims are judged on paired
+    differences with intervals (:mod:`pebbledem.paper.claims`): one cut of a
+    bouncing cutter is chaotic, and a single rock cannot tell two cases apart
+    (docs/cutting.md). ``workers`` > 1 runs the missing cuts in that many
+    processes, one thread each (results do not depend on it)."""
     out = Path(out)
     seeds = list(seeds) if seeds else [int((base or {}).get("seed", 1))]
     if len(set(seeds)) != len(seeds):
         raise InputError(f"invalid input `seeds` = {seeds}: each seed once")
-    rows = []
+    if not (isinstance(workers, int) and 1 <= workers <= 64):
+        raise InputError(f"invalid input `workers` = {workers}: an integer in [1, 64]")
+    plan: dict[str, list[tuple[Path, CutConfig]]] = {}
     for name in names:
-        runs = []
+        plan[name] = []
         for seed in seeds:
             d = out / name if len(seeds) == 1 else out / name / f"seed-{seed}"
-            if (d / "summary.json").exists():
-                runs.append(json.loads((d / "summary.json").read_text()))
-                continue
-            fields = (base or {}) | load_case(name) | {"seed": seed}
-            runs.append(run_cut(CutConfig.from_dict(fields, f"case {name}"), out=d, progress=progress))
-        rows.append(_seed_mean(runs))
-    plot_cases(out, rows)
+            cfg = CutConfig.from_dict((base or {}) | load_case(name) | {"seed": seed}, f"case {name}")
+            cfg.validate()  # every case checked before any runs
+            plan[name].append((d, cfg))
+    done: dict[Path, dict] = {d: _reuse(d, cfg) for jobs in plan.values() for d, cfg in jobs if (d / "summary.json").exists()}
+    todo = [(d, cfg) for jobs in plan.values() for d, cfg in jobs if d not in done]
+    if workers > 1 and len(todo) > 1:
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+            futures = {pool.submit(_run_one, dataclasses.replace(cfg, threads=1), d): d for d, cfg in todo}
+            for f in as_completed(futures):
+                done[futures[f]] = s = f.result()
+                if progress:
+                    print(f"cases: {s['case']} seed {s['seed']} done in {s['wall_seconds']:.0f} s", flush=True)
+    else:
+        for d, cfg in todo:
+            done[d] = run_cut(cfg, out=d, progress=progress)
+    by_rock = {name: [done[d] for d, _ in jobs] for name, jobs in plan.items()}
+    dirs = {name: [d for d, _ in jobs] for name, jobs in plan.items()}
+    rows = [_seed_mean(by_rock[name]) for name in names]
+    plot_cases(out, rows, by_rock, dirs)
     table = [{k: r[k] for k in ("case", "q_h", "q_v", "seeds") + TABLE_KEYS}
              | {f"{k}_seed_std": r[f"{k}_seed_std"] for k in TABLE_KEYS if f"{k}_seed_std" in r} for r in rows]
-    claims = cutting_claims({r["case"]: r for r in rows})
+    claims = cutting_claims(by_rock)
     write_json(out / "cases.json", {"seeds": seeds, "table": table, "claims": claims})
     return {"seeds": seeds, "table": table, "claims": claims}
+
+
+def _run_one(cfg: CutConfig, d: Path) -> dict:
+    """One cut in a worker process (no progress bar)."""
+    return run_cut(cfg, out=d, progress=False)
+
+
+def _reuse(d: Path, cfg: CutConfig) -> dict:
+    """The finished run in ``d`` when it was run with ``cfg``'s inputs; a run
+    with other inputs (or without its inputs recorded) is refused by name, so
+    a changed option never silently reuses a stale result."""
+    old = json.loads((d / "summary.json").read_text())
+    new = json.loads(json.dumps(cfg.to_dict()))  # the form the summary stores
+    if "config" not in old:
+        raise InputError(f"{d} holds a run without its inputs recorded (an older pebbledem): use another --out or remove it")
+    # Threads do not change a result (bit-identical on 1 and 2).
+    diff = sorted(k for k in set(old["config"]) | set(new) if k != "threads" and old["config"].get(k) != new.get(k))
+    if diff:
+        k = diff[0]
+        raise InputError(f"{d} holds a run with other inputs ({len(diff)} differ, e.g. `{k}` = {old['config'].get(k)!r} there, "
+                         f"{new.get(k)!r} now): use another --out or remove it")
+    return old
 
 
 def _seed_mean(runs: list[dict]) -> dict:

@@ -152,5 +152,6 @@ def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[
         "particles": int(sim.particles),
         "kinematic": cfg.kinematic,
         "seed": cfg.seed,
+        "config": cfg.to_dict(),
         "pebbledem_version": _core.__version__,
     }

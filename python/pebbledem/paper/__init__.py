@@ -68,11 +68,17 @@ def _stage_study(d: Path, quick: bool, progress: bool = False) -> dict:
     return {"table": s["table"], "trends": s["trends"], "failed": s["failed"], "figures": ["fig8_gravel_study.png", "fig9_failure.png"]}
 
 
+#: Rocks every cutting case runs on: a verdict never rests on one rock.
+CUT_SEEDS = {"quick": [1, 2, 3], "full": [1, 2, 3, 4, 5]}
+
+
 def _stage_cutting(d: Path, quick: bool, progress: bool = False) -> dict:
     from ..cutting import QUICK, run_cases
 
-    r = run_cases(["T-1", "T-2", "T-3", "T-4"], d, dict(QUICK) if quick else {}, progress=progress)
-    return r | {"figures": ["T-1/fig13_rock.png", "T-4/fig14_signals.png", "fig15_velocity.png", "fig16_mse_depth.png"]}
+    r = run_cases(["T-1", "T-2", "T-3", "T-4"], d, dict(QUICK) if quick else {}, progress=progress,
+                  seeds=CUT_SEEDS["quick" if quick else "full"], workers=2)
+    return r | {"figures": ["T-1/seed-1/fig13_rock.png", "T-4/seed-1/fig14_signals.png", "fig15_velocity.png",
+                            "fig16_mse_depth.png"]}
 
 
 def _stage_field(d: Path, quick: bool, out: Path) -> dict:
@@ -82,9 +88,12 @@ def _stage_field(d: Path, quick: bool, out: Path) -> dict:
     fd.write_field(rows, d, None)
     red = [fd.reductions(rows, "composite-impactor", "conventional"), fd.reductions(rows, "composite-impactor", "turbine")]
     cmp = None
-    t1, t4 = out / "cutting" / "T-1" / "summary.json", out / "cutting" / "T-4" / "summary.json"
-    if t1.exists() and t4.exists():
-        cmp = fd.compare(rows, "composite-impactor", "conventional", json.loads(t1.read_text()), json.loads(t4.read_text()))
+    cases = out / "cutting" / "cases.json"
+    if cases.exists():
+        # The seed means of the ensemble (the paired intervals are the claims').
+        table = {r["case"]: r for r in json.loads(cases.read_text())["table"]}
+        if "T-1" in table and "T-4" in table:
+            cmp = fd.compare(rows, "composite-impactor", "conventional", table["T-1"], table["T-4"])
     return {"sections": rows, "reductions": red, "compare": cmp, "figures": ["field.png"]}
 
 
@@ -98,7 +107,7 @@ def _img(path: Path) -> str:
 def _report(out: Path, res: dict, verdicts: list[dict], quick: bool) -> None:
     parts = ["<!doctype html><html><head><meta charset='utf-8'><title>pebbledem: reproduction of Zhang et al. 2023</title>",
              "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:4px 8px;font-size:13px}"
-             ".reproduced{background:#dfd}.partly{background:#ffd}.not{background:#fdd}</style></head><body>",
+             ".reproduced{background:#dfd}.partly,.inconclusive{background:#ffd}.not,.contradicted{background:#fdd}</style></head><body>",
              f"<h1>pebbledem reproduction of Zhang et al., Processes 2023, 11, 671</h1><p>Mode: {'quick (reduced sizes, see docs/paper.md)' if quick else 'full (paper resolution)'}.</p>",
              "<h2>Verdicts</h2><table><tr><th>claim</th><th>paper</th><th>ours</th><th>verdict</th><th>reason</th></tr>"]
     for v in verdicts:
@@ -119,10 +128,19 @@ def _report(out: Path, res: dict, verdicts: list[dict], quick: bool) -> None:
                              f"<td>{t['ucs_pa'] / 1e6:.2f} / {t['youngs_modulus_pa'] / 1e9:.2f} / {t['poisson_ratio']}</td></tr>")
             parts.append("</table>")
         if st == "cutting":
-            keys = ["case", "stick_fraction_cutter", "stick_slip_severity", "vcx_std", "vcy_std", "thrust_std", "mse_pa", "mean_depth_m"]
-            parts.append("<table><tr>" + "".join(f"<th>{k}</th>" for k in keys) + "</tr>")
+            # (key, heading, factor to the shown unit)
+            cols = [("stick_fraction_cutter", "stick fraction", 1), ("stick_slip_severity", "severity", 1),
+                    ("vcx_std", "σ v_cx (m/s)", 1), ("vcy_std", "σ v_cy (m/s)", 1), ("thrust_std", "σ thrust (kN)", 1e-3),
+                    ("mse_pa", "MSE (MPa)", 1e-6), ("mean_depth_m", "depth (mm)", 1e3)]
+            seeds = res[st].get("seeds", [])
+            parts.append(f"<p>Mean ± standard deviation over {len(seeds)} rocks (seeds {', '.join(map(str, seeds))}).</p>")
+            parts.append("<table><tr><th>case</th>" + "".join(f"<th>{html.escape(h)}</th>" for _, h, _ in cols) + "</tr>")
             for r in res[st]["table"]:
-                parts.append("<tr>" + "".join(f"<td>{r[k]:.4g}</td>" if isinstance(r[k], float) else f"<td>{r[k]}</td>" for k in keys) + "</tr>")
+                cells = []
+                for k, _, f in cols:
+                    m, sd = r.get(k), r.get(f"{k}_seed_std")
+                    cells.append("–" if m is None else f"{m * f:.3g}" + ("" if sd is None else f" ± {sd * f:.2g}"))
+                parts.append(f"<tr><td>{r['case']}</td>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
             parts.append("</table>")
         for f in res[st].get("figures", []):
             parts.append(_img(out / st / f))

@@ -1,12 +1,13 @@
 """The paper's claims and the verdicts on them: the section-4 cutting claims
-checked on a case table, and one verdict (reproduced, partly, not) per claim
-of the report, each computed from the numbers with its reason."""
+judged on ensembles of rocks (reproduced, contradicted, inconclusive from
+intervals, :mod:`pebbledem.stats`), and one verdict per claim of the report,
+each computed from the numbers with its reason."""
 
 from __future__ import annotations
 
-import json
+from ..stats import Estimate, estimate, paired, verdict
 
-__all__ = ["cutting_claims", "verdicts", "PAPER_FIELD", "FIELD_TOLERANCE_PCT"]
+__all__ = ["cutting_claims", "describe", "verdicts", "PAPER_FIELD", "FIELD_TOLERANCE_PCT"]
 
 #: The field reductions the paper reports (section 5, composite impactor
 #: against the conventional BHA), percent.
@@ -17,29 +18,70 @@ PAPER_FIELD = {"wob_mean_pct": -57.13, "wob_std_pct": -57.29, "rop_mean_pct": 98
 FIELD_TOLERANCE_PCT = 0.05
 
 
-def cutting_claims(by: dict) -> list[dict]:
-    """The paper's claims (SPEC 7) checked on our numbers."""
+def _sign_claim(claim: str, estimates: dict[str, Estimate], direction: int, combine: str, numbers: dict) -> dict:
+    """A claim about the sign of one or more paired differences: each judged by
+    :func:`pebbledem.stats.verdict`; ``combine`` = ``all`` (every difference
+    must be reproduced; any contradicted contradicts) or ``any`` (one
+    reproduced suffices; all contradicted contradict)."""
+    each = {k: verdict(e, direction) for k, e in estimates.items()}
+    vs = list(each.values())
+    if combine == "all":
+        v = "reproduced" if all(x == "reproduced" for x in vs) else "contradicted" if "contradicted" in vs else "inconclusive"
+    else:
+        v = "reproduced" if "reproduced" in vs else "contradicted" if all(x == "contradicted" for x in vs) else "inconclusive"
+    return {"claim": claim, "verdict": v, "each": each, "estimates": estimates, "numbers": numbers,
+            "direction": "> 0" if direction > 0 else "< 0"}
+
+
+def cutting_claims(by_rock: dict[str, list[dict]]) -> list[dict]:
+    """The paper's section-4 claims (SPEC 7) judged on ensembles: ``by_rock``
+    maps a case (T-1 … T-4) to its runs' summaries, one per rock (``seed``).
+    Case differences are paired by rock; each claim is reproduced,
+    contradicted or inconclusive by the interval rule of
+    :mod:`pebbledem.stats`. Fewer than two rocks in any case: no claims
+    (an interval needs two; never a verdict on one rock)."""
+    names = ("T-1", "T-2", "T-3", "T-4")
+    if not all(k in by_rock for k in names) or min(len(by_rock[k]) for k in names) < 2:
+        return []
+    val = {k: {r["seed"]: r for r in by_rock[k]} for k in names}
+
+    def per(case: str, key: str) -> dict:
+        return {s: r[key] for s, r in val[case].items()}
+
+    def diff(a: str, b: str, key: str) -> Estimate:
+        return paired(per(a, key), per(b, key), f"{b} - {a} {key}")
+
+    def means(key: str) -> dict:
+        return {k: estimate(per(k, key).values(), f"{k} {key}")["mean"] for k in names}
+
     out = []
-    if all(k in by for k in ("T-1", "T-2", "T-3", "T-4")):
-        t1, t2, t3, t4 = (by[k] for k in ("T-1", "T-2", "T-3", "T-4"))
-        every = all(by[k]["stick_fraction_cutter"] > 0 for k in by)
-        out.append({"claim": "every case shows stick-slip (v_cx = 0 moments)", "holds": every,
-                    "numbers": {k: by[k]["stick_fraction_cutter"] for k in by}})
-        least = min(by, key=lambda k: by[k]["stick_slip_severity"])
-        out.append({"claim": "T-4 has the least stick-slip", "holds": least == "T-4",
-                    "numbers": {k: by[k]["stick_slip_severity"] for k in by}})
-        smooth = min(by, key=lambda k: by[k]["thrust_std"])
-        out.append({"claim": "T-4 has the smallest thrust fluctuation", "holds": smooth == "T-4",
-                    "numbers": {k: by[k]["thrust_std"] for k in by}})
-        out.append({"claim": "vertical impact alone can worsen the vibration (T-2 vs T-1)",
-                    "holds": t2["vcx_std"] > t1["vcx_std"] or t2["vcy_std"] > t1["vcy_std"],
-                    "numbers": {"vcx_std": [t1["vcx_std"], t2["vcx_std"]], "vcy_std": [t1["vcy_std"], t2["vcy_std"]]}})
-        if t3["mse_pa"] and t2["mse_pa"]:
-            out.append({"claim": "horizontal impact lowers MSE more than vertical impact (T-3 < T-2)", "holds": t3["mse_pa"] < t2["mse_pa"],
-                        "numbers": {"T-2": t2["mse_pa"], "T-3": t3["mse_pa"]}})
-        out.append({"claim": "horizontal impact raises the depth of cut more than vertical (T-3 > T-2)",
-                    "holds": t3["mean_depth_m"] > t2["mean_depth_m"], "numbers": {"T-2": t2["mean_depth_m"], "T-3": t3["mean_depth_m"]}})
+    sticks = {k: estimate(per(k, "stick_fraction_cutter").values(), f"{k} stick_fraction_cutter") for k in names}
+    each = {k: "reproduced" if e["lo"] > 0 else "contradicted" if e["hi"] == 0 else "inconclusive" for k, e in sticks.items()}
+    vs = list(each.values())
+    out.append({"claim": "every case shows stick-slip (v_cx = 0 moments)",
+                "verdict": "reproduced" if all(x == "reproduced" for x in vs) else "contradicted" if "contradicted" in vs else "inconclusive",
+                "each": each, "estimates": sticks, "numbers": means("stick_fraction_cutter"), "direction": "> 0 in every case"})
+    out.append(_sign_claim("T-4 has the least stick-slip", {f"{k} - T-4": diff("T-4", k, "stick_slip_severity") for k in names[:3]},
+                           +1, "all", means("stick_slip_severity")))
+    out.append(_sign_claim("T-4 has the smallest thrust fluctuation", {f"{k} - T-4": diff("T-4", k, "thrust_std") for k in names[:3]},
+                           +1, "all", means("thrust_std")))
+    out.append(_sign_claim("vertical impact alone can worsen the vibration (T-2 vs T-1)",
+                           {f"T-2 - T-1 {k}": diff("T-1", "T-2", k) for k in ("vcx_std", "vcy_std")}, +1, "any",
+                           {k: means(k) for k in ("vcx_std", "vcy_std")}))
+    if all(r["mse_pa"] is not None for k in ("T-2", "T-3") for r in val[k].values()):
+        out.append(_sign_claim("horizontal impact lowers MSE more than vertical impact (T-3 < T-2)",
+                               {"T-3 - T-2 mse_pa": diff("T-2", "T-3", "mse_pa")}, -1, "all", means("mse_pa")))
+    out.append(_sign_claim("horizontal impact raises the depth of cut more than vertical (T-3 > T-2)",
+                           {"T-3 - T-2 mean_depth_m": diff("T-2", "T-3", "mean_depth_m")}, +1, "all", means("mean_depth_m")))
     return out
+
+
+def describe(c: dict) -> str:
+    """One line of a cutting claim's numbers for people: each estimate's mean
+    and interval, 3 significant figures."""
+    lv = next(iter(c["estimates"].values()))["level"]
+    parts = [f"{k}: {e['mean']:.3g} [{e['lo']:.3g}, {e['hi']:.3g}]" for k, e in c["estimates"].items()]
+    return f"{'; '.join(parts)} ({100 * lv:.0f}% intervals over {next(iter(c['estimates'].values()))['n']} rocks)"
 
 
 def verdicts(res: dict) -> list[dict]:
@@ -66,8 +108,10 @@ def verdicts(res: dict) -> list[dict]:
                   "verdict": {"reproduced": "reproduced", "partly": "partly"}.get(tr["verdict_peak"], "not"),
                   "reason": "mean of the seeds at each content"})
     for c in res.get("cutting", {}).get("claims", []):
-        v.append({"claim": c["claim"], "paper": "holds (section 4)", "ours": json.dumps(c["numbers"], default=float)[:160],
-                  "verdict": "reproduced" if c["holds"] else "not", "reason": "our T-1…T-4 runs (see docs/paper.md for the settings)"})
+        v.append({"claim": c["claim"], "paper": f"holds (section 4): {c['direction']}", "ours": describe(c),
+                  "verdict": c["verdict"],
+                  "reason": "paired by rock; reproduced when the interval excludes 0 in the paper's direction, "
+                            "contradicted when it excludes 0 the other way, else inconclusive (docs/cutting.md)"})
     fl = res.get("field", {})
     if fl.get("reductions"):
         r = fl["reductions"][0]

@@ -1,0 +1,64 @@
+"""Ensemble statistics and the verdict rule of the cutting claims (issue 15)."""
+
+import numpy as np
+import pytest
+
+import pebbledem as pd
+from pebbledem.paper.claims import cutting_claims
+from pebbledem.stats import estimate, paired, verdict
+
+
+def test_bootstrap_interval_of_the_mean_is_deterministic_and_covers_like_a_90_percent_interval():
+    x = [1.0, 2.0, 4.0, 3.0, 5.0]
+    a, b = estimate(x), estimate(x)
+    assert a == b  # fixed generator: a rerun gives the same interval
+    assert a["lo"] < a["mean"] == 3.0 < a["hi"] and a["std"] == pytest.approx(np.std(x, ddof=1)) and a["n"] == 5
+    # Coverage on normal samples of 8: the percentile bootstrap of the mean
+    # undercovers a little at small n; between 75% and 97% of 400 intervals
+    # must hold the true mean (a 90% interval would hold 360).
+    rng = np.random.default_rng(3)
+    hits = sum(1 for _ in range(400) if (lambda e: e["lo"] <= 0.0 <= e["hi"])(estimate(rng.normal(0.0, 1.0, 8))))
+    assert 300 <= hits <= 388, hits
+
+
+def test_an_interval_needs_two_rocks():
+    with pytest.raises(pd.InputError, match="needs at least 2 rocks"):
+        estimate([1.0], "T-1 vcx_std")
+    with pytest.raises(pd.InputError, match="T-1 vcx_std"):
+        estimate([1.0, float("nan")], "T-1 vcx_std")
+
+
+def test_pairing_by_rock_removes_the_common_spread():
+    # Rocks differ by a lot, the cases by a little on every rock: unpaired the
+    # interval of the difference spans zero, paired it does not.
+    a = {1: 10.0, 2: 20.0, 3: 30.0, 4: 40.0}
+    b = {k: v + 1.0 + 0.1 * k for k, v in a.items()}
+    d = paired(a, b)
+    assert d["rocks"] == [1, 2, 3, 4] and d["lo"] > 0 and verdict(d, +1) == "reproduced" and verdict(d, -1) == "contradicted"
+    ua, ub = estimate(a.values()), estimate(b.values())
+    assert ua["hi"] > ub["lo"]  # the unpaired intervals overlap
+    assert verdict(estimate([-1.0, 1.0, 0.5]), +1) == "inconclusive"
+
+
+def _rocks(values: dict[str, list[float]], key: str) -> dict[str, list[dict]]:
+    base = {"stick_fraction_cutter": 0.1, "stick_slip_severity": 1.0, "thrust_std": 1.0, "vcx_std": 1.0, "vcy_std": 1.0,
+            "mse_pa": 1.0, "mean_depth_m": 1.0}
+    return {c: [base | {"seed": s + 1, key: v} for s, v in enumerate(vs)] for c, vs in values.items()}
+
+
+def test_claims_follow_the_interval_rule():
+    # T-4's severity below every other case on every rock: reproduced.
+    r = _rocks({"T-1": [2.0, 2.2, 2.1], "T-2": [2.5, 2.4, 2.6], "T-3": [1.6, 1.5, 1.7], "T-4": [1.0, 1.1, 0.9]}, "stick_slip_severity")
+    v = {c["claim"]: c for c in cutting_claims(r)}
+    assert v["T-4 has the least stick-slip"]["verdict"] == "reproduced"
+    # T-3 below T-4 on every rock: contradicted.
+    r = _rocks({"T-1": [2.0, 2.2, 2.1], "T-2": [2.5, 2.4, 2.6], "T-3": [0.5, 0.6, 0.4], "T-4": [1.0, 1.1, 0.9]}, "stick_slip_severity")
+    assert {c["claim"]: c for c in cutting_claims(r)}["T-4 has the least stick-slip"]["verdict"] == "contradicted"
+    # A difference whose sign changes from rock to rock: inconclusive.
+    r = _rocks({"T-1": [2.0, 0.2, 2.1], "T-2": [2.5, 2.4, 2.6], "T-3": [1.6, 1.5, 1.7], "T-4": [1.0, 1.1, 0.9]}, "stick_slip_severity")
+    assert {c["claim"]: c for c in cutting_claims(r)}["T-4 has the least stick-slip"]["verdict"] == "inconclusive"
+    # No rock of T-2 ever sticks: "every case sticks" is contradicted.
+    r = _rocks({"T-1": [0.1, 0.2, 0.1], "T-2": [0.0, 0.0, 0.0], "T-3": [0.1, 0.1, 0.2], "T-4": [0.1, 0.3, 0.2]}, "stick_fraction_cutter")
+    assert {c["claim"]: c for c in cutting_claims(r)}["every case shows stick-slip (v_cx = 0 moments)"]["verdict"] == "contradicted"
+    # One rock: no verdicts at all.
+    assert cutting_claims(_rocks({k: [1.0] for k in ("T-1", "T-2", "T-3", "T-4")}, "thrust_std")) == []
