@@ -2,6 +2,7 @@
 
     python benches/timestep.py            # the cutting rock at --quick size (2,101 disks, seconds)
     python benches/timestep.py --full     # the paper's 200 x 40 mm rock (14,070 disks, a few seconds)
+    python benches/timestep.py --energy [--steps 1000000]   # undamped quick rock at the engine's step: energy bounded?
 
 The engine's step is SPEC 3's per-disk estimate, min over free disks of
 sqrt(m/sum k_tran) and sqrt(I/sum k_rot) (candidate pairs counted, bonds
@@ -12,7 +13,8 @@ disk: the bonds' normal, shear and bending springs and the touching contacts'
 normal and shear springs, no slip, base disks held) and finds omega_max with
 ARPACK (scipy), so the ratio of the true critical step to the estimate is a
 measurement, not an assumption. It also reports the percentiles of the
-per-disk estimate (how few disks set the step).
+per-disk estimate (how few disks set the step), and the engine's own
+matrix-free Lanczos estimate (`Simulation.system_critical_dt`) against ARPACK.
 """
 
 from __future__ import annotations
@@ -42,7 +44,7 @@ def _pair_springs(sim, i, j, props, bonded):
         np.where(bonded, kbn * inertia, 0.0)
 
 
-def measure(cfg: CutConfig) -> dict:
+def measure(cfg: CutConfig, iterations: int = 80) -> dict:
     s = make_sample(SampleConfig(width=cfg.rock_width, height=cfg.rock_height, rmin=cfg.rmin, rmax=cfg.rmax,
                                  gravel=cfg.gravel, matrix=cfg.matrix, gravel_material=cfg.gravel_material,
                                  thickness=cfg.thickness, seed=cfg.seed, threads=cfg.threads))
@@ -107,6 +109,9 @@ def measure(cfg: CutConfig) -> dict:
     lam = float(sla.eigsh(a_mat, k=1, which="LA", return_eigenvectors=False, tol=1e-8)[0])
     dt_true = 2 / np.sqrt(lam)
     q = np.percentile(est, [0, 1, 5, 25, 50])
+    # The engine's own matrix-free Lanczos estimate on the same assembly.
+    sim.set_fixed(np.flatnonzero(base))
+    eng = sim.system_critical_dt(iterations)
     return {
         "particles": n, "pairs": len(pairs), "bonds": int(intact.sum()),
         "engine_stable_dt_s": sim.stable_dt, "engine_safety": 0.8,
@@ -116,15 +121,63 @@ def measure(cfg: CutConfig) -> dict:
         "critical_dt_s": float(dt_true),
         "critical_over_estimate": float(dt_true / est.min()),
         "engine_dt_over_critical": float(sim.stable_dt / dt_true),
+        "lanczos": eng,
+        "lanczos_over_arpack_dt": float(eng["critical_dt"] / dt_true),
     }
+
+
+def energy(cfg: CutConfig, steps: int) -> dict:
+    """The quick rock, bonded, base held, no damping, small random velocities,
+    stepped `steps` times at the engine's automatic step from the system's
+    critical step (`set_system_step(True)`): the largest kinetic
+    energy over the run against the initial (all-kinetic) energy. Bounded
+    means the step is stable for this assembly; an unstable one grows
+    exponentially within a few hundred steps."""
+    import time
+
+    s = make_sample(SampleConfig(width=cfg.rock_width, height=cfg.rock_height, rmin=cfg.rmin, rmax=cfg.rmax,
+                                 gravel=cfg.gravel, matrix=cfg.matrix, gravel_material=cfg.gravel_material,
+                                 thickness=cfg.thickness, seed=cfg.seed, threads=cfg.threads))
+    sim = s.to_simulation(local_damping=0.0, threads=cfg.threads)
+    pos, rad = sim.positions(), sim.radii()
+    base = pos[:, 1] - rad < 2 * cfg.rmax
+    sim.set_fixed(np.flatnonzero(base))
+    rng = np.random.default_rng(7)
+    n = len(rad)
+    vel = rng.uniform(-0.005, 0.005, (n, 2))
+    vel[base] = 0.0  # a fixed disk keeps its velocity: the held base must be at rest
+    sim.set_velocities(vel, np.zeros(n))
+    sim.set_system_step(True)  # the step under test
+    e0 = sim.kinetic_energy()
+    sim.run(1)
+    est = sim.system_critical_dt(80)
+    ke = []
+    t0 = time.perf_counter()
+    chunk = max(1, steps // 1000)
+    for _ in range(steps // chunk):
+        sim.run(chunk)
+        ke.append(sim.kinetic_energy())
+    ke = np.array(ke)
+    return {"particles": n, "steps": int(sim.step_count), "dt_s": sim.dt, "system_critical_dt_s": est["critical_dt"],
+            "per_disk_dt_s": est["per_disk_dt"], "dt_over_system_critical": sim.dt / est["critical_dt"],
+            "dt_over_per_disk": sim.dt / est["per_disk_dt"], "dt_changes": sim.dt_changes,
+            "initial_energy_j": e0, "max_kinetic_over_initial": float(ke.max() / e0),
+            "last_kinetic_over_initial": float(ke[-1] / e0), "intact_bonds": sim.intact_bonds(),
+            "wall_seconds": time.perf_counter() - t0}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--full", action="store_true", help="the paper's 200 x 40 mm rock instead of the quick one")
+    ap.add_argument("--iterations", type=int, default=80, help="Lanczos iterations of the engine's estimate")
+    ap.add_argument("--energy", action="store_true", help="energy of the undamped rock over --steps at the engine's step")
+    ap.add_argument("--steps", type=int, default=1_000_000)
     a = ap.parse_args()
     cfg = CutConfig(**({} if a.full else QUICK))
-    print(json.dumps({"benchmark": "timestep", "rock": "full" if a.full else "quick"} | measure(cfg), indent=2))
+    if a.energy:
+        print(json.dumps({"benchmark": "timestep-energy", "rock": "full" if a.full else "quick"} | energy(cfg, a.steps), indent=2))
+        return
+    print(json.dumps({"benchmark": "timestep", "rock": "full" if a.full else "quick"} | measure(cfg, a.iterations), indent=2))
 
 
 if __name__ == "__main__":

@@ -42,6 +42,8 @@ def test_named_cases_and_case_files(tmp_path):
     [
         (dict(q_h=-0.1), "q_h"),
         (dict(depth_of_cut=0.05), "depth_of_cut"),
+        (dict(depth_of_cut=0.004), "at least 4 x the depth of cut"),
+        (dict(drive="welded"), "drive"),
         (dict(cut_length=0.5), "cut_length"),
         (dict(k_hb=-1.0), "k_hb"),
         (dict(cutter_density=0.0), "cutter_density"),
@@ -115,6 +117,14 @@ def test_cases_on_several_rocks_use_the_seed_means(tmp_path):
         assert set(TABLE_KEYS) <= set(row)
     saved = json.loads((tmp_path / "cases.json").read_text())
     assert saved["seeds"] == [1, 2] and saved["claims"] == [] and (tmp_path / "fig15_velocity.png").exists()
+    assert set(saved["representative"]) == {"T-1", "T-4"} and saved["representative"]["T-1"] in (1, 2)
+    assert saved["resolution"]["rule"] and isinstance(saved["resolution"]["resolved"], bool)
+    # T-4 against T-1 per rock, with its interval, as the field compares.
+    ch = saved["impact_vs_static"]["thrust_std_change_pct"]
+    t1 = {x["seed"]: x for x in (json.loads((tmp_path / "T-1" / f"seed-{s}" / "summary.json").read_text()) for s in (1, 2))}
+    t4 = {x["seed"]: x for x in (json.loads((tmp_path / "T-4" / f"seed-{s}" / "summary.json").read_text()) for s in (1, 2))}
+    pct = [100 * (t4[s]["thrust_std"] / t1[s]["thrust_std"] - 1) for s in (1, 2)]
+    assert ch["mean"] == pytest.approx(np.mean(pct), rel=1e-12) and ch["lo"] <= ch["mean"] <= ch["hi"]
     # A rerun reuses every finished case.
     stamp = (tmp_path / "T-1" / "seed-1" / "summary.json").stat().st_mtime_ns
     run_cases(["T-1", "T-4"], tmp_path, base, progress=False, seeds=[1, 2])

@@ -47,3 +47,16 @@ def test_field_verdict_is_computed_from_the_reductions():
     assert {x["claim"]: x for x in _verdicts({"field": {"reductions": [off]}})}[claim]["verdict"] == "partly"
     wrong = dict(off) | {"rop_mean_pct": -10.0}
     assert {x["claim"]: x for x in _verdicts({"field": {"reductions": [wrong]}})}[claim]["verdict"] == "not"
+
+
+def test_simulated_field_comparison_is_judged_on_its_interval():
+    claim = "simulation: impacts reduce thrust fluctuation as the field reduces σ(WOB)"
+
+    def judged(lo, hi):
+        e = {"mean": (lo + hi) / 2, "lo": lo, "hi": hi, "n": 5, "level": 0.9}
+        res = {"field": {"impact_vs_static": {"thrust_std_change_pct": e, "thrust_mean_change_pct": e}}}
+        return {x["claim"]: x for x in _verdicts(res)}[claim]["verdict"]
+
+    assert judged(-40.0, -10.0) == "reproduced"
+    assert judged(5.0, 30.0) == "contradicted"
+    assert judged(-20.0, 15.0) == "inconclusive"

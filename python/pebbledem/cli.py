@@ -161,7 +161,7 @@ def _cmd_cut(a: argparse.Namespace) -> dict:
     for flag, key in (("q_h", "q_h"), ("q_v", "q_v"), ("freq", "freq"), ("wob", "f_wob"), ("cut_length", "cut_length"),
                       ("thickness", "thickness"), ("mass_scaling", "mass_scaling"), ("gravel", "gravel"), ("seed", "seed"),
                       ("threads", "threads"), ("depth_of_cut", "depth_of_cut"), ("vertical_mass", "vertical_mass"),
-                      ("contact_damping", "contact_damping"), ("drive", "drive")):
+                      ("contact_damping", "contact_damping"), ("drive", "drive"), ("critical_step", "critical_step")):
         v = getattr(a, flag)
         if v is not None:
             fields[key] = v
@@ -203,7 +203,15 @@ def _cmd_cases(a: argparse.Namespace) -> dict:
         base["thickness"] = a.thickness
     if a.drive is not None:
         base["drive"] = a.drive
-    return run_cases(a.cases, a.out, base, progress=not a.quiet, seeds=a.seeds, workers=a.workers) | {"out": a.out}
+    if a.scheduler is None:
+        return run_cases(a.cases, a.out, base, progress=not a.quiet, seeds=a.seeds, workers=a.workers) | {"out": a.out}
+    from .sweep import executor_for
+
+    ex = executor_for(a.scheduler, a.workers)
+    try:
+        return run_cases(a.cases, a.out, base, progress=not a.quiet, seeds=a.seeds, executor=ex) | {"out": a.out}
+    finally:
+        ex.shutdown(wait=True)
 
 
 def _cmd_sweep(a: argparse.Namespace) -> dict:
@@ -399,6 +407,8 @@ def _parser() -> argparse.ArgumentParser:
                     help=_h(CutConfig, "contact_damping", "", "normal dashpot ratio of the cutter's contacts, 0-1"))
     ct.add_argument("--drive", choices=DRIVE_READINGS, default=None,
                     help=f"reading of Table 3's damper (default {CutConfig.default('drive')}; docs/cutting.md)")
+    ct.add_argument("--critical-step", choices=["per-disk", "system"], default=None,
+                    help="critical step the automatic step follows (default per-disk; system: about 1.8 x longer steps)")
     ct.add_argument("--seed", type=int, default=None)
     ct.add_argument("--threads", type=int, default=None)
     ct.add_argument("--out", required=True)
@@ -430,6 +440,7 @@ def _parser() -> argparse.ArgumentParser:
     cs.add_argument("--seeds", type=int, nargs="+", default=None,
                     help="rocks to run every case on: seed means in the table, claims judged on intervals (default: seed 1 only)")
     cs.add_argument("--workers", type=int, default=1, help="cuts run in parallel processes, one thread each (default 1)")
+    cs.add_argument("--scheduler", default=None, help="a Dask scheduler (tcp://HOST:8786) to run the cuts on; the --out folder must be shared")
     cs.add_argument("--out", required=True)
     cs.add_argument("--quiet", action="store_true")
     cs.set_defaults(func=_cmd_cases)

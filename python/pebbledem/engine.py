@@ -412,6 +412,24 @@ class Simulation:
         (a rebuild lowers it only when it exceeds the critical step)."""
         return self._sim.dt
 
+    def system_critical_dt(self, iterations: int = 80) -> dict[str, float]:
+        """The critical step of the whole linearised assembly (Lanczos, no
+        safety factor): ``omega_max`` (rad/s), ``critical_dt`` = 2/omega_max
+        (s), ``per_disk_dt`` (the per-disk estimate the step uses today, s),
+        ``iterations``, ``residual``, ``links``."""
+        return self._sim.system_critical_dt(int(iterations))
+
+    def set_system_step(self, on: bool = True) -> None:
+        """The automatic step follows the whole assembly's critical step
+        (Lanczos, :meth:`system_critical_dt`; about 1.8 x longer steps on the
+        cutting rocks) instead of the per-disk bound (the default)."""
+        self._sim.set_system_step(bool(on))
+
+    @property
+    def system_step(self) -> bool:
+        """Whether the automatic step follows the whole assembly's critical step."""
+        return self._sim.system_step
+
     @property
     def dt_changes(self) -> int:
         """Times a rebuild lowered the held step (it exceeded the critical step)."""

@@ -42,7 +42,7 @@ pub use contact::{BreakEvent, BreakMode, Pair, PairOut, BOND_BROKEN, BOND_INTACT
 pub use error::{Error, Result};
 pub use material::{ContactProps, Material, MaterialTable};
 pub use measure::{BondTable, ContactTable};
-pub use sim::{Params, Simulation};
+pub use sim::{Params, Simulation, SystemStep};
 pub use wall::{Wall, WallContact};
 
 /// Version of the engine, stored in every output file.

@@ -98,28 +98,125 @@ fn the_automatic_step_is_held_through_rebuilds() {
 
 #[test]
 fn a_rebuild_that_finds_the_held_step_unstable_lowers_it() {
-    // A free disk counts one contact of its own kind (k = t·E*) when it has
-    // none; meeting a wall it has one of k = 2·t·E*, so the critical step
-    // falls by √2 and the held step (0.8 of the old one) exceeds it. The
-    // rebuild lowers it to 0.8 of the new critical step and counts the change.
+    // Disk A rests on a wall, disk B (same size) falls onto it, no friction,
+    // no damping. At set-up the stiffest mode is A on the wall alone,
+    // ω² = 2k/m (k = t·E*: the wall's k_n is 2k, a pair's k): the step is
+    // chosen at 0.8 · 2/ω. Once B is within reach of A the links form the
+    // chain wall–A–B; its vertical modes alone have ω² = (2 + √2) k/m, a
+    // critical step √(2/(2 + √2)) = 0.765 of the old one (shear and rotation
+    // add a little), so the held step (0.8 of the old) exceeds 0.9 of the new
+    // one: the rebuild lowers it to 0.8 of the new critical step and counts
+    // the change.
     let mut m = Material::sandstone();
     m.props.fric = 0.0;
-    let mut sim =
-        Simulation::new(vec![[0.0, 0.0]], vec![R], vec![0], MaterialTable::new(vec![m]).unwrap(), no_damping()).unwrap();
-    sim.add_wall([3.0 * R, -2.0 * R], [3.0 * R, 2.0 * R], [0.0; 2], 0.0).unwrap();
-    let v0 = 0.5;
-    sim.set_velocities(&[[v0, 0.0]], &[0.0]).unwrap();
+    let mats = MaterialTable::new(vec![m]).unwrap();
+    let mut sim = Simulation::new(vec![[0.0, R - 1e-9], [0.0, 3.5 * R]], vec![R, R], vec![0, 0], mats, no_damping()).unwrap();
+    sim.add_wall([-3.0 * R, 0.0], [3.0 * R, 0.0], [0.0; 2], 0.0).unwrap();
+    sim.set_system_step(true);
+    sim.set_velocities(&[[0.0; 2], [0.0, -0.5]], &[0.0, 0.0]).unwrap();
     sim.run(1).unwrap();
     let h0 = sim.dt();
     for _ in 0..400 {
-        sim.run(100).unwrap();
-        if sim.velocities()[0][0] < 0.0 && sim.positions()[0][0] < 1.5 * R {
+        sim.run(20).unwrap();
+        if sim.dt_changes() > 0 {
             break;
         }
     }
     assert_eq!(sim.dt_changes(), 1);
     let ratio = sim.dt() / h0;
-    assert!((ratio - 0.5f64.sqrt()).abs() < 1e-9, "the step fell by {ratio}, expected 1/√2");
+    let vertical = (2.0 / (2.0 + 2f64.sqrt())).sqrt();
+    assert!(ratio <= vertical * (1.0 + 1e-9), "the step fell by {ratio}, the vertical chain alone needs {vertical}");
+    let now = sim.system_critical_dt(80).unwrap();
+    // (estimated a few steps earlier, B a little higher: 1e-3)
+    assert!((sim.dt() / (0.8 * now.critical_dt) - 1.0).abs() < 1e-3, "{} vs 0.8 x {}", sim.dt(), now.critical_dt);
+}
+
+#[test]
+fn the_system_step_matches_the_closed_form_of_a_bonded_pair() {
+    // One free disk bonded to a fixed one along x: degrees of freedom
+    // (x, y, θ) with K = [[k_N, 0, 0], [0, k_S, −k_S a], [0, −k_S a, k_S a² + k_b]]
+    // and M = diag(m, m, I): ω_max² is the largest root of the normal
+    // frequency k_N/m and the shear–rotation pair's quadratic. Tolerance 1e-9.
+    let mut sim = Simulation::new(vec![[0.0, 0.0], [2.0 * R, 0.0]], vec![R, R], vec![0, 0], mats(), no_damping()).unwrap();
+    sim.install_bonds(0.0).unwrap();
+    sim.set_fixed(0, true).unwrap();
+    let s = sim.system_critical_dt(10).unwrap();
+    let p = Material::sandstone().props;
+    let (t, l) = (1.0, 2.0 * R);
+    let kn = 2.0 * R * t * p.emod / l;
+    let ks = kn / p.kratio;
+    let kbn = p.pb_emod / l;
+    let (area, inertia) = (2.0 * p.pb_rmul * R * t, 2.0 / 3.0 * (p.pb_rmul * R).powi(3) * t);
+    let (k_n, k_s, k_b) = (kn + kbn * area, ks + kbn / p.pb_kratio * area, kbn * inertia);
+    let m = sim.masses()[1];
+    let i = 0.5 * m * R * R;
+    let a = R; // the arm at zero gap
+    let (p11, p22, p12) = (k_s / m, (k_s * a * a + k_b) / i, -k_s * a / (m * i).sqrt());
+    let top = 0.5 * (p11 + p22) + (0.25 * (p11 - p22).powi(2) + p12 * p12).sqrt();
+    let omega2 = (k_n / m).max(top);
+    assert!((s.omega_max * s.omega_max / omega2 - 1.0).abs() < 1e-9, "{} vs {omega2}", s.omega_max * s.omega_max);
+    assert!((s.critical_dt - 2.0 / omega2.sqrt()).abs() < 1e-9 * s.critical_dt);
+    // With the system step on, the run's step is 0.8 of it (floored at the
+    // per-disk bound); off (the default), 0.8 of the per-disk bound.
+    sim.run(1).unwrap();
+    assert!((sim.dt() / (0.8 * s.per_disk_dt) - 1.0).abs() < 1e-12);
+    sim.set_system_step(true);
+    sim.run(1).unwrap();
+    let c = s.critical_dt.max(s.per_disk_dt);
+    assert!((sim.dt() / (0.8 * c) - 1.0).abs() < 1e-6, "{} vs 0.8 x {c} ({:?})", sim.dt(), s);
+}
+
+/// A bonded block of 400 disks (radii 0.9–1 R, a hexagonal layout) with
+/// small random velocities and no damping, stepped at `safety` × the system
+/// critical step; returns max kinetic energy / initial energy over `steps`.
+fn undamped_block(safety: f64, steps: u64) -> f64 {
+    let mut rng = 12345u64;
+    let mut next = || {
+        rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((rng >> 11) as f64) / ((1u64 << 53) as f64)
+    };
+    let (mut pos, mut rad) = (Vec::new(), Vec::new());
+    for r in 0..20 {
+        for c in 0..20 {
+            let x = 2.0 * R * c as f64 + if r % 2 == 1 { R } else { 0.0 };
+            pos.push([x, r as f64 * R * 3f64.sqrt()]);
+            rad.push(R * (0.9 + 0.1 * next()));
+        }
+    }
+    let n = pos.len();
+    let params = Params { local_damping: 0.0, safety, ..Params::default() };
+    let mut sim = Simulation::new(pos, rad, vec![0; n], mats(), params).unwrap();
+    sim.set_system_step(true);
+    sim.install_bonds(0.25 * R).unwrap();
+    sim.reset_contact_forces();
+    let vel: Vec<[f64; 2]> = (0..n).map(|_| [0.01 * (next() - 0.5), 0.01 * (next() - 0.5)]).collect();
+    sim.set_velocities(&vel, &vec![0.0; n]).unwrap();
+    let e0 = sim.kinetic_energy();
+    let mut emax = 0.0f64;
+    for _ in 0..steps / 100 {
+        match sim.run(100) {
+            Ok(()) => emax = emax.max(sim.kinetic_energy()),
+            Err(_) => return f64::INFINITY, // a non-finite force: blown up
+        }
+    }
+    assert!(sim.dt_changes() == 0 && sim.intact_bonds() > n);
+    emax / e0
+}
+
+#[test]
+fn an_undamped_rock_stays_bounded_at_the_system_step() {
+    // At the engine's step (0.8 of the system's critical step, 1.5 x the
+    // per-disk bound) the kinetic energy never exceeds the initial energy by
+    // more than 5% over 20,000 steps (leapfrog's half-step velocities carry a
+    // bounded O((ω dt)²) error; the 10^6-step run is benches/timestep.py
+    // --energy). At 0.99 of it nothing blows up either: a critical step
+    // overestimated by more than 1% would put the top mode beyond 2/ω and
+    // grow it exponentially (a factor of at least e every few steps), so this
+    // also checks the estimate from above.
+    let r = undamped_block(0.8, 20_000);
+    assert!(r < 1.05, "kinetic energy reached {r} x the initial energy at safety 0.8");
+    let r = undamped_block(0.99, 20_000);
+    assert!(r < 50.0, "kinetic energy reached {r} x the initial energy at safety 0.99");
 }
 
 #[test]

@@ -75,6 +75,7 @@ impl Simulation {
             skin_factor: skin_factor.unwrap_or(d.skin_factor),
             threads: threads.unwrap_or(d.threads),
             density_scale: density_scale.unwrap_or(d.density_scale),
+            system_step: d.system_step,
         };
         let inner = core::Simulation::new(pos, rad, mat, table, params).map_err(to_py)?;
         Ok(Simulation { inner })
@@ -372,6 +373,23 @@ impl Simulation {
         Ok(d)
     }
 
+    /// The critical step of the whole linearised assembly by Lanczos
+    /// iterations (no safety factor): dict omega_max (rad/s), critical_dt (s,
+    /// 2/omega_max), per_disk_dt (s, the per-disk estimate), iterations,
+    /// residual (1/s²), links.
+    #[pyo3(signature = (iterations=80))]
+    fn system_critical_dt<'py>(&self, py: Python<'py>, iterations: usize) -> PyResult<Bound<'py, PyDict>> {
+        let r = self.inner.system_critical_dt(iterations).map_err(to_py)?;
+        let d = PyDict::new(py);
+        d.set_item("omega_max", r.omega_max)?;
+        d.set_item("critical_dt", r.critical_dt)?;
+        d.set_item("per_disk_dt", r.per_disk_dt)?;
+        d.set_item("iterations", r.iterations)?;
+        d.set_item("residual", r.residual)?;
+        d.set_item("links", r.links)?;
+        Ok(d)
+    }
+
     /// Bonds, intact and broken: dict of arrays i, j, state (1 intact,
     /// 2 broken), normal_force (N, tension +), shear_force (N), moment (N·m).
     fn bonds<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -427,6 +445,14 @@ impl Simulation {
     #[getter]
     fn stable_dt(&self) -> f64 {
         self.inner.stable_dt()
+    }
+    /// Critical step from the whole assembly (True) or the per-disk bound.
+    fn set_system_step(&mut self, on: bool) {
+        self.inner.set_system_step(on)
+    }
+    #[getter]
+    fn system_step(&self) -> bool {
+        self.inner.params().system_step
     }
     #[getter]
     fn dt_changes(&self) -> u64 {

@@ -7,7 +7,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import multiprocessing
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import numpy as np
@@ -15,11 +15,12 @@ import numpy as np
 from .._core import InputError
 from ..io import write_json
 from ..paper.claims import cutting_claims
+from ..stats import estimate
 from .config import CutConfig, load_case
 from .figures import plot_cases
 from .run import run_cut
 
-__all__ = ["TABLE_KEYS", "run_cases"]
+__all__ = ["TABLE_KEYS", "run_cases", "representative", "resolution", "impact_vs_static"]
 
 
 #: Summary figures of the cross-case table (means over seeds when several).
@@ -29,7 +30,7 @@ TABLE_KEYS = ("stick_fraction_cutter", "stick_fraction_mass", "stick_episodes", 
 
 
 def run_cases(names: list[str], out: str | Path, base: dict | None = None, progress: bool = True,
-              seeds: list[int] | None = None, workers: int = 1) -> dict:
+              seeds: list[int] | None = None, workers: int = 1, executor: Executor | None = None) -> dict:
     """Runs named cases (T-1 … T-4) into ``out/<case>/`` (a case already there
     with the same inputs is reused), then the cross-case figures (paper
     Fig. 15, 16), the table and the claims.
@@ -40,7 +41,9 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
     differences with intervals (:mod:`pebbledem.paper.claims`): one cut of a
     bouncing cutter is chaotic, and a single rock cannot tell two cases apart
     (docs/cutting.md). ``workers`` > 1 runs the missing cuts in that many
-    processes, one thread each (results do not depend on it)."""
+    processes, one thread each (results do not depend on it); ``executor``
+    (e.g. :func:`pebbledem.sweep.executor_for` with a Dask scheduler) runs them
+    there instead: the run folders must then be on a disk the workers share."""
     out = Path(out)
     seeds = list(seeds) if seeds else [int((base or {}).get("seed", 1))]
     if len(set(seeds)) != len(seeds):
@@ -57,14 +60,17 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
             plan[name].append((d, cfg))
     done: dict[Path, dict] = {d: _reuse(d, cfg) for jobs in plan.values() for d, cfg in jobs if (d / "summary.json").exists()}
     todo = [(d, cfg) for jobs in plan.values() for d, cfg in jobs if d not in done]
-    if workers > 1 and len(todo) > 1:
-        ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+    if (workers > 1 or executor is not None) and len(todo) > 1:
+        pool = executor or ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+        try:
             futures = {pool.submit(_run_one, dataclasses.replace(cfg, threads=1), d): d for d, cfg in todo}
             for f in as_completed(futures):
                 done[futures[f]] = s = f.result()
                 if progress:
                     print(f"cases: {s['case']} seed {s['seed']} done in {s['wall_seconds']:.0f} s", flush=True)
+        finally:
+            if executor is None:
+                pool.shutdown(wait=True)
     else:
         for d, cfg in todo:
             done[d] = run_cut(cfg, out=d, progress=progress)
@@ -75,8 +81,44 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
     table = [{k: r[k] for k in ("case", "q_h", "q_v", "seeds") + TABLE_KEYS}
              | {f"{k}_seed_std": r[f"{k}_seed_std"] for k in TABLE_KEYS if f"{k}_seed_std" in r} for r in rows]
     claims = cutting_claims(by_rock)
-    write_json(out / "cases.json", {"seeds": seeds, "table": table, "claims": claims})
-    return {"seeds": seeds, "table": table, "claims": claims}
+    result = {"seeds": seeds, "table": table, "claims": claims, "representative": representative(by_rock),
+              "resolution": resolution(by_rock), "impact_vs_static": impact_vs_static(by_rock)}
+    write_json(out / "cases.json", result)
+    return result
+
+
+def representative(by_rock: dict[str, list[dict]]) -> dict[str, int]:
+    """Each case's representative rock: the seed whose stick–slip severity is
+    nearest the case's median over rocks (Fig. 14 is drawn from it)."""
+    out = {}
+    for name, runs in by_rock.items():
+        med = float(np.median([r["stick_slip_severity"] for r in runs]))
+        out[name] = int(min(runs, key=lambda r: (abs(r["stick_slip_severity"] - med), r["seed"]))["seed"])
+    return out
+
+
+def resolution(by_rock: dict[str, list[dict]]) -> dict:
+    """Whether every cut was resolved by its rock: the rock at least 4 × the
+    run's mean depth of cut deep (issue 15); the runs that were not, named."""
+    shallow = [{"case": name, "seed": r["seed"], "mean_depth_m": r["mean_depth_m"], "rock_height_m": r["config"]["rock_height"]}
+               for name, runs in by_rock.items() for r in runs
+               if "config" in r and 4 * r["mean_depth_m"] > r["config"]["rock_height"]]
+    return {"rule": "rock_height >= 4 x mean_depth_m", "resolved": not shallow, "shallow_runs": shallow}
+
+
+def impact_vs_static(by_rock: dict[str, list[dict]]) -> dict:
+    """T-4 against T-1 as the field compares the composite impactor with the
+    conventional BHA: the per-rock change (%) of the thrust's mean and
+    standard deviation, with the interval over rocks (paired by rock)."""
+    if not all(k in by_rock and len(by_rock[k]) >= 2 for k in ("T-1", "T-4")):
+        return {}
+    t1, t4 = ({r["seed"]: r for r in by_rock[k]} for k in ("T-1", "T-4"))
+    common = sorted(set(t1) & set(t4))
+    out = {}
+    for key in ("thrust_mean", "thrust_std"):
+        pct = [100.0 * (t4[s][key] / t1[s][key] - 1.0) for s in common if t1[s][key]]
+        out[f"{key}_change_pct"] = estimate(pct, f"T-4 vs T-1 {key} change")
+    return out
 
 
 def _run_one(cfg: CutConfig, d: Path) -> dict:
@@ -92,11 +134,14 @@ def _reuse(d: Path, cfg: CutConfig) -> dict:
     new = json.loads(json.dumps(cfg.to_dict()))  # the form the summary stores
     if "config" not in old:
         raise InputError(f"{d} holds a run without its inputs recorded (an older pebbledem): use another --out or remove it")
-    # Threads do not change a result (bit-identical on 1 and 2).
-    diff = sorted(k for k in set(old["config"]) | set(new) if k != "threads" and old["config"].get(k) != new.get(k))
+    # Threads do not change a result (bit-identical on 1 and 2); a field the
+    # stored run predates counts at its default (fields are added with the
+    # default that keeps the earlier behaviour).
+    was = {k: old["config"].get(k, CutConfig.default(k)) for k in new} | old["config"]
+    diff = sorted(k for k in set(was) | set(new) if k != "threads" and was.get(k) != new.get(k))
     if diff:
         k = diff[0]
-        raise InputError(f"{d} holds a run with other inputs ({len(diff)} differ, e.g. `{k}` = {old['config'].get(k)!r} there, "
+        raise InputError(f"{d} holds a run with other inputs ({len(diff)} differ, e.g. `{k}` = {was.get(k)!r} there, "
                          f"{new.get(k)!r} now): use another --out or remove it")
     return old
 

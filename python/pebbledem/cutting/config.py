@@ -83,6 +83,10 @@ class CutConfig(Config):
     seed: int = 1
     threads: int = 2
     record_every: float = 2e-5  #: s between time-series rows
+    #: The critical step the automatic step follows: `per-disk` (SPEC 3's
+    #: bound, the default) or `system` (the whole assembly's, by Lanczos: about
+    #: 1.8 x longer steps; docs/performance.md).
+    critical_step: str = "per-disk"
     stick_threshold: float = 0.05  #: stuck when |v| < threshold · v_t
     name: str = "custom"
 
@@ -170,8 +174,9 @@ class CutConfig(Config):
                 raise InputError(f"invalid input `{k}` = {v}: a finite number >= 0")
         if not (0 < self.mu_d_ratio <= 1):
             raise InputError(f"invalid input `mu_d_ratio` = {self.mu_d_ratio}: in (0, 1]")
-        if self.depth_of_cut >= self.rock_height:
-            raise InputError(f"invalid input `depth_of_cut` = {self.depth_of_cut} m: must be smaller than the rock height {self.rock_height} m")
+        if 4 * self.depth_of_cut > self.rock_height:
+            raise InputError(f"invalid input `depth_of_cut` = {self.depth_of_cut} m: the rock (`rock_height` = {self.rock_height} m) "
+                             f"must be at least 4 x the depth of cut to resolve the cut (at most {self.rock_height / 4} m)")
         if self.cut_length + self.cutter_thickness + 0.004 > self.rock_width:
             raise InputError(
                 f"invalid input `cut_length` = {self.cut_length} m: the cutter must stay on the rock "
@@ -181,6 +186,8 @@ class CutConfig(Config):
             raise InputError(f"invalid input `vertical_mass` = {self.vertical_mass} kg: a finite mass > 0 (or none: the cutter's)")
         if not (0 <= self.contact_damping <= 1):
             raise InputError(f"invalid input `contact_damping` = {self.contact_damping}: a critical-damping ratio in [0, 1]")
+        if self.critical_step not in ("per-disk", "system"):
+            raise InputError(f"invalid input `critical_step` = {self.critical_step!r}: per-disk or system")
         if self.drive not in DRIVE_READINGS:
             raise InputError(f"invalid input `drive` = {self.drive!r}: one of {', '.join(DRIVE_READINGS)}")
         if not (0 < self.back_rake_deg < 45):

@@ -145,6 +145,7 @@ def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[
         "steps": int(sim.step_count),
         "dt_s": float(sim.dt),
         "dt_changes": int(sim.dt_changes),
+        "critical_step": cfg.critical_step,
         "escaped_particles": int(len(sim.escaped())),
         "neighbour_rebuilds": int(sim.rebuild_count),
         "mass_scaling": cfg.mass_scaling,

@@ -75,6 +75,8 @@ def run_cut(
     pos, rad = sim.positions(), sim.radii()
     base = np.flatnonzero(pos[:, 1] - rad < 2 * cfg.rmax)
     sim.set_fixed(base)
+    if cfg.critical_step == "system":
+        sim.set_system_step(True)
     surface = SurfaceProfile.of(pos, rad, cfg.rmax)
     left = float((pos[:, 0] - rad).min())
     # The edge at the nominal depth below the rock's mean original surface,

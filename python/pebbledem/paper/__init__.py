@@ -77,8 +77,9 @@ def _stage_cutting(d: Path, quick: bool, progress: bool = False) -> dict:
 
     r = run_cases(["T-1", "T-2", "T-3", "T-4"], d, dict(QUICK) if quick else {}, progress=progress,
                   seeds=CUT_SEEDS["quick" if quick else "full"], workers=2)
-    return r | {"figures": ["T-1/seed-1/fig13_rock.png", "T-4/seed-1/fig14_signals.png", "fig15_velocity.png",
-                            "fig16_mse_depth.png"]}
+    rep = r["representative"]  # the rock nearest each case's median severity
+    return r | {"figures": [f"T-1/seed-{rep['T-1']}/fig13_rock.png", f"T-4/seed-{rep['T-4']}/fig14_signals.png",
+                            "fig15_velocity.png", "fig16_mse_depth.png"]}
 
 
 def _stage_field(d: Path, quick: bool, out: Path) -> dict:
@@ -87,14 +88,16 @@ def _stage_field(d: Path, quick: bool, out: Path) -> dict:
     rows = fd.reference_table()
     fd.write_field(rows, d, None)
     red = [fd.reductions(rows, "composite-impactor", "conventional"), fd.reductions(rows, "composite-impactor", "turbine")]
-    cmp = None
+    cmp, ensemble = None, {}
     cases = out / "cutting" / "cases.json"
     if cases.exists():
-        # The seed means of the ensemble (the paired intervals are the claims').
-        table = {r["case"]: r for r in json.loads(cases.read_text())["table"]}
+        # The seed means of the ensemble, and the per-rock changes with intervals.
+        saved = json.loads(cases.read_text())
+        table = {r["case"]: r for r in saved["table"]}
         if "T-1" in table and "T-4" in table:
             cmp = fd.compare(rows, "composite-impactor", "conventional", table["T-1"], table["T-4"])
-    return {"sections": rows, "reductions": red, "compare": cmp, "figures": ["field.png"]}
+        ensemble = saved.get("impact_vs_static", {})
+    return {"sections": rows, "reductions": red, "compare": cmp, "impact_vs_static": ensemble, "figures": ["field.png"]}
 
 
 def _img(path: Path) -> str:

@@ -123,11 +123,22 @@ def verdicts(res: dict) -> list[dict]:
                   "verdict": "reproduced" if worst <= FIELD_TOLERANCE_PCT else "partly" if same_sign else "not",
                   "reason": f"reduced from the section values (largest difference from the paper's percentages "
                             f"{worst:.2f} points; {FIELD_TOLERANCE_PCT} allowed for the rounding of Table 6)"})
-    if fl.get("compare"):
+    ens = fl.get("impact_vs_static") or {}
+    if "thrust_std_change_pct" in ens:
+        e, m = ens["thrust_std_change_pct"], ens["thrust_mean_change_pct"]
+        field_std, field_mean = PAPER_FIELD["wob_std_pct"], PAPER_FIELD["wob_mean_pct"]
+        v.append({"claim": "simulation: impacts reduce thrust fluctuation as the field reduces σ(WOB)",
+                  "paper": f"σ(WOB) {field_std:+.2f}%, mean WOB {field_mean:+.2f}% (field)",
+                  "ours": f"σ thrust {e['mean']:+.3g}% [{e['lo']:+.3g}, {e['hi']:+.3g}], mean thrust {m['mean']:+.3g}% "
+                          f"[{m['lo']:+.3g}, {m['hi']:+.3g}] (T-4 vs T-1, {100 * e['level']:.0f}% intervals over {e['n']} rocks)",
+                  "verdict": verdict(e, -1),
+                  "reason": "the sign of the change of σ thrust, paired by rock: reproduced when its interval lies below 0, "
+                            "contradicted above 0, else inconclusive"})
+    elif fl.get("compare"):
         row = next(x for x in fl["compare"] if x["quantity"].startswith("std WOB"))
         sim = row["simulated_pct"]
         v.append({"claim": "simulation: impacts reduce thrust fluctuation as the field reduces σ(WOB)", "paper": f"{row['field_pct']:+.1f}% (field)",
-                  "ours": "n/a" if sim is None else f"{sim:+.1f}% (T-4 vs T-1)",
-                  "verdict": "n/a" if sim is None else "reproduced" if sim < -20 else "partly" if sim < 0 else "not",
-                  "reason": "same sign and order of magnitude counts as reproduced"})
+                  "ours": "n/a" if sim is None else f"{sim:+.1f}% (T-4 vs T-1, one rock)",
+                  "verdict": "inconclusive",
+                  "reason": "one rock per case: a verdict needs an interval over at least two rocks"})
     return v

@@ -29,6 +29,16 @@ pub(crate) struct Clock {
     /// Position step of the last step done (s): differs from `dt` on the one
     /// step after a change (variable-step leapfrog, see the step loop).
     pub dt_prev: f64,
+    /// The system's critical step at the last Lanczos estimate (s, no
+    /// safety; floored at the per-disk bound), 0 before the first.
+    pub sys_dt: f64,
+    /// The per-disk bound at that estimate (s): a rebuild whose bound falls
+    /// below 0.98 of it estimates again (`rebuild.rs`).
+    pub sys_per_disk: f64,
+    /// Rebuild count at that estimate (a periodic re-estimate).
+    pub sys_rebuild: u64,
+    /// Lanczos estimates done.
+    pub estimates: u64,
 }
 
 impl Clock {
@@ -53,6 +63,10 @@ impl Clock {
         w.u8(self.fixed as u8);
         w.u64(self.dt_changes);
         w.f64(self.dt_prev);
+        w.f64(self.sys_dt);
+        w.f64(self.sys_per_disk);
+        w.u64(self.sys_rebuild);
+        w.u64(self.estimates);
     }
 
     /// Reads the clock section.
@@ -68,6 +82,10 @@ impl Clock {
             fixed: r.u8("dt fixed")? == 1,
             dt_changes: r.u64("dt changes")?,
             dt_prev: r.f64("previous step")?,
+            sys_dt: r.f64("system step")?,
+            sys_per_disk: r.f64("system step's per-disk bound")?,
+            sys_rebuild: r.u64("system step's rebuild")?,
+            estimates: r.u64("estimates")?,
         })
     }
 }

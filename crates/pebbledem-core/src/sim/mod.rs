@@ -29,6 +29,7 @@
 mod boundary;
 mod clock;
 mod contacts;
+mod critical;
 mod domain;
 pub mod params;
 mod particles;
@@ -36,6 +37,7 @@ mod rebuild;
 mod setup;
 mod step;
 
+pub use critical::SystemStep;
 pub use params::Params;
 pub use step::MIN_PARTICLES_PER_THREAD;
 

@@ -26,6 +26,10 @@ pub struct Params {
     /// Density (mass) scaling factor applied to inertia (not to body
     /// forces). Default 1 (none). Reported in every result.
     pub density_scale: f64,
+    /// Critical step from the whole linearised assembly (Lanczos,
+    /// `sim/critical.rs`) instead of the per-disk bound of SPEC 3. Default
+    /// false until its effect on the studies is measured (docs/performance.md).
+    pub system_step: bool,
 }
 
 impl Default for Params {
@@ -39,6 +43,7 @@ impl Default for Params {
             skin_factor: 0.4,
             threads: 1,
             density_scale: 1.0,
+            system_step: false,
         }
     }
 }
@@ -80,6 +85,7 @@ impl Params {
         w.f64(self.skin_factor);
         w.u64(self.threads as u64);
         w.f64(self.density_scale);
+        w.u8(self.system_step as u8);
     }
 
     pub(crate) fn decode(r: &mut R<'_>) -> Result<Params> {
@@ -96,6 +102,7 @@ impl Params {
             skin_factor: r.f64("params")?,
             threads: r.u64("params")? as usize,
             density_scale: r.f64("params")?,
+            system_step: r.u8("params")? == 1,
         };
         params.validate()?;
         Ok(params)

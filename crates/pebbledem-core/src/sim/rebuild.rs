@@ -2,18 +2,22 @@
 //! the time step.
 //!
 //! The time step is chosen once, at the first step after set-up (any set-up
-//! change chooses it again), as `safety × critical_dt`, and then held: the
+//! change chooses it again), as `safety × Δt_crit`, and then held: the
 //! record cadence and the impact-frequency check of a run stay true for the
-//! whole run. Every rebuild recomputes the critical step (the contact set has
-//! changed); if the held step exceeds it (a disk gained contacts: the run
-//! would go unstable), the step is lowered to `safety × critical_dt` and the
-//! change counted (`dt_changes`). Velocities live at half steps, so the one
+//! whole run. `Δt_crit` is the per-disk bound of SPEC 3 or, with
+//! `Params::system_step`, the critical step of the whole linearised
+//! assembly, `2/ω_max` by Lanczos iterations (`sim/critical.rs`), floored at
+//! the per-disk bound and falling back to it (issue 16: the per-disk bound is
+//! 0.53–0.55 of the system's on the cutting rocks). Every rebuild
+//! recomputes the per-disk bound (cheap) and estimates the system's again
+//! when that bound has fallen (new contacts) or every 64 rebuilds; if the held
+//! step exceeds 0.9 × `Δt_crit`, the step is lowered to `safety × Δt_crit`
+//! and the change counted (`dt_changes`). Velocities live at half steps, so the one
 //! step after a change from `h0` to `h1` takes the contacts' incremental
 //! displacements as `v·h0` (the motion of the last step), kicks velocities by
 //! `a·(h0 + h1)/2` and moves positions by `v·h1` (variable-step leapfrog,
-//! second order). A user step is
-//! never changed: a rebuild that finds it above `safety × critical_dt`
-//! raises [`Error::UnstableTimeStep`].
+//! second order). A user step is never changed: a rebuild that finds it
+//! above `safety × Δt_crit` raises [`Error::UnstableTimeStep`].
 
 use super::Simulation;
 use crate::contact::law::{bond_section, linear_kn};
@@ -21,6 +25,18 @@ use crate::contact::{Pair, PairOut, BOND_INTACT};
 use crate::error::{Error, Result};
 use crate::neighbor::candidate_pairs_threads;
 use crate::wall::{nearest_feature, WallContact};
+
+/// A held automatic step is lowered when it exceeds this share of the
+/// critical step (it was chosen at the safety factor, 0.8 by default).
+pub(crate) const HOLD: f64 = 0.9;
+/// The system step is estimated again when the per-disk bound falls below
+/// this share of its value at the last estimate.
+pub(crate) const REESTIMATE: f64 = 0.98;
+/// ... and every this many rebuilds.
+pub(crate) const REESTIMATE_EVERY: u64 = 64;
+/// Lanczos iterations of an estimate (the top eigenvalue converges to 1e-6
+/// in 40 on the cutting rocks, `benches/timestep.py`).
+pub(crate) const LANCZOS_ITERATIONS: usize = 80;
 
 impl Simulation {
     /// Rebuilds the neighbour list within the skin.
@@ -109,16 +125,17 @@ impl Simulation {
             *r = w.a;
         }
         self.clock.dirty = false;
-        let critical = self.critical_dt();
+        let critical = self.system_step();
         self.clock.stable_dt = critical * self.params.safety;
         let h0 = self.clock.dt;
         let h1 = match self.params.dt {
-            Some(dt) if dt > self.clock.stable_dt => {
+            // (every disk fixed: no dynamics to go unstable, any user step runs)
+            Some(dt) if dt > self.clock.stable_dt && self.particles.fixed.iter().any(|f| !f) => {
                 return Err(Error::UnstableTimeStep { dt, stable: self.clock.stable_dt })
             }
             Some(dt) => dt,
             None if !self.clock.fixed => self.clock.stable_dt,
-            None if h0 > critical => {
+            None if h0 > HOLD * critical => {
                 self.clock.dt_changes += 1;
                 self.clock.stable_dt
             }
@@ -133,6 +150,38 @@ impl Simulation {
         self.clock.dt = h1;
         self.sync_drives();
         Ok(())
+    }
+
+    /// The critical step the run uses (no safety factor): the system's, by
+    /// Lanczos ([`Simulation::system_critical_dt`]), floored at the per-disk
+    /// bound and falling back to it; estimated when the step is chosen, when
+    /// the per-disk bound has fallen below [`REESTIMATE`] of its value at the
+    /// last estimate (new contacts stiffen the assembly), and every
+    /// [`REESTIMATE_EVERY`] rebuilds; otherwise the last estimate holds (a
+    /// softer assembly, bonds broken, only raises the true critical step).
+    fn system_step(&mut self) -> f64 {
+        let per_disk = self.critical_dt();
+        if !self.params.system_step {
+            return per_disk;
+        }
+        let c = &self.clock;
+        let stale = !c.fixed
+            || !(c.sys_dt > 0.0)
+            || per_disk < REESTIMATE * c.sys_per_disk
+            || c.rebuilds >= c.sys_rebuild + REESTIMATE_EVERY;
+        if stale {
+            let sys = match self.system_critical_dt(LANCZOS_ITERATIONS) {
+                // 2/sqrt(θ + r): the Ritz value θ is a lower bound of ω_max²;
+                // its residual r widens it.
+                Ok(s) if s.iterations > 0 && s.omega_max > 0.0 => 2.0 / (s.omega_max * s.omega_max + s.residual).sqrt(),
+                _ => per_disk,
+            };
+            self.clock.sys_dt = sys.max(per_disk);
+            self.clock.sys_per_disk = per_disk;
+            self.clock.sys_rebuild = self.clock.rebuilds;
+            self.clock.estimates += 1;
+        }
+        self.clock.sys_dt.max(per_disk)
     }
 
     fn sync_drives(&mut self) {
@@ -182,26 +231,27 @@ impl Simulation {
             kt[k] += kn;
             kr[k] += kn / props.kratio * self.particles.radius[k] * self.particles.radius[k];
         }
-        let mut best = f64::INFINITY;
-        for k in 0..n {
-            if self.particles.fixed[k] {
-                continue;
-            }
+        let bound = |k: usize| {
             let (mut a, mut b) = (kt[k], kr[k]);
             if a == 0.0 {
                 let props = self.mats.pair(self.particles.mat[k], self.particles.mat[k]);
                 a = t * props.emod;
                 b = a / props.kratio * self.particles.radius[k] * self.particles.radius[k];
             }
-            let m = 1.0 / self.particles.inv_mass[k];
-            let i = 1.0 / self.particles.inv_inertia[k];
-            best = best.min((m / a).sqrt()).min((i / b).sqrt());
-        }
+            // The particle's own (density-scaled) mass: a fixed one has zero
+            // inverse mass, so not 1/inv_mass.
+            let m = self.particles.mass[k] * self.params.density_scale;
+            let i = 0.5 * m * self.particles.radius[k] * self.particles.radius[k];
+            (m / a).sqrt().min((i / b).sqrt())
+        };
+        let best = (0..n).filter(|&k| !self.particles.fixed[k]).map(bound).fold(f64::INFINITY, f64::min);
         if best.is_finite() {
             best
         } else {
-            // Every particle fixed: any step is stable; use the stiffest estimate.
-            1.0
+            // Every particle fixed (driven kinematically): no dynamics to keep
+            // stable, but the contacts' increments still want a step of the
+            // disks' own scale: the bound as if they were free.
+            (0..n).map(bound).fold(f64::INFINITY, f64::min)
         }
     }
 }

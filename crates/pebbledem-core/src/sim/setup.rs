@@ -335,6 +335,14 @@ impl Simulation {
         Ok(())
     }
 
+    /// Chooses the critical step the automatic step follows: the whole
+    /// assembly's (`true`, Lanczos) or the per-disk bound (`false`); a set-up
+    /// change (the step is chosen again at the next step).
+    pub fn set_system_step(&mut self, on: bool) {
+        self.params.system_step = on;
+        self.clock.fixed = false;
+    }
+
     /// Changes the local damping coefficient α ∈ [0, 0.99].
     pub fn set_local_damping(&mut self, alpha: f64) -> Result<()> {
         check_range("local_damping", alpha, 0.0, 0.99)?;

@@ -42,7 +42,9 @@ impl Simulation {
     pub fn run(&mut self, nsteps: u64) -> Result<()> {
         let mut left = nsteps;
         while left > 0 {
-            if self.clock.dirty {
+            // A set-up change (dirty, or the step left to be chosen again)
+            // is settled by a rebuild before the first step.
+            if self.clock.dirty || !self.clock.fixed {
                 self.rebuild()?;
             }
             // Set-up is over: the automatic step is held from here on.

@@ -1,0 +1,251 @@
+//! The critical time step of the whole linearised disk assembly (issue 16):
+//! the central-difference update is stable for `Δt < 2/ω_max`, `ω_max` the
+//! highest natural frequency of `M⁻¹K`, K the stiffness of the links that
+//! carry force now. The per-disk bound of [`Simulation::critical_dt`] (SPEC 3)
+//! is a local, conservative estimate; this is the system's own value,
+//! found by Lanczos iterations on `A = M^-1/2 K M^-1/2`, matrix-free (each
+//! iteration one pass over the links).
+//!
+//! Links: an intact bond's normal, shear and bending springs (`k̄_n Ā`,
+//! `k̄_s Ā`, `k̄_n Ī`) and every candidate pair's normal and shear springs
+//! (`k_n`, `k_s`), acting at the contact point (shear through the arms
+//! `R + g/2`), no slip; every candidate wall or body face adds `k_n = 2tE*`
+//! and `k_s` to its disk alone (walls are held). Candidates (within the
+//! skin), not only touching pairs, because any of them may close before the
+//! next rebuild: the same set the per-disk bound sums. Fixed disks are held.
+//! The sums run in a fixed order on one thread: the result does not depend on
+//! the thread count. `benches/timestep.py` assembles the touching links and
+//! bonds for ARPACK; on the cutting rocks the two agree to 1e-6.
+
+use nalgebra::{DMatrix, SymmetricEigen};
+
+use super::Simulation;
+use crate::contact::law::{bond_section, linear_kn};
+use crate::contact::BOND_INTACT;
+use crate::error::{Error, Result};
+use crate::rng::Rng;
+use crate::wall::nearest_feature;
+
+/// What [`Simulation::system_critical_dt`] found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SystemStep {
+    /// Largest Ritz value's square root (rad/s): ω_max from below.
+    pub omega_max: f64,
+    /// `2/ω_max` (s), no safety factor.
+    pub critical_dt: f64,
+    /// The per-disk estimate (s, no safety factor), for comparison.
+    pub per_disk_dt: f64,
+    /// Lanczos iterations done.
+    pub iterations: usize,
+    /// Residual norm of the top Ritz pair (1/s²): an eigenvalue of A lies
+    /// within this of ω_max².
+    pub residual: f64,
+    /// Links counted (bonds, candidate pairs and candidate wall contacts).
+    pub links: usize,
+}
+
+/// One spring set between two degrees-of-freedom blocks (`j = None`: a wall).
+struct Link {
+    i: usize,
+    j: Option<usize>,
+    n: [f64; 2],
+    ai: f64,
+    aj: f64,
+    kn: f64,
+    ks: f64,
+    kb: f64,
+}
+
+impl Simulation {
+    /// The system's critical step by `iterations` Lanczos steps (at least 2;
+    /// 60–100 converge the top eigenvalue to a fraction of a percent on the
+    /// cutting rocks). Every disk fixed or no link: the per-disk estimate.
+    pub fn system_critical_dt(&self, iterations: usize) -> Result<SystemStep> {
+        if !(2..=10_000).contains(&iterations) {
+            return Err(Error::input("iterations", iterations, "an integer in [2, 10000]"));
+        }
+        let per_disk_dt = self.critical_dt();
+        let ps = &self.particles;
+        let n = ps.len();
+        // Degrees of freedom: 3 per free disk; M^-1/2 on each.
+        let mut dof = vec![usize::MAX; n];
+        let mut scale = Vec::new();
+        for k in 0..n {
+            if !ps.fixed[k] {
+                dof[k] = scale.len();
+                let (a, b) = (ps.inv_mass[k].sqrt(), ps.inv_inertia[k].sqrt());
+                scale.extend_from_slice(&[a, a, b]);
+            }
+        }
+        let links = self.links(&dof);
+        if scale.is_empty() || links.is_empty() {
+            return Ok(SystemStep {
+                omega_max: 2.0 / per_disk_dt,
+                critical_dt: per_disk_dt,
+                per_disk_dt,
+                iterations: 0,
+                residual: 0.0,
+                links: links.len(),
+            });
+        }
+        let m = scale.len();
+        let apply = |v: &[f64], w: &mut [f64]| {
+            w.iter_mut().for_each(|x| *x = 0.0);
+            let u = |d: usize, c: usize| if d == usize::MAX { 0.0 } else { v[d + c] * scale[d + c] };
+            for l in &links {
+                let (di, dj) = (dof[l.i], l.j.map_or(usize::MAX, |j| dof[j]));
+                let t = [-l.n[1], l.n[0]];
+                let du = [u(dj, 0) - u(di, 0), u(dj, 1) - u(di, 1)];
+                let dn = l.n[0] * du[0] + l.n[1] * du[1];
+                let ds = t[0] * du[0] + t[1] * du[1] - (l.ai * u(di, 2) + l.aj * u(dj, 2));
+                let dr = u(dj, 2) - u(di, 2);
+                let (fn_, fs, fb) = (l.kn * dn, l.ks * ds, l.kb * dr);
+                // w = Bᵀ f, B the link's rows (normal, shear, bending).
+                if di != usize::MAX {
+                    w[di] += -fn_ * l.n[0] - fs * t[0];
+                    w[di + 1] += -fn_ * l.n[1] - fs * t[1];
+                    w[di + 2] += -fs * l.ai - fb;
+                }
+                if dj != usize::MAX {
+                    w[dj] += fn_ * l.n[0] + fs * t[0];
+                    w[dj + 1] += fn_ * l.n[1] + fs * t[1];
+                    w[dj + 2] += -fs * l.aj + fb;
+                }
+            }
+            for (x, s) in w.iter_mut().zip(&scale) {
+                *x *= s;
+            }
+        };
+        // Lanczos without reorthogonalisation: the top Ritz value converges
+        // first; lost orthogonality only adds copies of converged values.
+        let mut rng = Rng::new(0x5eed_0f_1a9c);
+        let mut v: Vec<f64> = (0..m).map(|_| rng.range(-1.0, 1.0)).collect();
+        let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        v.iter_mut().for_each(|x| *x /= norm);
+        let mut v_prev = vec![0.0; m];
+        let mut w = vec![0.0; m];
+        let (mut alpha, mut beta) = (Vec::new(), Vec::new());
+        let mut b_prev = 0.0;
+        for _ in 0..iterations.min(m) {
+            apply(&v, &mut w);
+            for (x, p) in w.iter_mut().zip(&v_prev) {
+                *x -= b_prev * p;
+            }
+            let a: f64 = w.iter().zip(&v).map(|(x, y)| x * y).sum();
+            for (x, y) in w.iter_mut().zip(&v) {
+                *x -= a * y;
+            }
+            alpha.push(a);
+            let b = w.iter().map(|x| x * x).sum::<f64>().sqrt();
+            beta.push(b);
+            if !(b > 1e-12 * a.abs()) {
+                break;
+            }
+            std::mem::swap(&mut v_prev, &mut v);
+            for (x, y) in v.iter_mut().zip(&w) {
+                *x = y / b;
+            }
+            b_prev = b;
+        }
+        let k = alpha.len();
+        let tri = DMatrix::from_fn(k, k, |r, c| {
+            if r == c {
+                alpha[r]
+            } else if r + 1 == c {
+                beta[r]
+            } else if c + 1 == r {
+                beta[c]
+            } else {
+                0.0
+            }
+        });
+        let eig = SymmetricEigen::new(tri);
+        let (top, lam) = eig.eigenvalues.iter().copied().enumerate().fold((0, f64::NEG_INFINITY), |best, (i, x)| {
+            if x > best.1 {
+                (i, x)
+            } else {
+                best
+            }
+        });
+        let residual = beta[k - 1] * eig.eigenvectors[(k - 1, top)].abs();
+        let omega = lam.max(0.0).sqrt();
+        Ok(SystemStep {
+            omega_max: omega,
+            critical_dt: if omega > 0.0 { 2.0 / omega } else { per_disk_dt },
+            per_disk_dt,
+            iterations: k,
+            residual,
+            links: links.len(),
+        })
+    }
+
+    /// The links that carry force now (see the module doc); `dof[k]` is
+    /// `usize::MAX` for a held disk, and links between two held disks are left out.
+    fn links(&self, dof: &[usize]) -> Vec<Link> {
+        let ps = &self.particles;
+        let t = self.params.thickness;
+        let mut out = Vec::new();
+        for p in &self.contacts.pairs {
+            let (i, j) = (p.i as usize, p.j as usize);
+            if dof[i] == usize::MAX && dof[j] == usize::MAX {
+                continue;
+            }
+            let bonded = p.bond == BOND_INTACT;
+            let g = self.pair_gap(p);
+            let props = self.mats.pair(ps.mat[i], ps.mat[j]);
+            let (ri, rj) = (ps.radius[i], ps.radius[j]);
+            // A far bonded pair (kept in the list for its bond) cannot touch
+            // before the next rebuild; every other pair is a candidate.
+            let candidate = g < self.clock.skin;
+            let (mut kn, mut ks, mut kb) = (0.0, 0.0, 0.0);
+            if candidate {
+                kn = linear_kn(props, ri, rj, t, 1.0 / (ri + rj));
+                ks = kn / props.kratio;
+            }
+            if !bonded && !candidate {
+                continue;
+            }
+            if bonded {
+                let (_, area, inertia) = bond_section(props, ri, rj, t);
+                let kbn = props.pb_emod / (ri + rj);
+                kn += kbn * area;
+                ks += kbn / props.pb_kratio * area;
+                kb = kbn * inertia;
+            }
+            let d = [ps.pos[j][0] - ps.pos[i][0], ps.pos[j][1] - ps.pos[i][1]];
+            let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
+            if !(len > 0.0) {
+                continue;
+            }
+            out.push(Link { i, j: Some(j), n: [d[0] / len, d[1] / len], ai: ri + 0.5 * g, aj: rj + 0.5 * g, kn, ks, kb });
+        }
+        for c in &self.boundary.wcs {
+            let k = c.p as usize;
+            if dof[k] == usize::MAX {
+                continue;
+            }
+            let (a, nf) = self.boundary.spans[c.w as usize];
+            let faces = &self.boundary.walls[a as usize..(a + nf) as usize];
+            let (q, _) = nearest_feature(faces, ps.pos[k]);
+            let d = [ps.pos[k][0] - q[0], ps.pos[k][1] - q[1]];
+            let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
+            if !(len > 0.0) {
+                continue;
+            }
+            let props = self.mats.pair(ps.mat[k], ps.mat[k]);
+            let kn = 2.0 * t * props.emod;
+            // The wall side is held: the disk's block alone, arm R.
+            out.push(Link {
+                i: k,
+                j: None,
+                n: [d[0] / len, d[1] / len],
+                ai: ps.radius[k],
+                aj: 0.0,
+                kn,
+                ks: kn / props.kratio,
+                kb: 0.0,
+            });
+        }
+        out
+    }
+}
