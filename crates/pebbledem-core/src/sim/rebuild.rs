@@ -11,8 +11,9 @@
 //! 0.53–0.55 of the system's on the cutting rocks). Every rebuild
 //! recomputes the per-disk bound (cheap) and estimates the system's again
 //! when that bound has fallen (new contacts) or every 64 rebuilds; if the held
-//! step exceeds 0.9 × `Δt_crit`, the step is lowered to `safety × Δt_crit`
-//! and the change counted (`dt_changes`). Velocities live at half steps, so the one
+//! step exceeds `Δt_crit` (0.9 × `Δt_crit` for the system's, which has no
+//! hidden margin), the step is lowered to `safety × Δt_crit` and the change
+//! counted (`dt_changes`). Velocities live at half steps, so the one
 //! step after a change from `h0` to `h1` takes the contacts' incremental
 //! displacements as `v·h0` (the motion of the last step), kicks velocities by
 //! `a·(h0 + h1)/2` and moves positions by `v·h1` (variable-step leapfrog,
@@ -26,9 +27,11 @@ use crate::error::{Error, Result};
 use crate::neighbor::candidate_pairs_threads;
 use crate::wall::{nearest_feature, WallContact};
 
-/// A held automatic step is lowered when it exceeds this share of the
-/// critical step (it was chosen at the safety factor, 0.8 by default).
-pub(crate) const HOLD: f64 = 0.9;
+/// With the system's critical step (exact, no hidden margin) a held step is
+/// lowered when it exceeds this share of it; the per-disk bound is itself
+/// conservative (0.53–0.55 of the system's on the cutting rocks), so against
+/// it a held step is lowered only when it exceeds the bound itself.
+pub(crate) const HOLD_SYSTEM: f64 = 0.9;
 /// The system step is estimated again when the per-disk bound falls below
 /// this share of its value at the last estimate.
 pub(crate) const REESTIMATE: f64 = 0.98;
@@ -125,6 +128,13 @@ impl Simulation {
             *r = w.a;
         }
         self.clock.dirty = false;
+        self.choose_step()
+    }
+
+    /// The time step after a rebuild or a set-up change (module doc): the
+    /// critical step recomputed, the automatic step chosen (not yet held) or
+    /// checked (held), a user step checked.
+    pub(super) fn choose_step(&mut self) -> Result<()> {
         let critical = self.system_step();
         self.clock.stable_dt = critical * self.params.safety;
         let h0 = self.clock.dt;
@@ -135,7 +145,7 @@ impl Simulation {
             }
             Some(dt) => dt,
             None if !self.clock.fixed => self.clock.stable_dt,
-            None if h0 > HOLD * critical => {
+            None if h0 > if self.params.system_step { HOLD_SYSTEM } else { 1.0 } * critical => {
                 self.clock.dt_changes += 1;
                 self.clock.stable_dt
             }
@@ -238,10 +248,14 @@ impl Simulation {
                 a = t * props.emod;
                 b = a / props.kratio * self.particles.radius[k] * self.particles.radius[k];
             }
-            // The particle's own (density-scaled) mass: a fixed one has zero
-            // inverse mass, so not 1/inv_mass.
-            let m = self.particles.mass[k] * self.params.density_scale;
-            let i = 0.5 * m * self.particles.radius[k] * self.particles.radius[k];
+            // The (density-scaled) mass and inertia as the motion uses them;
+            // a fixed disk has zero inverses, so its own for the fallback.
+            let (m, i) = if self.particles.fixed[k] {
+                let m = self.particles.mass[k] * self.params.density_scale;
+                (m, 0.5 * m * self.particles.radius[k] * self.particles.radius[k])
+            } else {
+                (1.0 / self.particles.inv_mass[k], 1.0 / self.particles.inv_inertia[k])
+            };
             (m / a).sqrt().min((i / b).sqrt())
         };
         let best = (0..n).filter(|&k| !self.particles.fixed[k]).map(bound).fold(f64::INFINITY, f64::min);

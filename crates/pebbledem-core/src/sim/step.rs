@@ -42,10 +42,13 @@ impl Simulation {
     pub fn run(&mut self, nsteps: u64) -> Result<()> {
         let mut left = nsteps;
         while left > 0 {
-            // A set-up change (dirty, or the step left to be chosen again)
-            // is settled by a rebuild before the first step.
-            if self.clock.dirty || !self.clock.fixed {
+            // A set-up change is settled before the first step: a rebuild
+            // when the neighbour list is stale, else the step chosen again
+            // (no rebuild: the list and its refresh points stay as they were).
+            if self.clock.dirty {
                 self.rebuild()?;
+            } else if !self.clock.fixed {
+                self.choose_step()?;
             }
             // Set-up is over: the automatic step is held from here on.
             self.clock.fixed = true;
