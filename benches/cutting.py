@@ -91,7 +91,7 @@ def damping(values: list[float], seeds: list[int], case: str) -> dict:
     for c in values:
         runs = []
         for seed in seeds:
-            cfg = _cfg(case, True, c_hp=c, seed=seed)
+            cfg = _cfg(case, True, c_hp=c, seed=seed, drive="literal")  # c_hp is the mass stage's under this reading
             r = _run(cfg)
             runs.append(r)
             print(json.dumps({"c_hp": c, "seed": seed} | {k: r[k] for k in STICK}), flush=True)
@@ -117,15 +117,15 @@ def scratch(out: str | None) -> dict:
     return {"benchmark": "scratch-study", "wall_seconds": r["wall_seconds"], "target_seconds": 1200} | r
 
 
-def line_load(loads: list[float], seeds: list[int], thickness: float) -> dict:
+def line_load(loads: list[float], seeds: list[int], thickness: float, drive: str) -> dict:
     """T-1 at quick size with F_wob = W·t for each line load W (N/m): the
     depth the drive holds. The cut depends on t only through W (a test shows
     it), so one t stands for all."""
-    out = {"benchmark": "cutting-line-load", "thickness_m": thickness, "seeds": seeds, "rows": []}
+    out = {"benchmark": "cutting-line-load", "thickness_m": thickness, "seeds": seeds, "drive": drive, "rows": []}
     for w in loads:
         runs = []
         for seed in seeds:
-            r = _run(_cfg("T-1", True, f_wob=w * thickness, thickness=thickness, seed=seed))
+            r = _run(_cfg("T-1", True, f_wob=w * thickness, thickness=thickness, seed=seed, drive=drive))
             runs.append(r)
             print(json.dumps({"line_load_n_per_m": w, "seed": seed, "wall_seconds": r["wall_seconds"]}
                              | {k: r[k] for k in STICK}), flush=True)
@@ -156,11 +156,13 @@ def main() -> None:
     ll.add_argument("loads", nargs="*", type=float, default=[2e3, 5e3, 1e4, 2.5e4])
     ll.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ll.add_argument("--thickness", type=float, default=1.0)
+    ll.add_argument("--drive", default=CutConfig.default("drive"), choices=["literal", "table-b"],
+                    help="reading of Table 3's damper (session 5's numbers: literal)")
     a = ap.parse_args()
     if a.what == "scratch":
         r = scratch(a.out)
     elif a.what == "line-load":
-        r = line_load(a.loads, a.seeds, a.thickness)
+        r = line_load(a.loads, a.seeds, a.thickness, a.drive)
     elif a.what == "quick":
         r = quick()
     elif a.what == "mass-scaling":

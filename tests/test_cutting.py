@@ -133,12 +133,12 @@ def test_cases_on_several_rocks_use_the_seed_means(tmp_path):
         run_cases(["T-1"], tmp_path, base, progress=False, seeds=[1, 1])
     # A changed option never reuses a stale run: refused, naming the field.
     with pytest.raises(pd.InputError, match="other inputs.*`drive`"):
-        run_cases(["T-1"], tmp_path, base | {"drive": "table-b"}, progress=False, seeds=[1, 2])
+        run_cases(["T-1"], tmp_path, base | {"drive": "literal"}, progress=False, seeds=[1, 2])
     assert (tmp_path / "T-1" / "seed-1" / "summary.json").stat().st_mtime_ns == stamp
 
 
 def test_cutter_mass_and_drive_damping_ratio_of_table_3():
-    c = CutConfig()
+    c = CutConfig(drive="literal")
     assert c.cutter_mass == pytest.approx(3200 * 0.016 * 0.008 * 1.0)  # 0.41 kg at t = 1 m
     # zeta = c_hp / (2 sqrt(k_hp M_eq)), k_hp = 1e7 N/m, M_eq = 0.4096 / 0.005 = 81.92 kg
     assert c.drive_damping_ratio == pytest.approx(5e4 / (2 * (1e7 * 81.92) ** 0.5))
@@ -148,7 +148,7 @@ def test_cutter_mass_and_drive_damping_ratio_of_table_3():
 
 
 def test_slice_params_scale_with_thickness_so_damping_ratios_do_not():
-    a, b = CutConfig(), CutConfig(thickness=0.008, f_wob=200.0)
+    a, b = CutConfig(drive="literal"), CutConfig(drive="literal", thickness=0.008, f_wob=200.0)
     pa, pb = a.slice_params(), b.slice_params()
     for k in ("m_pdc", "m_eq", "k_hb", "k_hp", "c_hp", "c_hb", "vertical_mass"):
         assert pb[k] == pytest.approx(0.008 * pa[k], rel=1e-12), k
@@ -254,7 +254,7 @@ def test_scratch_study_refuses_bad_options():
 def test_two_readings_of_table_3s_damper():
     # SPEC 7: literal, c_hp = 5e4 (mass stage zeta 0.87, bit stage welded);
     # table-b, c_hb = 5e4 and c_hp = gamma c_hb = 50 (zeta 0.0009 and 1.2).
-    lit, tb = CutConfig(), CutConfig(drive="table-b")
+    lit, tb = CutConfig(drive="literal"), CutConfig()  # table-b is the default
     assert lit.drive_params()["c_hp"] == 5e4 and lit.drive_params()["c_hb"] == pytest.approx(5e7)
     assert tb.drive_params()["c_hb"] == 5e4 and tb.drive_params()["c_hp"] == pytest.approx(50.0)
     assert lit.drive_damping_ratio == pytest.approx(0.873, abs=1e-3) and tb.drive_damping_ratio == pytest.approx(8.73e-4, rel=1e-3)

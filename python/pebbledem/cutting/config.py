@@ -67,10 +67,11 @@ class CutConfig(Config):
     #: paper's t = 1 m; the run uses it × t): the mass stage's c_hp under the
     #: `literal` reading, the bit stage's c_hb under `table-b` (see `drive`).
     c_hp: float = 5e4
-    #: Reading of Table 3's damper (SPEC 7): `literal`, c_hp = 5e4 and
-    #: c_hb = c_hp/γ (mass stage ζ ≈ 0.87, cutter stage welded); `table-b`, the
-    #: absolute value is the second stage's, c_hb = 5e4 and c_hp = γ·c_hb.
-    drive: str = "literal"
+    #: Reading of Table 3's damper (SPEC 7): `table-b` (the default since the
+    #: session-5 study, docs/cutting.md), the absolute value is the second
+    #: stage's, c_hb = 5e4 and c_hp = γ·c_hb; `literal`, c_hp = 5e4 and
+    #: c_hb = c_hp/γ (mass stage ζ ≈ 0.87, cutter stage welded).
+    drive: str = "table-b"
     alpha: float = 0.005  #: m_pdc / M_eq
     beta: float = 0.01  #: k_hp / k_hb
     gamma: float = 0.001  #: c_hp / c_hb
