@@ -107,7 +107,11 @@ def test_polygons_never_overlap_and_stay_inside(fraction, w, h, rmin, span, seed
     np.fill_diagonal(d, np.inf)
     assert (d >= r[:, None] + r[None, :]).all()
     a = poly_areas(p)
-    assert a.sum() >= fraction * w * h and a.sum() - a[-1] < fraction * w * h
+    # Placement stops at the first polygon that reaches the target area; the
+    # core sums in its own order, so the comparison allows rounding (a
+    # hypothesis case hit 2e-6 + 2e-6 against a target of 4e-6 exactly).
+    target = fraction * w * h
+    assert a.sum() >= target * (1 - 1e-12) and a.sum() - a[-1] < target * (1 + 1e-12)
 
 
 @pytest.mark.parametrize(
