@@ -23,7 +23,8 @@ fn no_damping() -> Params {
 /// force `f`: only the bond acts (the gap stays >= 0), so disk 1 oscillates
 /// harmonically about the stretch `f/k` between 0 and `2f/k`.
 fn pulled_pair(f: f64) -> Simulation {
-    let mut sim = Simulation::new(vec![[0.0, 0.0], [2.0 * R, 0.0]], vec![R, R], vec![0, 0], mats(), no_damping()).unwrap();
+    let mut sim =
+        Simulation::new(vec![[0.0, 0.0], [2.0 * R, 0.0]], vec![R, R], vec![0, 0], mats(), no_damping()).unwrap();
     sim.install_bonds(0.0).unwrap();
     sim.reset_contact_forces();
     sim.set_fixed(0, true).unwrap();
@@ -110,7 +111,8 @@ fn a_rebuild_that_finds_the_held_step_unstable_lowers_it() {
     let mut m = Material::sandstone();
     m.props.fric = 0.0;
     let mats = MaterialTable::new(vec![m]).unwrap();
-    let mut sim = Simulation::new(vec![[0.0, R - 1e-9], [0.0, 3.5 * R]], vec![R, R], vec![0, 0], mats, no_damping()).unwrap();
+    let mut sim =
+        Simulation::new(vec![[0.0, R - 1e-9], [0.0, 3.5 * R]], vec![R, R], vec![0, 0], mats, no_damping()).unwrap();
     sim.add_wall([-3.0 * R, 0.0], [3.0 * R, 0.0], [0.0; 2], 0.0).unwrap();
     sim.set_system_step(true);
     sim.set_velocities(&[[0.0; 2], [0.0, -0.5]], &[0.0, 0.0]).unwrap();
@@ -137,7 +139,8 @@ fn the_system_step_matches_the_closed_form_of_a_bonded_pair() {
     // (x, y, θ) with K = [[k_N, 0, 0], [0, k_S, −k_S a], [0, −k_S a, k_S a² + k_b]]
     // and M = diag(m, m, I): ω_max² is the largest root of the normal
     // frequency k_N/m and the shear–rotation pair's quadratic. Tolerance 1e-9.
-    let mut sim = Simulation::new(vec![[0.0, 0.0], [2.0 * R, 0.0]], vec![R, R], vec![0, 0], mats(), no_damping()).unwrap();
+    let mut sim =
+        Simulation::new(vec![[0.0, 0.0], [2.0 * R, 0.0]], vec![R, R], vec![0, 0], mats(), no_damping()).unwrap();
     sim.install_bonds(0.0).unwrap();
     sim.set_fixed(0, true).unwrap();
     let s = sim.system_critical_dt(10).unwrap();
@@ -223,7 +226,8 @@ fn an_undamped_rock_stays_bounded_at_the_system_step() {
 fn a_set_up_change_chooses_the_step_again() {
     // Bonding after a first run stiffens the pair: the automatic step is chosen
     // again from the new contact set (not held, not counted as a change).
-    let mut sim = Simulation::new(vec![[0.0, 0.0], [2.0 * R, 0.0]], vec![R, R], vec![0, 0], mats(), no_damping()).unwrap();
+    let mut sim =
+        Simulation::new(vec![[0.0, 0.0], [2.0 * R, 0.0]], vec![R, R], vec![0, 0], mats(), no_damping()).unwrap();
     sim.run(10).unwrap();
     let before = sim.dt();
     sim.install_bonds(0.0).unwrap();

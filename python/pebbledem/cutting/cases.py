@@ -6,13 +6,13 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import multiprocessing
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor
 from pathlib import Path
 
 import numpy as np
 
 from .._core import InputError
+from .._pool import run_jobs
 from ..io import write_json
 from ..paper.claims import cutting_claims
 from ..stats import estimate
@@ -60,20 +60,13 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
             plan[name].append((d, cfg))
     done: dict[Path, dict] = {d: _reuse(d, cfg) for jobs in plan.values() for d, cfg in jobs if (d / "summary.json").exists()}
     todo = [(d, cfg) for jobs in plan.values() for d, cfg in jobs if d not in done]
-    if (workers > 1 or executor is not None) and len(todo) > 1:
-        pool = executor or ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
-        try:
-            futures = {pool.submit(_run_one, dataclasses.replace(cfg, threads=1), d): d for d, cfg in todo}
-            for f in as_completed(futures):
-                done[futures[f]] = s = f.result()
-                if progress:
-                    print(f"cases: {s['case']} seed {s['seed']} done in {s['wall_seconds']:.0f} s", flush=True)
-        finally:
-            if executor is None:
-                pool.shutdown(wait=True)
-    else:
-        for d, cfg in todo:
-            done[d] = run_cut(cfg, out=d, progress=progress)
+    parallel = workers > 1 or executor is not None
+    # In worker processes one thread each (results do not depend on it).
+    jobs = {d: (dataclasses.replace(cfg, threads=1) if parallel else cfg, d, progress and not parallel) for d, cfg in todo}
+    for d, s in run_jobs(_run_one, jobs, workers, executor):
+        done[d] = s
+        if progress and parallel:
+            print(f"cases: {s['case']} seed {s['seed']} done in {s['wall_seconds']:.0f} s", flush=True)
     by_rock = {name: [done[d] for d, _ in jobs] for name, jobs in plan.items()}
     dirs = {name: [d for d, _ in jobs] for name, jobs in plan.items()}
     rows = [_seed_mean(by_rock[name]) for name in names]
@@ -121,9 +114,9 @@ def impact_vs_static(by_rock: dict[str, list[dict]]) -> dict:
     return out
 
 
-def _run_one(cfg: CutConfig, d: Path) -> dict:
-    """One cut in a worker process (no progress bar)."""
-    return run_cut(cfg, out=d, progress=False)
+def _run_one(cfg: CutConfig, d: Path, progress: bool) -> dict:
+    """One cut (in this process or a worker)."""
+    return run_cut(cfg, out=d, progress=progress)
 
 
 def _reuse(d: Path, cfg: CutConfig) -> dict:

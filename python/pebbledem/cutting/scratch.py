@@ -19,14 +19,13 @@ from __future__ import annotations
 
 import json
 import math
-import multiprocessing
 import statistics
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .._core import InputError
+from .._pool import run_jobs
 from ..config import Config
 from ..io import atomic_path
 from ..materials import preferred
@@ -137,19 +136,10 @@ def run_scratch_study(cfg: ScratchConfig | None = None, out: str | Path | None =
     for c in cuts:
         c.validate()
     done = {}
-    if cfg.jobs > 1:
-        ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=cfg.jobs, mp_context=ctx) as pool:
-            futures = {pool.submit(_scratch_run, c): c.name for c in cuts}
-            for f in as_completed(futures):
-                done[futures[f]] = r = f.result()
-                if progress:
-                    _say(futures[f], r)
-    else:
-        for c in cuts:
-            done[c.name] = r = _scratch_run(c)
-            if progress:
-                _say(c.name, r)
+    for name, r in run_jobs(_scratch_run, {c.name: (c,) for c in cuts}, cfg.jobs):
+        done[name] = r
+        if progress:
+            _say(name, r)
     rows = []
     for size, alpha, d in cases:
         runs = [done[f"scratch-{size}-{alpha}-{d}-seed{seed}"] for seed in cfg.seeds]

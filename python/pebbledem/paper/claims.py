@@ -5,6 +5,8 @@ each computed from the numbers with its reason."""
 
 from __future__ import annotations
 
+import numpy as np
+
 from ..stats import Estimate, estimate, paired, verdict
 
 __all__ = ["cutting_claims", "describe", "verdicts", "PAPER_FIELD", "FIELD_TOLERANCE_PCT"]
@@ -52,7 +54,7 @@ def cutting_claims(by_rock: dict[str, list[dict]]) -> list[dict]:
         return paired(per(a, key), per(b, key), f"{b} - {a} {key}")
 
     def means(key: str) -> dict:
-        return {k: estimate(per(k, key).values(), f"{k} {key}")["mean"] for k in names}
+        return {k: float(np.mean(list(per(k, key).values()))) for k in names}
 
     out = []
     sticks = {k: estimate(per(k, "stick_fraction_cutter").values(), f"{k} stick_fraction_cutter") for k in names}
@@ -79,9 +81,9 @@ def cutting_claims(by_rock: dict[str, list[dict]]) -> list[dict]:
 def describe(c: dict) -> str:
     """One line of a cutting claim's numbers for people: each estimate's mean
     and interval, 3 significant figures."""
-    lv = next(iter(c["estimates"].values()))["level"]
+    first = next(iter(c["estimates"].values()))
     parts = [f"{k}: {e['mean']:.3g} [{e['lo']:.3g}, {e['hi']:.3g}]" for k, e in c["estimates"].items()]
-    return f"{'; '.join(parts)} ({100 * lv:.0f}% intervals over {next(iter(c['estimates'].values()))['n']} rocks)"
+    return f"{'; '.join(parts)} ({100 * first['level']:.0f}% intervals over {first['n']} rocks)"
 
 
 def verdicts(res: dict) -> list[dict]:

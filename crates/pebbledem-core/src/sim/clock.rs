@@ -37,8 +37,6 @@ pub(crate) struct Clock {
     pub sys_per_disk: f64,
     /// Rebuild count at that estimate (a periodic re-estimate).
     pub sys_rebuild: u64,
-    /// Lanczos estimates done.
-    pub estimates: u64,
 }
 
 impl Clock {
@@ -48,9 +46,7 @@ impl Clock {
         self.dirty = true;
         self.fixed = false;
     }
-}
 
-impl Clock {
     /// Writes the clock section.
     pub fn encode(&self, w: &mut W) {
         w.f64(self.skin);
@@ -66,7 +62,6 @@ impl Clock {
         w.f64(self.sys_dt);
         w.f64(self.sys_per_disk);
         w.u64(self.sys_rebuild);
-        w.u64(self.estimates);
     }
 
     /// Reads the clock section.
@@ -85,7 +80,6 @@ impl Clock {
             sys_dt: r.f64("system step")?,
             sys_per_disk: r.f64("system step's per-disk bound")?,
             sys_rebuild: r.u64("system step's rebuild")?,
-            estimates: r.u64("estimates")?,
         })
     }
 }

@@ -64,7 +64,12 @@ impl Simulation {
         if !(2..=10_000).contains(&iterations) {
             return Err(Error::input("iterations", iterations, "an integer in [2, 10000]"));
         }
-        let per_disk_dt = self.critical_dt();
+        Ok(self.system_estimate(self.critical_dt(), iterations))
+    }
+
+    /// [`Simulation::system_critical_dt`] with the per-disk bound already at
+    /// hand (the rebuild has just computed it).
+    pub(super) fn system_estimate(&self, per_disk_dt: f64, iterations: usize) -> SystemStep {
         let ps = &self.particles;
         let n = ps.len();
         // Degrees of freedom: 3 per free disk; M^-1/2 on each.
@@ -79,14 +84,14 @@ impl Simulation {
         }
         let links = self.links(&dof);
         if scale.is_empty() || links.is_empty() {
-            return Ok(SystemStep {
+            return SystemStep {
                 omega_max: 2.0 / per_disk_dt,
                 critical_dt: per_disk_dt,
                 per_disk_dt,
                 iterations: 0,
                 residual: 0.0,
                 links: links.len(),
-            });
+            };
         }
         let m = scale.len();
         let apply = |v: &[f64], w: &mut [f64]| {
@@ -169,14 +174,14 @@ impl Simulation {
         });
         let residual = beta[k - 1] * eig.eigenvectors[(k - 1, top)].abs();
         let omega = lam.max(0.0).sqrt();
-        Ok(SystemStep {
+        SystemStep {
             omega_max: omega,
             critical_dt: if omega > 0.0 { 2.0 / omega } else { per_disk_dt },
             per_disk_dt,
             iterations: k,
             residual,
             links: links.len(),
-        })
+        }
     }
 
     /// The links that carry force now (see the module doc); `dof[k]` is
@@ -217,16 +222,23 @@ impl Simulation {
             if !(len > 0.0) {
                 continue;
             }
-            out.push(Link { i, j: Some(j), n: [d[0] / len, d[1] / len], ai: ri + 0.5 * g, aj: rj + 0.5 * g, kn, ks, kb });
+            out.push(Link {
+                i,
+                j: Some(j),
+                n: [d[0] / len, d[1] / len],
+                ai: ri + 0.5 * g,
+                aj: rj + 0.5 * g,
+                kn,
+                ks,
+                kb,
+            });
         }
         for c in &self.boundary.wcs {
             let k = c.p as usize;
             if dof[k] == usize::MAX {
                 continue;
             }
-            let (a, nf) = self.boundary.spans[c.w as usize];
-            let faces = &self.boundary.walls[a as usize..(a + nf) as usize];
-            let (q, _) = nearest_feature(faces, ps.pos[k]);
+            let (q, _) = nearest_feature(self.boundary.faces(c.w as usize), ps.pos[k]);
             let d = [ps.pos[k][0] - q[0], ps.pos[k][1] - q[1]];
             let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
             if !(len > 0.0) {

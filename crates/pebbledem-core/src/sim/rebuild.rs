@@ -180,16 +180,17 @@ impl Simulation {
             || per_disk < REESTIMATE * c.sys_per_disk
             || c.rebuilds >= c.sys_rebuild + REESTIMATE_EVERY;
         if stale {
-            let sys = match self.system_critical_dt(LANCZOS_ITERATIONS) {
-                // 2/sqrt(θ + r): the Ritz value θ is a lower bound of ω_max²;
-                // its residual r widens it.
-                Ok(s) if s.iterations > 0 && s.omega_max > 0.0 => 2.0 / (s.omega_max * s.omega_max + s.residual).sqrt(),
-                _ => per_disk,
+            let s = self.system_estimate(per_disk, LANCZOS_ITERATIONS);
+            // 2/sqrt(θ + r): the Ritz value θ is a lower bound of ω_max²; its
+            // residual r widens it.
+            let sys = if s.iterations > 0 && s.omega_max > 0.0 {
+                2.0 / (s.omega_max * s.omega_max + s.residual).sqrt()
+            } else {
+                per_disk
             };
             self.clock.sys_dt = sys.max(per_disk);
             self.clock.sys_per_disk = per_disk;
             self.clock.sys_rebuild = self.clock.rebuilds;
-            self.clock.estimates += 1;
         }
         self.clock.sys_dt.max(per_disk)
     }

@@ -454,6 +454,7 @@ impl Simulation {
             p.bond_m = 0.0;
         }
         for c in &mut self.boundary.wcs {
+            // (`Boundary::faces` by hand: `wcs` is borrowed mutably here)
             let (a, n) = self.boundary.spans[c.w as usize];
             let (_, d) =
                 nearest_feature(&self.boundary.walls[a as usize..(a + n) as usize], self.particles.pos[c.p as usize]);

@@ -130,42 +130,43 @@ impl Simulation {
         let bodies = &mut bd.bodies;
 
         // Pass 1: pair forces over a chunk (history in place, breaks logged).
-        let pair_pass =
-            |t: usize, step_in_segment: u64| {
-                let r = chunk(npairs, nthr, t);
-                // SAFETY: pass 1 writes only pairs in this thread's chunk and reads
-                // particle state, which no thread writes during pass 1.
-                let (pos, vel, omega) = unsafe { (pos.all(), vel.all(), omega.all()) };
-                let cx = KernelCtx { pos, vel, omega, radius, mat, inv_mass, mats, thick, dt: kernel_dt(step_in_segment) };
-                let chunk = unsafe { pairs.chunk_mut(r.clone()) };
-                let ochunk = unsafe { outs.chunk_mut(r) };
-                let mut local = Vec::new();
-                // Blocks of GEO_BLOCK pairs (see contact::disk_disk).
-                let mut geo = GeoBlock::default();
-                for (pb, ob) in chunk.chunks_mut(GEO_BLOCK).zip(ochunk.chunks_mut(GEO_BLOCK)) {
-                    geo.fill(pb, cx.pos, radius);
-                    for (l, (p, o)) in pb.iter_mut().zip(ob.iter_mut()).enumerate() {
-                        if let Some(ev) = pair_kernel(p, o, &geo, l, &cx) {
-                            local.push(ev);
-                        }
+        let pair_pass = |t: usize, step_in_segment: u64| {
+            let r = chunk(npairs, nthr, t);
+            // SAFETY: pass 1 writes only pairs in this thread's chunk and reads
+            // particle state, which no thread writes during pass 1.
+            let (pos, vel, omega) = unsafe { (pos.all(), vel.all(), omega.all()) };
+            let cx = KernelCtx { pos, vel, omega, radius, mat, inv_mass, mats, thick, dt: kernel_dt(step_in_segment) };
+            let chunk = unsafe { pairs.chunk_mut(r.clone()) };
+            let ochunk = unsafe { outs.chunk_mut(r) };
+            let mut local = Vec::new();
+            // Blocks of GEO_BLOCK pairs (see contact::disk_disk).
+            let mut geo = GeoBlock::default();
+            for (pb, ob) in chunk.chunks_mut(GEO_BLOCK).zip(ochunk.chunks_mut(GEO_BLOCK)) {
+                geo.fill(pb, cx.pos, radius);
+                for (l, (p, o)) in pb.iter_mut().zip(ob.iter_mut()).enumerate() {
+                    if let Some(ev) = pair_kernel(p, o, &geo, l, &cx) {
+                        local.push(ev);
                     }
                 }
-                // Finiteness check in a second, branch-free sweep over the
-                // outputs just written (still in cache): it vectorises, where
-                // the same test inside the kernel loop cost 14% of a step.
-                if ochunk.iter().fold(false, |acc, o| acc | non_finite(o)) {
-                    // Rare: find the first offending pair of this chunk.
-                    if let Some((p, o)) = chunk.iter().zip(ochunk.iter()).find(|(_, o)| {
-                        !(o.f[0].is_finite() && o.f[1].is_finite() && o.ti.is_finite() && o.tj.is_finite())
-                    }) {
-                        let q = u64::from(!(o.f[0].is_finite() && o.f[1].is_finite()));
-                        bad.fetch_min(((p.i as u64) << 2) | (1 - q), Ordering::Relaxed);
-                    }
+            }
+            // Finiteness check in a second, branch-free sweep over the
+            // outputs just written (still in cache): it vectorises, where
+            // the same test inside the kernel loop cost 14% of a step.
+            if ochunk.iter().fold(false, |acc, o| acc | non_finite(o)) {
+                // Rare: find the first offending pair of this chunk.
+                if let Some((p, o)) = chunk
+                    .iter()
+                    .zip(ochunk.iter())
+                    .find(|(_, o)| !(o.f[0].is_finite() && o.f[1].is_finite() && o.ti.is_finite() && o.tj.is_finite()))
+                {
+                    let q = u64::from(!(o.f[0].is_finite() && o.f[1].is_finite()));
+                    bad.fetch_min(((p.i as u64) << 2) | (1 - q), Ordering::Relaxed);
                 }
-                if !local.is_empty() {
-                    thread_breaks[(step_in_segment & 1) as usize][t].lock().unwrap().extend(local);
-                }
-            };
+            }
+            if !local.is_empty() {
+                thread_breaks[(step_in_segment & 1) as usize][t].lock().unwrap().extend(local);
+            }
+        };
         // Pass 2: gather the forces of a particle chunk in a fixed order, then
         // local damping and the central-difference update of that chunk.
         let motion_pass = |t: usize, dtv: f64| {
