@@ -15,6 +15,7 @@ from ._core import InputError, PebbledemError, __version__
 from .calibrate import calibrate
 from .cutting.config import DRIVE_READINGS, QUICK, CutConfig
 from .demo import DemoConfig
+from .lab.config import BiaxialConfig, BrazilianConfig, TensionConfig
 from .sample import SampleConfig
 from .study import StudyConfig
 from .ucs.config import UcsConfig
@@ -72,6 +73,34 @@ def _cmd_ucs(a: argparse.Namespace) -> dict:
     for w in res.summary["warnings"]:
         print(f"pebbledem ucs: warning: {w}", file=sys.stderr)
     return res.summary | {"out": a.out}
+
+
+def _lab_fields(a: argparse.Namespace) -> dict:
+    """The shared lab-test options of the command line as config keys."""
+    return {k: getattr(a, k) for k in ("material", "gravel", "sample", "seed", "threads", "loading_velocity", "stop_fraction", "vtk_every")}
+
+
+def _cmd_brazilian(a: argparse.Namespace) -> dict:
+    from .lab.brazilian import run_brazilian
+
+    cfg = BrazilianConfig(**_lab_fields(a), diameter=a.diameter, thickness=a.thickness, flat_angle_deg=a.flat_angle)
+    return run_brazilian(cfg, out=a.out, progress=not a.quiet).summary | {"out": a.out}
+
+
+def _cmd_tension(a: argparse.Namespace) -> dict:
+    from .lab.tension import run_tension
+
+    cfg = TensionConfig(**_lab_fields(a), width=a.width, height=a.height, grip_depth=a.grip_depth)
+    return run_tension(cfg, out=a.out, progress=not a.quiet).summary | {"out": a.out}
+
+
+def _cmd_biaxial(a: argparse.Namespace) -> dict:
+    from .lab.biaxial import run_biaxial_series
+
+    cfg = BiaxialConfig(**_lab_fields(a), width=a.width, height=a.height, confinements=[1e6 * c for c in a.confinement_mpa],
+                        residual_strain=a.residual_strain)
+    r = run_biaxial_series(cfg, out=a.out, progress=not a.quiet)
+    return {k: v for k, v in r.items() if k != "tests"} | {"out": a.out}
 
 
 def _cmd_calibrate(a: argparse.Namespace) -> dict:
@@ -334,6 +363,46 @@ def _parser() -> argparse.ArgumentParser:
     u.add_argument("--resume", action="store_true", help="continue from the checkpoint")
     u.add_argument("--quiet", action="store_true")
     u.set_defaults(func=_cmd_ucs)
+
+    def lab_options(q, cfg) -> None:
+        q.add_argument("--material", default=cfg.default("material"), help=_h(cfg, "material", "", "matrix material: preset or FILE.toml[:NAME]"))
+        q.add_argument("--gravel", type=float, default=cfg.default("gravel"), help=_h(cfg, "gravel", "", "gravel content of the generated sample (fraction)"))
+        q.add_argument("--sample", default=None, help="a saved sample (HDF5) to cut the specimen from")
+        q.add_argument("--seed", type=int, default=cfg.default("seed"))
+        q.add_argument("--threads", type=int, default=cfg.default("threads"))
+        q.add_argument("--loading-velocity", type=float, default=cfg.default("loading_velocity"),
+                       help=_h(cfg, "loading_velocity", "m/s", "each platen or grip"))
+        q.add_argument("--stop-fraction", type=float, default=cfg.default("stop_fraction"),
+                       help=_h(cfg, "stop_fraction", "", "stop when the load < this fraction of the peak"))
+        q.add_argument("--vtk-every", type=int, default=cfg.default("vtk_every"), help=_h(cfg, "vtk_every", "", "steps between VTK frames (0: first and last)"))
+        q.add_argument("--out", required=True)
+        q.add_argument("--quiet", action="store_true")
+
+    bz = sub.add_parser("brazilian", help="Brazilian disc test: BTS = 2F/(pi D t), failure pattern (summary.json, curve.csv, brazilian.h5, figures)")
+    lab_options(bz, BrazilianConfig)
+    bz.add_argument("--diameter", type=float, default=BrazilianConfig.default("diameter"), help=_h(BrazilianConfig, "diameter", "m", "disc diameter D"))
+    bz.add_argument("--thickness", type=float, default=BrazilianConfig.default("thickness"), help=_h(BrazilianConfig, "thickness", "m", "out-of-plane thickness t"))
+    bz.add_argument("--flat-angle", type=float, default=BrazilianConfig.default("flat_angle_deg"),
+                    help=_h(BrazilianConfig, "flat_angle_deg", "degrees", "half-angle of the two loading flats (0: plain disc)"))
+    bz.set_defaults(func=_cmd_brazilian)
+
+    tn = sub.add_parser("tension", help="direct tension test: tensile strength and modulus (summary.json, curve.csv, tension.h5, figures)")
+    lab_options(tn, TensionConfig)
+    tn.add_argument("--width", type=float, default=TensionConfig.default("width"), help=_h(TensionConfig, "width", "m"))
+    tn.add_argument("--height", type=float, default=TensionConfig.default("height"), help=_h(TensionConfig, "height", "m"))
+    tn.add_argument("--grip-depth", type=float, default=TensionConfig.default("grip_depth"),
+                    help=_h(TensionConfig, "grip_depth", "m", "depth of each gripped end (0: 3 x the largest radius)"))
+    tn.set_defaults(func=_cmd_tension)
+
+    bx = sub.add_parser("biaxial", help="biaxial (confined) compression series and Mohr-Coulomb fit (summary.json, envelope.png, a folder per test)")
+    lab_options(bx, BiaxialConfig)
+    bx.add_argument("--width", type=float, default=BiaxialConfig.default("width"), help=_h(BiaxialConfig, "width", "m"))
+    bx.add_argument("--height", type=float, default=BiaxialConfig.default("height"), help=_h(BiaxialConfig, "height", "m"))
+    bx.add_argument("--confinement-mpa", type=float, nargs="+", default=[c / 1e6 for c in BiaxialConfig.default("confinements")],
+                    help="confining stresses sigma3, MPa (default %(default)s)")
+    bx.add_argument("--residual-strain", type=float, default=BiaxialConfig.default("residual_strain"),
+                    help=_h(BiaxialConfig, "residual_strain", "", "axial strain run past the peak for the residual strength"))
+    bx.set_defaults(func=_cmd_biaxial)
 
     c = sub.add_parser("calibrate", help="calibrate micro-parameters to lab UCS targets (writes a material TOML)")
     c.add_argument("--target", required=True, help="sandstone|gravel (paper Table 1) or FILE.toml with a [target] table")

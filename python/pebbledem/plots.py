@@ -8,7 +8,7 @@ import numpy as np
 
 from .io import atomic_path
 
-__all__ = ["MATRIX_COLOUR", "GRAVEL_COLOUR", "material_colours", "draw_disks", "draw_cracks", "save"]
+__all__ = ["MATRIX_COLOUR", "GRAVEL_COLOUR", "material_colours", "draw_disks", "draw_cracks", "plot_fragments", "save"]
 
 MATRIX_COLOUR = np.array([0.93, 0.85, 0.68])
 GRAVEL_COLOUR = np.array([0.33, 0.31, 0.30])
@@ -45,3 +45,35 @@ def save(fig, path: str | Path) -> None:
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png")
     plt.close(fig)
+
+
+def plot_fragments(path: str | Path, final: dict, fragment_ids: np.ndarray, breaks: dict, title: str) -> None:
+    """A failed sample (paper Fig. 9): fragments of >= 10 disks in colours,
+    the rest grey, gravel darker, cracks by mode. ``final`` holds the
+    particle state (positions, radii, material_ids)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    pos, rad = final["positions"], final["radii"]
+    sizes = np.bincount(fragment_ids)
+    big = sizes[fragment_ids] >= 10
+    rng = np.random.default_rng(0)
+    palette = rng.uniform(0.35, 0.9, size=(len(sizes), 3))
+    col = np.where(big[:, None], palette[fragment_ids], 0.85)
+    col = np.where((final["material_ids"] == 1)[:, None], col * 0.55, col)
+    lo, hi = pos.min(axis=0), pos.max(axis=0)
+    w, h = max(hi[0] - lo[0], 1e-9), max(hi[1] - lo[1], 1e-9)
+    fig, ax = plt.subplots(figsize=(6.0 * w / h + 0.6, 6.6) if h >= w else (6.6, 6.0 * h / w + 0.9), dpi=200)
+    draw_disks(ax, pos, rad, col)
+    draw_cracks(ax, breaks["x"], breaks["y"], breaks["mode"], size=1.5, legend=True)
+    ax.set_aspect("equal")
+    ax.set_xlim(lo[0] - 2e-3, hi[0] + 2e-3)
+    ax.set_ylim(lo[1] - 1e-3, hi[1] + 1e-3)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.legend(loc="upper right", fontsize=7, markerscale=5)
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    save(fig, path)

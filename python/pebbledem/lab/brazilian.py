@@ -1,0 +1,258 @@
+"""The Brazilian test: a disc cut from a sample, loaded across a diameter
+between two flat platens (ISRM 1978 suggests curved jaws; flat platens are
+the usual bonded-particle practice, Potyondy & Cundall 2004).
+
+Measured every ``record_every`` steps: the diametral load F (the mean of the
+two platen forces), the platen travel, and the average stress over the
+central circle of radius ``centre_fraction · D`` (Love–Weber,
+:func:`~pebbledem.lab.common.region_stress`). The tensile strength is
+
+    BTS = 2 F_peak / (π D t)
+
+with D the disc's measured diameter (its height between the platens at the
+start) and t the out-of-plane thickness. The elastic centre stress is
+checked against the homogeneous disc under diametral point loads (Timoshenko
+& Goodier; Frocht): with P = F/t and r₁, r₂ the distances to the load points
+(0, ±R),
+
+    σ_x = −(2P/π) [x²(R−y)/r₁⁴ + x²(R+y)/r₂⁴ − 1/D]
+    σ_y = −(2P/π) [(R−y)³/r₁⁴ + (R+y)³/r₂⁴ − 1/D]
+
+(centre: σ_x = 2F/(πDt) tension, σ_y = −6F/(πDt)), averaged over the same
+central circle. The failure pattern is read off the cracks: *central
+splitting* when most cracks lie in the band |x − x_c| ≤ D/6 about the loaded
+diameter and they run through its central 60%.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .._core import InputError
+from ..checkpoint import RunLoop
+from ..progress import Progress
+from ..sample import Sample
+from .common import LabResult, check_sample_size, end_summary, lab_sample, ramp_speed, region_stress, subset, write_lab
+from .config import BrazilianConfig
+
+__all__ = ["run_brazilian", "cut_disc", "disc_stress", "centre_average", "failure_pattern"]
+
+
+def cut_disc(sample: Sample, diameter: float, flat_angle: float = 0.0) -> Sample:
+    """The disc of ``diameter`` about the sample's centre: the disks lying
+    wholly inside it, with their bonds; with ``flat_angle`` α > 0 (rad) the
+    disc has two loading flats, |y − y_c| ≤ R cos α. A disc larger than the
+    sample is an InputError."""
+    check_sample_size(sample, f"the disc (diameter {diameter * 1e3:g} mm)", diameter, diameter)
+    c = np.array([sample.config.width / 2, sample.config.height / 2])
+    d = np.hypot(sample.positions[:, 0] - c[0], sample.positions[:, 1] - c[1])
+    keep = (d + sample.radii <= diameter / 2) & (np.abs(sample.positions[:, 1] - c[1]) + sample.radii <= diameter / 2 * np.cos(flat_angle))
+    if keep.sum() < 50:
+        raise InputError(f"the disc (diameter {diameter * 1e3:g} mm) holds {int(keep.sum())} disks: at least 50 needed")
+    return subset(sample, keep)
+
+
+def disc_stress(x: np.ndarray, y: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(σ_x, σ_y, τ_xy) of a homogeneous disc of ``radius`` under unit
+    diametral point loads at (0, ±radius) per unit thickness (tension
+    positive; multiply by F/t)."""
+    d = 2 * radius
+    r1 = x**2 + (radius - y) ** 2
+    r2 = x**2 + (radius + y) ** 2
+    k = -2.0 / np.pi
+    sx = k * (x**2 * (radius - y) / r1**2 + x**2 * (radius + y) / r2**2 - 1.0 / d)
+    sy = k * ((radius - y) ** 3 / r1**2 + (radius + y) ** 3 / r2**2 - 1.0 / d)
+    txy = -k * (x * (radius - y) ** 2 / r1**2 - x * (radius + y) ** 2 / r2**2)
+    return sx, sy, txy
+
+
+def arc_load_stress(x: np.ndarray, y: np.ndarray, radius: float, alpha: float, n: int = 64) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(σ_x, σ_y, τ_xy) of the disc under a radial load spread uniformly in
+    angle over the arcs |θ| ≤ ``alpha`` about (0, ±radius) (Hondros's
+    problem, the flattened disc's loading), by superposing ``n`` rotated
+    diametral point-load pairs; per unit *vertical* resultant and thickness.
+    ``alpha`` = 0 is the point-load solution."""
+    if alpha <= 0:
+        return disc_stress(x, y, radius)
+    th = (np.arange(n) + 0.5) / n * 2 * alpha - alpha
+    w = 1.0 / np.sum(np.cos(th))  # the pair weights sum to a unit vertical load
+    sx = np.zeros_like(x, dtype=float)
+    sy = np.zeros_like(sx)
+    txy = np.zeros_like(sx)
+    for t in th:
+        c, s = np.cos(t), np.sin(t)
+        # The pair's own frame: y' along the load line e = (sin t, cos t).
+        a, b, tau = disc_stress(x * c - y * s, x * s + y * c, radius)
+        sx += w * (a * c * c + b * s * s + 2 * tau * c * s)
+        sy += w * (a * s * s + b * c * c - 2 * tau * c * s)
+        txy += w * ((b - a) * c * s + tau * (c * c - s * s))
+    return sx, sy, txy
+
+
+def centre_average(fraction: float, alpha: float = 0.0, n: int = 200) -> tuple[float, float]:
+    """The elastic σ_x and σ_y averaged over the central circle of radius
+    ``fraction · D``, as multiples of the point-load centre values 2F/(πDt)
+    and −6F/(πDt), for loads spread over arcs of half-angle ``alpha`` (rad)
+    (midpoint quadrature in polar coordinates, n × n)."""
+    radius = 1.0
+    a = fraction * 2 * radius
+    r = (np.arange(n) + 0.5) / n * a
+    th = (np.arange(n) + 0.5) / n * 2 * np.pi
+    rr, tt = np.meshgrid(r, th)
+    sx, sy, _ = arc_load_stress(rr * np.cos(tt), rr * np.sin(tt), radius, alpha)
+    w = rr / rr.sum()
+    centre_x = 2.0 / (np.pi * 2 * radius)
+    return float((sx * w).sum() / centre_x), float((sy * w).sum() / (-3 * centre_x))
+
+
+def failure_pattern(breaks: dict, centre, diameter: float) -> dict:
+    """Where the cracks are: the fraction in the band |x − x_c| ≤ D/6, the
+    share of the central 60% of the loaded diameter the band's cracks cover
+    (in D/20 bins), the fraction within D/5 of the platen contacts, and the
+    pattern these give (``central splitting``, ``platen crushing`` or ``mixed``)."""
+    x, y = np.asarray(breaks["x"]), np.asarray(breaks["y"])
+    if len(x) == 0:
+        return {"pattern": "none", "crack_fraction_central_band": 0.0, "central_coverage": 0.0, "crack_fraction_near_platens": 0.0}
+    dx, dy = x - centre[0], y - centre[1]
+    band = np.abs(dx) <= diameter / 6
+    edges = np.linspace(-0.3 * diameter, 0.3 * diameter, 13)
+    hit = np.histogram(dy[band], bins=edges)[0] > 0
+    near = (np.abs(dx) <= diameter / 5) & (np.abs(dy) >= diameter / 2 - diameter / 5)
+    fb, cov, fp = float(band.mean()), float(hit.mean()), float(near.mean())
+    if fb >= 0.5 and cov >= 0.9:
+        pattern = "central splitting"
+    elif fp >= 0.5:
+        pattern = "platen crushing"
+    else:
+        pattern = "mixed"
+    return {"pattern": pattern, "crack_fraction_central_band": fb, "central_coverage": cov, "crack_fraction_near_platens": fp}
+
+
+def run_brazilian(cfg: BrazilianConfig | None = None, out: str | Path | None = None, progress: bool = True,
+                  sample: Sample | None = None) -> LabResult:
+    """Runs one Brazilian test; writes its files into ``out`` when given.
+    ``sample``: a sample to cut the disc from (else ``cfg.sample`` or a
+    generated D × D one)."""
+    cfg = cfg or BrazilianConfig()
+    cfg.validate()
+    t_start = time.perf_counter()
+    d_nom = cfg.diameter
+    if sample is None:
+        sample = lab_sample(cfg, d_nom, d_nom, cfg.thickness)
+    disc = cut_disc(sample, d_nom, np.radians(cfg.flat_angle_deg))
+    sim = disc.to_simulation(local_damping=cfg.local_damping, threads=cfg.threads, thickness=cfg.thickness)
+    pos, rad = sim.positions(), sim.radii()
+    centre = np.array([sample.config.width / 2, sample.config.height / 2])
+    lo_y, hi_y = (pos[:, 1] - rad).min(), (pos[:, 1] + rad).max()
+    d = hi_y - lo_y  # the disc's measured diameter (its height between the platens)
+    ext = d
+    bottom = sim.add_wall((centre[0] - ext, lo_y), (centre[0] + ext, lo_y))
+    top = sim.add_wall((centre[0] + ext, hi_y), (centre[0] - ext, hi_y))
+    t = sim.thickness
+    a = cfg.centre_fraction * d
+    alpha = np.radians(cfg.flat_angle_deg)
+    theory_x, theory_y = centre_average(cfg.centre_fraction, alpha)
+    k = cfg.record_every
+    max_steps = int(cfg.max_strain * d / (2 * cfg.loading_velocity) / sim.dt) + cfg.ramp_steps + k
+    cols = {name: [0.0] for name in ("time", "diametral_strain", "load", "tensile_stress", "centre_sxx", "centre_syy")}
+    peak, peak_k, done = 0.0, 0, 0
+    bonds0 = sim.intact_bonds()
+    vtk = None
+    if out is not None:
+        from ..vtk import VtkSeries
+
+        vtk = VtkSeries(Path(out) / "vtk", "brazilian")
+        vtk.write(sim, disc.bonds)
+    bar = Progress(max_steps, "brazilian", enabled=progress)
+    loop = RunLoop("brazilian", cfg.to_dict(), out=out)
+    with loop:
+        while done < max_steps:
+            v = ramp_speed(cfg, done, k)
+            sim.set_wall_velocity(bottom, (0.0, v))
+            sim.set_wall_velocity(top, (0.0, -v))
+            sim.run(k)
+            done += k
+            f = sim.wall_forces()
+            seg = sim.wall_segments()
+            load = 0.5 * (f[top, 1] - f[bottom, 1])
+            s = region_stress(sim, centre, a)
+            cols["time"].append(sim.time)
+            cols["diametral_strain"].append((d - (seg[top, 1] - seg[bottom, 1])) / d)
+            cols["load"].append(load)
+            cols["tensile_stress"].append(2 * load / (np.pi * d * t))
+            cols["centre_sxx"].append(s[0])
+            cols["centre_syy"].append(s[2])
+            if load > peak:
+                peak, peak_k = load, len(cols["load"]) - 1
+            if vtk is not None and cfg.vtk_every and done % cfg.vtk_every < k:
+                vtk.write(sim, disc.bonds)
+            bar.update(done, f"σ_t = {2 * load / (np.pi * d * t) / 1e6:6.2f} MPa  peak {2 * peak / (np.pi * d * t) / 1e6:6.2f} MPa")
+            if peak > 0 and len(cols["load"]) - 1 > peak_k and load < cfg.stop_fraction * peak and sim.intact_bonds() < bonds0:
+                break
+            loop.tick(done, sim, {}, series=dict, before_stop=bar.close,
+                      partial=lambda: {"bts_so_far_pa": 2 * peak / (np.pi * d * t), "cracks_so_far": int(sim.break_count())})
+    bar.close()
+    curve = {kk: np.array(vv) for kk, vv in cols.items()}
+    common, brk, frag = end_summary(sim, disc, cfg, t_start, loop)
+    # The elastic check: records loaded to 25-50% of the peak, before the peak.
+    el = (curve["load"] >= 0.25 * peak) & (curve["load"] <= 0.5 * peak) & (np.arange(len(curve["load"])) < peak_k)
+    unit = 2 * curve["load"][el] / (np.pi * d * t)  # the elastic centre σ_x of the load
+    ratio_x = float(np.mean(curve["centre_sxx"][el] / (theory_x * unit))) if el.any() else float("nan")
+    ratio_y = float(np.mean(curve["centre_syy"][el] / (-3 * theory_y * unit))) if el.any() else float("nan")
+    bts = 2 * peak / (np.pi * d * t)
+    summary = {
+        "bts_pa": float(bts),
+        "peak_load_n": float(peak),
+        "diametral_strain_at_peak": float(curve["diametral_strain"][peak_k]),
+        "diameter_m": float(d),
+        "diameter_nominal_m": d_nom,
+        "stopped_post_peak": bool(curve["load"][-1] < cfg.stop_fraction * peak),
+        "flat_angle_deg": cfg.flat_angle_deg,
+        "centre_radius_m": float(a),
+        "centre_sxx_elastic_factor": theory_x,
+        "centre_syy_elastic_factor": theory_y,
+        "centre_sxx_over_elastic": ratio_x,
+        "centre_syy_over_elastic": ratio_y,
+        "elastic_records": int(el.sum()),
+        **failure_pattern(brk, centre, d),
+        **common,
+    }
+    units = {"time": "s", "diametral_strain": "1", "load": "N", "tensile_stress": "Pa", "centre_sxx": "Pa", "centre_syy": "Pa"}
+    res = LabResult("brazilian", summary, curve, units, brk, frag, sim.state(), disc)
+    if out is not None:
+        vtk.write(sim, disc.bonds)
+        write_lab(res, cfg, Path(out), plot_brazilian)
+    return res
+
+
+def plot_brazilian(res: LabResult, path: Path) -> None:
+    """Load–strain curve of a Brazilian test with the BTS, and the centre
+    stresses against the elastic solution."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..plots import save
+
+    c, s = res.curve, res.summary
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(9, 3.6), dpi=150)
+    ax.plot(100 * c["diametral_strain"], c["tensile_stress"] / 1e6)
+    ax.axhline(s["bts_pa"] / 1e6, color="0.7", linewidth=0.8)
+    ax.set_xlabel("diametral strain (%)")
+    ax.set_ylabel("2F/(πDt) (MPa)")
+    ax.set_title(f"BTS {s['bts_pa'] / 1e6:.2f} MPa, {s['pattern']}", fontsize=9)
+    th_x, th_y = s["centre_sxx_elastic_factor"], s["centre_syy_elastic_factor"]
+    unit = c["tensile_stress"] / 1e6
+    bx.plot(unit, c["centre_sxx"] / 1e6, label="σ_x centre (DEM)")
+    bx.plot(unit, c["centre_syy"] / 1e6, label="σ_y centre (DEM)")
+    bx.plot(unit, th_x * unit, "k--", linewidth=0.8, label="elastic disc")
+    bx.plot(unit, -3 * th_y * unit, "k--", linewidth=0.8)
+    bx.set_xlabel("2F/(πDt) (MPa)")
+    bx.set_ylabel("centre stress, tension + (MPa)")
+    bx.legend(fontsize=7)
+    fig.tight_layout()
+    save(fig, path)

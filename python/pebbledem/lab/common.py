@@ -1,0 +1,173 @@
+"""What the lab tests share: the sample (generated or loaded, cut to shape),
+the loading ramp, the measured state at the end, the result record and its
+files (curve.csv, <kind>.h5, summary.json, figures, VTK)."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import _core
+from .._core import InputError
+from ..io import atomic_path, write_h5, write_json
+from ..sample import Sample, SampleConfig, load_sample, make_sample
+from ..ucs.metrics import crack_counts, fragment_stats
+from .config import LabConfig
+
+__all__ = ["LabResult", "lab_sample", "subset", "ramp_speed", "end_summary", "write_lab", "region_stress", "secant_modulus"]
+
+
+@dataclass
+class LabResult:
+    """What a lab test measured (SI)."""
+
+    kind: str  #: "brazilian", "tension" or "biaxial"
+    summary: dict
+    curve: dict[str, np.ndarray]  #: the recorded columns (names with their units in ``units``)
+    units: dict[str, str]
+    breaks: dict  #: the break log (arrays)
+    fragment_ids: np.ndarray  #: cluster id of each particle at the end
+    final: dict  #: final particle state
+    sample: Sample  #: the sample as tested (cut to shape)
+
+
+def lab_sample(cfg: LabConfig, width: float, height: float, thickness: float = 1.0) -> Sample:
+    """The sample of a test: ``cfg.sample`` loaded, or a ``width × height``
+    one generated from the config's material, gravel and seed."""
+    if cfg.sample:
+        return load_sample(cfg.sample)
+    return make_sample(SampleConfig(width=width, height=height, gravel=cfg.gravel, matrix=cfg.material, seed=cfg.seed,
+                                    thickness=thickness, threads=cfg.threads))
+
+
+def subset(sample: Sample, keep: np.ndarray) -> Sample:
+    """The particles where ``keep`` is true, with the bonds among them
+    (re-indexed); polygons, materials and provenance kept."""
+    keep = np.asarray(keep, dtype=bool)
+    index = np.full(len(keep), -1, dtype=np.int64)
+    index[keep] = np.arange(int(keep.sum()))
+    b = sample.bonds
+    inside = keep[b[:, 0]] & keep[b[:, 1]] if len(b) else np.zeros(0, dtype=bool)
+    bonds = index[b[inside]].reshape(-1, 2)
+    report = dict(sample.report) | {"particles": int(keep.sum()), "bonds": int(len(bonds)), "cut_from_particles": int(len(keep))}
+    return dataclasses.replace(sample, positions=sample.positions[keep].copy(), radii=sample.radii[keep].copy(),
+                               material_ids=sample.material_ids[keep].copy(), bonds=bonds, report=report)
+
+
+def ramp_speed(cfg: LabConfig, done: int, chunk: int) -> float:
+    """The loading speed (m/s) over the chunk of ``chunk`` steps starting at
+    step ``done``: a linear ramp from 0 to ``loading_velocity`` over
+    ``ramp_steps`` (evaluated at the chunk's middle), then constant."""
+    return cfg.loading_velocity * min(1.0, (done + 0.5 * chunk) / max(cfg.ramp_steps, 1))
+
+
+def secant_modulus(strain: np.ndarray, stress: np.ndarray, peak: float) -> tuple[float, float]:
+    """(secant modulus at 50% of the peak, strain there), linearly
+    interpolated at the first crossing; NaNs when the curve never crosses."""
+    half = 0.5 * peak
+    k = int(np.argmax(stress >= half))
+    if k == 0 or peak <= 0:
+        return float("nan"), float("nan")
+    f = (half - stress[k - 1]) / (stress[k] - stress[k - 1])
+    e = strain[k - 1] + f * (strain[k] - strain[k - 1])
+    return (half / e if e > 0 else float("nan")), float(e)
+
+
+def region_stress(sim, centre, radius: float) -> np.ndarray:
+    """Average stress (σ_xx, σ_xy, σ_yy; Pa, *tension positive*) over the
+    circle of ``radius`` about ``centre``: σ = (1/A) Σ_p Σ_c (x_c − x_p) ⊗ f_c
+    over the particles p whose centres lie inside, f_c the contact's force on
+    p and x_c its contact point (on the branch, split in the ratio of the radii);
+    A = π radius² · t (the region's volume, voids included)."""
+    c = sim.contacts()
+    pos, rad = sim.positions(), sim.radii()
+    inside = np.hypot(pos[:, 0] - centre[0], pos[:, 1] - centre[1]) <= radius
+    i, j = c["i"], c["j"]
+    fj = np.column_stack([c["force_x"], c["force_y"]])  # force on j
+    branch = pos[j] - pos[i]
+    share_i = (rad[i] / (rad[i] + rad[j]))[:, None]
+    s = np.zeros((2, 2))
+    mi = inside[i]
+    if mi.any():  # particle i: lever (x_c − x_i) = share_i·branch, force −f
+        s -= np.einsum("ka,kb->ab", share_i[mi] * branch[mi], fj[mi])
+    mj = inside[j]
+    if mj.any():  # particle j: lever (x_c − x_j) = −(1 − share_i)·branch, force f
+        s -= np.einsum("ka,kb->ab", (1.0 - share_i[mj]) * branch[mj], fj[mj])
+    s /= np.pi * radius**2 * sim.thickness
+    return np.array([s[0, 0], 0.5 * (s[0, 1] + s[1, 0]), s[1, 1]])
+
+
+def end_summary(sim, sample: Sample, cfg: LabConfig, t_start: float, loop) -> tuple[dict, dict, np.ndarray]:
+    """(summary keys every test reports, break log, fragment ids) at the end of a run."""
+    brk = sim.breaks()
+    frag, sizes = fragment_stats(sim)
+    keys = {
+        "cracks_tensile": int(np.sum(brk["mode"] == 0)),
+        "cracks_shear": int(np.sum(brk["mode"] == 1)),
+        "cracks_by_material": crack_counts(brk),
+        "fragments": int(np.sum(sizes >= 10)),
+        "largest_fragment_particles": int(sizes.max()) if len(sizes) else 0,
+        "particles": int(sim.particles),
+        "bonds_installed": int(len(sample.bonds)),
+        "gravel_fraction_polygons": float(sample.report.get("gravel_fraction_polygons", 0.0)),
+        "material": sample.materials[0].name,
+        "seed": int(sample.config.seed),
+        "loading_velocity_m_per_s": cfg.loading_velocity,
+        "local_damping": cfg.local_damping,
+        "thickness_m": sim.thickness,
+        "dt_s": sim.dt,
+        "dt_changes": int(sim.dt_changes),
+        "steps": int(sim.step_count),
+        "simulated_time_s": float(sim.time),
+        "wall_seconds": time.perf_counter() - t_start,
+        "threads": cfg.threads,
+        "pebbledem_version": _core.__version__,
+    }
+    return keys, brk, frag
+
+
+def write_lab(res: LabResult, cfg: LabConfig, out: Path, plot_curve, extra_groups: dict | None = None) -> None:
+    """Writes a finished test into ``out``: curve.csv, ``<kind>.h5`` (units,
+    inputs, seed, version), summary.json, curve.png (``plot_curve(res, path)``)
+    and failure.png."""
+    from ..plots import plot_fragments
+
+    out.mkdir(parents=True, exist_ok=True)
+    cols = list(res.curve)
+    with atomic_path(out / "curve.csv") as tmp, tmp.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow([f"{k}_{res.units[k]}".replace("/", "_per_") if res.units[k] != "1" else k for k in cols])
+        for row in zip(*(res.curve[k] for k in cols)):
+            w.writerow([repr(float(x)) for x in row])
+    units = dict(res.units) | {
+        "positions": "m", "velocities": "m/s", "rotations": "rad", "angular_velocities": "rad/s", "forces": "N",
+        "moments": "N*m", "radii": "m", "x": "m", "y": "m", "time": "s",
+    }
+    write_h5(
+        out / f"{res.kind}.h5",
+        kind=res.kind,
+        inputs=cfg.to_dict() | {"sample_config": dataclasses.asdict(res.sample.config)},
+        seed=res.sample.config.seed,
+        groups={"curve": res.curve, "final": res.final | {"fragment_id": res.fragment_ids}, "breaks": res.breaks,
+                "sample": {"bonds": res.sample.bonds, "polygons": res.sample.polygons}} | (extra_groups or {}),
+        units=units,
+        attrs={"summary": json.dumps(res.summary)},
+    )
+    plot_curve(res, out / "curve.png")
+    plot_fragments(out / "failure.png", res.final, res.fragment_ids, res.breaks,
+                   f"{res.kind}: {res.summary['fragments']} fragments (≥ 10 disks)")
+    write_json(out / "summary.json", res.summary)
+
+
+def check_sample_size(sample: Sample, what: str, need_w: float, need_h: float) -> None:
+    """A loaded sample smaller than the specimen the test cuts is an InputError."""
+    w, h = sample.config.width, sample.config.height
+    if need_w > w * (1 + 1e-9) or need_h > h * (1 + 1e-9):
+        raise InputError(f"{what} ({need_w * 1e3:g} x {need_h * 1e3:g} mm) is larger than the sample "
+                         f"({w * 1e3:g} x {h * 1e3:g} mm)")

@@ -1,0 +1,155 @@
+"""Inputs of the lab tests beyond UCS: :class:`BrazilianConfig`,
+:class:`TensionConfig`, :class:`BiaxialConfig` (light: the command line builds
+its help from these defaults)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from .._core import InputError
+from ..config import Config
+
+__all__ = ["LabConfig", "BrazilianConfig", "TensionConfig", "BiaxialConfig", "CONFINEMENT_LIMIT_FACTOR"]
+
+#: A confinement above this many times the matrix's larger bond strength
+#: (max(σ̄_c, c̄), which sets the order of the UCS of a parallel-bonded rock:
+#: the UCS of the sandstone of Table 2 is 2.5 × its c̄, of the calibrated one
+#: 1.9 ×) is refused as "above the UCS's order": a biaxial series for a
+#: Mohr–Coulomb envelope stays well below it.
+CONFINEMENT_LIMIT_FACTOR = 3.0
+
+
+@dataclass
+class LabConfig(Config):
+    """Fields every lab test shares (SI). A test loads its sample between
+    platens (or grips) that ramp up to ``loading_velocity`` over ``ramp_steps``."""
+
+    material: str = "sandstone"  #: matrix material: preset or FILE.toml[:NAME]
+    gravel: float = 0.0  #: gravel content of a generated sample
+    sample: str | None = None  #: a saved sample (HDF5) instead of a generated one
+    seed: int = 1
+    threads: int = 2
+    loading_velocity: float = 0.025  #: m/s, each platen or grip (the UCS default)
+    ramp_steps: int = 8000  #: steps over which the loading speed ramps up from 0
+    local_damping: float = 0.7
+    stop_fraction: float = 0.8  #: stop when the load < stop_fraction · peak after the peak
+    record_every: int = 100  #: steps between curve rows
+    vtk_every: int = 0  #: steps between VTK frames (0: initial and final frames only)
+
+    def _check_common(self, what: str) -> None:
+        self.check_types(what)
+        if not (self.loading_velocity > 0 and math.isfinite(self.loading_velocity)):
+            raise InputError(f"invalid input `loading_velocity` = {self.loading_velocity}: a finite number > 0 (m/s)")
+        if not (0 < self.stop_fraction < 1):
+            raise InputError(f"invalid input `stop_fraction` = {self.stop_fraction}: a number in (0, 1)")
+        if not (0 <= self.gravel < 0.7):
+            raise InputError(f"invalid input `gravel` = {self.gravel}: a fraction in [0, 0.7)")
+        if self.ramp_steps < 0 or self.record_every < 1 or self.vtk_every < 0:
+            raise InputError("invalid input: `ramp_steps` >= 0, `record_every` >= 1, `vtk_every` >= 0")
+        if not (0 <= self.local_damping < 1):
+            raise InputError(f"invalid input `local_damping` = {self.local_damping}: a number in [0, 1)")
+        if self.threads < 1:
+            raise InputError(f"invalid input `threads` = {self.threads}: at least 1")
+
+
+@dataclass
+class BrazilianConfig(LabConfig):
+    """A Brazilian (diametral compression) test of a disc cut from a sample."""
+
+    diameter: float = 0.05  #: disc diameter D (m)
+    thickness: float = 1.0  #: out-of-plane thickness t (m): BTS = 2F/(π D t)
+    max_strain: float = 0.05  #: stop at this diametral strain (platen travel / D)
+    #: radius of the central circle, as a fraction of D, over which the
+    #: centre stress is averaged (and compared with the elastic solution)
+    centre_fraction: float = 1.0 / 6.0
+    #: half-angle α of the two loading flats (degrees; 0: a plain disc)
+    flat_angle_deg: float = 10.0
+
+    def validate(self) -> None:
+        """Types and ranges, before any work."""
+        self._check_common("brazilian config")
+        if not (self.diameter > 0):
+            raise InputError(f"invalid input `diameter` = {self.diameter}: a number > 0 (m)")
+        if not (self.thickness > 0):
+            raise InputError(f"invalid input `thickness` = {self.thickness}: a number > 0 (m)")
+        if not (0 < self.max_strain < 0.5):
+            raise InputError(f"invalid input `max_strain` = {self.max_strain}: a number in (0, 0.5)")
+        if not (0 < self.centre_fraction <= 0.3):
+            raise InputError(f"invalid input `centre_fraction` = {self.centre_fraction}: a number in (0, 0.3]")
+        if not (0 <= self.flat_angle_deg <= 20):
+            raise InputError(f"invalid input `flat_angle_deg` = {self.flat_angle_deg}: a number in [0, 20] (degrees)")
+
+
+@dataclass
+class TensionConfig(LabConfig):
+    """A direct tension test of a rectangular sample pulled by its bonded end rows."""
+
+    width: float = 0.05
+    height: float = 0.10
+    #: depth of each grip (m): the disks whose centres lie this close to an
+    #: end face are held and pulled (0: 3 × the largest radius)
+    grip_depth: float = 0.0
+    max_strain: float = 0.01  #: stop at this gauge strain
+
+    def validate(self) -> None:
+        """Types and ranges, before any work."""
+        self._check_common("tension config")
+        for name in ("width", "height"):
+            if not (getattr(self, name) > 0):
+                raise InputError(f"invalid input `{name}` = {getattr(self, name)}: a number > 0 (m)")
+        if not (0 <= self.grip_depth < self.height / 4):
+            raise InputError(f"invalid input `grip_depth` = {self.grip_depth}: a number in [0, height/4 = {self.height / 4}) (m)")
+        if not (0 < self.max_strain < 0.1):
+            raise InputError(f"invalid input `max_strain` = {self.max_strain}: a number in (0, 0.1)")
+
+
+@dataclass
+class BiaxialConfig(LabConfig):
+    """A biaxial (confined) compression series: one test per confinement."""
+
+    width: float = 0.05
+    height: float = 0.10
+    #: confining stresses σ3 (Pa), one test each; ≥ 3 for a Mohr–Coulomb fit
+    confinements: list[float] = field(default_factory=lambda: [1e6, 4e6, 8e6])
+    #: axial strain run past the peak for the residual strength
+    residual_strain: float = 0.005
+    max_strain: float = 0.06  #: stop at this axial strain in any case
+    servo_every: int = 1  #: steps between servo updates of the side walls
+    #: fraction of the stress error one servo update corrects against the wall
+    #: contacts' stiffness alone (the sample is softer: > 1 is stable)
+    servo_gain: float = 8.0
+    #: platen speed (m/s, each): twice the UCS default, the peak moves 1% (docs/ucs.md)
+    loading_velocity: float = 0.05
+    #: relative stress error within which the isotropic consolidation counts as done
+    consolidation_tolerance: float = 0.005
+
+    def validate(self, limit_pa: float | None = None) -> None:
+        """Types and ranges, before any work. ``limit_pa``: the largest
+        confinement allowed (the UCS's order, see :data:`CONFINEMENT_LIMIT_FACTOR`)."""
+        self._check_common("biaxial config")
+        for name in ("width", "height"):
+            if not (getattr(self, name) > 0):
+                raise InputError(f"invalid input `{name}` = {getattr(self, name)}: a number > 0 (m)")
+        if not self.confinements:
+            raise InputError("invalid input `confinements` = []: at least one confining stress (Pa)")
+        for s in self.confinements:
+            if not (math.isfinite(s) and s > 0):
+                raise InputError(f"invalid input `confinements` = {self.confinements}: every confinement a number > 0 (Pa); got {s}")
+            if limit_pa is not None and s > limit_pa:
+                raise InputError(
+                    f"invalid input `confinements` = {self.confinements}: {s / 1e6:g} MPa is above the UCS's order for this "
+                    f"material ({limit_pa / 1e6:g} MPa = {CONFINEMENT_LIMIT_FACTOR:g} x its larger bond strength)"
+                )
+        if len(set(self.confinements)) != len(self.confinements):
+            raise InputError(f"invalid input `confinements` = {self.confinements}: each confinement once")
+        if not (0 < self.residual_strain < 0.1):
+            raise InputError(f"invalid input `residual_strain` = {self.residual_strain}: a number in (0, 0.1)")
+        if not (0 < self.max_strain < 0.3):
+            raise InputError(f"invalid input `max_strain` = {self.max_strain}: a number in (0, 0.3)")
+        if not (1 <= self.servo_every <= self.record_every):
+            raise InputError(f"invalid input `servo_every` = {self.servo_every}: an integer in [1, record_every = {self.record_every}]")
+        if not (0 < self.servo_gain <= 16):
+            raise InputError(f"invalid input `servo_gain` = {self.servo_gain}: a number in (0, 16]")
+        if not (0 < self.consolidation_tolerance < 0.1):
+            raise InputError(f"invalid input `consolidation_tolerance` = {self.consolidation_tolerance}: a number in (0, 0.1)")
