@@ -143,6 +143,26 @@ class Simulation:
         """Sets the velocity (m/s) of wall ``wall``."""
         self._sim.set_wall_velocity(int(wall), _pt(velocity))
 
+    def set_wall_servo(self, wall: int, *, direction, target: float, gain: float, rate: float) -> None:
+        """Puts wall ``wall`` under a stress servo run by the core every step:
+        its velocity becomes ``v·direction`` (normalised), ``v = gain·e + I``,
+        ``I += rate·gain·e``, ``e = F·direction − target`` with F the disks'
+        force on the wall (N); ``gain`` in m/s per N, ``rate`` in [0, 1]."""
+        self._sim.set_wall_servo(int(wall), direction=_pt(direction), target=float(target), gain=float(gain), rate=float(rate))
+
+    def set_wall_servo_target(self, wall: int, target: float) -> None:
+        """Changes the target force (N) of wall ``wall``'s servo, its state kept."""
+        self._sim.set_wall_servo_target(int(wall), float(target))
+
+    def clear_wall_servo(self, wall: int) -> None:
+        """Takes wall ``wall`` off its servo (it keeps its last velocity)."""
+        self._sim.clear_wall_servo(int(wall))
+
+    def take_wall_servo_mean(self, wall: int) -> tuple[float, int, float]:
+        """(mean force along the servo direction since the last call, N;
+        steps averaged; integral term, m/s) of wall ``wall``'s servo; resets the mean."""
+        return self._sim.take_wall_servo_mean(int(wall))
+
     def clear_walls(self) -> None:
         """Removes every wall and body (e.g. the packing vessel)."""
         self._sim.clear_walls()

@@ -25,7 +25,7 @@ use crate::sim::{Boundary, Clock, Contacts, Domain, Params, Particles, Simulatio
 
 const MAGIC: &[u8; 8] = b"PBDMSTAT";
 /// Version of the state format.
-pub const STATE_FORMAT: u32 = 5;
+pub const STATE_FORMAT: u32 = 6;
 
 impl Simulation {
     /// The whole state as bytes (see the module doc).

@@ -4,6 +4,44 @@
 
 use crate::contact::friction::Stribeck;
 
+/// A stress servo on a plain wall (PFC's servo, per step): every step the
+/// wall's velocity is set along `dir` from the error `e = F·dir − target` of
+/// the force the disks exert on it, proportional plus integral:
+/// `v = gain·e + I`, `I ← I + rate·gain·e`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Servo {
+    /// The wall it drives.
+    pub wall: usize,
+    /// Unit direction the wall moves in when the force exceeds the target (outwards).
+    pub dir: [f64; 2],
+    /// Target of the force along `dir` (N).
+    pub target: f64,
+    /// Proportional gain (m/s per N).
+    pub gain: f64,
+    /// Integral share per step, in [0, 1].
+    pub rate: f64,
+    /// Integral term (m/s).
+    pub integral: f64,
+    /// Sum of `F·dir` over the steps since the last read (N), and their count.
+    pub sum: f64,
+    /// Steps summed into `sum`.
+    pub samples: u64,
+}
+
+impl Servo {
+    /// One step: records the force and returns the wall's new velocity.
+    #[inline]
+    pub fn update(&mut self, force: [f64; 2]) -> [f64; 2] {
+        let f = force[0] * self.dir[0] + force[1] * self.dir[1];
+        self.sum += f;
+        self.samples += 1;
+        let e = f - self.target;
+        self.integral += self.rate * self.gain * e;
+        let v = self.gain * e + self.integral;
+        [v * self.dir[0], v * self.dir[1]]
+    }
+}
+
 /// A wall segment from `a` to `b`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Wall {

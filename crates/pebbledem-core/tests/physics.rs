@@ -469,3 +469,40 @@ mod bodies {
         assert!((fy / wob - 1.0).abs() < 0.01, "reaction {fy} vs WOB {wob}");
     }
 }
+
+#[test]
+fn wall_servo_holds_its_target_force() {
+    // A fixed disk under a servo-controlled wall: the servo must settle at the
+    // target force F, i.e. at the overlap F/k_n with k_n = 2·t·E* (wall
+    // contact). Tolerance 1e-6 on the force, 1e-6 on the overlap; then a new
+    // target moves it to the new overlap, and the servo state survives a
+    // save and restore bit for bit.
+    let m = Material::sandstone();
+    let kn = 2.0 * m.props.emod;
+    let mut sim = Simulation::new(vec![[0.0, 0.0]], vec![R], vec![0], mats(m), Params::default()).unwrap();
+    sim.set_fixed(0, true).unwrap();
+    let w = sim.add_wall([2.0 * R, 1.01 * R], [-2.0 * R, 1.01 * R], [0.0; 2], 0.0).unwrap();
+    let dt = sim.stable_dt();
+    let gain = 0.5 / (kn * dt);
+    for target in [2.0e3, 5.0e3] {
+        sim.set_wall_servo(w, [0.0, 2.0], target, gain, 0.01).unwrap();
+        sim.run(20_000).unwrap();
+        let overlap = R - sim.walls()[w].a[1];
+        assert!((overlap / (target / kn) - 1.0).abs() < 1e-6, "overlap {overlap} vs {}", target / kn);
+        assert!((sim.walls()[w].force[1] / target - 1.0).abs() < 1e-6);
+        let (mean, n, _) = sim.take_wall_servo_mean(w).unwrap();
+        assert_eq!(n, 20_000);
+        assert!(mean > 0.0 && mean.is_finite());
+    }
+    let mut copy = Simulation::from_state_bytes(&sim.to_state_bytes()).unwrap();
+    sim.set_wall_servo_target(w, 3.0e3).unwrap();
+    copy.set_wall_servo_target(w, 3.0e3).unwrap();
+    sim.run(500).unwrap();
+    copy.run(500).unwrap();
+    assert_eq!(sim.walls()[w].a, copy.walls()[w].a);
+    assert!(sim.set_wall_servo(w, [0.0, 0.0], 1.0, gain, 0.01).is_err());
+    assert!(sim.set_wall_servo(w, [0.0, 1.0], -1.0, gain, 0.01).is_err());
+    assert!(sim.set_wall_servo_target(w + 1, 1.0).is_err());
+    sim.clear_wall_servo(w);
+    assert!(sim.take_wall_servo_mean(w).is_err());
+}

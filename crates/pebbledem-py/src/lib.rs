@@ -205,6 +205,37 @@ impl Simulation {
         self.inner.set_wall_velocity(wall, [velocity.0, velocity.1]).map_err(to_py)
     }
 
+    /// Puts wall `wall` under a stress servo: every step its velocity is
+    /// `v·dir`, `v = gain·e + I`, `I += rate·gain·e`, `e = F·dir − target`
+    /// (F the disks' force on the wall, N; gain in m/s per N).
+    #[pyo3(signature = (wall, *, direction, target, gain, rate))]
+    fn set_wall_servo(
+        &mut self,
+        wall: usize,
+        direction: (f64, f64),
+        target: f64,
+        gain: f64,
+        rate: f64,
+    ) -> PyResult<()> {
+        self.inner.set_wall_servo(wall, [direction.0, direction.1], target, gain, rate).map_err(to_py)
+    }
+
+    /// Changes the target force (N) of wall `wall`'s servo.
+    fn set_wall_servo_target(&mut self, wall: usize, target: f64) -> PyResult<()> {
+        self.inner.set_wall_servo_target(wall, target).map_err(to_py)
+    }
+
+    /// Takes wall `wall` off its servo.
+    fn clear_wall_servo(&mut self, wall: usize) {
+        self.inner.clear_wall_servo(wall);
+    }
+
+    /// (mean force along the servo direction since the last call (N), steps
+    /// averaged, integral term (m/s)); resets the mean.
+    fn take_wall_servo_mean(&mut self, wall: usize) -> PyResult<(f64, u64, f64)> {
+        self.inner.take_wall_servo_mean(wall).map_err(to_py)
+    }
+
     /// Forces on the walls (W, 2), N.
     fn wall_forces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let f: Vec<[f64; 2]> = self.inner.walls().iter().map(|w| w.force).collect();

@@ -4,19 +4,23 @@ Four frictionless walls hold the sample: two platens (top, bottom) and two
 side walls. Each test runs in two stages:
 
 1. *consolidation*: all four walls are servo-controlled to the confining
-   stress σ3 until both the axial and the lateral stress are within
-   ``consolidation_tolerance`` of it for 20 updates in a row;
+   stress σ3 until both the axial and the lateral stress have stayed within
+   ``consolidation_tolerance`` of it for three elastic wave crossings of the
+   sample (3·max(W, H)/√(E*/ρ)) in a row;
 2. *loading*: the platens close at the loading speed (ramped like the UCS
    test) while the side walls stay servo-controlled at σ3.
 
-The servo (every ``servo_every`` steps) sets each controlled wall's normal
-speed from the stress error e = σ_measured − σ_target, proportional plus
-integral: v = G·e + I, I ← I + G·e/60, with G = g·R̄/(E*·n·Δt), g =
-``servo_gain``, R̄ the mean disk radius, E* the stiffest contact modulus and n
-= ``servo_every``: one update corrects the fraction g of the error the wall
+The servo (in the core, every step: :meth:`Simulation.set_wall_servo`) sets
+each controlled wall's normal speed from its stress error e = σ_measured −
+σ_target, proportional plus integral: v = G·e + I, I ← I + G·e/20, with G =
+g·R̄/(E*·Δt), g = ``servo_gain``, R̄ the mean disk radius and E* the stiffest
+contact modulus: one step corrects the fraction g of the error the wall
 contacts alone would see (their stiffness k_n = 2tE*, one contact per 2R̄ of
-wall), so the gain is conservative, and the integral term removes the lag a
-pure proportional servo keeps behind the lateral expansion of the loading.
+wall); the sample behind them is far softer, so g > 1 is stable, and the
+integral term removes the lag a proportional servo keeps behind the lateral
+expansion of the loading. The target forces follow the contact lengths
+(σ3·H·t) every record; the lateral stress recorded is the servo's mean over
+the record.
 
 Measured (Pa, compression positive): σ1 = (F_top − F_bottom)/2 / (W t), σ3
 the same on the side walls over the current height H; strains from the wall
@@ -50,10 +54,10 @@ from .config import CONFINEMENT_LIMIT_FACTOR, BiaxialConfig
 
 __all__ = ["run_biaxial", "run_biaxial_series", "mohr_coulomb", "confinement_limit"]
 
-#: Servo updates in a row within tolerance that end the consolidation.
-_SETTLED_UPDATES = 20
+#: Elastic wave crossings of the sample, in a row within tolerance, that end the consolidation.
+_SETTLED_CROSSINGS = 3.0
 #: Integral share of the servo: the integral term gathers G·e / this per update.
-_INTEGRAL_UPDATES = 60.0
+_INTEGRAL_UPDATES = 20.0
 
 
 def confinement_limit(material_name: str | None = None, sample: Sample | None = None) -> float:
@@ -82,9 +86,9 @@ def mohr_coulomb(sigma3, sigma1) -> dict:
 
 
 class _Walls:
-    """The four walls, their stresses and the servo."""
+    """The four walls, their stresses and their servos (run by the core every step)."""
 
-    def __init__(self, sim, sample_lo, sample_hi, gain_speed: float) -> None:
+    def __init__(self, sim, sample_lo, sample_hi, gain_per_pa: float) -> None:
         self.sim = sim
         (x0, y0), (x1, y1) = sample_lo, sample_hi
         ex, ey = (x1 - x0) / 2, (y1 - y0) / 4
@@ -92,31 +96,42 @@ class _Walls:
         self.top = sim.add_wall((x1 + ex, y1), (x0 - ex, y1))
         self.left = sim.add_wall((x0, y1 + ey), (x0, y0 - ey))
         self.right = sim.add_wall((x1, y0 - ey), (x1, y1 + ey))
-        self.g = gain_speed  # m/s per Pa of error
-        self.i_side = 0.0
-        self.i_axial = 0.0
+        self.dirs = {self.bottom: (0.0, -1.0), self.top: (0.0, 1.0), self.left: (-1.0, 0.0), self.right: (1.0, 0.0)}
+        self.g = gain_per_pa  # m/s per Pa of stress error
+
+    def gaps(self) -> tuple[float, float]:
+        """(W, H): the distances between the side walls and between the platens (m)."""
+        seg = self.sim.wall_segments()
+        return seg[self.right, 0] - seg[self.left, 0], seg[self.top, 1] - seg[self.bottom, 1]
 
     def measure(self) -> tuple[float, float, float, float]:
-        """(σ1, σ3, W, H): the axial and lateral stresses (Pa, compression +) and the wall gaps (m)."""
-        f, seg = self.sim.wall_forces(), self.sim.wall_segments()
-        h = seg[self.top, 1] - seg[self.bottom, 1]
-        w = seg[self.right, 0] - seg[self.left, 0]
+        """(σ1, σ3, W, H) now: the axial and lateral stresses (Pa, compression +) and the wall gaps (m)."""
+        f = self.sim.wall_forces()
+        w, h = self.gaps()
         t = self.sim.thickness
         return 0.5 * (f[self.top, 1] - f[self.bottom, 1]) / (w * t), 0.5 * (f[self.right, 0] - f[self.left, 0]) / (h * t), w, h
 
-    def servo_sides(self, s3: float, target: float) -> None:
-        e = s3 - target
-        self.i_side += self.g * e / _INTEGRAL_UPDATES
-        v = self.g * e + self.i_side
-        self.sim.set_wall_velocity(self.right, (v, 0.0))
-        self.sim.set_wall_velocity(self.left, (-v, 0.0))
+    def servo(self, walls, stress: float) -> None:
+        """Puts ``walls`` under servos holding ``stress`` (Pa) on their current contact length."""
+        w, h = self.gaps()
+        t = self.sim.thickness
+        for k in walls:
+            length = h if k in (self.left, self.right) else w
+            self.sim.set_wall_servo(k, direction=self.dirs[k], target=stress * length * t, gain=self.g / (length * t),
+                                    rate=1.0 / _INTEGRAL_UPDATES)
 
-    def servo_platens(self, s1: float, target: float) -> None:
-        e = s1 - target
-        self.i_axial += self.g * e / _INTEGRAL_UPDATES
-        v = self.g * e + self.i_axial
-        self.sim.set_wall_velocity(self.top, (0.0, v))
-        self.sim.set_wall_velocity(self.bottom, (0.0, -v))
+    def retarget(self, walls, stress: float) -> None:
+        """Updates the servos' target forces to ``stress`` on the current contact lengths."""
+        w, h = self.gaps()
+        t = self.sim.thickness
+        for k in walls:
+            self.sim.set_wall_servo_target(k, stress * (h if k in (self.left, self.right) else w) * t)
+
+    def mean_stress(self, walls) -> float:
+        """The stress the servos of ``walls`` held on average since the last call (Pa)."""
+        w, h = self.gaps()
+        t = self.sim.thickness
+        return float(np.mean([self.sim.take_wall_servo_mean(k)[0] / ((h if k in (self.left, self.right) else w) * t) for k in walls]))
 
     def drive_platens(self, v: float) -> None:
         self.sim.set_wall_velocity(self.bottom, (0.0, v))
@@ -138,28 +153,33 @@ def run_biaxial(cfg: BiaxialConfig, confinement: float, out: str | Path | None =
     sim = sample.to_simulation(local_damping=cfg.local_damping, threads=cfg.threads)
     pos, rad = sim.positions(), sim.radii()
     lo, hi = (pos - rad[:, None]).min(axis=0), (pos + rad[:, None]).max(axis=0)
-    n = cfg.servo_every
     emod = max(m.emod for m in sample.materials)
-    walls = _Walls(sim, lo, hi, cfg.servo_gain * float(rad.mean()) / (emod * n * sim.dt))
+    walls = _Walls(sim, lo, hi, cfg.servo_gain * float(rad.mean()) / (emod * sim.dt))
     label = f"biaxial {confinement / 1e6:g} MPa"
     loop = RunLoop("biaxial", cfg.to_dict() | {"confinement": confinement}, out=out)
     # Stage 1: isotropic consolidation to σ3.
+    m0 = sample.materials[0]
+    settle_steps = int(_SETTLED_CROSSINGS * max(hi - lo) / math.sqrt(m0.emod / m0.density) / sim.dt) + 1
+    sides, platens = (walls.left, walls.right), (walls.bottom, walls.top)
+    chunk = cfg.record_every
     settled, cons_steps, max_cons = 0, 0, 400_000
+    walls.servo(sides + platens, confinement)
     with loop:
-        while settled < _SETTLED_UPDATES:
-            s1, s3, _, _ = walls.measure()
-            walls.servo_sides(s3, confinement)
-            walls.servo_platens(s1, confinement)
-            sim.run(n)
-            cons_steps += n
+        while settled < settle_steps:
+            sim.run(chunk)
+            cons_steps += chunk
+            s1, s3 = walls.mean_stress(platens), walls.mean_stress(sides)
+            walls.retarget(sides + platens, confinement)
             ok = abs(s1 / confinement - 1) <= cfg.consolidation_tolerance and abs(s3 / confinement - 1) <= cfg.consolidation_tolerance
-            settled = settled + 1 if ok else 0
+            settled = settled + chunk if ok else 0
             if cons_steps >= max_cons:
                 raise InputError(f"biaxial consolidation to {confinement / 1e6:g} MPa did not settle within {max_cons} steps "
                                  f"(axial {s1 / 1e6:.3f} MPa, lateral {s3 / 1e6:.3f} MPa): lower `servo_gain`")
             loop.tick(cons_steps, sim, {}, series=dict, partial=lambda: {"stage": "consolidation"})
+        for k in platens:
+            sim.clear_wall_servo(k)
         walls.drive_platens(0.0)
-        s1, s3, w0, h0 = walls.measure()
+        s1, _, w0, h0 = walls.measure()  # s3: the servo's mean over the last chunk
         breaks_after_consolidation = int(sim.break_count())
         k = cfg.record_every
         max_steps = int(cfg.max_strain * h0 / (2 * cfg.loading_velocity) / sim.dt) + cfg.ramp_steps + k
@@ -176,17 +196,11 @@ def run_biaxial(cfg: BiaxialConfig, confinement: float, out: str | Path | None =
         # Stage 2: axial loading under the side servo.
         while done < max_steps:
             walls.drive_platens(ramp_speed(cfg, done, k))
-            s3_sum = 0.0
-            for _ in range(k // n):
-                s3_now = walls.measure()[1]
-                s3_sum += s3_now
-                walls.servo_sides(s3_now, confinement)
-                sim.run(n)
-            if k % n:
-                sim.run(k % n)
+            sim.run(k)
             done += k
             s1, _, w, h = walls.measure()
-            s3 = s3_sum / (k // n)  # the confining stress held over the record (the servo's samples)
+            s3 = walls.mean_stress(sides)  # the confining stress the servo held over the record
+            walls.retarget(sides, confinement)
             ea, el = (h0 - h) / h0, (w - w0) / w0
             for name, v in (("time", sim.time), ("axial_strain", ea), ("lateral_strain", el), ("area_strain", ea - el),
                             ("axial_stress", s1), ("lateral_stress", s3)):

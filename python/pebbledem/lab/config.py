@@ -115,10 +115,9 @@ class BiaxialConfig(LabConfig):
     #: axial strain run past the peak for the residual strength
     residual_strain: float = 0.005
     max_strain: float = 0.06  #: stop at this axial strain in any case
-    servo_every: int = 1  #: steps between servo updates of the side walls
-    #: fraction of the stress error one servo update corrects against the wall
+    #: fraction of the stress error one step of the servo corrects against the wall
     #: contacts' stiffness alone (the sample is softer: > 1 is stable)
-    servo_gain: float = 8.0
+    servo_gain: float = 12.0
     #: platen speed (m/s, each): twice the UCS default, the peak moves 1% (docs/ucs.md)
     loading_velocity: float = 0.05
     #: relative stress error within which the isotropic consolidation counts as done
@@ -147,8 +146,6 @@ class BiaxialConfig(LabConfig):
             raise InputError(f"invalid input `residual_strain` = {self.residual_strain}: a number in (0, 0.1)")
         if not (0 < self.max_strain < 0.3):
             raise InputError(f"invalid input `max_strain` = {self.max_strain}: a number in (0, 0.3)")
-        if not (1 <= self.servo_every <= self.record_every):
-            raise InputError(f"invalid input `servo_every` = {self.servo_every}: an integer in [1, record_every = {self.record_every}]")
         if not (0 < self.servo_gain <= 16):
             raise InputError(f"invalid input `servo_gain` = {self.servo_gain}: a number in (0, 16]")
         if not (0 < self.consolidation_tolerance < 0.1):

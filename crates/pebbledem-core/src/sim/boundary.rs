@@ -7,7 +7,7 @@ use crate::codec::{corrupt, R, W};
 use crate::contact::friction::Stribeck;
 use crate::drive::{Drive, DriveParams, Impact};
 use crate::error::{Error, Result};
-use crate::wall::{Wall, WallContact};
+use crate::wall::{Servo, Wall, WallContact};
 
 /// Walls, wall contacts and bodies.
 #[derive(Debug, Clone, Default)]
@@ -26,6 +26,8 @@ pub(crate) struct Boundary {
     /// `(w, 1)` for a plain wall, the whole polygon for a body's first wall,
     /// `(w, 0)` for a body's other walls (no contact of their own); derived.
     pub spans: Vec<(u32, u32)>,
+    /// Stress servos on plain walls, in the order they were set.
+    pub servos: Vec<Servo>,
 }
 
 impl Boundary {
@@ -121,6 +123,15 @@ impl Boundary {
                 None => w.u8(0),
             }
         }
+        w.len(self.servos.len());
+        for sv in &self.servos {
+            w.u64(sv.wall as u64);
+            w.v2(sv.dir);
+            for x in [sv.target, sv.gain, sv.rate, sv.integral, sv.sum] {
+                w.f64(x);
+            }
+            w.u64(sv.samples);
+        }
     }
 
     /// Reads what [`Boundary::encode`] wrote, for `n` particles.
@@ -197,6 +208,17 @@ impl Boundary {
                 return Err(corrupt("body walls not consecutive", r.at));
             }
             bd.bodies.push(Body { walls, mass, mass_v, vel, disp, contact_force, work, motion, impact, drive });
+        }
+        let ns = r.len("servos", 64)?;
+        for _ in 0..ns {
+            let wall = r.u64("servo")? as usize;
+            if wall >= nw {
+                return Err(corrupt(&format!("servo wall {wall} out of range"), r.at));
+            }
+            let dir = r.v2("servo")?;
+            let [target, gain, rate, integral, sum] = r.f64s::<5>("servo")?;
+            let samples = r.u64("servo")?;
+            bd.servos.push(Servo { wall, dir, target, gain, rate, integral, sum, samples });
         }
         bd.build_spans();
         Ok(bd)

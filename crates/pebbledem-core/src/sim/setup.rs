@@ -10,7 +10,7 @@ use crate::contact::{Pair, BOND_INTACT};
 use crate::drive::{Drive, DriveParams, Impact};
 use crate::error::{check_finite, check_non_negative, check_positive, check_range, Error, Result};
 use crate::material::MaterialTable;
-use crate::wall::{nearest_feature, Wall};
+use crate::wall::{nearest_feature, Servo, Wall};
 
 impl Simulation {
     // ------------------------------------------------------------------
@@ -159,7 +159,90 @@ impl Simulation {
         self.boundary.walls.clear();
         self.boundary.wall_ref.clear();
         self.boundary.wcs.clear();
+        self.boundary.servos.clear();
         self.clock.setup_changed();
+    }
+
+    /// Puts plain wall `w` under a stress servo (see [`Servo`]): every step
+    /// its velocity becomes `v·dir`, `v = gain·e + I`, `I ← I + rate·gain·e`,
+    /// `e = F·dir − target` with `F` the disks' force on the wall. `dir` is
+    /// normalised; `target` (N) ≥ 0, `gain` > 0 (m/s per N), `rate` in
+    /// [0, 1]. Replaces the wall's servo if it has one; the integral starts
+    /// from the wall's current speed along `dir`.
+    pub fn set_wall_servo(&mut self, w: usize, dir: [f64; 2], target: f64, gain: f64, rate: f64) -> Result<()> {
+        if w >= self.boundary.walls.len() {
+            return Err(Error::input("wall", w, format!("a wall index < {}", self.boundary.walls.len())));
+        }
+        if self.boundary.bodies.iter().any(|b| b.walls.contains(&w)) {
+            return Err(Error::input("wall", w, "a plain wall (this one is a face of a rigid body)"));
+        }
+        check_finite("dir[0]", dir[0])?;
+        check_finite("dir[1]", dir[1])?;
+        let len = dir[0].hypot(dir[1]);
+        if !(len > 0.0) {
+            return Err(Error::input("dir", format!("({}, {})", dir[0], dir[1]), "a non-zero direction"));
+        }
+        check_finite("target", target)?;
+        if target < 0.0 {
+            return Err(Error::input("target", target, "a force >= 0 (N)"));
+        }
+        check_positive("gain", gain)?;
+        if !(0.0..=1.0).contains(&rate) {
+            return Err(Error::input("rate", rate, "a number in [0, 1]"));
+        }
+        let dir = [dir[0] / len, dir[1] / len];
+        let vel = self.boundary.walls[w].vel;
+        let sv = Servo {
+            wall: w,
+            dir,
+            target,
+            gain,
+            rate,
+            integral: vel[0] * dir[0] + vel[1] * dir[1],
+            sum: 0.0,
+            samples: 0,
+        };
+        match self.boundary.servos.iter_mut().find(|s| s.wall == w) {
+            Some(old) => *old = Servo { integral: old.integral, ..sv },
+            None => self.boundary.servos.push(sv),
+        }
+        Ok(())
+    }
+
+    /// Changes the target force (N) of wall `w`'s servo, its state kept.
+    pub fn set_wall_servo_target(&mut self, w: usize, target: f64) -> Result<()> {
+        check_finite("target", target)?;
+        if target < 0.0 {
+            return Err(Error::input("target", target, "a force >= 0 (N)"));
+        }
+        let sv = self.boundary.servos.iter_mut().find(|s| s.wall == w);
+        match sv {
+            Some(sv) => {
+                sv.target = target;
+                Ok(())
+            }
+            None => Err(Error::input("wall", w, "a wall under a servo")),
+        }
+    }
+
+    /// Takes wall `w` off its servo (the wall keeps its last velocity).
+    pub fn clear_wall_servo(&mut self, w: usize) {
+        self.boundary.servos.retain(|s| s.wall != w);
+    }
+
+    /// Wall `w`'s servo: (mean of `F·dir` since the last call (N), steps
+    /// averaged, its integral term (m/s)); the mean is reset.
+    pub fn take_wall_servo_mean(&mut self, w: usize) -> Result<(f64, u64, f64)> {
+        match self.boundary.servos.iter_mut().find(|s| s.wall == w) {
+            Some(sv) => {
+                let n = sv.samples;
+                let mean = if n > 0 { sv.sum / n as f64 } else { f64::NAN };
+                sv.sum = 0.0;
+                sv.samples = 0;
+                Ok((mean, n, sv.integral))
+            }
+            None => Err(Error::input("wall", w, "a wall under a servo")),
+        }
     }
 
     /// Sets the velocity of wall `w` (m/s).

@@ -104,6 +104,7 @@ impl Simulation {
         let outs = Shared::new(&mut cs.out);
         let wcs = Shared::new(&mut bd.wcs);
         let walls = &mut bd.walls;
+        let servos = &mut bd.servos;
         let breaks_log = &mut cs.breaks;
         let step_ctr = &mut clock.step;
         let time_ctr = &mut clock.time;
@@ -309,6 +310,10 @@ impl Simulation {
                     let wl = &mut walls[c.w as usize];
                     wl.force[0] -= c.f[0];
                     wl.force[1] -= c.f[1];
+                }
+                for sv in servos.iter_mut() {
+                    let wl = &mut walls[sv.wall];
+                    wl.vel = sv.update(wl.force);
                 }
                 for b in bodies.iter_mut() {
                     b.step(walls, *time_ctr, dt, kick(done));
