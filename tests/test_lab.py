@@ -49,6 +49,7 @@ def test_disc_solution_is_the_closed_form():
     assert fx == pytest.approx(hondros, rel=2e-3)
 
 
+@pytest.mark.slow
 def test_brazilian_centre_stress_matches_the_elastic_disc():
     """The DEM disc's average stress over the central circle (radius D/6),
     loaded to 25–50% of its peak, against the elastic disc's over the same
@@ -63,6 +64,7 @@ def test_brazilian_centre_stress_matches_the_elastic_disc():
     assert s["pattern"] in ("central splitting", "platen crushing", "mixed")
 
 
+@pytest.mark.slow
 def test_servo_holds_its_confinement(small):
     cfg = BiaxialConfig(width=W, height=2 * W, residual_strain=0.002)
     s = run_biaxial(cfg, 2e6, sample=small, progress=False).summary
@@ -70,6 +72,7 @@ def test_servo_holds_its_confinement(small):
     assert s["peak_strength_pa"] > 2e6 and s["reached_residual"]
 
 
+@pytest.mark.slow
 def test_strengths_fall_in_order(small):
     """BTS < UCS < biaxial peaks rising with σ3, and σ_t < UCS, on one sample.
     (Direct tension against the Brazilian value: the model gives σ_t > BTS,
@@ -119,6 +122,7 @@ def test_bad_input_is_refused_before_work(small, tmp_path):
     assert not (tmp_path / "b").exists()
 
 
+@pytest.mark.slow
 def test_brazilian_command_writes_self_describing_files(tmp_path, capsys):
     out = tmp_path / "bz"
     assert main(["brazilian", "--diameter", "0.02", "--out", str(out), "--quiet"]) == 0
@@ -132,6 +136,7 @@ def test_brazilian_command_writes_self_describing_files(tmp_path, capsys):
     assert s["bts_pa"] > 0 and (out / "vtk").is_dir()
 
 
+@pytest.mark.slow
 def test_calibration_reports_an_unreachable_tensile_ratio(tmp_path):
     """UCS/BTS = 40 is far beyond a 2D parallel-bonded disk packing: the
     stage tries ρ = c̄/σ̄_c at its bounds and says so, with the closest."""
@@ -157,3 +162,20 @@ def test_calibration_reports_an_unreachable_tensile_ratio(tmp_path):
     f.write_text("[target]\nucs_mpa = 30\nyoungs_modulus_gpa = 7\npoisson_ratio = 0.2\nbts_mpa = 40\n")
     with pytest.raises(InputError, match="bts_pa"):
         load_targets(str(f))
+
+
+def test_a_larger_sample_is_cut_to_the_specimen(small):
+    from pebbledem.lab.common import specimen
+
+    cut = specimen(TensionConfig(), small, 0.02, 0.04, "the tension sample")
+    p, r = cut.positions, cut.radii
+    assert 0 < len(r) < len(small.radii)
+    assert np.all(np.abs(p[:, 0] - W / 2) + r <= 0.01 + 1e-12) and np.all(np.abs(p[:, 1] - W) + r <= 0.02 + 1e-12)
+    assert len(cut.bonds) and cut.bonds.max() < len(r)
+    # every bond kept joins the same two disks as in the sample
+    keep = np.flatnonzero((np.abs(small.positions[:, 0] - W / 2) + small.radii <= 0.01) & (np.abs(small.positions[:, 1] - W) + small.radii <= 0.02))
+    old = {tuple(b) for b in small.bonds.tolist()}
+    assert all((keep[i], keep[j]) in old for i, j in cut.bonds.tolist())
+    assert specimen(TensionConfig(), small, W, 2 * W, "the tension sample") is small
+    with pytest.raises(InputError, match="larger than the sample"):
+        specimen(TensionConfig(), small, 0.03, 0.04, "the tension sample")

@@ -83,7 +83,7 @@ def _lab_fields(a: argparse.Namespace) -> dict:
 def _cmd_brazilian(a: argparse.Namespace) -> dict:
     from .lab.brazilian import run_brazilian
 
-    cfg = BrazilianConfig(**_lab_fields(a), diameter=a.diameter, thickness=a.thickness, flat_angle_deg=a.flat_angle)
+    cfg = BrazilianConfig(**_lab_fields(a), diameter=a.diameter, thickness=a.thickness, flat_angle_deg=a.flat_angle_deg)
     return run_brazilian(cfg, out=a.out, progress=not a.quiet).summary | {"out": a.out}
 
 
@@ -382,7 +382,7 @@ def _parser() -> argparse.ArgumentParser:
     lab_options(bz, BrazilianConfig)
     bz.add_argument("--diameter", type=float, default=BrazilianConfig.default("diameter"), help=_h(BrazilianConfig, "diameter", "m", "disc diameter D"))
     bz.add_argument("--thickness", type=float, default=BrazilianConfig.default("thickness"), help=_h(BrazilianConfig, "thickness", "m", "out-of-plane thickness t"))
-    bz.add_argument("--flat-angle", type=float, default=BrazilianConfig.default("flat_angle_deg"),
+    bz.add_argument("--flat-angle-deg", type=float, default=BrazilianConfig.default("flat_angle_deg"),
                     help=_h(BrazilianConfig, "flat_angle_deg", "degrees", "half-angle of the two loading flats (0: plain disc)"))
     bz.set_defaults(func=_cmd_brazilian)
 

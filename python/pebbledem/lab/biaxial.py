@@ -49,7 +49,7 @@ from ..io import write_json
 from ..materials import resolve
 from ..progress import Progress
 from ..sample import Sample
-from .common import LabResult, check_sample_size, end_summary, lab_sample, ramp_speed, secant_modulus, write_lab
+from .common import LabResult, end_summary, ramp_speed, secant_modulus, specimen, write_lab
 from .config import CONFINEMENT_LIMIT_FACTOR, BiaxialConfig
 
 __all__ = ["run_biaxial", "run_biaxial_series", "mohr_coulomb", "confinement_limit"]
@@ -142,10 +142,7 @@ def run_biaxial(cfg: BiaxialConfig, confinement: float, out: str | Path | None =
                 sample: Sample | None = None) -> LabResult:
     """One biaxial test at ``confinement`` σ3 (Pa); writes its files into
     ``out`` when given."""
-    if sample is None:
-        sample = lab_sample(cfg, cfg.width, cfg.height)
-    else:
-        check_sample_size(sample, "the biaxial sample", cfg.width, cfg.height)
+    sample = specimen(cfg, sample, cfg.width, cfg.height, "the biaxial sample")
     cfg.validate(confinement_limit(sample=sample))
     if not (math.isfinite(confinement) and 0 < confinement <= confinement_limit(sample=sample)):
         raise InputError(f"invalid input `confinement` = {confinement}: a number in (0, {confinement_limit(sample=sample)}] Pa")
@@ -216,7 +213,7 @@ def run_biaxial(cfg: BiaxialConfig, confinement: float, out: str | Path | None =
                       partial=lambda: {"stage": "loading", "peak_so_far_pa": peak, "confinement_pa": confinement})
     bar.close()
     curve = {kk: np.array(vv) for kk, vv in cols.items()}
-    common, brk, frag = end_summary(sim, sample, cfg, t_start, loop)
+    common, brk, frag = end_summary(sim, sample, cfg, t_start)
     err = np.abs(curve["lateral_stress"] / confinement - 1)
     ea = curve["axial_strain"]
     tail = ea >= ea[-1] - cfg.residual_strain / 4
@@ -259,8 +256,7 @@ def run_biaxial_series(cfg: BiaxialConfig | None = None, out: str | Path | None 
     limit = confinement_limit(cfg.material) if sample is None and not cfg.sample else None
     cfg.validate(limit)  # before the sample is made
     t0 = time.perf_counter()
-    if sample is None:
-        sample = lab_sample(cfg, cfg.width, cfg.height)
+    sample = specimen(cfg, sample, cfg.width, cfg.height, "the biaxial sample")
     cfg.validate(confinement_limit(sample=sample))
     rows, results = [], []
     for s3 in sorted(cfg.confinements):

@@ -196,7 +196,7 @@ def run_brazilian(cfg: BrazilianConfig | None = None, out: str | Path | None = N
                       partial=lambda: {"bts_so_far_pa": 2 * peak / (np.pi * d * t), "cracks_so_far": int(sim.break_count())})
     bar.close()
     curve = {kk: np.array(vv) for kk, vv in cols.items()}
-    common, brk, frag = end_summary(sim, disc, cfg, t_start, loop)
+    common, brk, frag = end_summary(sim, disc, cfg, t_start)
     # The elastic check: records loaded to 25-50% of the peak, before the peak.
     el = (curve["load"] >= 0.25 * peak) & (curve["load"] <= 0.5 * peak) & (np.arange(len(curve["load"])) < peak_k)
     unit = 2 * curve["load"][el] / (np.pi * d * t)  # the elastic centre σ_x of the load

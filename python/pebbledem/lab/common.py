@@ -20,7 +20,7 @@ from ..sample import Sample, SampleConfig, load_sample, make_sample
 from ..ucs.metrics import crack_counts, fragment_stats
 from .config import LabConfig
 
-__all__ = ["LabResult", "lab_sample", "subset", "ramp_speed", "end_summary", "write_lab", "region_stress", "secant_modulus"]
+__all__ = ["LabResult", "lab_sample", "subset", "specimen", "ramp_speed", "end_summary", "write_lab", "region_stress", "secant_modulus"]
 
 
 @dataclass
@@ -103,7 +103,7 @@ def region_stress(sim, centre, radius: float) -> np.ndarray:
     return np.array([s[0, 0], 0.5 * (s[0, 1] + s[1, 0]), s[1, 1]])
 
 
-def end_summary(sim, sample: Sample, cfg: LabConfig, t_start: float, loop) -> tuple[dict, dict, np.ndarray]:
+def end_summary(sim, sample: Sample, cfg: LabConfig, t_start: float) -> tuple[dict, dict, np.ndarray]:
     """(summary keys every test reports, break log, fragment ids) at the end of a run."""
     brk = sim.breaks()
     frag, sizes = fragment_stats(sim)
@@ -163,6 +163,21 @@ def write_lab(res: LabResult, cfg: LabConfig, out: Path, plot_curve, extra_group
     plot_fragments(out / "failure.png", res.final, res.fragment_ids, res.breaks,
                    f"{res.kind}: {res.summary['fragments']} fragments (≥ 10 disks)")
     write_json(out / "summary.json", res.summary)
+
+
+def specimen(cfg: LabConfig, sample: Sample | None, width: float, height: float, what: str) -> Sample:
+    """The ``width × height`` specimen of a test: ``sample`` (or
+    ``cfg.sample``, or a generated one); a larger one is cut to the centred
+    rectangle (the disks wholly inside, their bonds), a smaller one refused."""
+    if sample is None:
+        sample = lab_sample(cfg, width, height)
+    check_sample_size(sample, what, width, height)
+    w, h = sample.config.width, sample.config.height
+    if width < w * (1 - 1e-9) or height < h * (1 - 1e-9):
+        p, r = sample.positions, sample.radii
+        keep = (np.abs(p[:, 0] - w / 2) + r <= width / 2) & (np.abs(p[:, 1] - h / 2) + r <= height / 2)
+        sample = subset(sample, keep)
+    return sample
 
 
 def check_sample_size(sample: Sample, what: str, need_w: float, need_h: float) -> None:

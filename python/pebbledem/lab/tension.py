@@ -23,7 +23,7 @@ from .._core import InputError
 from ..checkpoint import RunLoop
 from ..progress import Progress
 from ..sample import Sample
-from .common import LabResult, check_sample_size, end_summary, lab_sample, ramp_speed, secant_modulus, write_lab
+from .common import LabResult, end_summary, ramp_speed, secant_modulus, specimen, write_lab
 from .config import TensionConfig
 
 __all__ = ["run_tension"]
@@ -35,10 +35,7 @@ def run_tension(cfg: TensionConfig | None = None, out: str | Path | None = None,
     cfg = cfg or TensionConfig()
     cfg.validate()
     t_start = time.perf_counter()
-    if sample is None:
-        sample = lab_sample(cfg, cfg.width, cfg.height)
-    else:
-        check_sample_size(sample, "the tension sample", cfg.width, cfg.height)
+    sample = specimen(cfg, sample, cfg.width, cfg.height, "the tension sample")
     sim = sample.to_simulation(local_damping=cfg.local_damping, threads=cfg.threads)
     pos, rad = sim.positions(), sim.radii()
     lo, hi = (pos - rad[:, None]).min(axis=0), (pos + rad[:, None]).max(axis=0)
@@ -97,7 +94,7 @@ def run_tension(cfg: TensionConfig | None = None, out: str | Path | None = None,
                       partial=lambda: {"tensile_strength_so_far_pa": peak / (w0 * t), "cracks_so_far": int(sim.break_count())})
     bar.close()
     curve = {kk: np.array(vv) for kk, vv in cols.items()}
-    common, brk, frag = end_summary(sim, sample, cfg, t_start, loop)
+    common, brk, frag = end_summary(sim, sample, cfg, t_start)
     sigma_t = peak / (w0 * t)
     modulus, e_half = secant_modulus(curve["gauge_strain"], curve["tensile_stress"], sigma_t)
     free_lo, free_hi = lo[1] + depth, hi[1] - depth
