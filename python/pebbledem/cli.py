@@ -41,7 +41,8 @@ def _cmd_sample(a: argparse.Namespace) -> dict:
     cfg = SampleConfig(
         width=a.width, height=a.height, rmin=a.rmin, rmax=a.rmax, porosity=a.porosity, gravel=a.gravel,
         gravel_rmin=a.gravel_rmin, gravel_rmax=a.gravel_rmax, sides_min=a.sides[0], sides_max=a.sides[1],
-        matrix=a.matrix, gravel_material=a.gravel_material, interface=a.interface, thickness=a.thickness,
+        matrix=a.matrix, gravel_material=a.gravel_material, interface=a.interface,
+        allow_strong_interface=a.allow_strong_interface, thickness=a.thickness,
         seed=a.seed, threads=a.threads,
     )
     s = make_sample(cfg, progress=not a.quiet)
@@ -65,7 +66,8 @@ def _cmd_ucs(a: argparse.Namespace) -> dict:
     cfg = UcsConfig(
         material=a.material, gravel=a.gravel, sample=a.sample, width=a.width, height=a.height, seed=a.seed,
         threads=a.threads, platen_velocity=a.platen_velocity, stop_fraction=a.stop_fraction, vtk_every=a.vtk_every,
-        gravel_density_scale=a.gravel_density_scale,
+        gravel_density_scale=a.gravel_density_scale, gravel_material=a.gravel_material, interface=a.interface,
+        allow_strong_interface=a.allow_strong_interface,
     )
     ck = a.checkpoint or (str(Path(a.out) / "checkpoint.h5") if (a.resume or a.checkpoint_every_s or a.checkpoint_every_steps) else None)
     res = run_ucs(cfg, out=a.out, progress=not a.quiet, checkpoint=ck, checkpoint_every_steps=a.checkpoint_every_steps,
@@ -77,7 +79,8 @@ def _cmd_ucs(a: argparse.Namespace) -> dict:
 
 def _lab_fields(a: argparse.Namespace) -> dict:
     """The shared lab-test options of the command line as config keys."""
-    return {k: getattr(a, k) for k in ("material", "gravel", "sample", "seed", "threads", "loading_velocity", "stop_fraction", "vtk_every")}
+    return {k: getattr(a, k) for k in ("material", "gravel", "sample", "seed", "threads", "loading_velocity", "stop_fraction", "vtk_every",
+                                       "gravel_material", "interface", "allow_strong_interface")}
 
 
 def _cmd_brazilian(a: argparse.Namespace) -> dict:
@@ -105,7 +108,12 @@ def _cmd_biaxial(a: argparse.Namespace) -> dict:
 
 def _cmd_calibrate(a: argparse.Namespace) -> dict:
     from .calibrate import load_targets
+    from .config import read_toml
 
+    if a.target == "interface" or (a.target.endswith(".toml") and "interface_target" in read_toml(a.target, "target file")):
+        from .interface import calibrate_interface, load_interface_targets
+
+        return calibrate_interface(load_interface_targets(a.target), a.out, max_iterations=a.max_trials, progress=not a.quiet)
     t = load_targets(a.target)
     return calibrate(
         t, a.out, trial_width=a.trial_width, full_width=a.full_width, max_trials=a.max_trials, seed=a.seed,
@@ -174,6 +182,7 @@ def _cmd_study(a: argparse.Namespace) -> dict:
     cfg = StudyConfig(
         contents=[c / 100 for c in a.contents], seeds=a.seeds, width=a.width, height=a.height,
         platen_velocity=a.platen_velocity, workers=a.workers, match_gravel_dt=not a.no_gravel_dt_match,
+        material=a.material, gravel_material=a.gravel_material, interface=a.interface, allow_strong_interface=a.allow_strong_interface,
     )
     s = run_study(cfg, a.out, progress=not a.quiet)
     return {"out": a.out, "table": s["table"], "trends": s["trends"], "failed": s["failed"], "wall_seconds": s["wall_seconds"]}
@@ -190,7 +199,8 @@ def _cmd_cut(a: argparse.Namespace) -> dict:
     for flag, key in (("q_h", "q_h"), ("q_v", "q_v"), ("freq", "freq"), ("wob", "f_wob"), ("cut_length", "cut_length"),
                       ("thickness", "thickness"), ("mass_scaling", "mass_scaling"), ("gravel", "gravel"), ("seed", "seed"),
                       ("threads", "threads"), ("depth_of_cut", "depth_of_cut"), ("vertical_mass", "vertical_mass"),
-                      ("contact_damping", "contact_damping"), ("drive", "drive"), ("critical_step", "critical_step")):
+                      ("contact_damping", "contact_damping"), ("drive", "drive"), ("critical_step", "critical_step"),
+                      ("interface", "interface")):
         v = getattr(a, flag)
         if v is not None:
             fields[key] = v
@@ -335,6 +345,7 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--matrix", default=SampleConfig.default("matrix"), help=_h(SampleConfig, "matrix", "", "preset or FILE.toml[:NAME]"))
     s.add_argument("--gravel-material", default=SampleConfig.default("gravel_material"), help=_h(SampleConfig, "gravel_material", "", "preset or FILE.toml[:NAME]"))
     s.add_argument("--interface", default=SampleConfig.default("interface"), help=_h(SampleConfig, "interface", "", "preset or FILE.toml[:NAME]"))
+    s.add_argument("--allow-strong-interface", action="store_true", help="allow an interface stiffer or stronger than both matrix and gravel")
     s.add_argument("--thickness", type=float, default=SampleConfig.default("thickness"), help=_h(SampleConfig, "thickness", "m", "out-of-plane thickness t"))
     s.add_argument("--seed", type=int, default=SampleConfig.default("seed"))
     s.add_argument("--threads", type=int, default=SampleConfig.default("threads"))
@@ -347,6 +358,9 @@ def _parser() -> argparse.ArgumentParser:
     u.add_argument("--material", default=UcsConfig.default("material"), help=_h(UcsConfig, "material", "", "matrix material: sandstone|gravel|FILE.toml[:NAME]"))
     u.add_argument("--gravel", type=float, default=UcsConfig.default("gravel"), help=_h(UcsConfig, "gravel", "", "gravel content of the generated sample (fraction)"))
     u.add_argument("--sample", default=None, help="a saved sample (HDF5) instead of a generated one")
+    u.add_argument("--gravel-material", default=UcsConfig.default("gravel_material"), help=_h(UcsConfig, "gravel_material", "", "preset or FILE.toml[:NAME]"))
+    u.add_argument("--interface", default=UcsConfig.default("interface"), help=_h(UcsConfig, "interface", "", "matrix-gravel contacts: preset or FILE.toml[:NAME]"))
+    u.add_argument("--allow-strong-interface", action="store_true", help="allow an interface stiffer or stronger than both matrix and gravel")
     u.add_argument("--width", type=float, default=UcsConfig.default("width"), help=_h(UcsConfig, "width", "m"))
     u.add_argument("--height", type=float, default=UcsConfig.default("height"), help=_h(UcsConfig, "height", "m"))
     u.add_argument("--seed", type=int, default=UcsConfig.default("seed"))
@@ -368,6 +382,9 @@ def _parser() -> argparse.ArgumentParser:
         q.add_argument("--material", default=cfg.default("material"), help=_h(cfg, "material", "", "matrix material: preset or FILE.toml[:NAME]"))
         q.add_argument("--gravel", type=float, default=cfg.default("gravel"), help=_h(cfg, "gravel", "", "gravel content of the generated sample (fraction)"))
         q.add_argument("--sample", default=None, help="a saved sample (HDF5) to cut the specimen from")
+        q.add_argument("--gravel-material", default=cfg.default("gravel_material"), help=_h(cfg, "gravel_material", "", "preset or FILE.toml[:NAME]"))
+        q.add_argument("--interface", default=cfg.default("interface"), help=_h(cfg, "interface", "", "matrix-gravel contacts: preset or FILE.toml[:NAME]"))
+        q.add_argument("--allow-strong-interface", action="store_true", help="allow an interface stiffer or stronger than both matrix and gravel")
         q.add_argument("--seed", type=int, default=cfg.default("seed"))
         q.add_argument("--threads", type=int, default=cfg.default("threads"))
         q.add_argument("--loading-velocity", type=float, default=cfg.default("loading_velocity"),
@@ -405,7 +422,8 @@ def _parser() -> argparse.ArgumentParser:
     bx.set_defaults(func=_cmd_biaxial)
 
     c = sub.add_parser("calibrate", help="calibrate micro-parameters to lab UCS targets (writes a material TOML)")
-    c.add_argument("--target", required=True, help="sandstone|gravel (paper Table 1) or FILE.toml with a [target] table")
+    c.add_argument("--target", required=True, help="sandstone|gravel (paper Table 1), interface (paper Fig. 8 at 40%% gravel), "
+                   "or FILE.toml with a [target] (material) or [interface_target] table")
     c.add_argument("--out", required=True)
     c.add_argument("--trial-width", type=float, default=_arg_default(calibrate, "trial_width"),
                    help="width of the trial samples, m (height 2x; default %(default)s)")
@@ -452,6 +470,10 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument("--height", type=float, default=StudyConfig.default("height"), help=_h(StudyConfig, "height", "m"))
     st.add_argument("--platen-velocity", type=float, default=StudyConfig.default("platen_velocity"), help=_h(StudyConfig, "platen_velocity", "m/s", "each platen"))
     st.add_argument("--workers", type=int, default=StudyConfig.default("workers"), help=_h(StudyConfig, "workers", "", "parallel processes (1 thread each)"))
+    st.add_argument("--material", default=StudyConfig.default("material"), help=_h(StudyConfig, "material", "", "matrix: preset or FILE.toml[:NAME]"))
+    st.add_argument("--gravel-material", default=StudyConfig.default("gravel_material"), help=_h(StudyConfig, "gravel_material", "", "preset or FILE.toml[:NAME]"))
+    st.add_argument("--interface", default=StudyConfig.default("interface"), help=_h(StudyConfig, "interface", "", "matrix-gravel contacts: preset or FILE.toml[:NAME]"))
+    st.add_argument("--allow-strong-interface", action="store_true", help="allow an interface stiffer or stronger than both matrix and gravel")
     st.add_argument("--no-gravel-dt-match", action="store_true",
                     help="keep the gravel's density (default: raise it so gravel disks have the matrix's time step)")
     st.add_argument("--out", required=True)
@@ -470,6 +492,7 @@ def _parser() -> argparse.ArgumentParser:
     ct.add_argument("--thickness", type=float, default=None, help=_h(CutConfig, "thickness", "m", "out-of-plane thickness t"))
     ct.add_argument("--mass-scaling", type=float, default=None, help=_h(CutConfig, "mass_scaling", "", "rock density factor (1: none)"))
     ct.add_argument("--gravel", type=float, default=None, help=_h(CutConfig, "gravel", "", "gravel content of the rock"))
+    ct.add_argument("--interface", default=None, help=_h(CutConfig, "interface", "", "matrix-gravel contacts: preset or FILE.toml[:NAME]"))
     ct.add_argument("--kinematic", action="store_true", help="scratch test: constant speed v_t and depth")
     ct.add_argument("--vertical-mass", type=float, default=None, help="the cutter's vertical inertia on the slice, kg (default: m_pdc + M_eq, it moves vertically with the drive's mass unit)")
     ct.add_argument("--contact-damping", type=float, default=None,

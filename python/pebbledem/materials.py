@@ -31,7 +31,7 @@ from pathlib import Path
 from ._core import InputError
 from .config import read_toml
 
-__all__ = ["Material", "PRESETS", "preset", "preferred", "load_toml", "dump_toml", "resolve"]
+__all__ = ["Material", "PRESETS", "preset", "preferred", "load_toml", "dump_toml", "resolve", "check_interface", "describe"]
 
 
 @dataclass(frozen=True)
@@ -84,7 +84,7 @@ DATA = Path(__file__).parent / "data"
 
 
 def _load_shipped() -> None:
-    for name in ("sandstone-calibrated", "gravel-calibrated"):
+    for name in ("sandstone-calibrated", "gravel-calibrated", "interface-calibrated"):
         f = DATA / f"{name}.toml"
         if f.exists():
             PRESETS[name] = load_toml(f)[name]
@@ -116,6 +116,32 @@ def preferred(name: str) -> str:
     """``NAME-calibrated`` when that preset ships with the package, else
     ``NAME``: the default material of the cutting and gravel studies."""
     return f"{name}-calibrated" if f"{name}-calibrated" in PRESETS else name
+
+
+#: The interface's fields checked against its two neighbours.
+INTERFACE_CHECKED = ("emod", "pb_emod", "pb_ten", "pb_coh")
+
+
+def check_interface(interface: Material, matrix: Material, gravel: Material, allow: bool = False) -> None:
+    """An interface stiffer or stronger than both the matrix and the gravel
+    (E*, Ē*, σ̄_c or c̄ above both) is an InputError unless ``allow``: a
+    cemented contact between two rocks that is tougher than either is not a
+    material a calibration should silently land on."""
+    if allow:
+        return
+    for k in INTERFACE_CHECKED:
+        v, a, b = getattr(interface, k), getattr(matrix, k), getattr(gravel, k)
+        if v > max(a, b) * (1 + 1e-12):
+            raise InputError(
+                f"interface `{interface.name}`: {k} = {v:.4g} is above both the matrix ({a:.4g}) and the gravel ({b:.4g}); "
+                "pass allow_strong_interface (--allow-strong-interface) to use it"
+            )
+
+
+def describe(m: Material) -> dict:
+    """A material as summaries record it: its name, source and every
+    micro-parameter (SI)."""
+    return m.to_core() | {"source": m.source}
 
 
 def preset(name: str) -> Material:

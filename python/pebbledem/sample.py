@@ -33,7 +33,7 @@ from ._core import InputError
 from .engine import Simulation
 from .io import SEAL_SIZE, atomic_path, open_sealed, seal
 from .config import Config
-from .materials import Material, resolve
+from .materials import Material, check_interface, resolve
 
 __all__ = ["SampleConfig", "Sample", "make_sample", "load_sample", "plot_sample", "plot_panel"]
 
@@ -60,7 +60,9 @@ class SampleConfig(Config):
     max_rejections: int = 200_000
     matrix: str = "sandstone"  #: preset name or FILE.toml[:NAME]
     gravel_material: str = "gravel"
-    interface: str = "interface"  #: matrix values by default (SPEC 5)
+    interface: str = "interface"  #: Table 2's matrix values by default (SPEC 5); preset or FILE.toml[:NAME]
+    #: allow an interface stiffer or stronger than both matrix and gravel
+    allow_strong_interface: bool = False
     bond_gap_factor: float = float(_core.BOND_GAP_FACTOR)  #: bond installation gap / R_min
     thickness: float = 1.0  #: out-of-plane thickness t (m)
     seed: int = 1
@@ -197,6 +199,7 @@ def make_sample(cfg: SampleConfig | None = None, progress: bool = False) -> Samp
     matrix = resolve(cfg.matrix)
     gravel = resolve(cfg.gravel_material)
     interface = resolve(cfg.interface)
+    check_interface(interface, matrix, gravel, cfg.allow_strong_interface)
     t0 = time.perf_counter()
     # Gravel first: it is cheap and refuses impossible targets before the packing runs.
     if cfg.gravel > 0:
@@ -238,6 +241,7 @@ def make_sample(cfg: SampleConfig | None = None, progress: bool = False) -> Samp
         "height_m": cfg.height,
         "thickness_m": cfg.thickness,
         "seed": cfg.seed,
+        "interface": interface.name,
         "wall_seconds": time.perf_counter() - t0,
         "pebbledem_version": _core.__version__,
     }

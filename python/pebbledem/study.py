@@ -43,6 +43,12 @@ class StudyConfig(Config):
     height: float = 0.10
     material: str = field(default_factory=lambda: preferred("sandstone"))  #: calibrated preset when shipped
     gravel_material: str = field(default_factory=lambda: preferred("gravel"))
+    #: matrix–gravel contacts: the calibrated interface when shipped (docs/ucs.md)
+    interface: str = field(default_factory=lambda: preferred("interface"))
+    allow_strong_interface: bool = False  #: allow an interface stiffer or stronger than both neighbours
+    #: Young's modulus of the gravel material (Pa) for the Voigt and Reuss
+    #: bounds; None: the shipped preset's calibrated value, else no bounds
+    gravel_modulus: float | None = None
     platen_velocity: float = DEFAULT_PLATEN_VELOCITY
     #: Raise the gravel's density so its disks have the matrix's stable time
     #: step (explicit mass scaling of the stiff inclusions; see
@@ -70,7 +76,8 @@ def _case(args: tuple) -> dict:
     cfg_d, content, seed, out = args
     cfg = StudyConfig(**cfg_d)
     sample = make_sample(
-        SampleConfig(width=cfg.width, height=cfg.height, gravel=content, matrix=cfg.material, gravel_material=cfg.gravel_material, seed=seed, threads=1)
+        SampleConfig(width=cfg.width, height=cfg.height, gravel=content, matrix=cfg.material, gravel_material=cfg.gravel_material,
+                     interface=cfg.interface, allow_strong_interface=cfg.allow_strong_interface, seed=seed, threads=1)
     )
     scale = dt_matching_density_scale(sample.materials[MATRIX], sample.materials[GRAVEL]) if cfg.match_gravel_dt and content > 0 else 1.0
     ucfg = UcsConfig(width=cfg.width, height=cfg.height, seed=seed, threads=1, platen_velocity=cfg.platen_velocity,
@@ -96,6 +103,18 @@ def run_study(cfg: StudyConfig, out: str | Path, executor: Executor | None = Non
     cfg.validate()
     out = Path(out)
     (out / "cases").mkdir(parents=True, exist_ok=True)
+    # Finished cases are reused only by a study of the same inputs (contents
+    # and seeds may grow; how many processes run them does not matter).
+    inputs = {k: v for k, v in dataclasses.asdict(cfg).items() if k not in ("contents", "seeds", "workers", "retries")}
+    kept = out / "inputs.json"
+    if kept.exists():
+        old = json.loads(kept.read_text())
+        diff = sorted(k for k in set(old) | set(inputs) if old.get(k) != inputs.get(k))
+        if diff:
+            raise InputError(f"{out} holds a study with other inputs ({', '.join(f'{k}: {old.get(k)!r} there, {inputs.get(k)!r} here' for k in diff)}); "
+                             "use another --out or remove it")
+    else:
+        write_json(kept, inputs)
     t0 = time.perf_counter()
     todo, rows = [], []
     for c in cfg.contents:
@@ -154,6 +173,8 @@ def _summarise(rows: list[dict], cfg: StudyConfig) -> dict:
             "E_mean_pa": float(e.mean()), "E_std_pa": float(e.std(ddof=1)) if len(e) > 1 else 0.0,
             "ucs_mean_pa": float(u.mean()), "ucs_std_pa": float(u.std(ddof=1)) if len(u) > 1 else 0.0,
             "cracks_mean": float(np.mean([r["cracks_tensile"] + r["cracks_shear"] for r in rs])),
+            # Break modes by material pair (Fig. 9's discussion): the mean count of each.
+            "cracks_by_material_mean": {k: float(np.mean([r["cracks_by_material"][k] for r in rs])) for k in rs[0]["cracks_by_material"]},
         })
     by = {round(t["gravel"], 2): t for t in table}
     trends: dict = {"paper": PAPER_TRENDS}
@@ -174,7 +195,42 @@ def _summarise(rows: list[dict], cfg: StudyConfig) -> dict:
             "reproduced" if trends["peak_dips_before_rising"] and trends["peak_change_pct_at_40"] > 0
             else "partly" if trends["peak_change_pct_at_40"] > 0 or trends["peak_dips_before_rising"] else "not reproduced"
         )
-    return {"config": dataclasses.asdict(cfg), "table": table, "trends": trends, "cases": len(rows)}
+    bounds = None
+    eg = gravel_modulus(cfg)
+    if 0.0 in by and eg is not None:
+        em = by[0.0]["E_mean_pa"]
+        bounds = {"matrix_modulus_pa": em, "gravel_modulus_pa": eg, "rows": [
+            {"gravel": t["gravel"], "voigt_pa": voigt(em, eg, t["gravel_fraction_polygons_mean"]),
+             "reuss_pa": reuss(em, eg, t["gravel_fraction_polygons_mean"])} for t in table]}
+        if 0.4 in by:
+            p = by[0.4]["gravel_fraction_polygons_mean"]
+            trends["voigt_change_pct_at_40"] = 100 * (voigt(em, eg, p) / em - 1)
+            trends["reuss_change_pct_at_40"] = 100 * (reuss(em, eg, p) / em - 1)
+            trends["E_within_bounds_at_40"] = bool(reuss(em, eg, p) <= by[0.4]["E_mean_pa"] <= voigt(em, eg, p))
+    return {"config": dataclasses.asdict(cfg), "table": table, "trends": trends, "bounds": bounds, "cases": len(rows)}
+
+
+def voigt(e_matrix: float, e_gravel: float, fraction: float) -> float:
+    """Voigt (equal strain, upper) bound of a two-phase modulus: (1−f)E_m + f E_g."""
+    return (1 - fraction) * e_matrix + fraction * e_gravel
+
+
+def reuss(e_matrix: float, e_gravel: float, fraction: float) -> float:
+    """Reuss (equal stress, lower) bound: 1/((1−f)/E_m + f/E_g)."""
+    return 1.0 / ((1 - fraction) / e_matrix + fraction / e_gravel)
+
+
+def gravel_modulus(cfg: StudyConfig) -> float | None:
+    """The gravel material's macro modulus for the bounds: the config's, or
+    the verified value of a shipped calibrated preset, or None."""
+    if cfg.gravel_modulus is not None:
+        return cfg.gravel_modulus
+    from .materials import DATA
+
+    f = DATA / f"{cfg.gravel_material}.calibration.json"
+    if f.exists():
+        return float(json.loads(f.read_text())["verified"]["youngs_modulus_pa"])
+    return None
 
 
 def _figures(rows: list[dict], summary: dict, out: Path) -> None:
@@ -197,6 +253,12 @@ def _figures(rows: list[dict], summary: dict, out: Path) -> None:
     axes[0].legend(fontsize=6, ncol=2)
     x = 100 * np.array([t["gravel"] for t in table])
     axes[1].errorbar(x, [t["E_mean_pa"] / 1e9 for t in table], yerr=[t["E_std_pa"] / 1e9 for t in table], marker="o", capsize=3)
+    if summary.get("bounds"):
+        b = summary["bounds"]["rows"]
+        axes[1].plot(x, [r["voigt_pa"] / 1e9 for r in b], "k--", linewidth=0.8, label="Voigt bound")
+        axes[1].plot(x, [r["reuss_pa"] / 1e9 for r in b], "k:", linewidth=0.8, label="Reuss bound")
+        axes[1].set_ylim(0, 1.15 * max(max(t["E_mean_pa"] for t in table), max(r["reuss_pa"] for r in b)) / 1e9)
+        axes[1].legend(fontsize=7)
     axes[1].set_xlabel("gravel content (%)")
     axes[1].set_ylabel("E50 (GPa)")
     axes[2].errorbar(x, [t["ucs_mean_pa"] / 1e6 for t in table], yerr=[t["ucs_std_pa"] / 1e6 for t in table], marker="s", capsize=3, color="C3")
@@ -204,6 +266,19 @@ def _figures(rows: list[dict], summary: dict, out: Path) -> None:
     axes[2].set_ylabel("peak strength (MPa)")
     fig.tight_layout()
     save(fig, out / "fig8_gravel_study.png")
+    if "cracks_by_material_mean" in table[0]:
+        fig, ax = plt.subplots(figsize=(6, 3.6), dpi=150)
+        bottom = np.zeros(len(table))
+        for k, colour in (("matrix_tensile", "#e8a09a"), ("matrix_shear", "#9ab4e8"), ("interface_tensile", "#d62728"),
+                          ("interface_shear", "#1f5fbf"), ("gravel_tensile", "#7a1010"), ("gravel_shear", "#0a2a70")):
+            v = np.array([t["cracks_by_material_mean"].get(k, 0.0) for t in table])
+            ax.bar(x, v, width=3.5, bottom=bottom, color=colour, label=k.replace("_", " "))
+            bottom += v
+        ax.set_xlabel("gravel content (%)")
+        ax.set_ylabel("broken bonds at the end (mean over seeds)")
+        ax.legend(fontsize=7, ncol=2)
+        fig.tight_layout()
+        save(fig, out / "fig9_break_modes.png")
     fails = sorted((r for r in rows if r.get("failure")), key=lambda r: r["gravel"])
     if fails:
         from .plots import draw_cracks, draw_disks, material_colours

@@ -81,6 +81,9 @@ class CutConfig(Config):
     kinematic: bool = False  #: scratch test: constant v_t and depth
     matrix: str = dataclasses.field(default_factory=lambda: preferred("sandstone"))  #: calibrated preset when shipped
     gravel_material: str = dataclasses.field(default_factory=lambda: preferred("gravel"))
+    #: matrix–gravel contacts: the calibrated interface when shipped (docs/ucs.md)
+    interface: str = dataclasses.field(default_factory=lambda: preferred("interface"))
+    allow_strong_interface: bool = False  #: allow an interface stiffer or stronger than both neighbours
     seed: int = 1
     threads: int = 2
     record_every: float = 2e-5  #: s between time-series rows

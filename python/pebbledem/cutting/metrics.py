@@ -7,6 +7,7 @@ import numpy as np
 
 from .. import _core
 from ..fragments import fragments
+from ..materials import describe
 from .config import CutConfig
 
 __all__ = ["SERIES", "stick_stats", "summarise"]
@@ -134,6 +135,7 @@ def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[
         "vertical_mass_kg": cfg.vertical_inertia if not cfg.kinematic else None,
         "line_load_n_per_m": cfg.f_wob / cfg.thickness,
         "drive_reading": cfg.drive,
+        "interface": describe(sample.interface),
         "drive_on_slice": cfg.drive_params() if not cfg.kinematic else None,
         "contact_damping": cfg.contact_damping,
         "cracks_tensile": int(np.sum(brk["mode"] == 0)),

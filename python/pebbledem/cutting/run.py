@@ -69,7 +69,8 @@ def run_cut(
     t0 = time.perf_counter()
     sample = make_sample(
         SampleConfig(width=cfg.rock_width, height=cfg.rock_height, rmin=cfg.rmin, rmax=cfg.rmax, gravel=cfg.gravel,
-                     matrix=cfg.matrix, gravel_material=cfg.gravel_material, thickness=cfg.thickness, seed=cfg.seed, threads=cfg.threads)
+                     matrix=cfg.matrix, gravel_material=cfg.gravel_material, interface=cfg.interface,
+                     allow_strong_interface=cfg.allow_strong_interface, thickness=cfg.thickness, seed=cfg.seed, threads=cfg.threads)
     )
     sim = sample.to_simulation(local_damping=cfg.local_damping, density_scale=cfg.mass_scaling, threads=cfg.threads)
     pos, rad = sim.positions(), sim.radii()

@@ -147,6 +147,8 @@ def run_biaxial(cfg: BiaxialConfig, confinement: float, out: str | Path | None =
     if not (math.isfinite(confinement) and 0 < confinement <= confinement_limit(sample=sample)):
         raise InputError(f"invalid input `confinement` = {confinement}: a number in (0, {confinement_limit(sample=sample)}] Pa")
     t_start = time.perf_counter()
+    if out is not None:
+        Path(out).mkdir(parents=True, exist_ok=True)  # an interrupt writes its partial summary there
     sim = sample.to_simulation(local_damping=cfg.local_damping, threads=cfg.threads)
     pos, rad = sim.positions(), sim.radii()
     lo, hi = (pos - rad[:, None]).min(axis=0), (pos + rad[:, None]).max(axis=0)

@@ -16,6 +16,7 @@ import numpy as np
 from .. import _core
 from .._core import InputError
 from ..io import atomic_path, write_h5, write_json
+from ..materials import describe
 from ..sample import Sample, SampleConfig, load_sample, make_sample
 from ..ucs.metrics import crack_counts, fragment_stats
 from .config import LabConfig
@@ -42,8 +43,10 @@ def lab_sample(cfg: LabConfig, width: float, height: float, thickness: float = 1
     one generated from the config's material, gravel and seed."""
     if cfg.sample:
         return load_sample(cfg.sample)
-    return make_sample(SampleConfig(width=width, height=height, gravel=cfg.gravel, matrix=cfg.material, seed=cfg.seed,
-                                    thickness=thickness, threads=cfg.threads))
+    return make_sample(SampleConfig(width=width, height=height, gravel=cfg.gravel, matrix=cfg.material,
+                                    gravel_material=cfg.gravel_material, interface=cfg.interface,
+                                    allow_strong_interface=cfg.allow_strong_interface, seed=cfg.seed, thickness=thickness,
+                                    threads=cfg.threads))
 
 
 def subset(sample: Sample, keep: np.ndarray) -> Sample:
@@ -117,6 +120,8 @@ def end_summary(sim, sample: Sample, cfg: LabConfig, t_start: float) -> tuple[di
         "bonds_installed": int(len(sample.bonds)),
         "gravel_fraction_polygons": float(sample.report.get("gravel_fraction_polygons", 0.0)),
         "material": sample.materials[0].name,
+        "materials": [m.name for m in sample.materials],
+        "interface": describe(sample.interface),
         "seed": int(sample.config.seed),
         "loading_velocity_m_per_s": cfg.loading_velocity,
         "local_damping": cfg.local_damping,

@@ -28,6 +28,9 @@ class LabConfig(Config):
     material: str = "sandstone"  #: matrix material: preset or FILE.toml[:NAME]
     gravel: float = 0.0  #: gravel content of a generated sample
     sample: str | None = None  #: a saved sample (HDF5) instead of a generated one
+    gravel_material: str = "gravel"  #: gravel material of a generated sample
+    interface: str = "interface"  #: matrix–gravel contacts of a generated sample: preset or FILE.toml[:NAME]
+    allow_strong_interface: bool = False  #: allow an interface stiffer or stronger than both neighbours
     seed: int = 1
     threads: int = 2
     loading_velocity: float = 0.025  #: m/s, each platen or grip (the UCS default)

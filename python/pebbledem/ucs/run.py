@@ -14,6 +14,7 @@ from .._core import InputError
 from ..checkpoint import RunLoop
 from ..engine import Simulation
 from ..progress import Progress
+from ..materials import describe
 from ..sample import GRAVEL, Sample, SampleConfig, load_sample, make_sample
 from .config import QUASI_STATIC_VELOCITY, UcsConfig
 from .metrics import UcsResult, crack_counts, fragment_stats, secant
@@ -69,7 +70,9 @@ def run_ucs(
             sample = load_sample(cfg.sample)
         else:
             sample = make_sample(
-                SampleConfig(width=cfg.width, height=cfg.height, gravel=cfg.gravel, matrix=cfg.material, seed=cfg.seed, threads=cfg.threads)
+                SampleConfig(width=cfg.width, height=cfg.height, gravel=cfg.gravel, matrix=cfg.material, gravel_material=cfg.gravel_material,
+                             interface=cfg.interface, allow_strong_interface=cfg.allow_strong_interface, seed=cfg.seed,
+                             threads=cfg.threads)
             )
     loop = RunLoop("ucs", cfg.to_dict(), checkpoint=checkpoint, every_steps=checkpoint_every_steps,
                    every_seconds=checkpoint_every_seconds, resume=resume, out=out)
@@ -181,6 +184,8 @@ def run_ucs(
         "particles": int(sim.particles),
         "bonds_installed": int(len(sample.bonds)),
         "gravel_fraction_polygons": float(sample.report.get("gravel_fraction_polygons", 0.0)),
+        "materials": [m.name for m in sample.materials],
+        "interface": describe(sample.interface),
         "seed": int(sample.config.seed),
         "platen_velocity_m_per_s": cfg.platen_velocity,
         "local_damping": cfg.local_damping,
