@@ -45,8 +45,8 @@ pytest: wheel
 
 test: cargo-test pytest
 
-# Regenerates the shipped calibrated presets (paper Table 1 targets); about
-# 10 minutes each on two cores. Commit python/pebbledem/data/*.toml after.
+# Regenerates the shipped calibrated presets (paper Table 1 targets, then the
+# interface to paper Fig. 8); about 10 minutes each on two cores, 25 for the interface. Commit python/pebbledem/data/*.toml after.
 presets: $(VENV)/.installed
 	$(VENV)/bin/pebbledem calibrate --target sandstone --out out/cal-sandstone
 	$(VENV)/bin/pebbledem calibrate --target gravel --out out/cal-gravel
@@ -55,6 +55,11 @@ presets: $(VENV)/.installed
 	cp out/cal-gravel/history.json python/pebbledem/data/gravel-calibrated.history.json
 	cp out/cal-sandstone/calibration.json python/pebbledem/data/sandstone-calibrated.calibration.json
 	cp out/cal-gravel/calibration.json python/pebbledem/data/gravel-calibrated.calibration.json
+	# The interface last: it is calibrated between the two presets above (about 25 minutes).
+	$(VENV)/bin/pebbledem calibrate --target interface --out out/cal-interface
+	cp out/cal-interface/interface-calibrated.toml python/pebbledem/data/
+	cp out/cal-interface/history.json python/pebbledem/data/interface-calibrated.history.json
+	cp out/cal-interface/calibration.json python/pebbledem/data/interface-calibrated.calibration.json
 
 bench: $(VENV)/.installed
 	$(VENV)/bin/python benches/engine.py

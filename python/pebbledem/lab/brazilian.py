@@ -9,8 +9,7 @@ central circle of radius ``centre_fraction · D`` (Love–Weber,
 
     BTS = 2 F_peak / (π D t)
 
-with D the disc's measured diameter (its height between the platens at the
-start) and t the out-of-plane thickness. The elastic centre stress is
+with D the disc's measured diameter (its width across the loaded diameter) and t the out-of-plane thickness. The elastic centre stress is
 checked against the homogeneous disc under diametral point loads (Timoshenko
 & Goodier; Frocht): with P = F/t and r₁, r₂ the distances to the load points
 (0, ±R),
@@ -32,10 +31,8 @@ from pathlib import Path
 import numpy as np
 
 from .._core import InputError
-from ..checkpoint import RunLoop
-from ..progress import Progress
 from ..sample import Sample
-from .common import LabResult, check_sample_size, end_summary, lab_sample, ramp_speed, region_stress, subset, write_lab
+from .common import LabResult, check_sample_size, end_summary, lab_sample, load_to_failure, region_stress, subset, write_lab
 from .config import BrazilianConfig
 
 __all__ = ["run_brazilian", "cut_disc", "disc_stress", "centre_average", "failure_pattern"]
@@ -147,7 +144,10 @@ def run_brazilian(cfg: BrazilianConfig | None = None, out: str | Path | None = N
     pos, rad = sim.positions(), sim.radii()
     centre = np.array([sample.config.width / 2, sample.config.height / 2])
     lo_y, hi_y = (pos[:, 1] - rad).min(), (pos[:, 1] + rad).max()
-    d = hi_y - lo_y  # the disc's measured diameter (its height between the platens)
+    # The measured diameter: the disc's width across the loaded diameter (the
+    # flats shorten its height to D cos α); the platens start at its height.
+    d = (pos[:, 0] + rad).max() - (pos[:, 0] - rad).min()
+    gap0 = hi_y - lo_y
     ext = d
     bottom = sim.add_wall((centre[0] - ext, lo_y), (centre[0] + ext, lo_y))
     top = sim.add_wall((centre[0] + ext, hi_y), (centre[0] - ext, hi_y))
@@ -155,47 +155,23 @@ def run_brazilian(cfg: BrazilianConfig | None = None, out: str | Path | None = N
     a = cfg.centre_fraction * d
     alpha = np.radians(cfg.flat_angle_deg)
     theory_x, theory_y = centre_average(cfg.centre_fraction, alpha)
-    k = cfg.record_every
-    max_steps = int(cfg.max_strain * d / (2 * cfg.loading_velocity) / sim.dt) + cfg.ramp_steps + k
-    cols = {name: [0.0] for name in ("time", "diametral_strain", "load", "tensile_stress", "centre_sxx", "centre_syy")}
-    peak, peak_k, done = 0.0, 0, 0
-    bonds0 = sim.intact_bonds()
-    vtk = None
-    if out is not None:
-        from ..vtk import VtkSeries
+    max_steps = int(cfg.max_strain * d / (2 * cfg.loading_velocity) / sim.dt) + cfg.ramp_steps + cfg.record_every
 
-        vtk = VtkSeries(Path(out) / "vtk", "brazilian")
-        vtk.write(sim, disc.bonds)
-    bar = Progress(max_steps, "brazilian", enabled=progress)
-    loop = RunLoop("brazilian", cfg.to_dict(), out=out)
-    with loop:
-        while done < max_steps:
-            v = ramp_speed(cfg, done, k)
-            sim.set_wall_velocity(bottom, (0.0, v))
-            sim.set_wall_velocity(top, (0.0, -v))
-            sim.run(k)
-            done += k
-            f = sim.wall_forces()
-            seg = sim.wall_segments()
-            load = 0.5 * (f[top, 1] - f[bottom, 1])
-            s = region_stress(sim, centre, a)
-            cols["time"].append(sim.time)
-            cols["diametral_strain"].append((d - (seg[top, 1] - seg[bottom, 1])) / d)
-            cols["load"].append(load)
-            cols["tensile_stress"].append(2 * load / (np.pi * d * t))
-            cols["centre_sxx"].append(s[0])
-            cols["centre_syy"].append(s[2])
-            if load > peak:
-                peak, peak_k = load, len(cols["load"]) - 1
-            if vtk is not None and cfg.vtk_every and done % cfg.vtk_every < k:
-                vtk.write(sim, disc.bonds)
-            bar.update(done, f"σ_t = {2 * load / (np.pi * d * t) / 1e6:6.2f} MPa  peak {2 * peak / (np.pi * d * t) / 1e6:6.2f} MPa")
-            if peak > 0 and len(cols["load"]) - 1 > peak_k and load < cfg.stop_fraction * peak and sim.intact_bonds() < bonds0:
-                break
-            loop.tick(done, sim, {}, series=dict, before_stop=bar.close,
-                      partial=lambda: {"bts_so_far_pa": 2 * peak / (np.pi * d * t), "cracks_so_far": int(sim.break_count())})
-    bar.close()
-    curve = {kk: np.array(vv) for kk, vv in cols.items()}
+    def drive(v: float) -> None:
+        sim.set_wall_velocity(bottom, (0.0, v))
+        sim.set_wall_velocity(top, (0.0, -v))
+
+    def measure() -> dict:
+        f, seg = sim.wall_forces(), sim.wall_segments()
+        load = 0.5 * (f[top, 1] - f[bottom, 1])
+        s = region_stress(sim, centre, a)
+        return {"diametral_strain": (gap0 - (seg[top, 1] - seg[bottom, 1])) / d, "load": load,
+                "tensile_stress": 2 * load / (np.pi * d * t), "centre_sxx": s[0], "centre_syy": s[2]}
+
+    curve, peak_k = load_to_failure(sim, cfg, kind="brazilian", out=out, progress=progress, max_steps=max_steps, bonds=disc.bonds,
+                                    drive=drive, measure=measure, load="load", stress="tensile_stress",
+                                    columns=("diametral_strain", "load", "tensile_stress", "centre_sxx", "centre_syy"))
+    peak = float(curve["load"][peak_k])
     common, brk, frag = end_summary(sim, disc, cfg, t_start)
     # The elastic check: records loaded to 25-50% of the peak, before the peak.
     el = (curve["load"] >= 0.25 * peak) & (curve["load"] <= 0.5 * peak) & (np.arange(len(curve["load"])) < peak_k)
@@ -223,7 +199,6 @@ def run_brazilian(cfg: BrazilianConfig | None = None, out: str | Path | None = N
     units = {"time": "s", "diametral_strain": "1", "load": "N", "tensile_stress": "Pa", "centre_sxx": "Pa", "centre_syy": "Pa"}
     res = LabResult("brazilian", summary, curve, units, brk, frag, sim.state(), disc)
     if out is not None:
-        vtk.write(sim, disc.bonds)
         write_lab(res, cfg, Path(out), plot_brazilian)
     return res
 

@@ -21,7 +21,7 @@ from ..sample import Sample, SampleConfig, load_sample, make_sample
 from ..ucs.metrics import crack_counts, fragment_stats
 from .config import LabConfig
 
-__all__ = ["LabResult", "lab_sample", "subset", "specimen", "ramp_speed", "end_summary", "write_lab", "region_stress", "secant_modulus"]
+__all__ = ["LabResult", "lab_sample", "subset", "specimen", "ramp_speed", "load_to_failure", "end_summary", "write_lab", "region_stress", "secant_modulus"]
 
 
 @dataclass
@@ -68,6 +68,56 @@ def ramp_speed(cfg: LabConfig, done: int, chunk: int) -> float:
     step ``done``: a linear ramp from 0 to ``loading_velocity`` over
     ``ramp_steps`` (evaluated at the chunk's middle), then constant."""
     return cfg.loading_velocity * min(1.0, (done + 0.5 * chunk) / max(cfg.ramp_steps, 1))
+
+
+def load_to_failure(sim, cfg: LabConfig, *, kind: str, out, progress: bool, max_steps: int, bonds: np.ndarray,
+                    drive, measure, load: str, stress: str, columns: tuple[str, ...]) -> tuple[dict, int]:
+    """The loading loop of the Brazilian and tension tests: every
+    ``record_every`` steps ``drive(v)`` sets the ramped loading speed, the
+    simulation runs, ``measure()`` returns the record (a value per column);
+    the peak of column ``load`` is tracked, and the run stops once the load
+    has fallen below ``stop_fraction`` of the peak after it with bonds broken
+    (a drop without cracks is an elastic transient), or at ``max_steps``.
+    Progress on stderr (``stress`` in MPa), VTK frames, interruption through
+    :class:`~pebbledem.checkpoint.RunLoop`. Returns (columns as arrays, index of the peak record)."""
+    from ..checkpoint import RunLoop
+    from ..progress import Progress
+
+    cols = {name: [0.0] for name in ("time",) + columns}
+    peak, peak_k, done = 0.0, 0, 0
+    bonds0 = sim.intact_bonds()
+    vtk = None
+    if out is not None:
+        from ..vtk import VtkSeries
+
+        vtk = VtkSeries(Path(out) / "vtk", kind)
+        vtk.write(sim, bonds)
+    k = cfg.record_every
+    bar = Progress(max_steps, kind, enabled=progress)
+    loop = RunLoop(kind, cfg.to_dict(), out=out)
+    with loop:
+        while done < max_steps:
+            drive(ramp_speed(cfg, done, k))
+            sim.run(k)
+            done += k
+            row = measure()
+            cols["time"].append(sim.time)
+            for name in columns:
+                cols[name].append(row[name])
+            if row[load] > peak:
+                peak, peak_k = row[load], len(cols[load]) - 1
+            if vtk is not None and cfg.vtk_every and done % cfg.vtk_every < k:
+                vtk.write(sim, bonds)
+            top = cols[stress][peak_k]
+            bar.update(done, f"{stress} = {row[stress] / 1e6:6.2f} MPa  peak {top / 1e6:6.2f} MPa")
+            if peak > 0 and len(cols[load]) - 1 > peak_k and row[load] < cfg.stop_fraction * peak and sim.intact_bonds() < bonds0:
+                break
+            loop.tick(done, sim, {}, series=dict, before_stop=bar.close,
+                      partial=lambda: {f"peak_{stress}_so_far_pa": top, "cracks_so_far": int(sim.break_count())})
+    bar.close()
+    if vtk is not None:
+        vtk.write(sim, bonds)
+    return {kk: np.array(vv) for kk, vv in cols.items()}, peak_k
 
 
 def secant_modulus(strain: np.ndarray, stress: np.ndarray, peak: float) -> tuple[float, float]:

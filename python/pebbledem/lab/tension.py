@@ -20,10 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from .._core import InputError
-from ..checkpoint import RunLoop
-from ..progress import Progress
 from ..sample import Sample
-from .common import LabResult, end_summary, ramp_speed, secant_modulus, specimen, write_lab
+from .common import LabResult, end_summary, load_to_failure, secant_modulus, specimen, write_lab
 from .config import TensionConfig
 
 __all__ = ["run_tension"]
@@ -52,48 +50,26 @@ def run_tension(cfg: TensionConfig | None = None, out: str | Path | None = None,
     sim.set_fixed(np.concatenate([bottom, top]), True)
     gauge0 = pos[g_hi, 1].mean() - pos[g_lo, 1].mean()
     t = sim.thickness
-    k = cfg.record_every
-    max_steps = int(cfg.max_strain * h0 / (2 * cfg.loading_velocity) / sim.dt) + cfg.ramp_steps + k
-    cols = {name: [0.0] for name in ("time", "gauge_strain", "grip_strain", "force", "tensile_stress")}
-    peak, peak_k, done = 0.0, 0, 0
-    bonds0 = sim.intact_bonds()
-    vtk = None
-    if out is not None:
-        from ..vtk import VtkSeries
-
-        vtk = VtkSeries(Path(out) / "vtk", "tension")
-        vtk.write(sim, sample.bonds)
+    max_steps = int(cfg.max_strain * h0 / (2 * cfg.loading_velocity) / sim.dt) + cfg.ramp_steps + cfg.record_every
     grip_gap0 = pos[top, 1].mean() - pos[bottom, 1].mean()
-    bar = Progress(max_steps, "tension", enabled=progress)
-    loop = RunLoop("tension", cfg.to_dict(), out=out)
-    with loop:
-        while done < max_steps:
-            v = ramp_speed(cfg, done, k)
-            vel, omega = sim.velocities(), sim.angular_velocities()
-            vel[top] = (0.0, v)
-            vel[bottom] = (0.0, -v)
-            sim.set_velocities(vel, omega)
-            sim.run(k)
-            done += k
-            f = sim.forces()
-            p = sim.positions()
-            force = 0.5 * (-f[top, 1].sum() + f[bottom, 1].sum())
-            cols["time"].append(sim.time)
-            cols["gauge_strain"].append((p[g_hi, 1].mean() - p[g_lo, 1].mean() - gauge0) / gauge0)
-            cols["grip_strain"].append((p[top, 1].mean() - p[bottom, 1].mean() - grip_gap0) / grip_gap0)
-            cols["force"].append(force)
-            cols["tensile_stress"].append(force / (w0 * t))
-            if force > peak:
-                peak, peak_k = force, len(cols["force"]) - 1
-            if vtk is not None and cfg.vtk_every and done % cfg.vtk_every < k:
-                vtk.write(sim, sample.bonds)
-            bar.update(done, f"σ = {force / (w0 * t) / 1e6:6.2f} MPa  peak {peak / (w0 * t) / 1e6:6.2f} MPa")
-            if peak > 0 and len(cols["force"]) - 1 > peak_k and force < cfg.stop_fraction * peak and sim.intact_bonds() < bonds0:
-                break
-            loop.tick(done, sim, {}, series=dict, before_stop=bar.close,
-                      partial=lambda: {"tensile_strength_so_far_pa": peak / (w0 * t), "cracks_so_far": int(sim.break_count())})
-    bar.close()
-    curve = {kk: np.array(vv) for kk, vv in cols.items()}
+
+    def drive(v: float) -> None:
+        vel, omega = sim.velocities(), sim.angular_velocities()
+        vel[top] = (0.0, v)
+        vel[bottom] = (0.0, -v)
+        sim.set_velocities(vel, omega)
+
+    def measure() -> dict:
+        f, p = sim.forces(), sim.positions()
+        force = 0.5 * (-f[top, 1].sum() + f[bottom, 1].sum())
+        return {"gauge_strain": (p[g_hi, 1].mean() - p[g_lo, 1].mean() - gauge0) / gauge0,
+                "grip_strain": (p[top, 1].mean() - p[bottom, 1].mean() - grip_gap0) / grip_gap0,
+                "force": force, "tensile_stress": force / (w0 * t)}
+
+    curve, peak_k = load_to_failure(sim, cfg, kind="tension", out=out, progress=progress, max_steps=max_steps, bonds=sample.bonds,
+                                    drive=drive, measure=measure, load="force", stress="tensile_stress",
+                                    columns=("gauge_strain", "grip_strain", "force", "tensile_stress"))
+    peak = float(curve["force"][peak_k])
     common, brk, frag = end_summary(sim, sample, cfg, t_start)
     sigma_t = peak / (w0 * t)
     modulus, e_half = secant_modulus(curve["gauge_strain"], curve["tensile_stress"], sigma_t)
@@ -118,7 +94,6 @@ def run_tension(cfg: TensionConfig | None = None, out: str | Path | None = None,
     units = {"time": "s", "gauge_strain": "1", "grip_strain": "1", "force": "N", "tensile_stress": "Pa"}
     res = LabResult("tension", summary, curve, units, brk, frag, sim.state(), sample)
     if out is not None:
-        vtk.write(sim, sample.bonds)
         write_lab(res, cfg, Path(out), plot_tension)
     return res
 

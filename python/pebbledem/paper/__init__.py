@@ -65,7 +65,8 @@ def _stage_study(d: Path, quick: bool, progress: bool = False) -> dict:
 
     cfg = StudyConfig(contents=[0.0, 0.1, 0.2, 0.3, 0.4], seeds=[1, 2], **_size(True)) if quick else StudyConfig()
     s = run_study(cfg, d, progress=progress)
-    return {"table": s["table"], "trends": s["trends"], "failed": s["failed"], "figures": ["fig8_gravel_study.png", "fig9_failure.png"]}
+    return {"table": s["table"], "trends": s["trends"], "failed": s["failed"], "interface": cfg.interface,
+            "figures": ["fig8_gravel_study.png", "fig9_failure.png", "fig9_break_modes.png"]}
 
 
 #: Rocks every cutting case runs on: a verdict never rests on one rock.

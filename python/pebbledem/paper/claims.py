@@ -101,14 +101,18 @@ def verdicts(res: dict) -> list[dict]:
                   "verdict": "reproduced" if good and abs(en) <= 0.03 else "partly" if good or abs(eu) <= 0.1 else "not",
                   "reason": f"errors UCS {100 * eu:+.1f}%, E {100 * ee:+.1f}%, ν {en:+.3f} (calibrated on the full 50 × 100 mm core; a quick run uses a 25 × 50 mm core)"})
     tr = res.get("study", {}).get("trends", {})
+    fitted = "calibrated" in str(res.get("study", {}).get("interface", ""))
+    circular = (" The interface is calibrated to the paper's two 40% values on full-size cores (docs/ucs.md), so at 40% "
+                "this is a check of that calibration at this size, not a prediction; the other contents are.") if fitted else ""
     if "E_change_pct_at_40" in tr:
         v.append({"claim": "E rises about linearly with gravel content (+87.86% at 40%)", "paper": "+87.86%",
                   "ours": f"{tr['E_change_pct_at_40']:+.1f}% (linear fit R² {tr['E_linear_fit_r2']:.2f})",
                   "verdict": "reproduced" if tr["verdict_E"] == "reproduced" and abs(tr["E_change_pct_at_40"] - 87.86) < 40 else "partly" if tr["verdict_E"] == "reproduced" else "not",
-                  "reason": "sign and linearity of the trend; magnitude depends on the gravel/matrix stiffness contrast of the presets"})
+                  "reason": "sign and linearity of the trend; magnitude depends on the gravel/matrix stiffness contrast of the presets "
+                            "and on the interface." + circular})
         v.append({"claim": "peak strength dips then rises (+12.41% at 40%)", "paper": "+12.41%", "ours": f"{tr['peak_change_pct_at_40']:+.1f}%, dips first: {tr['peak_dips_before_rising']}",
                   "verdict": {"reproduced": "reproduced", "partly": "partly"}.get(tr["verdict_peak"], "not"),
-                  "reason": "mean of the seeds at each content"})
+                  "reason": "mean of the seeds at each content." + circular})
     for c in res.get("cutting", {}).get("claims", []):
         v.append({"claim": c["claim"], "paper": f"holds (section 4): {c['direction']}", "ours": describe(c),
                   "verdict": c["verdict"],
