@@ -86,6 +86,8 @@ def materials() -> dict:
             "tensile_over_bts": s["tensile_strength_pa"] / b["bts_pa"],
             "confinements_pa": conf, "peak_strengths_pa": x["peak_strengths_pa"], "residual_strengths_pa": x["residual_strengths_pa"],
             "peak_fit": x["peak_fit"], "residual_fit": x["residual_fit"], "confinement_error_to_peak": x["confinement_error_to_peak"],
+            "confinement_errors_to_peak": [t["confinement_error_to_peak"] for t in x["tests"]],
+            "confinement_errors_to_95pct_peak": [t["confinement_error_to_95pct_peak"] for t in x["tests"]],
             "seconds": time.perf_counter() - t0,
         })
         print(json.dumps(rows[-1]), flush=True)

@@ -16,8 +16,8 @@ study's machinery: ``DIR/iter-<k>/``), the 0% cores once (the interface does
 not enter them), and takes the mean changes. The update is a diagonal secant
 step in the logarithms of the two factors (the first step from slopes
 guessed, then from the last two evaluations), bounded to a factor e per step
-and to the neighbours: each value between the matrix's and the gravel's,
-unless ``allow_strong`` (then up to 4 × the stiffer and stronger of the two).
+and to the neighbours: from a quarter of the weaker one's values up to the
+stiffer and stronger one's, or 4 × those with ``allow_strong``.
 A target the bounds cannot reach is reported, with the closest evaluation.
 """
 
@@ -106,14 +106,23 @@ def _interface(start: Material, e_factor: float, s_factor: float, name: str) -> 
                          source=f"calibrated interface: matrix stiffness x {e_factor:.4g}, strengths x {s_factor:.4g}")
 
 
+#: The weakest and softest interface the search tries, as a factor of the
+#: weaker neighbour's values (a weak cement at the grain boundary is a real
+#: possibility; below a quarter the gravel is barely attached).
+WEAK_FLOOR = 0.25
+
+
 def _bounds(matrix: Material, gravel: Material, allow: bool) -> dict[str, tuple[float, float]]:
-    """log-factor bounds of (stiffness, strength) relative to the matrix."""
-    e_hi = max(gravel.emod / matrix.emod, gravel.pb_emod / matrix.pb_emod, 1.0)
-    s_hi = max(min(gravel.pb_ten / matrix.pb_ten, gravel.pb_coh / matrix.pb_coh), 1.0)
-    e_lo = min(gravel.emod / matrix.emod, 1.0)
-    s_lo = min(max(gravel.pb_ten / matrix.pb_ten, gravel.pb_coh / matrix.pb_coh), 1.0)
+    """log-factor bounds of (stiffness, strength) relative to the matrix: from
+    :data:`WEAK_FLOOR` × the weaker neighbour up to the stiffer and stronger
+    neighbour (×4 with ``allow``), so that the interface never exceeds both
+    unless allowed (:func:`~pebbledem.materials.check_interface`)."""
+    e_hi = min(max(gravel.emod, matrix.emod) / matrix.emod, max(gravel.pb_emod, matrix.pb_emod) / matrix.pb_emod)
+    s_hi = min(max(gravel.pb_ten, matrix.pb_ten) / matrix.pb_ten, max(gravel.pb_coh, matrix.pb_coh) / matrix.pb_coh)
+    e_lo = WEAK_FLOOR * min(gravel.emod, matrix.emod) / matrix.emod
+    s_lo = WEAK_FLOOR * min(gravel.pb_ten / matrix.pb_ten, gravel.pb_coh / matrix.pb_coh, 1.0)
     if allow:
-        e_hi, s_hi, e_lo, s_lo = 4 * e_hi, 4 * s_hi, e_lo / 4, s_lo / 4
+        e_hi, s_hi = 4 * e_hi, 4 * s_hi
     return {"e": (math.log(e_lo), math.log(e_hi)), "peak": (math.log(s_lo), math.log(s_hi))}
 
 

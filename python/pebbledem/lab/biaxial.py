@@ -233,6 +233,8 @@ def run_biaxial(cfg: BiaxialConfig, confinement: float, out: str | Path | None =
         "modulus_definition": "secant of the deviator at 50% of its peak",
         "reached_residual": bool(ea[-1] >= ea[peak_k] + cfg.residual_strain),
         "confinement_error_to_peak": float(err[: peak_k + 1].max()),
+        # The hardening part alone (σ1 up to 95% of the peak, before it): the rupture's own record excluded.
+        "confinement_error_to_95pct_peak": float(err[: peak_k + 1][curve["axial_stress"][: peak_k + 1] <= 0.95 * peak].max()),
         "confinement_error_max": float(err.max()),
         "confinement_error_rms": float(np.sqrt(np.mean(err**2))),
         "consolidation_steps": int(cons_steps),
@@ -275,6 +277,7 @@ def run_biaxial_series(cfg: BiaxialConfig | None = None, out: str | Path | None 
         "peak_fit": mohr_coulomb(s3s, [r["peak_strength_pa"] for r in rows]) if len(rows) >= 2 else None,
         "residual_fit": mohr_coulomb(s3s, [r["residual_strength_pa"] for r in rows]) if len(rows) >= 2 else None,
         "confinement_error_to_peak": max(r["confinement_error_to_peak"] for r in rows),
+        "confinement_error_to_95pct_peak": max(r["confinement_error_to_95pct_peak"] for r in rows),
         "material": sample.materials[0].name,
         "seed": int(sample.config.seed),
         "config": dataclasses.asdict(cfg),
