@@ -12,8 +12,9 @@ dozens:
   ``ν(κ*)`` (bounded to [1, 6]).
 
 With a tensile target (``bts_mpa``, the Brazilian tensile strength, or
-``tensile_mpa``, the direct tensile strength), a second stage on the trial
-size moves the bond strengths' ratio ρ = c̄/σ̄_c: the contact and bond laws
+``tensile_mpa``, the direct tensile strength), a last stage on the full size
+(after the verification; the Brazilian value of a small disc is not the full
+one's) moves the bond strengths' ratio ρ = c̄/σ̄_c: the contact and bond laws
 being homogeneous of degree one in the strengths, UCS/σ_t depends on ρ alone
 and both strengths scaled together move UCS and σ_t alike. So each step runs
 a UCS and a tensile test, at the current ρ and at both bounds [:data:`RHO_MIN`, :data:`RHO_MAX`]
@@ -299,10 +300,6 @@ def calibrate(
             break
         mat, prev, reach = update(mat, s, prev, strengths_only=elastic_ok(row, nu_reachable))
         nu_reachable = nu_reachable and reach
-    tensile_report = None
-    if tkey is not None:
-        mat, tensile_report = _ratio_stage(mat, target, tkey, trial_width, seed, threads, platen_velocity, tensile_trials,
-                                           tolerance, tensile_tolerance, record)
     # Verify on the full sample; refine there (same updates) while it misses.
     # ν counts again: size changes it (a κ* cap on the small sample is not one here).
     prev = None
@@ -322,12 +319,19 @@ def calibrate(
     # Failure in a bonded-disk sample is stochastic: the fixed point wanders by a
     # few percent around the target, so the closest full-size run is kept.
     _, mat, verify, vrow = best
+    tensile_report = None
     if tkey is not None:
-        # The tensile strength at full size, for the parameters kept.
+        # The ratio stage runs at full size: the Brazilian value of a small disc
+        # is not that of the full one (a 25 mm disc of 0.3-0.5 mm disks crushes
+        # at its flats: 3.2 against 5.7 MPa at 50 mm, docs/ucs.md).
+        mat, tensile_report = _ratio_stage(mat, target, tkey, full_width, seed, threads, platen_velocity, tensile_trials,
+                                           tolerance, tensile_tolerance, record)
+        verify = _trial(mat, full_width, seed, threads, platen_velocity)
         tv = _tensile_trial(mat, full_width, seed, threads, platen_velocity, tkey[0])
         vrow = record("verify-tensile", mat, verify, tv)
-        tensile_report |= {"full_size": {tkey[0]: tv[tkey[0]], "ucs_over_tensile": verify["ucs_pa"] / tv[tkey[0]],
-                                          "error": tv[tkey[0]] / tkey[1] - 1}}
+        tensile_report["full_size"] = {tkey[0]: tv[tkey[0]], "ucs_over_tensile": verify["ucs_pa"] / tv[tkey[0]],
+                                       "error": tv[tkey[0]] / tkey[1] - 1}
+        tensile_report["within_tolerance"] = abs(tv[tkey[0]] / tkey[1] - 1) <= tensile_tolerance
     ve = vrow["errors"]
     within_tol = abs(ve["ucs"]) <= tolerance and abs(ve["youngs_modulus"]) <= tolerance
     nu_ok = abs(ve["poisson_ratio"]) <= nu_tolerance
@@ -355,7 +359,9 @@ def calibrate(
             f"the 2D bonded-disk model did not reach nu = {target.poisson_ratio} (kappa* capped at {KRATIO_MAX}); "
             f"closest found {verify['poisson_ratio']:.3f}"
         ) + ("" if within_tol else " UCS/E not within tolerance after the full-size refinement; see history.json")
-        + ("" if tensile_report is None or tensile_report["converged"] else " " + tensile_report["note"]),
+        + ("" if tensile_report is None or tensile_report["within_tolerance"] else
+           f" {tkey[0]} {tensile_report['full_size'][tkey[0]] / 1e6:.3g} MPa against {tkey[1] / 1e6:.3g} at full size. "
+           + tensile_report["note"]),
     }
     write_json(out / "calibration.json", report)
     return report

@@ -87,7 +87,10 @@ def _cmd_brazilian(a: argparse.Namespace) -> dict:
     from .lab.brazilian import run_brazilian
 
     cfg = BrazilianConfig(**_lab_fields(a), diameter=a.diameter, thickness=a.thickness, flat_angle_deg=a.flat_angle_deg)
-    return run_brazilian(cfg, out=a.out, progress=not a.quiet).summary | {"out": a.out}
+    s = run_brazilian(cfg, out=a.out, progress=not a.quiet).summary
+    for w in s["warnings"]:
+        print(f"pebbledem brazilian: warning: {w}", file=sys.stderr)
+    return s | {"out": a.out}
 
 
 def _cmd_tension(a: argparse.Namespace) -> dict:

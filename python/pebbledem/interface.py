@@ -13,9 +13,11 @@ axes with the matrix and gravel held:
 
 Each evaluation runs the UCS test of the 40% cores on every seed (the gravel
 study's machinery: ``DIR/iter-<k>/``), the 0% cores once (the interface does
-not enter them), and takes the mean changes. The update is a diagonal secant
-step in the logarithms of the two factors (the first step from slopes
-guessed, then from the last two evaluations), bounded to a factor e per step
+not enter them), and takes the mean changes. The update works in the logarithms of the two factors: the first two steps
+are diagonal secant steps (slopes guessed, then from the last two
+evaluations); from three evaluations on, both responses are planes through
+the last three (cross effects included: a stiffer interface also lowers the
+peak) and the step solves them for the targets; bounded to a factor e per step
 and to the neighbours: from a quarter of the weaker one's values up to the
 stiffer and stronger one's, or 4 × those with ``allow_strong``.
 A target the bounds cannot reach is reported, with the closest evaluation.
@@ -126,6 +128,27 @@ def _bounds(matrix: Material, gravel: Material, allow: bool) -> dict[str, tuple[
     return {"e": (math.log(e_lo), math.log(e_hi)), "peak": (math.log(s_lo), math.log(s_hi))}
 
 
+def _plane_step(points: list[tuple[dict, dict]], goal: dict, bounds: dict) -> dict | None:
+    """From three evaluations, the responses as planes in the two log
+    factors (r = a + B·x, exact through the three points: the cross effects
+    included, e.g. a stiffer interface lowers the peak), and the x that meets
+    the goal, each factor moved at most by e and kept in its bounds; None when
+    the three points are too close to collinear to define the planes."""
+    import numpy as np
+
+    keys = ("e", "peak")
+    a = np.array([[1.0, p[0]["e"], p[0]["peak"]] for p in points])
+    if abs(np.linalg.det(a)) < 1e-3:
+        return None
+    coef = {k: np.linalg.solve(a, np.array([p[1][k] for p in points])) for k in keys}
+    b = np.array([[coef[k][1], coef[k][2]] for k in keys])
+    if abs(np.linalg.det(b)) < 1e-6:
+        return None
+    x = np.linalg.solve(b, np.array([goal[k] - coef[k][0] for k in keys]))
+    last = points[-1][0]
+    return {k: float(min(max(last[k] + max(-1.0, min(1.0, x[i] - last[k])), bounds[k][0]), bounds[k][1])) for i, k in enumerate(keys)}
+
+
 def _study(target: InterfaceTargets, interface_spec: str, contents: list[float], out: Path, workers: int) -> dict:
     from .study import StudyConfig, run_study
 
@@ -155,6 +178,7 @@ def calibrate_interface(target: InterfaceTargets, out: str | Path, *, max_iterat
     goal = {"e": target.e_change_pct, "peak": target.peak_change_pct}
     x = {"e": 0.0, "peak": 0.0}  # log factors (matrix values to start)
     history: list[dict] = []
+    points: list[tuple[dict, dict]] = []  # (log factors, responses) of every evaluation
     prev = None
     for it in range(max_iterations):
         mat = _interface(start, math.exp(x["e"]), math.exp(x["peak"]), target.name)
@@ -176,15 +200,18 @@ def calibrate_interface(target: InterfaceTargets, out: str | Path, *, max_iterat
                   f"E {resp['e']:+.1f}% (target {goal['e']:+.1f}), peak {resp['peak']:+.1f}% (target {goal['peak']:+.1f})", flush=True)
         if all(abs(err[k]) <= target.tolerance_pct / 2 for k in goal):
             break  # well inside the tolerance: stop spending runs
-        new = {}
-        for k in goal:
-            slope = _FIRST_SLOPES[k]
-            if prev is not None and abs(x[k] - prev[0][k]) > 1e-6:
-                s = (resp[k] - prev[1][k]) / (x[k] - prev[0][k])
-                if s > 1.0:  # both responses rise with their factor; a flat or inverted secant is noise
-                    slope = s
-            step = max(-1.0, min(1.0, (goal[k] - resp[k]) / slope))
-            new[k] = min(max(x[k] + step, bounds[k][0]), bounds[k][1])
+        points.append((dict(x), resp))
+        new = _plane_step(points[-3:], goal, bounds) if len(points) >= 3 else None
+        if new is None:
+            new = {}
+            for k in goal:
+                slope = _FIRST_SLOPES[k]
+                if prev is not None and abs(x[k] - prev[0][k]) > 1e-6:
+                    s = (resp[k] - prev[1][k]) / (x[k] - prev[0][k])
+                    if s > 1.0:  # both responses rise with their factor; a flat or inverted secant is noise
+                        slope = s
+                step = max(-1.0, min(1.0, (goal[k] - resp[k]) / slope))
+                new[k] = min(max(x[k] + step, bounds[k][0]), bounds[k][1])
         stuck = [k for k in goal if abs(new[k] - x[k]) < 1e-9 and abs(err[k]) > target.tolerance_pct]
         prev = (dict(x), resp)
         if stuck:

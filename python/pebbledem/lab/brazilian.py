@@ -35,6 +35,9 @@ from ..sample import Sample
 from .common import LabResult, check_sample_size, end_summary, lab_sample, load_to_failure, region_stress, subset, write_lab
 from .config import BrazilianConfig
 
+#: Fewer disks across the diameter than this and the BTS is unreliable (warned).
+MIN_DISKS_ACROSS = 60
+
 __all__ = ["run_brazilian", "cut_disc", "disc_stress", "centre_average", "failure_pattern"]
 
 
@@ -179,6 +182,10 @@ def run_brazilian(cfg: BrazilianConfig | None = None, out: str | Path | None = N
     ratio_x = float(np.mean(curve["centre_sxx"][el] / (theory_x * unit))) if el.any() else float("nan")
     ratio_y = float(np.mean(curve["centre_syy"][el] / (-3 * theory_y * unit))) if el.any() else float("nan")
     bts = 2 * peak / (np.pi * d * t)
+    across = d / (2 * float(disc.radii.mean()))
+    warnings = [] if across >= MIN_DISKS_ACROSS else [
+        f"the disc is {across:.0f} disks across (< {MIN_DISKS_ACROSS}): its flats carry few disks and crush, so the BTS is "
+        "low (a 25 mm disc of 0.3-0.5 mm disks gave 3.2 MPa where a 50 mm one gave 5.7, docs/ucs.md)"]
     summary = {
         "bts_pa": float(bts),
         "peak_load_n": float(peak),
@@ -193,6 +200,8 @@ def run_brazilian(cfg: BrazilianConfig | None = None, out: str | Path | None = N
         "centre_sxx_over_elastic": ratio_x,
         "centre_syy_over_elastic": ratio_y,
         "elastic_records": int(el.sum()),
+        "disks_across": across,
+        "warnings": warnings,
         **failure_pattern(brk, centre, d),
         **common,
     }
