@@ -79,3 +79,14 @@ def test_interface_calibration_moves_towards_its_targets(tmp_path):
     assert r["evaluations"] == 2 and (tmp_path / "interface-calibrated.toml").exists()
     m = resolve(str(tmp_path / "interface-calibrated.toml"))
     check_interface(m, resolve(t.matrix), resolve(t.gravel_material))  # within the neighbours
+
+
+def test_the_study_and_the_cutting_rocks_use_the_shipped_interface():
+    from pebbledem.cutting.config import CutConfig
+    from pebbledem.materials import PRESETS
+
+    assert "interface-calibrated" in PRESETS  # python/pebbledem/data/interface-calibrated.toml ships
+    assert StudyConfig().interface == CutConfig().interface == "interface-calibrated"
+    i, m, g = resolve("interface-calibrated"), resolve("sandstone-calibrated"), resolve("gravel-calibrated")
+    check_interface(i, m, g)
+    assert m.emod < i.emod < g.emod and m.pb_ten < i.pb_ten < g.pb_ten
