@@ -12,7 +12,7 @@ axes with the matrix and gravel held:
   the peak change.
 
 Each evaluation runs the UCS test of the 40% cores on every seed (the gravel
-study's machinery: ``DIR/iter-<k>/``), the 0% cores once (the interface does
+study's machinery: ``DIR/iter-<k>-stiffness-<f>-strengths-<f>/``), the 0% cores once (the interface does
 not enter them), and takes the mean changes. The update works in the logarithms of the two factors: the first two steps
 are diagonal secant steps (slopes guessed, then from the last two
 evaluations); from three evaluations on, both responses are planes through
@@ -182,7 +182,9 @@ def calibrate_interface(target: InterfaceTargets, out: str | Path, *, max_iterat
     prev = None
     for it in range(max_iterations):
         mat = _interface(start, math.exp(x["e"]), math.exp(x["peak"]), target.name)
-        folder = out / f"iter-{it}"
+        # Named by its factors: a rerun into the same folder reuses an
+        # evaluation only for the same interface (the study caches by folder).
+        folder = out / f"iter-{it}-stiffness-{math.exp(x['e']):.6f}-strengths-{math.exp(x['peak']):.6f}"
         folder.mkdir(parents=True, exist_ok=True)
         toml = folder / "interface.toml"
         toml.write_text(dump_toml({target.name: mat}), encoding="utf-8")
