@@ -1,6 +1,7 @@
 """The Python API of the engine: arrays in and out, named errors, GIL and Ctrl-C."""
 
 import _thread
+import signal
 import threading
 import time
 
@@ -154,14 +155,20 @@ def test_run_releases_the_gil():
 
 
 def test_ctrl_c_interrupts_between_chunks():
-    sim = _big()
-    timer = threading.Timer(0.3, _thread.interrupt_main)
-    timer.start()
-    t0 = time.perf_counter()
-    with pytest.raises(KeyboardInterrupt):
-        sim.run(10**9, chunk=500)
-    assert time.perf_counter() - t0 < 10
-    assert sim.step_count % 500 == 0 and sim.step_count > 0
+    # A process started in the background by a non-interactive shell has SIGINT
+    # ignored, and then interrupt_main does nothing: give it Python's handler.
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        sim = _big()
+        timer = threading.Timer(0.3, _thread.interrupt_main)
+        timer.start()
+        t0 = time.perf_counter()
+        with pytest.raises(KeyboardInterrupt):
+            sim.run(10**9, chunk=500)
+        assert time.perf_counter() - t0 < 10
+        assert sim.step_count % 500 == 0 and sim.step_count > 0
+    finally:
+        signal.signal(signal.SIGINT, old)
 
 
 def test_callback_reports_progress():
