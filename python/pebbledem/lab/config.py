@@ -121,7 +121,7 @@ class BiaxialConfig(LabConfig):
     #: fraction of the stress error one step of the servo corrects against the wall
     #: contacts' stiffness alone (the sample is softer: > 1 is stable)
     servo_gain: float = 12.0
-    #: platen speed (m/s, each): twice the UCS default, the peak moves 1% (docs/ucs.md)
+    #: platen speed (m/s, each): twice the UCS default; the peak moves 0.5%, the residual 27% (docs/ucs.md)
     loading_velocity: float = 0.05
     #: relative stress error within which the isotropic consolidation counts as done
     consolidation_tolerance: float = 0.005
