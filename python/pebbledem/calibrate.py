@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -246,7 +247,7 @@ def calibrate(
                 f"calibrate {kind} {row['trial']:2d}: UCS {s['ucs_pa'] / 1e6:7.2f} MPa ({100 * e['ucs']:+6.2f}%)  "
                 f"E {s['youngs_modulus_pa'] / 1e9:6.2f} GPa ({100 * e['youngs_modulus']:+6.2f}%)  "
                 f"nu {s['poisson_ratio']:.3f} ({e['poisson_ratio']:+.3f})" + extra,
-                flush=True,
+                file=sys.stderr, flush=True,
             )
         return row
 

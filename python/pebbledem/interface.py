@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -199,7 +200,7 @@ def calibrate_interface(target: InterfaceTargets, out: str | Path, *, max_iterat
         write_json(out / "history.json", {"target": dataclasses.asdict(target), "base": base, "evaluations": history})
         if progress:
             print(f"interface {it}: stiffness x{math.exp(x['e']):.3f} strengths x{math.exp(x['peak']):.3f}: "
-                  f"E {resp['e']:+.1f}% (target {goal['e']:+.1f}), peak {resp['peak']:+.1f}% (target {goal['peak']:+.1f})", flush=True)
+                  f"E {resp['e']:+.1f}% (target {goal['e']:+.1f}), peak {resp['peak']:+.1f}% (target {goal['peak']:+.1f})", file=sys.stderr, flush=True)
         if all(abs(err[k]) <= target.tolerance_pct / 2 for k in goal):
             break  # well inside the tolerance: stop spending runs
         points.append((dict(x), resp))
