@@ -160,9 +160,16 @@ def _bounded(factor: float, lo: float = 0.5, hi: float = 2.0) -> float:
     return min(max(factor, lo), hi)
 
 
-def _trial(mat: Material, width: float, seed: int, threads: int, velocity: float) -> dict:
-    sample = make_sample(SampleConfig(width=width, height=2 * width, seed=seed, threads=threads, matrix="sandstone"))
+def _trial_sample(mat: Material, width: float, height: float, seed: int, threads: int):
+    """A trial sample of the packing of ``seed`` with ``mat`` as its matrix
+    (the packing does not depend on the material, so every trial shares it)."""
+    sample = make_sample(SampleConfig(width=width, height=height, seed=seed, threads=threads, matrix="sandstone"))
     sample.materials = [mat, sample.materials[1]]
+    return sample
+
+
+def _trial(mat: Material, width: float, seed: int, threads: int, velocity: float) -> dict:
+    sample = _trial_sample(mat, width, 2 * width, seed, threads)
     res = run_ucs(UcsConfig(width=width, height=2 * width, seed=seed, threads=threads, platen_velocity=velocity), sample=sample, progress=False)
     return res.summary
 
@@ -175,14 +182,10 @@ def _tensile_trial(mat: Material, width: float, seed: int, threads: int, velocit
     from .lab.tension import run_tension
 
     if key == "bts_pa":
-        sample = make_sample(SampleConfig(width=width, height=width, seed=seed, threads=threads, matrix="sandstone"))
-        sample.materials = [mat, sample.materials[1]]
-        return run_brazilian(BrazilianConfig(diameter=width, seed=seed, threads=threads, loading_velocity=velocity), sample=sample,
-                             progress=False).summary
-    sample = make_sample(SampleConfig(width=width, height=2 * width, seed=seed, threads=threads, matrix="sandstone"))
-    sample.materials = [mat, sample.materials[1]]
+        return run_brazilian(BrazilianConfig(diameter=width, seed=seed, threads=threads, loading_velocity=velocity),
+                             sample=_trial_sample(mat, width, width, seed, threads), progress=False).summary
     return run_tension(TensionConfig(width=width, height=2 * width, seed=seed, threads=threads, loading_velocity=velocity),
-                       sample=sample, progress=False).summary
+                       sample=_trial_sample(mat, width, 2 * width, seed, threads), progress=False).summary
 
 
 def calibrate(

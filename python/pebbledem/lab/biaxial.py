@@ -104,34 +104,36 @@ class _Walls:
         seg = self.sim.wall_segments()
         return seg[self.right, 0] - seg[self.left, 0], seg[self.top, 1] - seg[self.bottom, 1]
 
+    def areas(self) -> dict[int, float]:
+        """Each wall's contact area (m²): the current height for the side
+        walls, the current width for the platens, times the thickness."""
+        w, h = self.gaps()
+        t = self.sim.thickness
+        return {self.left: h * t, self.right: h * t, self.bottom: w * t, self.top: w * t}
+
     def measure(self) -> tuple[float, float, float, float]:
         """(σ1, σ3, W, H) now: the axial and lateral stresses (Pa, compression +) and the wall gaps (m)."""
         f = self.sim.wall_forces()
         w, h = self.gaps()
-        t = self.sim.thickness
-        return 0.5 * (f[self.top, 1] - f[self.bottom, 1]) / (w * t), 0.5 * (f[self.right, 0] - f[self.left, 0]) / (h * t), w, h
+        a = self.areas()
+        return 0.5 * (f[self.top, 1] - f[self.bottom, 1]) / a[self.top], 0.5 * (f[self.right, 0] - f[self.left, 0]) / a[self.left], w, h
 
     def servo(self, walls, stress: float) -> None:
-        """Puts ``walls`` under servos holding ``stress`` (Pa) on their current contact length."""
-        w, h = self.gaps()
-        t = self.sim.thickness
+        """Puts ``walls`` under servos holding ``stress`` (Pa) on their current contact areas."""
+        a = self.areas()
         for k in walls:
-            length = h if k in (self.left, self.right) else w
-            self.sim.set_wall_servo(k, direction=self.dirs[k], target=stress * length * t, gain=self.g / (length * t),
-                                    rate=1.0 / _INTEGRAL_UPDATES)
+            self.sim.set_wall_servo(k, direction=self.dirs[k], target=stress * a[k], gain=self.g / a[k], rate=1.0 / _INTEGRAL_UPDATES)
 
     def retarget(self, walls, stress: float) -> None:
-        """Updates the servos' target forces to ``stress`` on the current contact lengths."""
-        w, h = self.gaps()
-        t = self.sim.thickness
+        """Updates the servos' target forces to ``stress`` on the current contact areas."""
+        a = self.areas()
         for k in walls:
-            self.sim.set_wall_servo_target(k, stress * (h if k in (self.left, self.right) else w) * t)
+            self.sim.set_wall_servo_target(k, stress * a[k])
 
     def mean_stress(self, walls) -> float:
         """The stress the servos of ``walls`` held on average since the last call (Pa)."""
-        w, h = self.gaps()
-        t = self.sim.thickness
-        return float(np.mean([self.sim.take_wall_servo_mean(k)[0] / ((h if k in (self.left, self.right) else w) * t) for k in walls]))
+        a = self.areas()
+        return float(np.mean([self.sim.take_wall_servo_mean(k)[0] / a[k] for k in walls]))
 
     def drive_platens(self, v: float) -> None:
         self.sim.set_wall_velocity(self.bottom, (0.0, v))

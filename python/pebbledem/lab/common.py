@@ -17,7 +17,7 @@ from .. import _core
 from .._core import InputError
 from ..io import atomic_path, write_h5, write_json
 from ..materials import describe
-from ..sample import Sample, SampleConfig, load_sample, make_sample
+from ..sample import Sample, load_sample, make_sample
 from ..ucs.metrics import crack_counts, fragment_stats
 from .config import LabConfig
 
@@ -43,10 +43,7 @@ def lab_sample(cfg: LabConfig, width: float, height: float, thickness: float = 1
     one generated from the config's material, gravel and seed."""
     if cfg.sample:
         return load_sample(cfg.sample)
-    return make_sample(SampleConfig(width=width, height=height, gravel=cfg.gravel, matrix=cfg.material,
-                                    gravel_material=cfg.gravel_material, interface=cfg.interface,
-                                    allow_strong_interface=cfg.allow_strong_interface, seed=cfg.seed, thickness=thickness,
-                                    threads=cfg.threads))
+    return make_sample(cfg.sample_config(width, height, thickness))
 
 
 def subset(sample: Sample, keep: np.ndarray) -> Sample:

@@ -8,7 +8,7 @@ import math
 from dataclasses import dataclass, field
 
 from .._core import InputError
-from ..config import Config
+from ..ucs.config import SpecimenConfig
 
 __all__ = ["LabConfig", "BrazilianConfig", "TensionConfig", "BiaxialConfig", "CONFINEMENT_LIMIT_FACTOR"]
 
@@ -21,18 +21,11 @@ CONFINEMENT_LIMIT_FACTOR = 3.0
 
 
 @dataclass
-class LabConfig(Config):
-    """Fields every lab test shares (SI). A test loads its sample between
-    platens (or grips) that ramp up to ``loading_velocity`` over ``ramp_steps``."""
+class LabConfig(SpecimenConfig):
+    """Fields every lab test shares (SI): the specimen's source
+    (:class:`~pebbledem.ucs.config.SpecimenConfig`) and the loading: platens
+    (or grips) that ramp up to ``loading_velocity`` over ``ramp_steps``."""
 
-    material: str = "sandstone"  #: matrix material: preset or FILE.toml[:NAME]
-    gravel: float = 0.0  #: gravel content of a generated sample
-    sample: str | None = None  #: a saved sample (HDF5) instead of a generated one
-    gravel_material: str = "gravel"  #: gravel material of a generated sample
-    interface: str = "interface"  #: matrix–gravel contacts of a generated sample: preset or FILE.toml[:NAME]
-    allow_strong_interface: bool = False  #: allow an interface stiffer or stronger than both neighbours
-    seed: int = 1
-    threads: int = 2
     loading_velocity: float = 0.025  #: m/s, each platen or grip (the UCS default)
     ramp_steps: int = 8000  #: steps over which the loading speed ramps up from 0
     local_damping: float = 0.7

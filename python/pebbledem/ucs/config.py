@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from .._core import InputError
 from ..config import Config
 
-__all__ = ["UcsConfig", "DEFAULT_PLATEN_VELOCITY", "QUASI_STATIC_VELOCITY"]
+__all__ = ["SpecimenConfig", "UcsConfig", "DEFAULT_PLATEN_VELOCITY", "QUASI_STATIC_VELOCITY"]
 
 
 #: Largest platen velocity (each, m/s) we call quasi-static for a 0.3–0.5 mm
@@ -23,8 +23,10 @@ DEFAULT_PLATEN_VELOCITY = 0.025
 
 
 @dataclass
-class UcsConfig(Config):
-    """Inputs of a UCS test (SI)."""
+class SpecimenConfig(Config):
+    """Where a lab test's sample comes from (the UCS test and the tests of
+    :mod:`pebbledem.lab` share these): a saved one, or one generated from
+    the materials, the gravel content and the seed."""
 
     material: str = "sandstone"  #: matrix material: preset or FILE.toml[:NAME]
     gravel: float = 0.0  #: gravel content of a generated sample
@@ -32,10 +34,26 @@ class UcsConfig(Config):
     gravel_material: str = "gravel"  #: gravel material of a generated sample
     interface: str = "interface"  #: matrix–gravel contacts of a generated sample: preset or FILE.toml[:NAME]
     allow_strong_interface: bool = False  #: allow an interface stiffer or stronger than both neighbours
-    width: float = 0.05
-    height: float = 0.10
     seed: int = 1
     threads: int = 2
+
+    def sample_config(self, width: float, height: float, thickness: float = 1.0):
+        """The :class:`~pebbledem.sample.SampleConfig` of a generated
+        ``width × height`` sample from these fields."""
+        from ..sample import SampleConfig
+
+        return SampleConfig(width=width, height=height, gravel=self.gravel, matrix=self.material,
+                            gravel_material=self.gravel_material, interface=self.interface,
+                            allow_strong_interface=self.allow_strong_interface, thickness=thickness, seed=self.seed,
+                            threads=self.threads)
+
+
+@dataclass
+class UcsConfig(SpecimenConfig):
+    """Inputs of a UCS test (SI)."""
+
+    width: float = 0.05
+    height: float = 0.10
     platen_velocity: float = DEFAULT_PLATEN_VELOCITY  #: m/s, each platen
     ramp_steps: int = 8000  #: steps over which the platen speed ramps up from 0
     local_damping: float = 0.7

@@ -15,7 +15,7 @@ from ..checkpoint import RunLoop
 from ..engine import Simulation
 from ..progress import Progress
 from ..materials import describe
-from ..sample import GRAVEL, Sample, SampleConfig, load_sample, make_sample
+from ..sample import GRAVEL, Sample, load_sample, make_sample
 from .config import QUASI_STATIC_VELOCITY, UcsConfig
 from .metrics import UcsResult, crack_counts, fragment_stats, secant
 from .output import write_ucs
@@ -69,11 +69,7 @@ def run_ucs(
         if cfg.sample:
             sample = load_sample(cfg.sample)
         else:
-            sample = make_sample(
-                SampleConfig(width=cfg.width, height=cfg.height, gravel=cfg.gravel, matrix=cfg.material, gravel_material=cfg.gravel_material,
-                             interface=cfg.interface, allow_strong_interface=cfg.allow_strong_interface, seed=cfg.seed,
-                             threads=cfg.threads)
-            )
+            sample = make_sample(cfg.sample_config(cfg.width, cfg.height))
     loop = RunLoop("ucs", cfg.to_dict(), checkpoint=checkpoint, every_steps=checkpoint_every_steps,
                    every_seconds=checkpoint_every_seconds, resume=resume, out=out)
     if resume:
@@ -217,7 +213,7 @@ def quasi_static_ratio(cfg: UcsConfig, sample: Sample | None = None, progress: b
     """Runs the test at ``platen_velocity`` and at half of it on the same
     sample; returns both peaks and their relative difference."""
     if sample is None:
-        sample = make_sample(SampleConfig(width=cfg.width, height=cfg.height, gravel=cfg.gravel, matrix=cfg.material, seed=cfg.seed, threads=cfg.threads))
+        sample = make_sample(cfg.sample_config(cfg.width, cfg.height))
     a = run_ucs(cfg, sample=sample, progress=progress)
     half = dataclasses.replace(cfg, platen_velocity=cfg.platen_velocity / 2, ramp_steps=2 * cfg.ramp_steps)
     b = run_ucs(half, sample=sample, progress=progress)
