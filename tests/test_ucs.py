@@ -71,6 +71,46 @@ def test_bad_ucs_inputs():
         run_ucs(UcsConfig(stop_fraction=1.5, **SMALL), progress=False)
 
 
+def test_the_system_step_is_the_assemblys_and_known_before_the_first_step():
+    from pebbledem.ucs.run import _ucs_simulation
+
+    s = make_sample(SampleConfig(**SMALL))
+    old = _ucs_simulation(s, UcsConfig(**SMALL, critical_step="per-disk"))
+    new = _ucs_simulation(s, UcsConfig(**SMALL, critical_step="system"))
+    # 0.8 x 2/omega_max of the whole assembly (Lanczos), widened by its residual; the per-disk bound below it.
+    est = new.system_critical_dt()
+    lam = est["omega_max"] ** 2 + est["residual"]
+    assert new.dt == pytest.approx(0.8 * 2 / np.sqrt(lam), rel=1e-9)
+    assert old.dt == pytest.approx(0.8 * est["per_disk_dt"], rel=1e-9)
+    assert new.dt > 1.5 * old.dt
+    # `dt` settles the set-up: the value read before the first step is the one taken.
+    before = new.dt
+    new.run(10)
+    assert new.dt == before and new.dt_changes == 0
+
+
+def test_ucs_elastic_response_does_not_depend_on_the_critical_step():
+    # The step is 2x longer; a quasi-static test's modulus and Poisson ratio are not
+    # chaotic (the peak is: docs/performance.md measures its noise): within 2% / 0.02.
+    sample = make_sample(SampleConfig(**SMALL))
+    a = run_ucs(UcsConfig(**SMALL, critical_step="per-disk"), sample=sample, progress=False).summary
+    b = run_ucs(UcsConfig(**SMALL, critical_step="system"), sample=sample, progress=False).summary
+    assert (a["critical_step"], b["critical_step"]) == ("per-disk", "system")
+    assert b["dt_s"] > 1.5 * a["dt_s"] and b["steps"] < 0.7 * a["steps"] and b["dt_changes"] == 0
+    assert b["youngs_modulus_pa"] == pytest.approx(a["youngs_modulus_pa"], rel=0.02)
+    assert b["poisson_ratio"] == pytest.approx(a["poisson_ratio"], abs=0.02)
+
+
+def test_bad_time_step_inputs():
+    with pytest.raises(pd.InputError, match="`critical_step` = 'fast'.*system, per-disk"):
+        run_ucs(UcsConfig(critical_step="fast", **SMALL), progress=False)
+    with pytest.raises(pd.InputError, match="`dt` = -1"):
+        run_ucs(UcsConfig(dt=-1e-8, **SMALL), progress=False)
+    # A user step above the stable step of its critical step is refused before any work.
+    with pytest.raises(pd.TimeStepError):
+        run_ucs(UcsConfig(dt=1e-6, **SMALL), progress=False)
+
+
 def test_fast_platens_warn_with_the_ratio(tmp_path):
     r = subprocess.run(
         [sys.executable, "-m", "pebbledem.cli", "ucs", "--width", "0.02", "--height", "0.04", "--platen-velocity", "0.3",

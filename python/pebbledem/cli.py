@@ -18,7 +18,7 @@ from .demo import DemoConfig
 from .lab.config import BiaxialConfig, BrazilianConfig, TensionConfig
 from .sample import SampleConfig
 from .study import StudyConfig
-from .ucs.config import UcsConfig
+from .ucs.config import CRITICAL_STEPS, UcsConfig
 
 __all__ = ["main"]
 
@@ -67,7 +67,7 @@ def _cmd_ucs(a: argparse.Namespace) -> dict:
         material=a.material, gravel=a.gravel, sample=a.sample, width=a.width, height=a.height, seed=a.seed,
         threads=a.threads, platen_velocity=a.platen_velocity, stop_fraction=a.stop_fraction, vtk_every=a.vtk_every,
         gravel_density_scale=a.gravel_density_scale, gravel_material=a.gravel_material, interface=a.interface,
-        allow_strong_interface=a.allow_strong_interface,
+        allow_strong_interface=a.allow_strong_interface, critical_step=a.critical_step,
     )
     ck = a.checkpoint or (str(Path(a.out) / "checkpoint.h5") if (a.resume or a.checkpoint_every_s or a.checkpoint_every_steps) else None)
     res = run_ucs(cfg, out=a.out, progress=not a.quiet, checkpoint=ck, checkpoint_every_steps=a.checkpoint_every_steps,
@@ -80,7 +80,7 @@ def _cmd_ucs(a: argparse.Namespace) -> dict:
 def _lab_fields(a: argparse.Namespace) -> dict:
     """The shared lab-test options of the command line as config keys."""
     return {k: getattr(a, k) for k in ("material", "gravel", "sample", "seed", "threads", "loading_velocity", "stop_fraction", "vtk_every",
-                                       "gravel_material", "interface", "allow_strong_interface")}
+                                       "gravel_material", "interface", "allow_strong_interface", "critical_step")}
 
 
 def _cmd_brazilian(a: argparse.Namespace) -> dict:
@@ -186,6 +186,7 @@ def _cmd_study(a: argparse.Namespace) -> dict:
         contents=[c / 100 for c in a.contents], seeds=a.seeds, width=a.width, height=a.height,
         platen_velocity=a.platen_velocity, workers=a.workers, match_gravel_dt=not a.no_gravel_dt_match,
         material=a.material, gravel_material=a.gravel_material, interface=a.interface, allow_strong_interface=a.allow_strong_interface,
+        critical_step=a.critical_step,
     )
     s = run_study(cfg, a.out, progress=not a.quiet)
     return {"out": a.out, "table": s["table"], "trends": s["trends"], "failed": s["failed"], "wall_seconds": s["wall_seconds"]}
@@ -364,6 +365,8 @@ def _parser() -> argparse.ArgumentParser:
     u.add_argument("--gravel-material", default=UcsConfig.default("gravel_material"), help=_h(UcsConfig, "gravel_material", "", "preset or FILE.toml[:NAME]"))
     u.add_argument("--interface", default=UcsConfig.default("interface"), help=_h(UcsConfig, "interface", "", "matrix-gravel contacts: preset or FILE.toml[:NAME]"))
     u.add_argument("--allow-strong-interface", action="store_true", help="allow an interface stiffer or stronger than both matrix and gravel")
+    u.add_argument("--critical-step", choices=CRITICAL_STEPS, default=UcsConfig.default("critical_step"),
+                   help=_h(UcsConfig, "critical_step", "", "critical step the automatic step follows (system: the whole assembly's; per-disk: SPEC 3's bound)"))
     u.add_argument("--width", type=float, default=UcsConfig.default("width"), help=_h(UcsConfig, "width", "m"))
     u.add_argument("--height", type=float, default=UcsConfig.default("height"), help=_h(UcsConfig, "height", "m"))
     u.add_argument("--seed", type=int, default=UcsConfig.default("seed"))
@@ -388,6 +391,8 @@ def _parser() -> argparse.ArgumentParser:
         q.add_argument("--gravel-material", default=cfg.default("gravel_material"), help=_h(cfg, "gravel_material", "", "preset or FILE.toml[:NAME]"))
         q.add_argument("--interface", default=cfg.default("interface"), help=_h(cfg, "interface", "", "matrix-gravel contacts: preset or FILE.toml[:NAME]"))
         q.add_argument("--allow-strong-interface", action="store_true", help="allow an interface stiffer or stronger than both matrix and gravel")
+        q.add_argument("--critical-step", choices=CRITICAL_STEPS, default=cfg.default("critical_step"),
+                       help=_h(cfg, "critical_step", "", "critical step the automatic step follows (system: the whole assembly's; per-disk: SPEC 3's bound)"))
         q.add_argument("--seed", type=int, default=cfg.default("seed"))
         q.add_argument("--threads", type=int, default=cfg.default("threads"))
         q.add_argument("--loading-velocity", type=float, default=cfg.default("loading_velocity"),
@@ -477,6 +482,8 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument("--gravel-material", default=StudyConfig.default("gravel_material"), help=_h(StudyConfig, "gravel_material", "", "preset or FILE.toml[:NAME]"))
     st.add_argument("--interface", default=StudyConfig.default("interface"), help=_h(StudyConfig, "interface", "", "matrix-gravel contacts: preset or FILE.toml[:NAME]"))
     st.add_argument("--allow-strong-interface", action="store_true", help="allow an interface stiffer or stronger than both matrix and gravel")
+    st.add_argument("--critical-step", choices=CRITICAL_STEPS, default=StudyConfig.default("critical_step"),
+                   help=_h(StudyConfig, "critical_step", "", "critical step the automatic step follows (system: the whole assembly's; per-disk: SPEC 3's bound)"))
     st.add_argument("--no-gravel-dt-match", action="store_true",
                     help="keep the gravel's density (default: raise it so gravel disks have the matrix's time step)")
     st.add_argument("--out", required=True)
@@ -502,8 +509,8 @@ def _parser() -> argparse.ArgumentParser:
                     help=_h(CutConfig, "contact_damping", "", "normal dashpot ratio of the cutter's contacts, 0-1"))
     ct.add_argument("--drive", choices=DRIVE_READINGS, default=None,
                     help=f"reading of Table 3's damper (default {CutConfig.default('drive')}; docs/cutting.md)")
-    ct.add_argument("--critical-step", choices=["per-disk", "system"], default=None,
-                    help="critical step the automatic step follows (default per-disk; system: about 1.8 x longer steps)")
+    ct.add_argument("--critical-step", choices=CRITICAL_STEPS, default=None,
+                    help=_h(CutConfig, "critical_step", "", "critical step the automatic step follows (system: the whole assembly's, about 1.8 x longer steps; per-disk: SPEC 3's bound)"))
     ct.add_argument("--seed", type=int, default=None)
     ct.add_argument("--threads", type=int, default=None)
     ct.add_argument("--out", required=True)

@@ -428,14 +428,25 @@ class Simulation:
 
     @property
     def dt(self) -> float:
-        """Time step in use (s): chosen at the first step after set-up and held
-        (a rebuild lowers it only when it exceeds the critical step)."""
+        """Time step (s) the next step takes: chosen after set-up and held
+        (a rebuild lowers it only when it exceeds the critical step). A
+        set-up change is settled first (:meth:`settle`), so the value is
+        true before the first step too."""
+        self._sim.settle()
         return self._sim.dt
+
+    def settle(self) -> None:
+        """Settles a set-up change now rather than at the next step (the step
+        chosen, a stale neighbour list rebuilt): what :meth:`run` does first,
+        so it changes no result. Raises when a user step exceeds the stable step."""
+        self._sim.settle()
 
     def system_critical_dt(self, iterations: int = 80) -> dict[str, float]:
         """The critical step of the whole linearised assembly (Lanczos, no
         safety factor): ``omega_max`` (rad/s), ``critical_dt`` = 2/omega_max
-        (s), ``per_disk_dt`` (the per-disk estimate the step uses today, s),
+        (s), ``damping_max`` (1/s: the dashpots' top rate μ_max, 0 without),
+        ``bound_dt`` (s: the limit the system step uses, residual and dashpots
+        included), ``per_disk_dt`` (SPEC 3's per-disk estimate, s),
         ``iterations``, ``residual``, ``links``."""
         return self._sim.system_critical_dt(int(iterations))
 

@@ -102,9 +102,12 @@ class Sample:
         """Sample area W·H (m²)."""
         return self.config.width * self.config.height
 
-    def to_simulation(self, **kwargs) -> Simulation:
+    def to_simulation(self, critical_step: str = "per-disk", dt: float | None = None, **kwargs) -> Simulation:
         """A simulation of this sample: materials, interface, the same bonds,
-        forces reset (stress-free). ``kwargs`` go to :class:`Simulation`."""
+        forces reset (stress-free); its automatic step follows
+        ``critical_step`` (``system`` or ``per-disk``), a user step ``dt`` (s)
+        is refused above that critical step times the safety factor.
+        ``kwargs`` go to :class:`Simulation`."""
         kwargs.setdefault("thickness", self.config.thickness)
         kwargs.setdefault("threads", self.config.threads)
         sim = Simulation(self.positions, self.radii, self.material_ids, self.materials, **kwargs)
@@ -112,6 +115,12 @@ class Sample:
         if len(self.bonds):
             sim.bond_pairs(self.bonds)
         sim.reset_contact_forces()
+        if critical_step not in ("system", "per-disk"):
+            raise InputError(f"invalid input `critical_step` = {critical_step!r}: system or per-disk")
+        sim.set_system_step(critical_step == "system")
+        if dt is not None:
+            sim.set_dt(dt)
+            sim.settle()
         return sim
 
     def summary(self) -> dict:

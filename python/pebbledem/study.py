@@ -26,7 +26,7 @@ from .io import atomic_path, write_json
 from .progress import Progress
 from .config import Config
 from .materials import preferred
-from .ucs.config import DEFAULT_PLATEN_VELOCITY
+from .ucs.config import CRITICAL_STEPS, DEFAULT_PLATEN_VELOCITY, UcsConfig
 
 __all__ = ["StudyConfig", "run_study", "PAPER_TRENDS"]
 
@@ -54,11 +54,16 @@ class StudyConfig(Config):
     #: step (explicit mass scaling of the stiff inclusions; see
     #: :func:`pebbledem.ucs.dt_matching_density_scale` and docs/ucs.md).
     match_gravel_dt: bool = True
+    #: The critical step the UCS tests' automatic step follows (see
+    #: :class:`pebbledem.ucs.UcsConfig`).
+    critical_step: str = UcsConfig.default("critical_step")
     workers: int = 2
     retries: int = 1  #: a failed case is retried on a rerun at most this often
 
     def validate(self) -> None:
         self.check_types("study config")
+        if self.critical_step not in CRITICAL_STEPS:
+            raise InputError(f"invalid input `critical_step` = {self.critical_step!r}: one of {', '.join(CRITICAL_STEPS)}")
         if not self.contents or any(not (0 <= c <= 0.6) for c in self.contents):
             raise InputError(f"invalid input `contents` = {self.contents}: fractions in [0, 0.6]")
         if not self.seeds:
@@ -81,7 +86,7 @@ def _case(args: tuple) -> dict:
     )
     scale = dt_matching_density_scale(sample.materials[MATRIX], sample.materials[GRAVEL]) if cfg.match_gravel_dt and content > 0 else 1.0
     ucfg = UcsConfig(width=cfg.width, height=cfg.height, seed=seed, threads=1, platen_velocity=cfg.platen_velocity,
-                     gravel_density_scale=scale)
+                     gravel_density_scale=scale, critical_step=cfg.critical_step)
     res = run_ucs(ucfg, sample=sample, progress=False)
     row = {"gravel": content, "seed": seed} | {k: res.summary[k] for k in (
         "ucs_pa", "youngs_modulus_pa", "poisson_ratio", "cracks_tensile", "cracks_shear", "cracks_by_material",

@@ -260,6 +260,11 @@ impl MaterialTable {
         &self.pairs[a as usize * self.materials.len() + b as usize]
     }
 
+    /// True when some pair of materials has a dashpot.
+    pub fn has_dashpots(&self) -> bool {
+        self.pairs.iter().any(|p| p.damp_n > 0.0 || p.damp_s > 0.0)
+    }
+
     /// Derived constants of the pair (`a`, `b`).
     #[inline]
     pub fn pair_derived(&self, a: u8, b: u8) -> &Derived {

@@ -173,6 +173,11 @@ fn the_system_step_matches_the_closed_form_of_a_bonded_pair() {
 /// small random velocities and no damping, stepped at `safety` × the system
 /// critical step; returns max kinetic energy / initial energy over `steps`.
 fn undamped_block(safety: f64, steps: u64) -> f64 {
+    block(safety, steps, 0.0)
+}
+
+/// [`undamped_block`] with contact dashpots of critical-damping ratio `beta`.
+fn block(safety: f64, steps: u64, beta: f64) -> f64 {
     let mut rng = 12345u64;
     let mut next = || {
         rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -188,7 +193,10 @@ fn undamped_block(safety: f64, steps: u64) -> f64 {
     }
     let n = pos.len();
     let params = Params { local_damping: 0.0, safety, ..Params::default() };
-    let mut sim = Simulation::new(pos, rad, vec![0; n], mats(), params).unwrap();
+    let mut m = mats().materials()[0].clone();
+    m.props.damp_n = beta;
+    m.props.damp_s = beta;
+    let mut sim = Simulation::new(pos, rad, vec![0; n], MaterialTable::new(vec![m]).unwrap(), params).unwrap();
     sim.set_system_step(true);
     sim.install_bonds(0.25 * R).unwrap();
     sim.reset_contact_forces();
@@ -202,7 +210,12 @@ fn undamped_block(safety: f64, steps: u64) -> f64 {
             Err(_) => return f64::INFINITY, // a non-finite force: blown up
         }
     }
-    assert!(sim.dt_changes() == 0 && sim.intact_bonds() > n);
+    assert!(
+        sim.dt_changes() == 0 && sim.intact_bonds() > n,
+        "dt changes {}, bonds {}",
+        sim.dt_changes(),
+        sim.intact_bonds()
+    );
     emax / e0
 }
 
@@ -235,4 +248,44 @@ fn a_set_up_change_chooses_the_step_again() {
     assert!(sim.dt() < before, "{} vs {before}", sim.dt());
     assert!((sim.dt() / sim.stable_dt() - 1.0).abs() < 1e-12);
     assert_eq!(sim.dt_changes(), 0);
+}
+
+#[test]
+fn dashpots_shorten_the_system_step_and_the_damped_rock_stays_bounded() {
+    // Central differences with dashpots are stable for ω²Δt² + 2μΔt < 4, μ
+    // = 2ζω the damping rate of a mode (a damped oscillator's limit
+    // ωΔt < 2(sqrt(1 + ζ²) − ζ)). A dashpot of ratio β on every contact damps
+    // the block's top mode at several times β (each disk has several links), so at β =
+    // 0.7 the undamped step (ωΔt = 1.6) blows up; the engine takes μ_max from
+    // a second Lanczos on the damping matrix. The dashpots take energy out:
+    // the kinetic energy must never exceed the initial energy (5% for the
+    // half-step velocities) over 20,000 steps.
+    let r = block(0.8, 20_000, 0.7);
+    assert!(r < 1.05, "kinetic energy reached {r} x the initial energy with dashpots");
+    // One disk bonded to a fixed one: the step is 0.8 of the damped bound,
+    // not floored at the per-disk bound, and shorter than the undamped one.
+    let mut m = mats().materials()[0].clone();
+    m.props.damp_n = 0.7;
+    let mut sim = Simulation::new(
+        vec![[0.0, 0.0], [2.0 * R, 0.0]],
+        vec![R, R],
+        vec![0, 0],
+        MaterialTable::new(vec![m]).unwrap(),
+        no_damping(),
+    )
+    .unwrap();
+    sim.install_bonds(0.0).unwrap();
+    sim.set_fixed(0, true).unwrap();
+    sim.set_system_step(true);
+    sim.run(1).unwrap();
+    let s = sim.system_critical_dt(10).unwrap();
+    let (w2, mu) = (s.omega_max * s.omega_max + s.residual, s.damping_max);
+    // The free disk's normal dashpot alone: c = 2β·sqrt(m·k_n) (fixed neighbour: reduced mass m).
+    let p = Material::sandstone().props;
+    let kn = 2.0 * R * p.emod / (2.0 * R);
+    let mass = sim.masses()[1];
+    assert!(mu >= 2.0 * 0.7 * (mass * kn).sqrt() / mass * (1.0 - 1e-9), "μ_max {mu}");
+    let bound = ((mu * mu + 4.0 * w2).sqrt() - mu) / w2;
+    assert!(bound < 2.0 / w2.sqrt());
+    assert!((sim.dt() / (0.8 * bound) - 1.0).abs() < 1e-9, "{} vs 0.8 x {bound}", sim.dt());
 }

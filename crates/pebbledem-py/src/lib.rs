@@ -405,7 +405,9 @@ impl Simulation {
     }
 
     /// The critical step of the whole linearised assembly by Lanczos
-    /// iterations (no safety factor): dict omega_max (rad/s), critical_dt (s,
+    /// iterations (no safety factor): dict omega_max (rad/s), damping_max
+    /// (1/s, the dashpots' top rate), bound_dt (s, the step limit with the
+    /// residual and the dashpots), critical_dt (s,
     /// 2/omega_max), per_disk_dt (s, the per-disk estimate), iterations,
     /// residual (1/s²), links.
     #[pyo3(signature = (iterations=80))]
@@ -414,6 +416,8 @@ impl Simulation {
         let d = PyDict::new(py);
         d.set_item("omega_max", r.omega_max)?;
         d.set_item("critical_dt", r.critical_dt)?;
+        d.set_item("damping_max", r.damping_max)?;
+        d.set_item("bound_dt", r.bound().unwrap_or(r.per_disk_dt))?;
         d.set_item("per_disk_dt", r.per_disk_dt)?;
         d.set_item("iterations", r.iterations)?;
         d.set_item("residual", r.residual)?;
@@ -476,6 +480,11 @@ impl Simulation {
     #[getter]
     fn stable_dt(&self) -> f64 {
         self.inner.stable_dt()
+    }
+    /// Settles a set-up change now (the step chosen, a stale neighbour list
+    /// rebuilt), so that `dt` is the step the next step takes.
+    fn settle(&mut self) -> PyResult<()> {
+        self.inner.settle().map_err(to_py)
     }
     /// Critical step from the whole assembly (True) or the per-disk bound.
     fn set_system_step(&mut self, on: bool) {

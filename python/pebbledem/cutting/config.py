@@ -11,6 +11,7 @@ from pathlib import Path
 from .._core import InputError
 from ..config import Config, read_toml
 from ..materials import preferred
+from ..ucs.config import CRITICAL_STEPS
 
 __all__ = ["CutConfig", "CASES", "QUICK", "load_case", "DRIVE_READINGS"]
 
@@ -87,10 +88,11 @@ class CutConfig(Config):
     seed: int = 1
     threads: int = 2
     record_every: float = 2e-5  #: s between time-series rows
-    #: The critical step the automatic step follows: `per-disk` (SPEC 3's
-    #: bound, the default) or `system` (the whole assembly's, by Lanczos: about
-    #: 1.8 x longer steps; docs/performance.md).
-    critical_step: str = "per-disk"
+    #: The critical step the automatic step follows: `system` (the whole
+    #: assembly's, by Lanczos: about 1.8 x longer steps on the cutting rocks;
+    #: the default since session 7) or `per-disk` (SPEC 3's bound;
+    #: docs/performance.md measures what the change moves).
+    critical_step: str = "system"
     stick_threshold: float = 0.05  #: stuck when |v| < threshold · v_t
     name: str = "custom"
 
@@ -190,8 +192,8 @@ class CutConfig(Config):
             raise InputError(f"invalid input `vertical_mass` = {self.vertical_mass} kg: a finite mass > 0 (or none: the cutter's)")
         if not (0 <= self.contact_damping <= 1):
             raise InputError(f"invalid input `contact_damping` = {self.contact_damping}: a critical-damping ratio in [0, 1]")
-        if self.critical_step not in ("per-disk", "system"):
-            raise InputError(f"invalid input `critical_step` = {self.critical_step!r}: per-disk or system")
+        if self.critical_step not in CRITICAL_STEPS:
+            raise InputError(f"invalid input `critical_step` = {self.critical_step!r}: one of {', '.join(CRITICAL_STEPS)}")
         if self.drive not in DRIVE_READINGS:
             raise InputError(f"invalid input `drive` = {self.drive!r}: one of {', '.join(DRIVE_READINGS)}")
         if not (0 < self.back_rake_deg < 45):

@@ -72,12 +72,10 @@ def run_cut(
                      matrix=cfg.matrix, gravel_material=cfg.gravel_material, interface=cfg.interface,
                      allow_strong_interface=cfg.allow_strong_interface, thickness=cfg.thickness, seed=cfg.seed, threads=cfg.threads)
     )
-    sim = sample.to_simulation(local_damping=cfg.local_damping, density_scale=cfg.mass_scaling, threads=cfg.threads)
+    sim = sample.to_simulation(cfg.critical_step, local_damping=cfg.local_damping, density_scale=cfg.mass_scaling, threads=cfg.threads)
     pos, rad = sim.positions(), sim.radii()
     base = np.flatnonzero(pos[:, 1] - rad < 2 * cfg.rmax)
     sim.set_fixed(base)
-    if cfg.critical_step == "system":
-        sim.set_system_step(True)
     surface = SurfaceProfile.of(pos, rad, cfg.rmax)
     left = float((pos[:, 0] - rad).min())
     # The edge at the nominal depth below the rock's mean original surface,

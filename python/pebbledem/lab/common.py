@@ -174,6 +174,8 @@ def end_summary(sim, sample: Sample, cfg: LabConfig, t_start: float) -> tuple[di
         "local_damping": cfg.local_damping,
         "thickness_m": sim.thickness,
         "dt_s": sim.dt,
+        "critical_step": cfg.critical_step,
+        "user_dt_s": cfg.dt,
         "dt_changes": int(sim.dt_changes),
         "steps": int(sim.step_count),
         "simulated_time_s": float(sim.time),

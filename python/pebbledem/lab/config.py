@@ -35,6 +35,7 @@ class LabConfig(SpecimenConfig):
 
     def _check_common(self, what: str) -> None:
         self.check_types(what)
+        self.check_critical_step()
         if not (self.loading_velocity > 0 and math.isfinite(self.loading_velocity)):
             raise InputError(f"invalid input `loading_velocity` = {self.loading_velocity}: a finite number > 0 (m/s)")
         if not (0 < self.stop_fraction < 1):

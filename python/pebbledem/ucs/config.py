@@ -9,7 +9,11 @@ from dataclasses import dataclass
 from .._core import InputError
 from ..config import Config
 
-__all__ = ["SpecimenConfig", "UcsConfig", "DEFAULT_PLATEN_VELOCITY", "QUASI_STATIC_VELOCITY"]
+__all__ = ["SpecimenConfig", "UcsConfig", "DEFAULT_PLATEN_VELOCITY", "QUASI_STATIC_VELOCITY", "CRITICAL_STEPS"]
+
+#: The critical steps a run's automatic time step can follow
+#: (docs/theory.md, section 6).
+CRITICAL_STEPS = ("system", "per-disk")
 
 
 #: Largest platen velocity (each, m/s) we call quasi-static for a 0.3–0.5 mm
@@ -36,6 +40,22 @@ class SpecimenConfig(Config):
     allow_strong_interface: bool = False  #: allow an interface stiffer or stronger than both neighbours
     seed: int = 1
     threads: int = 2
+    #: The critical step the automatic time step follows: ``system`` (the
+    #: whole assembly's, Lanczos: 2.1-2.4 x the per-disk bound on the lab
+    #: cores) or ``per-disk`` (SPEC 3's local bound, the default until
+    #: session 7; docs/performance.md measures what the change moves).
+    critical_step: str = "system"
+    #: A user time step (s) instead of the automatic one; refused above the
+    #: critical step times the safety factor (0.8). None: automatic.
+    dt: float | None = None
+
+    def check_critical_step(self) -> None:
+        """Refuses an unknown ``critical_step`` and a user ``dt`` that is not
+        a finite positive number (named with the allowed values)."""
+        if self.critical_step not in CRITICAL_STEPS:
+            raise InputError(f"invalid input `critical_step` = {self.critical_step!r}: one of {', '.join(CRITICAL_STEPS)}")
+        if self.dt is not None and not (isinstance(self.dt, (int, float)) and math.isfinite(self.dt) and self.dt > 0):
+            raise InputError(f"invalid input `dt` = {self.dt!r}: a finite time step > 0 (s), or none for the automatic step")
 
     def sample_config(self, width: float, height: float, thickness: float = 1.0):
         """The :class:`~pebbledem.sample.SampleConfig` of a generated
@@ -68,6 +88,7 @@ class UcsConfig(SpecimenConfig):
     def validate(self) -> None:
         """Types (the config layer) and ranges, before any work."""
         self.check_types("ucs config")
+        self.check_critical_step()
         if not (math.isfinite(self.gravel_density_scale) and 1 <= self.gravel_density_scale <= 100):
             raise InputError(f"invalid input `gravel_density_scale` = {self.gravel_density_scale}: a number in [1, 100]")
         if not (self.platen_velocity > 0 and math.isfinite(self.platen_velocity)):

@@ -35,7 +35,7 @@ def _ucs_materials(sample: Sample, cfg: UcsConfig) -> list:
 def _ucs_simulation(sample: Sample, cfg: UcsConfig) -> Simulation:
     """The test's simulation: the sample (its materials as the config scales them)."""
     scaled = dataclasses.replace(sample, materials=_ucs_materials(sample, cfg))
-    return scaled.to_simulation(local_damping=cfg.local_damping, threads=cfg.threads)
+    return scaled.to_simulation(cfg.critical_step, cfg.dt, local_damping=cfg.local_damping, threads=cfg.threads)
 
 
 def run_ucs(
@@ -189,6 +189,8 @@ def run_ucs(
         "gravel_density_scale": cfg.gravel_density_scale,
         "thickness_m": t,
         "dt_s": sim.dt,
+        "critical_step": cfg.critical_step,
+        "user_dt_s": cfg.dt,
         "dt_changes": int(sim.dt_changes),
         "steps": int(sim.step_count),
         "simulated_time_s": float(sim.time),

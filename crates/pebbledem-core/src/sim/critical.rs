@@ -42,6 +42,28 @@ pub struct SystemStep {
     pub residual: f64,
     /// Links counted (bonds, candidate pairs and candidate wall contacts).
     pub links: usize,
+    /// Largest eigenvalue μ_max of `M^-1/2 C M^-1/2` (1/s), C the dashpots'
+    /// damping matrix (0 without dashpots).
+    pub damping_max: f64,
+}
+
+impl SystemStep {
+    /// The critical step from ω_max² widened by the residual and from the
+    /// dashpots: `ω²Δt² + 2μΔt < 4` (a damped oscillator's central-difference
+    /// limit, `2(sqrt(1 + ζ²) − ζ)/ω` with `μ = 2ζω`) with the extremes of
+    /// both spectra, so `Δt = (sqrt(μ² + 4ω²) − μ)/ω²`; `2/ω` without dashpots.
+    /// None when no estimate was made.
+    pub fn bound(&self) -> Option<f64> {
+        let w2 = self.omega_max * self.omega_max + self.residual;
+        if self.iterations == 0 || !(self.omega_max > 0.0) {
+            None
+        } else if self.damping_max > 0.0 {
+            let mu = self.damping_max;
+            Some(((mu * mu + 4.0 * w2).sqrt() - mu) / w2)
+        } else {
+            Some(2.0 / w2.sqrt())
+        }
+    }
 }
 
 /// One spring set between two degrees-of-freedom blocks (`j = None`: a wall).
@@ -54,6 +76,9 @@ struct Link {
     kn: f64,
     ks: f64,
     kb: f64,
+    /// Dashpot coefficients (N·s/m), normal and shear.
+    cn: f64,
+    cs: f64,
 }
 
 impl Simulation {
@@ -91,88 +116,17 @@ impl Simulation {
                 iterations: 0,
                 residual: 0.0,
                 links: links.len(),
+                damping_max: 0.0,
             };
         }
-        let m = scale.len();
-        let apply = |v: &[f64], w: &mut [f64]| {
-            w.iter_mut().for_each(|x| *x = 0.0);
-            let u = |d: usize, c: usize| if d == usize::MAX { 0.0 } else { v[d + c] * scale[d + c] };
-            for l in &links {
-                let (di, dj) = (dof[l.i], l.j.map_or(usize::MAX, |j| dof[j]));
-                let t = [-l.n[1], l.n[0]];
-                let du = [u(dj, 0) - u(di, 0), u(dj, 1) - u(di, 1)];
-                let dn = l.n[0] * du[0] + l.n[1] * du[1];
-                let ds = t[0] * du[0] + t[1] * du[1] - (l.ai * u(di, 2) + l.aj * u(dj, 2));
-                let dr = u(dj, 2) - u(di, 2);
-                let (fn_, fs, fb) = (l.kn * dn, l.ks * ds, l.kb * dr);
-                // w = Bᵀ f, B the link's rows (normal, shear, bending).
-                if di != usize::MAX {
-                    w[di] += -fn_ * l.n[0] - fs * t[0];
-                    w[di + 1] += -fn_ * l.n[1] - fs * t[1];
-                    w[di + 2] += -fs * l.ai - fb;
-                }
-                if dj != usize::MAX {
-                    w[dj] += fn_ * l.n[0] + fs * t[0];
-                    w[dj + 1] += fn_ * l.n[1] + fs * t[1];
-                    w[dj + 2] += -fs * l.aj + fb;
-                }
-            }
-            for (x, s) in w.iter_mut().zip(&scale) {
-                *x *= s;
-            }
+        let (lam, residual, k) = lanczos_top(&links, &dof, &scale, iterations, |l| (l.kn, l.ks, l.kb));
+        // The dashpots' spectrum, only when there are any (none: no work, and
+        // the undamped step keeps its bits).
+        let damping_max = if links.iter().any(|l| l.cn > 0.0 || l.cs > 0.0) {
+            lanczos_top(&links, &dof, &scale, iterations, |l| (l.cn, l.cs, 0.0)).0.max(0.0)
+        } else {
+            0.0
         };
-        // Lanczos without reorthogonalisation: the top Ritz value converges
-        // first; lost orthogonality only adds copies of converged values.
-        let mut rng = Rng::new(0x5eed_0f_1a9c);
-        let mut v: Vec<f64> = (0..m).map(|_| rng.range(-1.0, 1.0)).collect();
-        let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
-        v.iter_mut().for_each(|x| *x /= norm);
-        let mut v_prev = vec![0.0; m];
-        let mut w = vec![0.0; m];
-        let (mut alpha, mut beta) = (Vec::new(), Vec::new());
-        let mut b_prev = 0.0;
-        for _ in 0..iterations.min(m) {
-            apply(&v, &mut w);
-            for (x, p) in w.iter_mut().zip(&v_prev) {
-                *x -= b_prev * p;
-            }
-            let a: f64 = w.iter().zip(&v).map(|(x, y)| x * y).sum();
-            for (x, y) in w.iter_mut().zip(&v) {
-                *x -= a * y;
-            }
-            alpha.push(a);
-            let b = w.iter().map(|x| x * x).sum::<f64>().sqrt();
-            beta.push(b);
-            if !(b > 1e-12 * a.abs()) {
-                break;
-            }
-            std::mem::swap(&mut v_prev, &mut v);
-            for (x, y) in v.iter_mut().zip(&w) {
-                *x = y / b;
-            }
-            b_prev = b;
-        }
-        let k = alpha.len();
-        let tri = DMatrix::from_fn(k, k, |r, c| {
-            if r == c {
-                alpha[r]
-            } else if r + 1 == c {
-                beta[r]
-            } else if c + 1 == r {
-                beta[c]
-            } else {
-                0.0
-            }
-        });
-        let eig = SymmetricEigen::new(tri);
-        let (top, lam) = eig.eigenvalues.iter().copied().enumerate().fold((0, f64::NEG_INFINITY), |best, (i, x)| {
-            if x > best.1 {
-                (i, x)
-            } else {
-                best
-            }
-        });
-        let residual = beta[k - 1] * eig.eigenvectors[(k - 1, top)].abs();
         let omega = lam.max(0.0).sqrt();
         SystemStep {
             omega_max: omega,
@@ -181,9 +135,9 @@ impl Simulation {
             iterations: k,
             residual,
             links: links.len(),
+            damping_max,
         }
     }
-
     /// The links that carry force now (see the module doc); `dof[k]` is
     /// `usize::MAX` for a held disk, and links between two held disks are left out.
     fn links(&self, dof: &[usize]) -> Vec<Link> {
@@ -203,13 +157,20 @@ impl Simulation {
             // before the next rebuild; every other pair is a candidate.
             let candidate = g < self.clock.skin;
             let (mut kn, mut ks, mut kb) = (0.0, 0.0, 0.0);
+            let kn_lin = linear_kn(props, ri, rj, t, 1.0 / (ri + rj));
             if candidate {
-                kn = linear_kn(props, ri, rj, t, 1.0 / (ri + rj));
+                kn = kn_lin;
                 ks = kn / props.kratio;
             }
             if !bonded && !candidate {
                 continue;
             }
+            // The dashpots act on touching and bonded pairs, with the contact's
+            // linear stiffness and the reduced mass (contact::law).
+            let imsum = ps.inv_mass[i] + ps.inv_mass[j];
+            let mc = if imsum > 0.0 { 1.0 / imsum } else { 0.0 };
+            let cn = 2.0 * props.damp_n * (mc * kn_lin).sqrt();
+            let cs = 2.0 * props.damp_s * (mc * kn_lin / props.kratio).sqrt();
             if bonded {
                 let (_, area, inertia) = bond_section(props, ri, rj, t);
                 let kbn = props.pb_emod / (ri + rj);
@@ -231,6 +192,8 @@ impl Simulation {
                 kn,
                 ks,
                 kb,
+                cn,
+                cs,
             });
         }
         for c in &self.boundary.wcs {
@@ -246,6 +209,10 @@ impl Simulation {
             }
             let props = self.mats.pair(ps.mat[k], ps.mat[k]);
             let kn = 2.0 * t * props.emod;
+            let ks = kn / props.kratio;
+            // A body's own dashpot replaces the material's normal one (contact::disk_wall).
+            let damp_n = self.boundary.walls[c.w as usize].damp_n.unwrap_or(props.damp_n);
+            let mk = if ps.inv_mass[k] > 0.0 { 1.0 / ps.inv_mass[k] } else { 0.0 };
             // The wall side is held: the disk's block alone, arm R.
             out.push(Link {
                 i: k,
@@ -254,10 +221,106 @@ impl Simulation {
                 ai: ps.radius[k],
                 aj: 0.0,
                 kn,
-                ks: kn / props.kratio,
+                ks,
                 kb: 0.0,
+                cn: 2.0 * damp_n * (mk * kn).sqrt(),
+                cs: 2.0 * props.damp_s * (mk * ks).sqrt(),
             });
         }
         out
     }
+}
+
+/// Lanczos without reorthogonalisation on `A = M^-1/2 Bᵀ D B M^-1/2`, D the
+/// links' (normal, shear, bending) coefficients from `coef` (stiffnesses or
+/// dashpots): the top Ritz value, its residual and the iterations done. The
+/// top Ritz value converges first; lost orthogonality only adds copies of
+/// converged values.
+fn lanczos_top(
+    links: &[Link],
+    dof: &[usize],
+    scale: &[f64],
+    iterations: usize,
+    coef: impl Fn(&Link) -> (f64, f64, f64),
+) -> (f64, f64, usize) {
+    let m = scale.len();
+    let apply = |v: &[f64], w: &mut [f64]| {
+        w.iter_mut().for_each(|x| *x = 0.0);
+        let u = |d: usize, c: usize| if d == usize::MAX { 0.0 } else { v[d + c] * scale[d + c] };
+        for l in links {
+            let (di, dj) = (dof[l.i], l.j.map_or(usize::MAX, |j| dof[j]));
+            let (kn, ks, kb) = coef(l);
+            let t = [-l.n[1], l.n[0]];
+            let du = [u(dj, 0) - u(di, 0), u(dj, 1) - u(di, 1)];
+            let dn = l.n[0] * du[0] + l.n[1] * du[1];
+            let ds = t[0] * du[0] + t[1] * du[1] - (l.ai * u(di, 2) + l.aj * u(dj, 2));
+            let dr = u(dj, 2) - u(di, 2);
+            let (fn_, fs, fb) = (kn * dn, ks * ds, kb * dr);
+            // w = Bᵀ f, B the link's rows (normal, shear, bending).
+            if di != usize::MAX {
+                w[di] += -fn_ * l.n[0] - fs * t[0];
+                w[di + 1] += -fn_ * l.n[1] - fs * t[1];
+                w[di + 2] += -fs * l.ai - fb;
+            }
+            if dj != usize::MAX {
+                w[dj] += fn_ * l.n[0] + fs * t[0];
+                w[dj + 1] += fn_ * l.n[1] + fs * t[1];
+                w[dj + 2] += -fs * l.aj + fb;
+            }
+        }
+        for (x, s) in w.iter_mut().zip(scale) {
+            *x *= s;
+        }
+    };
+    let mut rng = Rng::new(0x5eed_0f_1a9c);
+    let mut v: Vec<f64> = (0..m).map(|_| rng.range(-1.0, 1.0)).collect();
+    let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    v.iter_mut().for_each(|x| *x /= norm);
+    let mut v_prev = vec![0.0; m];
+    let mut w = vec![0.0; m];
+    let (mut alpha, mut beta) = (Vec::new(), Vec::new());
+    let mut b_prev = 0.0;
+    for _ in 0..iterations.min(m) {
+        apply(&v, &mut w);
+        for (x, p) in w.iter_mut().zip(&v_prev) {
+            *x -= b_prev * p;
+        }
+        let a: f64 = w.iter().zip(&v).map(|(x, y)| x * y).sum();
+        for (x, y) in w.iter_mut().zip(&v) {
+            *x -= a * y;
+        }
+        alpha.push(a);
+        let b = w.iter().map(|x| x * x).sum::<f64>().sqrt();
+        beta.push(b);
+        if !(b > 1e-12 * a.abs()) {
+            break;
+        }
+        std::mem::swap(&mut v_prev, &mut v);
+        for (x, y) in v.iter_mut().zip(&w) {
+            *x = y / b;
+        }
+        b_prev = b;
+    }
+    let k = alpha.len();
+    let tri = DMatrix::from_fn(k, k, |r, c| {
+        if r == c {
+            alpha[r]
+        } else if r + 1 == c {
+            beta[r]
+        } else if c + 1 == r {
+            beta[c]
+        } else {
+            0.0
+        }
+    });
+    let eig = SymmetricEigen::new(tri);
+    let (top, lam) = eig.eigenvalues.iter().copied().enumerate().fold((0, f64::NEG_INFINITY), |best, (i, x)| {
+        if x > best.1 {
+            (i, x)
+        } else {
+            best
+        }
+    });
+    let residual = beta[k - 1] * eig.eigenvectors[(k - 1, top)].abs();
+    (lam, residual, k)
 }

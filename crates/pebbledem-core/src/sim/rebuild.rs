@@ -6,9 +6,10 @@
 //! record cadence and the impact-frequency check of a run stay true for the
 //! whole run. `Δt_crit` is the per-disk bound of SPEC 3 or, with
 //! `Params::system_step`, the critical step of the whole linearised
-//! assembly, `2/ω_max` by Lanczos iterations (`sim/critical.rs`), floored at
-//! the per-disk bound and falling back to it (issue 16: the per-disk bound is
-//! 0.53–0.55 of the system's on the cutting rocks). Every rebuild
+//! assembly, `2/ω_max` by Lanczos iterations (`sim/critical.rs`; shortened
+//! for dashpots), floored at the per-disk bound (without dashpots) and
+//! falling back to it (issue 16: the per-disk bound is 0.53–0.55 of the
+//! system's on the cutting rocks). Every rebuild
 //! recomputes the per-disk bound (cheap) and estimates the system's again
 //! when that bound has fallen (new contacts) or every 64 rebuilds; if the held
 //! step exceeds `Δt_crit` (0.9 × `Δt_crit` for the system's, which has no
@@ -182,17 +183,20 @@ impl Simulation {
         if stale {
             let s = self.system_estimate(per_disk, LANCZOS_ITERATIONS);
             // 2/sqrt(θ + r): the Ritz value θ is a lower bound of ω_max²; its
-            // residual r widens it.
-            let sys = if s.iterations > 0 && s.omega_max > 0.0 {
-                2.0 / (s.omega_max * s.omega_max + s.residual).sqrt()
-            } else {
-                per_disk
-            };
-            self.clock.sys_dt = sys.max(per_disk);
+            // residual r widens it; dashpots shorten it (SystemStep::bound).
+            let sys = s.bound().unwrap_or(per_disk);
+            self.clock.sys_dt = sys;
             self.clock.sys_per_disk = per_disk;
             self.clock.sys_rebuild = self.clock.rebuilds;
         }
-        self.clock.sys_dt.max(per_disk)
+        // The per-disk bound knows nothing of dashpots: no floor with them.
+        let dashpots =
+            self.mats.has_dashpots() || self.boundary.walls.iter().any(|w| w.damp_n.is_some_and(|b| b > 0.0));
+        if dashpots {
+            self.clock.sys_dt
+        } else {
+            self.clock.sys_dt.max(per_disk)
+        }
     }
 
     fn sync_drives(&mut self) {

@@ -138,6 +138,8 @@ impl Simulation {
         for &w in &self.boundary.bodies[b].walls {
             self.boundary.walls[w].damp_n = Some(damp_n);
         }
+        // The system step depends on the dashpots: chosen again.
+        self.clock.fixed = false;
         Ok(())
     }
 

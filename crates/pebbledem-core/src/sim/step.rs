@@ -38,6 +38,20 @@ fn non_finite_error(step: u64, code: u64, overflow: bool) -> Error {
 impl Simulation {
     // ------------------------------------------------------------------
 
+    /// Settles a set-up change now rather than at the next step: rebuilds
+    /// a stale neighbour list, else chooses the step again (what
+    /// [`Simulation::run`] does first). Afterwards [`Simulation::dt`] is
+    /// the step the next step takes; settling twice changes nothing.
+    pub fn settle(&mut self) -> Result<()> {
+        if self.clock.dirty {
+            self.rebuild()
+        } else if !self.clock.fixed {
+            self.choose_step()
+        } else {
+            Ok(())
+        }
+    }
+
     /// Advances `nsteps` steps.
     pub fn run(&mut self, nsteps: u64) -> Result<()> {
         let mut left = nsteps;
@@ -45,11 +59,7 @@ impl Simulation {
             // A set-up change is settled before the first step: a rebuild
             // when the neighbour list is stale, else the step chosen again
             // (no rebuild: the list and its refresh points stay as they were).
-            if self.clock.dirty {
-                self.rebuild()?;
-            } else if !self.clock.fixed {
-                self.choose_step()?;
-            }
+            self.settle()?;
             // Set-up is over: the automatic step is held from here on.
             self.clock.fixed = true;
             let done = self.segment(left)?;
