@@ -22,9 +22,13 @@
 //!    particles that have left the domain box, if one is set, are taken out
 //!    first).
 //!
-//! Passes 1–3 run on `threads` threads over contiguous chunks. Every number
-//! is computed by exactly one thread and every sum runs in a fixed order, so
-//! the result is bit-identical for any thread count.
+//! Passes 1–3 run on `threads` threads as tickets: fixed chunks of pairs
+//! (1,024) and of particles (512) that whichever thread is free claims, the
+//! serial work one more ticket (`team::Tickets`; no thread waits for another
+//! at a barrier, so a thread the scheduler takes away only delays the chunk
+//! it holds). Every number is computed by exactly one ticket and every sum
+//! runs in a fixed order, so the result is bit-identical for any thread
+//! count and any timing.
 
 mod boundary;
 mod clock;

@@ -1,19 +1,38 @@
 //! The time-stepping loop: a segment of steps between two neighbour-list
-//! rebuilds runs inside one `std::thread::scope`, its passes separated by
-//! barriers (see the module doc of [`crate::sim`]).
+//! rebuilds runs inside one `std::thread::scope`, its passes phases of work
+//! tickets (see the module doc of [`crate::sim`] and `team::Tickets`).
 
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
 
 use super::{dist, Simulation};
+use crate::body::Body;
 use crate::contact::disk_disk::{non_finite, pair_kernel, GeoBlock, KernelCtx, GEO_BLOCK};
 use crate::contact::disk_wall::wall_kernel;
 use crate::contact::BreakEvent;
 use crate::error::{Error, Result};
-use crate::team::{chunk, Shared, SpinBarrier};
+use crate::team::{Shared, Tickets, STOP};
+use crate::wall::{Servo, Wall};
+use std::thread::Thread;
 
-/// Particle count below which extra threads are not worth their barriers.
+/// Particle count below which extra threads are not worth their hand-offs.
 pub const MIN_PARTICLES_PER_THREAD: usize = 512;
+
+/// Pairs per ticket of the pair phase (about 25 µs of work: small enough that
+/// the phase ends evenly, large enough that claiming costs nothing).
+const PAIR_CHUNK: usize = 1024;
+/// Particles per ticket of the motion phase.
+const PARTICLE_CHUNK: usize = 512;
+
+/// What the serial work of a step changes, behind one (uncontended) lock.
+struct SerialState<'a> {
+    walls: &'a mut Vec<Wall>,
+    servos: &'a mut Vec<Servo>,
+    bodies: &'a mut Vec<Body>,
+    breaks_log: &'a mut Vec<BreakEvent>,
+    step: &'a mut u64,
+    time: &'a mut f64,
+}
 
 /// sign with sign(0) = 0 (SPEC 3: a particle at rest gets no damping force).
 /// Branch-free: velocity signs are random and a branch would mispredict.
@@ -71,6 +90,8 @@ impl Simulation {
     /// Runs steps until `max_steps` are done or the neighbour list needs a
     /// rebuild; returns the number of steps done.
     fn segment(&mut self, max_steps: u64) -> Result<u64> {
+        // (phases are numbered in a u32, two a step)
+        let max_steps = max_steps.min(1 << 30);
         let Simulation { params, mats, particles: ps, contacts: cs, boundary: bd, clock, .. } = self;
         let n = ps.pos.len();
         let nthr = params.threads.min((n / MIN_PARTICLES_PER_THREAD).max(1));
@@ -113,38 +134,57 @@ impl Simulation {
         let pairs = Shared::new(&mut cs.pairs);
         let outs = Shared::new(&mut cs.out);
         let wcs = Shared::new(&mut bd.wcs);
-        let walls = &mut bd.walls;
-        let servos = &mut bd.servos;
-        let breaks_log = &mut cs.breaks;
-        let step_ctr = &mut clock.step;
         let time_ctr = &mut clock.time;
+        // Serial state (walls, servos, bodies, the break log, the counters):
+        // touched by one ticket at a time (phases order them), so the lock is
+        // never contended.
+        let serial = Mutex::new(SerialState {
+            walls: &mut bd.walls,
+            servos: &mut bd.servos,
+            bodies: &mut bd.bodies,
+            breaks_log: &mut cs.breaks,
+            step: &mut clock.step,
+            time: time_ctr,
+        });
 
-        let barrier = SpinBarrier::new(nthr);
-        let disp: Vec<AtomicU64> = (0..nthr).map(|_| AtomicU64::new(0)).collect();
+        // The tickets of a step: fixed chunks of pairs and of particles (what
+        // a ticket computes never depends on the thread count), plus one
+        // serial ticket in the pair phase (the serial work of the previous
+        // step, then the wall contacts).
+        let pair_tickets = npairs.div_ceil(PAIR_CHUNK);
+        let motion_tickets = n.div_ceil(PARTICLE_CHUNK).max(1);
+        let size_pair = pair_tickets + 1;
+        let tickets = Tickets::new();
+        let disp: Vec<AtomicU64> = (0..motion_tickets).map(|_| AtomicU64::new(0)).collect();
         let bad = AtomicU64::new(u64::MAX);
-        // Break events, double-buffered by step parity: thread 0 drains step s
-        // while the others already log step s + 1.
-        let thread_breaks: [Vec<Mutex<Vec<BreakEvent>>>; 2] =
-            [(0..nthr).map(|_| Mutex::new(Vec::new())).collect(), (0..nthr).map(|_| Mutex::new(Vec::new())).collect()];
+        // Break events per pair chunk, double-buffered by step parity: the
+        // serial ticket of step s + 1 drains step s's while the pair chunks
+        // of step s + 1 log theirs.
+        let chunk_breaks: [Vec<Mutex<Vec<BreakEvent>>>; 2] = [
+            (0..pair_tickets).map(|_| Mutex::new(Vec::new())).collect(),
+            (0..pair_tickets).map(|_| Mutex::new(Vec::new())).collect(),
+        ];
         // Wall travel since the last rebuild, double-buffered by step parity:
-        // thread 0 writes the travel after step k + 1 into slot (k + 1) & 1
-        // while the others read the travel after step k from slot k & 1, so
-        // every thread takes the same stop decision. The one-step lag is
-        // covered by a reserve of 10% of the skin.
-        let wall0 = walls.iter().zip(wall_ref).map(|(w, r)| dist(w.a, *r)).fold(0.0, f64::max);
+        // the serial work of step k writes the travel after step k into slot
+        // (k + 1) & 1, and the stop decision after step k reads slot k & 1
+        // (the travel after step k − 1). The one-step lag is covered by a
+        // reserve of 10% of the skin.
+        let wall0 = {
+            let st = serial.lock().unwrap();
+            st.walls.iter().zip(wall_ref).map(|(w, r)| dist(w.a, *r)).fold(0.0, f64::max)
+        };
         let travel = [AtomicU64::new(wall0.to_bits()), AtomicU64::new(wall0.to_bits())];
         let must_stop = |done: u64| -> bool {
             let dmax = disp.iter().map(|d| f64::from_bits(d.load(Ordering::Relaxed))).fold(0.0, f64::max).sqrt();
             let wmax = f64::from_bits(travel[((done - 1) & 1) as usize].load(Ordering::Acquire));
             done == max_steps || 2.0 * dmax > skin || dmax + wmax > 0.9 * skin
         };
-        let bodies = &mut bd.bodies;
 
-        // Pass 1: pair forces over a chunk (history in place, breaks logged).
-        let pair_pass = |t: usize, step_in_segment: u64| {
-            let r = chunk(npairs, nthr, t);
-            // SAFETY: pass 1 writes only pairs in this thread's chunk and reads
-            // particle state, which no thread writes during pass 1.
+        // Pair ticket: the pair forces of one chunk (history in place, breaks logged).
+        let pair_chunk = |t: usize, step_in_segment: u64| {
+            let r = t * PAIR_CHUNK..((t + 1) * PAIR_CHUNK).min(npairs);
+            // SAFETY: a pair ticket writes only its chunk of pairs and reads
+            // particle state, which no ticket writes during the pair phase.
             let (pos, vel, omega) = unsafe { (pos.all(), vel.all(), omega.all()) };
             let cx = KernelCtx { pos, vel, omega, radius, mat, inv_mass, mats, thick, dt: kernel_dt(step_in_segment) };
             let chunk = unsafe { pairs.chunk_mut(r.clone()) };
@@ -175,15 +215,16 @@ impl Simulation {
                 }
             }
             if !local.is_empty() {
-                thread_breaks[(step_in_segment & 1) as usize][t].lock().unwrap().extend(local);
+                chunk_breaks[(step_in_segment & 1) as usize][t].lock().unwrap().extend(local);
             }
         };
-        // Pass 2: gather the forces of a particle chunk in a fixed order, then
-        // local damping and the central-difference update of that chunk.
-        let motion_pass = |t: usize, dtv: f64| {
-            let r = chunk(n, nthr, t);
-            // SAFETY: pass 2 reads pair and wall-contact outputs (written in
-            // pass 1) and writes only this chunk of the particle state.
+        // Motion ticket: gather the forces of a particle chunk in a fixed
+        // order, then local damping and the central-difference update.
+        let motion_chunk = |t: usize, dtv: f64| {
+            let r = t * PARTICLE_CHUNK..((t + 1) * PARTICLE_CHUNK).min(n);
+            // SAFETY: a motion ticket reads pair and wall-contact outputs
+            // (written in the pair phase) and writes only its chunk of the
+            // particle state.
             let (outs, wcs) = unsafe { (outs.all(), wcs.all()) };
             let (fo, mo) = unsafe { (force.chunk_mut(r.clone()), moment.chunk_mut(r.clone())) };
             let (x, v, th, w) = unsafe {
@@ -249,102 +290,121 @@ impl Simulation {
             }
             disp[t].store(dmax2.to_bits(), Ordering::Relaxed);
         };
+        // The serial work of step `s` (after its motion phase): the break log,
+        // wall forces, servos, bodies, wall motion, the counters.
+        let serial_work = |st: &mut SerialState<'_>, s: u64| {
+            for cb in &chunk_breaks[(s & 1) as usize] {
+                for mut ev in cb.lock().unwrap().drain(..) {
+                    ev.step = *st.step;
+                    ev.time = *st.time;
+                    st.breaks_log.push(ev);
+                }
+            }
+            for wl in st.walls.iter_mut() {
+                wl.force = [0.0; 2];
+            }
+            // SAFETY: wall contacts are written only by the serial ticket of
+            // the pair phase; the serial work runs after that phase.
+            for c in unsafe { wcs.all() } {
+                let wl = &mut st.walls[c.w as usize];
+                wl.force[0] -= c.f[0];
+                wl.force[1] -= c.f[1];
+            }
+            for sv in st.servos.iter_mut() {
+                let wl = &mut st.walls[sv.wall];
+                wl.vel = sv.update(wl.force);
+            }
+            for b in st.bodies.iter_mut() {
+                b.step(st.walls, *st.time, dt, kick(s));
+            }
+            let mut wmax = 0.0f64;
+            for (wl, r) in st.walls.iter_mut().zip(wall_ref) {
+                for d in 0..2 {
+                    wl.a[d] += wl.vel[d] * dt;
+                    wl.b[d] += wl.vel[d] * dt;
+                }
+                wmax = wmax.max(dist(wl.a, *r));
+            }
+            travel[((s + 1) & 1) as usize].store(wmax.to_bits(), Ordering::Release);
+            *st.step += 1;
+            *st.time += dt;
+        };
+        // The serial ticket of the pair phase of step `s`: the previous
+        // step's serial work, then the wall contacts of this one.
+        let serial_ticket = |s: u64| {
+            let mut st = serial.lock().unwrap();
+            if s > 0 {
+                serial_work(&mut st, s - 1);
+            }
+            // SAFETY: only this ticket touches wall contacts in the pair
+            // phase; the particle state is read-only during it.
+            let (pos, vel, omega) = unsafe { (pos.all(), vel.all(), omega.all()) };
+            let cx = KernelCtx { pos, vel, omega, radius, mat, inv_mass, mats, thick, dt: kernel_dt(s) };
+            let wc = unsafe { wcs.chunk_mut(0..wcs.all().len()) };
+            for c in wc.iter_mut() {
+                let (a, nf) = spans[c.w as usize];
+                wall_kernel(c, &st.walls[a as usize..(a + nf) as usize], &cx);
+                if !(c.f[0].is_finite() && c.f[1].is_finite() && c.t.is_finite()) {
+                    bad.fetch_min((c.p as u64) << 2, Ordering::Relaxed);
+                }
+            }
+        };
 
-        let mut done = 0u64;
-        let mut failure: Option<Error> = None;
-        std::thread::scope(|s| {
-            // Two barriers per step: after the pair pass and after the motion
-            // pass. The stop decision is computed identically by every thread.
-            let work = |t: usize| {
-                let mut done = 0u64;
-                loop {
-                    pair_pass(t, done);
-                    barrier.wait();
-                    if bad.load(Ordering::Relaxed) != u64::MAX {
-                        return;
-                    }
-                    motion_pass(t, kick(done));
-                    barrier.wait();
-                    done += 1;
-                    if bad.load(Ordering::Relaxed) != u64::MAX || must_stop(done) {
-                        return;
-                    }
-                }
-            };
-            for t in 1..nthr {
-                s.spawn(move || work(t));
+        // How the segment ended: steps done, or the failure.
+        let outcome: Mutex<(u64, Option<Error>)> = Mutex::new((0, None));
+        // The thread that completes a phase decides what comes next (every
+        // ticket of the phase is done: what it reads is final).
+        let finish = |phase: u32| -> u32 {
+            let s = u64::from(phase / 2);
+            let b = bad.load(Ordering::Relaxed);
+            if b != u64::MAX {
+                let step = *serial.lock().unwrap().step;
+                outcome.lock().unwrap().1 = Some(non_finite_error(step, b, phase % 2 == 1));
+                return STOP;
             }
-            // Thread 0: the same passes, plus wall contacts and the serial work.
-            loop {
-                pair_pass(0, done);
-                {
-                    // SAFETY: only thread 0 touches wall contacts in pass 1; the
-                    // particle state is read-only during pass 1.
-                    let (pos, vel, omega) = unsafe { (pos.all(), vel.all(), omega.all()) };
-                    let cx = KernelCtx { pos, vel, omega, radius, mat, inv_mass, mats, thick, dt: kernel_dt(done) };
-                    let wc = unsafe { wcs.chunk_mut(0..wcs.all().len()) };
-                    for c in wc.iter_mut() {
-                        let (a, nf) = spans[c.w as usize];
-                        wall_kernel(c, &walls[a as usize..(a + nf) as usize], &cx);
-                        if !(c.f[0].is_finite() && c.f[1].is_finite() && c.t.is_finite()) {
-                            bad.fetch_min((c.p as u64) << 2, Ordering::Relaxed);
-                        }
-                    }
-                }
-                barrier.wait();
-                let b = bad.load(Ordering::Relaxed);
-                if b != u64::MAX {
-                    failure = Some(non_finite_error(*step_ctr, b, false));
-                    return;
-                }
-                motion_pass(0, kick(done));
-                barrier.wait();
-                let b = bad.load(Ordering::Relaxed);
-                if b != u64::MAX {
-                    failure = Some(non_finite_error(*step_ctr, b, true));
-                    return;
-                }
-                // Serial work of step `done`, while the others start the next.
-                for tb in &thread_breaks[(done & 1) as usize] {
-                    for mut ev in tb.lock().unwrap().drain(..) {
-                        ev.step = *step_ctr;
-                        ev.time = *time_ctr;
-                        breaks_log.push(ev);
-                    }
-                }
-                for wl in walls.iter_mut() {
-                    wl.force = [0.0; 2];
-                }
-                // SAFETY: wall contacts are written only by thread 0 (pass 1).
-                for c in unsafe { wcs.all() } {
-                    let wl = &mut walls[c.w as usize];
-                    wl.force[0] -= c.f[0];
-                    wl.force[1] -= c.f[1];
-                }
-                for sv in servos.iter_mut() {
-                    let wl = &mut walls[sv.wall];
-                    wl.vel = sv.update(wl.force);
-                }
-                for b in bodies.iter_mut() {
-                    b.step(walls, *time_ctr, dt, kick(done));
-                }
-                let mut wmax = 0.0f64;
-                for (wl, r) in walls.iter_mut().zip(wall_ref) {
-                    for d in 0..2 {
-                        wl.a[d] += wl.vel[d] * dt;
-                        wl.b[d] += wl.vel[d] * dt;
-                    }
-                    wmax = wmax.max(dist(wl.a, *r));
-                }
-                travel[((done + 1) & 1) as usize].store(wmax.to_bits(), Ordering::Release);
-                *step_ctr += 1;
-                *time_ctr += dt;
-                done += 1;
-                if must_stop(done) {
-                    return;
-                }
+            if phase % 2 == 0 {
+                return phase + 1;
             }
+            let done = s + 1;
+            if must_stop(done) {
+                serial_work(&mut serial.lock().unwrap(), s);
+                outcome.lock().unwrap().0 = done;
+                STOP
+            } else {
+                phase + 1
+            }
+        };
+        let work = || loop {
+            let (phase, t) = tickets.claim();
+            if phase == STOP {
+                return;
+            }
+            let size = if phase % 2 == 0 { size_pair } else { motion_tickets };
+            let t = t as usize;
+            if t >= size {
+                tickets.wait_past(phase);
+                continue;
+            }
+            let s = u64::from(phase / 2);
+            if phase % 2 == 1 {
+                motion_chunk(t, kick(s));
+            } else if t < pair_tickets {
+                pair_chunk(t, s);
+            } else {
+                serial_ticket(s);
+            }
+            if tickets.complete(size) {
+                tickets.publish(finish(phase));
+            }
+        };
+        std::thread::scope(|sc| {
+            let handles: Vec<_> = (1..nthr).map(|_| sc.spawn(work)).collect();
+            let mut threads: Vec<Thread> = handles.iter().map(|h| h.thread().clone()).collect();
+            threads.push(std::thread::current());
+            tickets.register(threads);
+            work();
         });
+        let (done, failure) = outcome.into_inner().unwrap();
         if let Some(e) = failure {
             return Err(e);
         }
