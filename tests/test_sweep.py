@@ -88,6 +88,26 @@ def test_unreachable_scheduler_is_an_error(tmp_path):
     assert not (tmp_path / "o" / "cases").exists()
 
 
+def test_optimiser_on_several_rocks_gives_intervals_and_ties(tmp_path):
+    r = optimise(TINY, tmp_path / "opt", budget=4, q_max=0.4, seeds=[1, 2], progress=False)
+    assert r["runs"] == 8 and r["seeds"] == [1, 2]
+    best = r["best"]
+    lo, hi = best["interval_90"]
+    assert lo <= best["value"] <= hi
+    # The objective of a setting is the mean over its rocks; the best is the smallest mean.
+    values = {(s["q_h"], s["q_v"]): s["value"] for s in r["settings"]}
+    assert best["value"] == min(values.values()) and len(values) == 4
+    assert {"q_h": best["q_h"], "q_v": best["q_v"]} in r["tied_with_best"]
+    for s in r["settings"]:
+        if (s["q_h"], s["q_v"]) != (best["q_h"], best["q_v"]):
+            d = s["difference_from_best"]
+            assert d["mean"] == pytest.approx(s["value"] - best["value"], rel=1e-9, abs=1e-12)
+            assert ({"q_h": s["q_h"], "q_v": s["q_v"]} in r["tied_with_best"]) == (not d["interval_90"][0] > 0)
+    assert r["paper_conclusion"]["verdict"] in ("reproduced", "contradicted", "inconclusive")
+    with pytest.raises(pd.InputError, match="seeds"):
+        optimise(TINY, tmp_path / "bad", budget=4, seeds=[1, 1], progress=False)
+
+
 def test_optimiser_reports_best_and_the_paper_check(tmp_path):
     r = optimise(TINY, tmp_path / "opt", budget=6, q_max=0.4, progress=False)
     assert r["runs"] >= 4

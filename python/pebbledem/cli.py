@@ -277,7 +277,8 @@ def _cmd_optimise(a: argparse.Namespace) -> dict:
         base["thickness"] = a.thickness
     ex = executor_for(a.scheduler, a.workers)
     try:
-        return optimise(base, a.out, objective=a.objective, budget=a.budget, q_max=a.q_max, executor=ex, progress=not a.quiet) | {"out": a.out}
+        return optimise(base, a.out, objective=a.objective, budget=a.budget, q_max=a.q_max, executor=ex, seeds=a.seeds,
+                        progress=not a.quiet) | {"out": a.out}
     finally:
         ex.shutdown(wait=True)
 
@@ -557,7 +558,8 @@ def _parser() -> argparse.ArgumentParser:
 
     op = sub.add_parser("optimise", help="find q_h, q_v minimising stick-slip and/or MSE within a run budget")
     op.add_argument("--objective", default="severity", choices=["severity", "mse", "weighted"])
-    op.add_argument("--budget", type=int, default=16)
+    op.add_argument("--budget", type=int, default=16, help="settings (q_h, q_v) to try; each runs on every seed's rock")
+    op.add_argument("--seeds", type=int, nargs="+", default=[1], help="rocks every setting runs on (>= 2: intervals and ties)")
     op.add_argument("--q-max", type=float, default=0.6)
     op.add_argument("--quick", action="store_true")
     op.add_argument("--thickness", type=float, default=None)

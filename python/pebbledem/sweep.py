@@ -288,53 +288,111 @@ OBJECTIVES = {
 }
 
 
+def _settings(base: dict, qh: list[float], qv: list[float], seeds: list[int]) -> list[list[dict]]:
+    """The cases of every (q_h, q_v) setting, one per seed (settings in grid order)."""
+    return [expand("cut", base, {"q_h": [h], "q_v": [v], "seed": seeds}) for h in qh for v in qv]
+
+
 def optimise(base: dict, out: str | Path, *, objective: str = "severity", budget: int = 16, q_max: float = 0.6,
-             executor: Executor | None = None, seed: int = 1, progress: bool = True) -> dict:
+             executor: Executor | None = None, seed: int = 1, seeds: list[int] | None = None, progress: bool = True) -> dict:
     """Finds q_h, q_v in [0, q_max] minimising an objective within ``budget``
-    cutting runs: a coarse grid (half the budget), then a finer grid around the
-    best point (the rest). Reports the best setting, the explored surface and
-    whether the paper's conclusion (a high horizontal share, q_h = 40%, impact
-    angle atan(q_h/q_v) = 70°) holds in our model."""
+    settings: a coarse grid (half the budget), then a finer grid around the
+    best point (the rest). Every setting runs on each of ``seeds``' rocks
+    (default ``[seed]``), and its objective is the mean over them; with two
+    rocks or more each setting also gets the 90% bootstrap interval of its
+    mean, and the settings that cannot be told from the best (the interval of
+    their paired difference from it includes zero) are reported as tied.
+    Reports the best setting, the explored surface and whether the paper's
+    conclusion (a high horizontal share, q_h = 40%, impact angle
+    atan(q_h/q_v) = 70°) holds in our model: ``holds`` at the best setting,
+    and a ``verdict`` over the tied ones (reproduced when all of them satisfy
+    it, contradicted when none does, else inconclusive; one rock:
+    inconclusive)."""
+    from .stats import estimate, paired
+
     if objective not in OBJECTIVES:
         raise InputError(f"objective `{objective}`: one of {sorted(OBJECTIVES)}")
     if budget < 4:
         raise InputError(f"budget = {budget}: at least 4 runs")
+    seeds = list(seeds) if seeds else [seed]
+    if len(set(seeds)) != len(seeds) or not all(isinstance(k, int) for k in seeds):
+        raise InputError(f"invalid input `seeds` = {seeds}: distinct integers")
     out = Path(out)
     f = OBJECTIVES[objective]
     n1 = max(2, int(math.isqrt(budget // 2)))
-    grid1 = np.linspace(0.0, q_max, n1)
+    grid1 = [float(x) for x in np.linspace(0.0, q_max, n1)]
     own = executor is None
     ex = executor or ProcessPoolExecutor(max_workers=2)
+
+    def values(recs: list[dict]) -> dict[tuple, dict[int, float]]:
+        by: dict[tuple, dict[int, float]] = {}
+        for r in recs:
+            if r["status"] == "ok":
+                by.setdefault((r["grid"]["q_h"], r["grid"]["q_v"]), {})[r["grid"]["seed"]] = float(f(r["summary"]))
+        return by
+
+    def mean(v: dict[int, float]) -> float:
+        return float(np.mean(list(v.values())))
+
     try:
-        cases = expand("cut", base | {"seed": seed}, {"q_h": [float(x) for x in grid1], "q_v": [float(x) for x in grid1]})
+        cases = [c for st in _settings(base, grid1, grid1, seeds) for c in st]
         recs = run_cases_on(cases, out, ex, 1, progress)
-        ok = [r for r in recs if r["status"] == "ok"]
-        if not ok:
+        by = values(recs)
+        if not by:
             raise InputError("every optimiser run failed; see the case records")
-        best = min(ok, key=lambda r: f(r["summary"]))
-        left = budget - len(cases)
+        bh, bv = min(by, key=lambda k: mean(by[k]))
+        left = budget - n1 * n1
         n2 = max(2, int(math.isqrt(max(left, 4))))
         h = grid1[1] - grid1[0]
-        qh = np.clip(np.linspace(best["grid"]["q_h"] - h / 2, best["grid"]["q_h"] + h / 2, n2), 0, q_max)
-        qv = np.clip(np.linspace(best["grid"]["q_v"] - h / 2, best["grid"]["q_v"] + h / 2, n2), 0, q_max)
-        cases2 = expand("cut", base | {"seed": seed}, {"q_h": sorted({float(x) for x in qh}), "q_v": sorted({float(x) for x in qv})})
-        recs += run_cases_on(cases2[: max(left, 0)], out, ex, 1, progress)
+        qh = sorted({float(x) for x in np.clip(np.linspace(bh - h / 2, bh + h / 2, n2), 0, q_max)})
+        qv = sorted({float(x) for x in np.clip(np.linspace(bv - h / 2, bv + h / 2, n2), 0, q_max)})
+        second = _settings(base, qh, qv, seeds)[: max(left, 0)]
+        recs += run_cases_on([c for st in second for c in st], out, ex, 1, progress)
     finally:
         if own:
             ex.shutdown()
-    ok = [r for r in recs if r["status"] == "ok"]
-    best = min(ok, key=lambda r: f(r["summary"]))
+    by = values(recs)
+    bh, bv = best_key = min(by, key=lambda k: mean(by[k]))
     rows = _table(recs, out)
     _heatmaps(rows, out)
-    bq_h, bq_v = best["grid"]["q_h"], best["grid"]["q_v"]
-    angle = math.degrees(math.atan2(bq_h, bq_v)) if (bq_h or bq_v) else 0.0
+
+    def angle_of(q_h: float, q_v: float) -> float:
+        return math.degrees(math.atan2(q_h, q_v)) if (q_h or q_v) else 0.0
+
+    def paper_rule(q_h: float, q_v: float) -> bool:
+        return bool(q_h >= q_v and abs(angle_of(q_h, q_v) - 70.0) <= 20.0)
+
+    best_runs = {r["grid"]["seed"]: r["summary"] for r in recs if r["status"] == "ok" and (r["grid"]["q_h"], r["grid"]["q_v"]) == best_key}
+    settings = []
+    tied = [best_key]
+    for k, v in sorted(by.items()):
+        row = {"q_h": k[0], "q_v": k[1], "impact_angle_deg": angle_of(*k), "value": mean(v), "rocks": len(v)}
+        if len(seeds) > 1 and len(v) > 1:
+            e = estimate(list(v.values()), f"{objective} at q_h={k[0]}, q_v={k[1]}")
+            row |= {"interval_90": [e["lo"], e["hi"]], "std": e["std"]}
+            if k != best_key and len(set(v) & set(by[best_key])) > 1:
+                d = paired(by[best_key], v, "difference from the best")
+                row["difference_from_best"] = {"mean": d["mean"], "interval_90": [d["lo"], d["hi"]]}
+                if not d["lo"] > 0:
+                    tied.append(k)
+        settings.append(row)
+    holds = [paper_rule(*k) for k in tied]
+    verdict = ("inconclusive" if len(seeds) < 2 else "reproduced" if all(holds) else "contradicted" if not any(holds)
+               else "inconclusive")
+    best_row = next(r for r in settings if (r["q_h"], r["q_v"]) == best_key)
     result = {
-        "objective": objective, "budget": budget, "runs": len(recs),
-        "best": {"q_h": bq_h, "q_v": bq_v, "impact_angle_deg": angle, "value": f(best["summary"]),
-                 "stick_slip_severity": best["summary"]["stick_slip_severity"], "mse_pa": best["summary"]["mse_pa"]},
-        "paper_conclusion": {"q_h": 0.4, "impact_angle_deg": 70.0,
-                             "holds": bool(bq_h >= bq_v and abs(angle - 70.0) <= 20.0),
-                             "note": "holds when the best setting has the larger horizontal share and an impact angle within 20 degrees of 70"},
+        "objective": objective, "budget": budget, "runs": len(recs), "seeds": seeds,
+        "best": {"q_h": bh, "q_v": bv, "impact_angle_deg": angle_of(bh, bv), "value": best_row["value"],
+                 "interval_90": best_row.get("interval_90"),
+                 "stick_slip_severity": float(np.mean([s["stick_slip_severity"] for s in best_runs.values()])),
+                 "mse_pa": (float(np.mean([s["mse_pa"] for s in best_runs.values()]))
+                            if all(s["mse_pa"] is not None for s in best_runs.values()) else None)},
+        "settings": settings,
+        "tied_with_best": [{"q_h": k[0], "q_v": k[1]} for k in tied],
+        "paper_conclusion": {"q_h": 0.4, "impact_angle_deg": 70.0, "holds": paper_rule(bh, bv), "verdict": verdict,
+                             "note": "holds when the best setting has the larger horizontal share and an impact angle within "
+                                     "20 degrees of 70; the verdict asks the same of every setting tied with the best "
+                                     "(reproduced: all, contradicted: none, else inconclusive; one rock: inconclusive)"},
     }
     write_json(out / "optimise.json", result)
     return result
