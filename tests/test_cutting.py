@@ -162,8 +162,11 @@ def test_cut_depends_on_thickness_only_through_the_line_load():
     # are the same problem, so the motion must agree (halving is exact in
     # binary floating point; the tolerance allows for the drive's matrix
     # exponential). A drive that kept k and c fixed while M_eq fell with t
-    # would fail this.
-    runs = [run_cut(CutConfig(**(TINY | {"q_h": 0.4, "q_v": 0.4, "thickness": t, "f_wob": 2000.0 * t})), progress=False)
+    # would fail this. On the per-disk step, which halving leaves exact (m/k):
+    # the system step's Lanczos estimate (sqrt of the halved inverse masses)
+    # moves in its last bits, enough to put a chaotic cut on another path.
+    runs = [run_cut(CutConfig(**(TINY | {"q_h": 0.4, "q_v": 0.4, "thickness": t, "f_wob": 2000.0 * t,
+                                         "critical_step": "per-disk"})), progress=False)
             for t in (1.0, 0.5)]
     for k in ("vcx_mean", "vcx_std", "vcy_std", "mean_depth_m", "steps"):
         assert runs[1][k] == pytest.approx(runs[0][k], rel=1e-7, abs=1e-12), k
