@@ -17,7 +17,12 @@ A cut is chaotic at a larger scale (one rock's depth of cut moved from 0.19 to
 1.97 mm between the two steps in session 5), so its noise is the rock-to-rock
 spread: every case on rocks 1-3 at both steps, and the system-minus-per-disk
 difference, paired by rock, with the 90% bootstrap interval of its mean
-(`pebbledem.stats.paired`), beside the per-disk spread over rocks.
+(`pebbledem.stats.paired`), beside the per-disk spread over rocks; and,
+pooled over the four cases, the twelve paired differences of each figure
+against the pooled within-case spread (with three rocks a percentile
+bootstrap interval excludes zero whenever the three differences share a
+sign, a chance of 1 in 4 with no effect at all: read the per-case flags
+against that rate).
 """
 
 from __future__ import annotations
@@ -161,12 +166,27 @@ def cut(workers: int, out_dir: str | None) -> dict:
                            "difference_mean": d["mean"], "difference_interval_90": [d["lo"], d["hi"]],
                            "difference_over_rock_std": d["mean"] / spread["std"] if spread["std"] > 0 else None,
                            "interval_excludes_zero": bool(d["lo"] > 0 or d["hi"] < 0)}
+    # Pooled over the cases: the 12 paired differences of a figure against
+    # the per-disk spread over rocks within a case (pooled variance).
+    pooled = {}
+    for k in keys:
+        diffs = [runs["system"][c][s][k] - runs["per-disk"][c][s][k] for c in cases for s in seeds
+                 if runs["system"][c][s].get(k) is not None and runs["per-disk"][c][s].get(k) is not None]
+        var = [statistics.variance([runs["per-disk"][c][s][k] for s in seeds]) for c in cases
+               if all(runs["per-disk"][c][s].get(k) is not None for s in seeds)]
+        if len(diffs) < 2 or not var:
+            continue
+        e = estimate(diffs, k)
+        sd = statistics.mean(var) ** 0.5
+        pooled[k] = {"pairs": len(diffs), "difference_mean": e["mean"], "difference_interval_90": [e["lo"], e["hi"]],
+                     "per_disk_rock_std_pooled": sd, "difference_over_rock_std": e["mean"] / sd if sd > 0 else None,
+                     "interval_excludes_zero": bool(e["lo"] > 0 or e["hi"] < 0)}
     speed = {cs: {"wall_seconds": sum(runs[cs][c][s]["wall_seconds"] for c in cases for s in seeds),
                   "steps": sum(runs[cs][c][s]["steps"] for c in cases for s in seeds),
                   "dt_s": [runs[cs][c][s]["dt_s"] for c in cases for s in seeds],
                   "dt_changes": sum(runs[cs][c][s]["dt_changes"] for c in cases for s in seeds)} for cs in runs}
     flagged = sorted(f"{c} {k}" for c in table for k, v in table[c].items() if v["interval_excludes_zero"])
-    return {"benchmark": "step-noise-cut", "quick": QUICK, "seeds": seeds, "out": str(root), "table": table, "speed": speed,
+    return {"benchmark": "step-noise-cut", "quick": QUICK, "seeds": seeds, "out": str(root), "table": table, "pooled": pooled, "speed": speed,
             "differences_with_interval_excluding_zero": flagged, "comparisons": sum(len(v) for v in table.values()),
             "wall_seconds": time.perf_counter() - t0}
 

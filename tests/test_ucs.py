@@ -134,6 +134,16 @@ def test_study_records_cases_and_skips_them(tmp_path):
     assert s2["table"] == s["table"] and s2["wall_seconds"] < s["wall_seconds"]
 
 
+def test_study_refuses_an_unknown_material_before_any_case(tmp_path):
+    from pebbledem.study import StudyConfig, run_study
+
+    with pytest.raises(pd.InputError, match="unknown material `granite`"):
+        run_study(StudyConfig(contents=[0.0], seeds=[1], interface="granite"), tmp_path / "s", progress=False)
+    with pytest.raises(pd.InputError, match="critical_step"):
+        run_study(StudyConfig(contents=[0.0], seeds=[1], critical_step="fast"), tmp_path / "s", progress=False)
+    assert not (tmp_path / "s").exists()
+
+
 def test_gravel_density_scale_gives_the_matrix_time_step():
     from pebbledem.sample import GRAVEL, MATRIX
     from pebbledem.ucs import dt_matching_density_scale

@@ -70,6 +70,11 @@ class StudyConfig(Config):
             raise InputError("invalid input `seeds`: at least one seed")
         if self.workers < 1:
             raise InputError(f"invalid input `workers` = {self.workers}: at least 1")
+        # The materials, before any case starts (a bad name would fail every case).
+        from .materials import check_interface, resolve
+
+        mats = {k: resolve(getattr(self, k)) for k in ("material", "gravel_material", "interface")}
+        check_interface(mats["interface"], mats["material"], mats["gravel_material"], self.allow_strong_interface)
 
 
 def _case(args: tuple) -> dict:
