@@ -16,36 +16,49 @@ use std::thread::Thread;
 /// The phase that ends a segment ([`Tickets::publish`] it to stop every thread).
 pub(crate) const STOP: u32 = u32::MAX;
 
-/// Work claimed ticket by ticket, phase after phase, by whichever thread is
-/// running: the stepping loop's replacement for a barrier between passes.
+/// Work claimed ticket by ticket, phase after phase: the stepping loop's
+/// replacement for a barrier between passes.
 ///
 /// A step is two phases (the pair pass, then the motion pass), each a fixed
 /// list of tickets (chunks of pairs or particles, plus one serial ticket).
-/// A thread claims the next ticket of the current phase with one atomic
-/// add on a word holding `phase << 32 | next ticket`, so a ticket always
-/// comes with the phase it belongs to. The thread that completes a phase's
-/// last ticket opens the next phase. Nothing waits for a thread: if the
-/// scheduler takes one away (another process on its core), the other claims
-/// its share, and only a ticket already in hand is waited for. A thread
-/// with nothing to claim spins briefly, yields, then parks until the next
-/// phase opens. Which thread computes a ticket never changes what it
-/// computes: results do not depend on the thread count or the timing.
+/// Each thread has a lane, a contiguous share of the phase's tickets (as a
+/// static split would give it, so it works through neighbouring memory), and
+/// claims them one by one; a thread whose lane is empty takes tickets from
+/// the others' lanes. A lane is one word, `phase << 32 | next ticket`,
+/// claimed by compare-and-swap, so a ticket always comes with the phase it
+/// belongs to. A thread adds the count of tickets it completed to the
+/// phase's total once, when it finds nothing left to claim; the thread whose
+/// count completes the total opens the next phase. Nothing waits for a
+/// thread to arrive: if the scheduler takes one away (another process on its
+/// core), the others take its lane, and only a ticket already in hand is
+/// waited for. A thread with nothing to claim spins briefly, yields, then
+/// parks until the next phase opens. Which thread computes a ticket never
+/// changes what it computes: results do not depend on the thread count or
+/// the timing.
 pub(crate) struct Tickets {
-    word: AtomicU64,
+    phase: AtomicU64,
+    lanes: Vec<Lane>,
     done: AtomicUsize,
     parked: AtomicUsize,
     threads: OnceLock<Vec<Thread>>,
 }
 
+/// One thread's share of a phase, alone on its cache line.
+#[repr(align(128))]
+struct Lane(AtomicU64);
+
 impl Tickets {
-    /// Opens phase 0.
-    pub(crate) fn new() -> Self {
-        Tickets {
-            word: AtomicU64::new(0),
+    /// `lanes` threads; phase 0 open with `size` tickets.
+    pub(crate) fn new(lanes: usize, size: usize) -> Self {
+        let t = Tickets {
+            phase: AtomicU64::new(0),
+            lanes: (0..lanes.max(1)).map(|_| Lane(AtomicU64::new(0))).collect(),
             done: AtomicUsize::new(0),
             parked: AtomicUsize::new(0),
             threads: OnceLock::new(),
-        }
+        };
+        t.reset_lanes(0, size);
+        t
     }
 
     /// The threads to wake when a phase opens (set once they exist).
@@ -53,20 +66,51 @@ impl Tickets {
         let _ = self.threads.set(threads);
     }
 
-    /// Claims a ticket: `(phase, ticket)`; the ticket may lie past the
-    /// phase's last one (then wait for the next phase).
+    /// The open phase.
     #[inline]
-    pub(crate) fn claim(&self) -> (u32, u32) {
-        let w = self.word.fetch_add(1, Ordering::AcqRel);
-        ((w >> 32) as u32, w as u32)
+    pub(crate) fn phase(&self) -> u32 {
+        self.phase.load(Ordering::Acquire) as u32
     }
 
-    /// Marks one ticket of the current phase (`size` tickets) done; true for
-    /// the thread that completed the last one, which must then
-    /// [`Tickets::publish`] the next phase.
+    fn reset_lanes(&self, phase: u32, size: usize) {
+        for (u, l) in self.lanes.iter().enumerate() {
+            let start = chunk(size, self.lanes.len(), u).start as u64;
+            l.0.store((u64::from(phase) << 32) | start, Ordering::Relaxed);
+        }
+    }
+
+    /// The next ticket of `phase` (`size` tickets) for the thread of `lane`:
+    /// from its own lane, else from another's; None when every ticket of the
+    /// phase is taken (or the phase is over).
     #[inline]
-    pub(crate) fn complete(&self, size: usize) -> bool {
-        if self.done.fetch_add(1, Ordering::AcqRel) + 1 == size {
+    pub(crate) fn next(&self, lane: usize, phase: u32, size: usize) -> Option<usize> {
+        let n = self.lanes.len();
+        (0..n).find_map(|k| self.take((lane + k) % n, phase, size))
+    }
+
+    #[inline]
+    fn take(&self, u: usize, phase: u32, size: usize) -> Option<usize> {
+        let end = chunk(size, self.lanes.len(), u).end;
+        let l = &self.lanes[u].0;
+        let mut w = l.load(Ordering::Acquire);
+        loop {
+            let i = w as u32 as usize;
+            if (w >> 32) as u32 != phase || i >= end {
+                return None;
+            }
+            match l.compare_exchange_weak(w, w + 1, Ordering::AcqRel, Ordering::Acquire) {
+                Ok(_) => return Some(i),
+                Err(x) => w = x,
+            }
+        }
+    }
+
+    /// Adds the `count` tickets a thread completed to the phase's total
+    /// (`size`); true for the thread that completes it, which must then
+    /// [`Tickets::open`] the next phase.
+    #[inline]
+    pub(crate) fn complete(&self, count: usize, size: usize) -> bool {
+        if self.done.fetch_add(count, Ordering::AcqRel) + count == size {
             self.done.store(0, Ordering::Relaxed);
             true
         } else {
@@ -74,11 +118,12 @@ impl Tickets {
         }
     }
 
-    /// Opens `phase` (or [`STOP`]) and wakes parked threads.
-    pub(crate) fn publish(&self, phase: u32) {
+    /// Opens `phase` with `size` tickets (or [`STOP`]) and wakes parked threads.
+    pub(crate) fn open(&self, phase: u32, size: usize) {
+        self.reset_lanes(phase, size);
         // SeqCst store and load, as the waiter's count and check (Dekker):
         // one of the two sees the other.
-        self.word.store(u64::from(phase) << 32, Ordering::SeqCst);
+        self.phase.store(u64::from(phase), Ordering::SeqCst);
         if self.parked.load(Ordering::SeqCst) > 0 {
             if let Some(ts) = self.threads.get() {
                 for t in ts {
@@ -88,30 +133,57 @@ impl Tickets {
         }
     }
 
-    /// Waits until a phase other than `phase` is open.
-    pub(crate) fn wait_past(&self, phase: u32) {
-        let open = || (self.word.load(Ordering::Acquire) >> 32) as u32 != phase;
+    /// Waits until a phase other than `phase` is open; true when it had to
+    /// park (the wait outlasted the spinning: a sign that the thread holding
+    /// the last ticket was taken off its core).
+    pub(crate) fn wait_past(&self, phase: u32) -> bool {
+        let open = || self.phase() != phase;
         for _ in 0..4_000 {
             if open() {
-                return;
+                return false;
             }
             std::hint::spin_loop();
         }
         for _ in 0..16 {
             if open() {
-                return;
+                return false;
             }
             std::thread::yield_now();
         }
-        while !open() {
-            // Registered before the last check: a publish after it sees the
+        self.park_until(|ph| ph != phase);
+        true
+    }
+
+    /// Parks until `done(open phase)` (woken by [`Tickets::open`]).
+    fn park_until(&self, done: impl Fn(u32) -> bool) {
+        let open = |order| done(self.phase.load(order) as u32);
+        while !open(Ordering::Acquire) {
+            // Registered before the last check: an open after it sees the
             // count and unparks (park's token keeps an early unpark).
             self.parked.fetch_add(1, Ordering::SeqCst);
-            if (self.word.load(Ordering::SeqCst) >> 32) as u32 == phase {
+            if !open(Ordering::SeqCst) {
                 std::thread::park_timeout(std::time::Duration::from_millis(1));
             }
             self.parked.fetch_sub(1, Ordering::SeqCst);
         }
+    }
+
+    /// Leaves the segment's work to the other threads while more than one
+    /// of `active` is working: returns false (keep working) for the last
+    /// active thread. A thread that has left waits for [`STOP`]; its lane
+    /// goes to the others.
+    pub(crate) fn retire(&self, active: &AtomicUsize) -> bool {
+        let mut n = active.load(Ordering::Acquire);
+        while n > 1 {
+            match active.compare_exchange(n, n - 1, Ordering::AcqRel, Ordering::Acquire) {
+                Ok(_) => {
+                    self.park_until(|ph| ph == STOP);
+                    return true;
+                }
+                Err(m) => n = m,
+            }
+        }
+        false
     }
 }
 
@@ -187,35 +259,37 @@ mod tests {
     fn tickets_run_every_ticket_of_a_phase_once_before_the_next_opens() {
         // Three threads, 200 phases of 7 tickets: every ticket is done exactly
         // once, and no ticket of phase p + 1 starts before all of phase p are done.
-        let t = Tickets::new();
+        let t = Tickets::new(3, 7);
         let hits: Vec<AtomicUsize> = (0..200 * 7).map(|_| AtomicUsize::new(0)).collect();
         let finished = AtomicUsize::new(0);
-        let work = || loop {
-            let (phase, k) = t.claim();
+        let work = |lane: usize| loop {
+            let phase = t.phase();
             if phase == STOP {
                 return;
             }
-            if k >= 7 {
-                t.wait_past(phase);
-                continue;
+            let mut count = 0;
+            while let Some(k) = t.next(lane, phase, 7) {
+                let f = finished.load(Ordering::SeqCst);
+                assert!(
+                    f >= phase as usize * 7 && f < (phase as usize + 1) * 7,
+                    "phase {phase} opened with {f} tickets done"
+                );
+                hits[phase as usize * 7 + k].fetch_add(1, Ordering::SeqCst);
+                finished.fetch_add(1, Ordering::SeqCst);
+                count += 1;
             }
-            let f = finished.load(Ordering::SeqCst);
-            assert!(
-                f >= phase as usize * 7 && f < (phase as usize + 1) * 7,
-                "phase {phase} opened with {f} tickets done"
-            );
-            hits[phase as usize * 7 + k as usize].fetch_add(1, Ordering::SeqCst);
-            finished.fetch_add(1, Ordering::SeqCst);
-            if t.complete(7) {
-                t.publish(if phase + 1 == 200 { STOP } else { phase + 1 });
+            if t.complete(count, 7) {
+                t.open(if phase + 1 == 200 { STOP } else { phase + 1 }, 7);
+            } else {
+                t.wait_past(phase);
             }
         };
         std::thread::scope(|s| {
-            let hs: Vec<_> = (0..2).map(|_| s.spawn(work)).collect();
+            let hs: Vec<_> = (1..3).map(|k| s.spawn(move || work(k))).collect();
             let mut ts: Vec<_> = hs.iter().map(|h| h.thread().clone()).collect();
             ts.push(std::thread::current());
             t.register(ts);
-            work();
+            work(0);
         });
         assert!(hits.iter().all(|h| h.load(Ordering::SeqCst) == 1));
     }

@@ -2,7 +2,7 @@
 //! rebuilds runs inside one `std::thread::scope`, its passes phases of work
 //! tickets (see the module doc of [`crate::sim`] and `team::Tickets`).
 
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use super::{dist, Simulation};
@@ -23,6 +23,8 @@ pub const MIN_PARTICLES_PER_THREAD: usize = 512;
 const PAIR_CHUNK: usize = 1024;
 /// Particles per ticket of the motion phase.
 const PARTICLE_CHUNK: usize = 512;
+/// Phases in a row a thread may have to park before it leaves the segment.
+const RETIRE_AFTER_PARKS: u32 = 3;
 
 /// What the serial work of a step changes, behind one (uncontended) lock.
 struct SerialState<'a> {
@@ -154,7 +156,7 @@ impl Simulation {
         let pair_tickets = npairs.div_ceil(PAIR_CHUNK);
         let motion_tickets = n.div_ceil(PARTICLE_CHUNK).max(1);
         let size_pair = pair_tickets + 1;
-        let tickets = Tickets::new();
+        let tickets = Tickets::new(nthr, size_pair);
         let disp: Vec<AtomicU64> = (0..motion_tickets).map(|_| AtomicU64::new(0)).collect();
         let bad = AtomicU64::new(u64::MAX);
         // Break events per pair chunk, double-buffered by step parity: the
@@ -374,35 +376,64 @@ impl Simulation {
                 phase + 1
             }
         };
-        let work = || loop {
-            let (phase, t) = tickets.claim();
+        let size_of = |phase: u32| {
             if phase == STOP {
-                return;
+                0
+            } else if phase % 2 == 0 {
+                size_pair
+            } else {
+                motion_tickets
             }
-            let size = if phase % 2 == 0 { size_pair } else { motion_tickets };
-            let t = t as usize;
-            if t >= size {
-                tickets.wait_past(phase);
-                continue;
-            }
+        };
+        // Pair phase: ticket 0 the serial one (the previous step's serial
+        // work, then the wall contacts: first, so that lane 0 starts on it),
+        // tickets 1.. the pair chunks.
+        let run = |phase: u32, t: usize| {
             let s = u64::from(phase / 2);
             if phase % 2 == 1 {
                 motion_chunk(t, kick(s));
-            } else if t < pair_tickets {
-                pair_chunk(t, s);
-            } else {
+            } else if t == 0 {
                 serial_ticket(s);
+            } else {
+                pair_chunk(t - 1, s);
             }
-            if tickets.complete(size) {
-                tickets.publish(finish(phase));
+        };
+        // A thread that has had to park several phases running has lost its
+        // core to another process: it leaves the rest of the segment to the
+        // others (the next segment starts with every thread again), so two
+        // threads sharing one busy core run about as fast as one.
+        let active = AtomicUsize::new(nthr);
+        let work = |lane: usize| {
+            let mut parks = 0u32;
+            loop {
+                let phase = tickets.phase();
+                if phase == STOP {
+                    return;
+                }
+                let size = size_of(phase);
+                let mut count = 0;
+                while let Some(t) = tickets.next(lane, phase, size) {
+                    run(phase, t);
+                    count += 1;
+                }
+                if tickets.complete(count, size) {
+                    let next = finish(phase);
+                    tickets.open(next, size_of(next));
+                    parks = 0;
+                } else {
+                    parks = if tickets.wait_past(phase) { parks + 1 } else { 0 };
+                    if parks >= RETIRE_AFTER_PARKS && tickets.retire(&active) {
+                        return;
+                    }
+                }
             }
         };
         std::thread::scope(|sc| {
-            let handles: Vec<_> = (1..nthr).map(|_| sc.spawn(work)).collect();
+            let handles: Vec<_> = (1..nthr).map(|lane| sc.spawn(move || work(lane))).collect();
             let mut threads: Vec<Thread> = handles.iter().map(|h| h.thread().clone()).collect();
             threads.push(std::thread::current());
             tickets.register(threads);
-            work();
+            work(0);
         });
         let (done, failure) = outcome.into_inner().unwrap();
         if let Some(e) = failure {
