@@ -108,6 +108,8 @@ class Sample:
         ``critical_step`` (``system`` or ``per-disk``), a user step ``dt`` (s)
         is refused above that critical step times the safety factor.
         ``kwargs`` go to :class:`Simulation`."""
+        if critical_step not in ("system", "per-disk"):
+            raise InputError(f"invalid input `critical_step` = {critical_step!r}: system or per-disk")
         kwargs.setdefault("thickness", self.config.thickness)
         kwargs.setdefault("threads", self.config.threads)
         sim = Simulation(self.positions, self.radii, self.material_ids, self.materials, **kwargs)
@@ -115,8 +117,6 @@ class Sample:
         if len(self.bonds):
             sim.bond_pairs(self.bonds)
         sim.reset_contact_forces()
-        if critical_step not in ("system", "per-disk"):
-            raise InputError(f"invalid input `critical_step` = {critical_step!r}: system or per-disk")
         sim.set_system_step(critical_step == "system")
         if dt is not None:
             sim.set_dt(dt)
