@@ -39,3 +39,11 @@ def test_demo_writes_self_describing_files(tmp_path):
         assert f["curve/axial_stress"].attrs["units"] == "Pa"
         assert f["final/positions"].attrs["units"] == "m"
         assert "width" in json.loads(f.attrs["inputs"])
+
+
+def test_cases_options_for_the_rock_and_the_step_are_checked_before_any_cut(tmp_path):
+    r = run("cases", "--quick", "--interface", "granite", "--out", str(tmp_path / "a"), "--quiet")
+    assert r.returncode == 2 and "unknown material `granite`" in r.stderr
+    r = run("cases", "--quick", "--critical-step", "fast", "--out", str(tmp_path / "b"), "--quiet")
+    assert r.returncode == 2 and "--critical-step" in r.stderr
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()

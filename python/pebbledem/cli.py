@@ -246,6 +246,10 @@ def _cmd_cases(a: argparse.Namespace) -> dict:
         base["thickness"] = a.thickness
     if a.drive is not None:
         base["drive"] = a.drive
+    if a.interface is not None:
+        base["interface"] = a.interface
+    if a.critical_step is not None:
+        base["critical_step"] = a.critical_step
     if a.scheduler is None:
         return run_cases(a.cases, a.out, base, progress=not a.quiet, seeds=a.seeds, workers=a.workers) | {"out": a.out}
     from .sweep import executor_for
@@ -540,6 +544,9 @@ def _parser() -> argparse.ArgumentParser:
     cs.add_argument("--mass-scaling", type=float, default=None)
     cs.add_argument("--thickness", type=float, default=None)
     cs.add_argument("--drive", choices=DRIVE_READINGS, default=None, help="reading of Table 3's damper")
+    cs.add_argument("--interface", default=None, help=_h(CutConfig, "interface", "", "matrix-gravel contacts of the rocks: preset or FILE.toml[:NAME]"))
+    cs.add_argument("--critical-step", choices=CRITICAL_STEPS, default=None,
+                    help=_h(CutConfig, "critical_step", "", "critical step the automatic step follows"))
     cs.add_argument("--seeds", type=int, nargs="+", default=None,
                     help="rocks to run every case on: seed means in the table, claims judged on intervals (default: seed 1 only)")
     cs.add_argument("--workers", type=int, default=1, help="cuts run in parallel processes, one thread each (default 1)")
