@@ -381,7 +381,7 @@ def optimise(base: dict, out: str | Path, *, objective: str = "severity", budget
                else "inconclusive")
     best_row = next(r for r in settings if (r["q_h"], r["q_v"]) == best_key)
     result = {
-        "objective": objective, "budget": budget, "runs": len(recs), "seeds": seeds,
+        "objective": objective, "budget": budget, "runs": len({r["id"] for r in recs}), "seeds": seeds,
         "best": {"q_h": bh, "q_v": bv, "impact_angle_deg": angle_of(bh, bv), "value": best_row["value"],
                  "interval_90": best_row.get("interval_90"),
                  "stick_slip_severity": float(np.mean([s["stick_slip_severity"] for s in best_runs.values()])),
