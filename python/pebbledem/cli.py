@@ -18,7 +18,8 @@ from .demo import DemoConfig
 from .lab.config import BiaxialConfig, BrazilianConfig, TensionConfig
 from .sample import SampleConfig
 from .study import StudyConfig
-from .ucs.config import CRITICAL_STEPS, UcsConfig
+from .config import CRITICAL_STEPS
+from .ucs.config import UcsConfig
 
 __all__ = ["main"]
 
@@ -302,6 +303,14 @@ def _h(cfg, key: str, unit: str = "", what: str = "") -> str:
     return f"{head} (default {v})" if head else f"default {v}"
 
 
+def _critical_step_option(p, cfg, default=...) -> None:
+    """The `--critical-step` option of a command whose config is ``cfg``
+    (``default``: the config's own unless given, e.g. None to leave it to the config)."""
+    p.add_argument("--critical-step", choices=CRITICAL_STEPS, default=cfg.default("critical_step") if default is ... else default,
+                   help=_h(cfg, "critical_step", "", "critical step the automatic step follows "
+                                                     "(system: the whole assembly's, about 2 x longer; per-disk: SPEC 3's bound)"))
+
+
 def _arg_default(func, name: str):
     """The default of keyword ``name`` of ``func`` (its one definition)."""
     import inspect
@@ -370,8 +379,7 @@ def _parser() -> argparse.ArgumentParser:
     u.add_argument("--gravel-material", default=UcsConfig.default("gravel_material"), help=_h(UcsConfig, "gravel_material", "", "preset or FILE.toml[:NAME]"))
     u.add_argument("--interface", default=UcsConfig.default("interface"), help=_h(UcsConfig, "interface", "", "matrix-gravel contacts: preset or FILE.toml[:NAME]"))
     u.add_argument("--allow-strong-interface", action="store_true", help="allow an interface stiffer or stronger than both matrix and gravel")
-    u.add_argument("--critical-step", choices=CRITICAL_STEPS, default=UcsConfig.default("critical_step"),
-                   help=_h(UcsConfig, "critical_step", "", "critical step the automatic step follows (system: the whole assembly's; per-disk: SPEC 3's bound)"))
+    _critical_step_option(u, UcsConfig)
     u.add_argument("--width", type=float, default=UcsConfig.default("width"), help=_h(UcsConfig, "width", "m"))
     u.add_argument("--height", type=float, default=UcsConfig.default("height"), help=_h(UcsConfig, "height", "m"))
     u.add_argument("--seed", type=int, default=UcsConfig.default("seed"))
@@ -396,8 +404,7 @@ def _parser() -> argparse.ArgumentParser:
         q.add_argument("--gravel-material", default=cfg.default("gravel_material"), help=_h(cfg, "gravel_material", "", "preset or FILE.toml[:NAME]"))
         q.add_argument("--interface", default=cfg.default("interface"), help=_h(cfg, "interface", "", "matrix-gravel contacts: preset or FILE.toml[:NAME]"))
         q.add_argument("--allow-strong-interface", action="store_true", help="allow an interface stiffer or stronger than both matrix and gravel")
-        q.add_argument("--critical-step", choices=CRITICAL_STEPS, default=cfg.default("critical_step"),
-                       help=_h(cfg, "critical_step", "", "critical step the automatic step follows (system: the whole assembly's; per-disk: SPEC 3's bound)"))
+        _critical_step_option(q, cfg)
         q.add_argument("--seed", type=int, default=cfg.default("seed"))
         q.add_argument("--threads", type=int, default=cfg.default("threads"))
         q.add_argument("--loading-velocity", type=float, default=cfg.default("loading_velocity"),
@@ -487,8 +494,7 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument("--gravel-material", default=StudyConfig.default("gravel_material"), help=_h(StudyConfig, "gravel_material", "", "preset or FILE.toml[:NAME]"))
     st.add_argument("--interface", default=StudyConfig.default("interface"), help=_h(StudyConfig, "interface", "", "matrix-gravel contacts: preset or FILE.toml[:NAME]"))
     st.add_argument("--allow-strong-interface", action="store_true", help="allow an interface stiffer or stronger than both matrix and gravel")
-    st.add_argument("--critical-step", choices=CRITICAL_STEPS, default=StudyConfig.default("critical_step"),
-                   help=_h(StudyConfig, "critical_step", "", "critical step the automatic step follows (system: the whole assembly's; per-disk: SPEC 3's bound)"))
+    _critical_step_option(st, StudyConfig)
     st.add_argument("--no-gravel-dt-match", action="store_true",
                     help="keep the gravel's density (default: raise it so gravel disks have the matrix's time step)")
     st.add_argument("--out", required=True)
@@ -514,8 +520,7 @@ def _parser() -> argparse.ArgumentParser:
                     help=_h(CutConfig, "contact_damping", "", "normal dashpot ratio of the cutter's contacts, 0-1"))
     ct.add_argument("--drive", choices=DRIVE_READINGS, default=None,
                     help=f"reading of Table 3's damper (default {CutConfig.default('drive')}; docs/cutting.md)")
-    ct.add_argument("--critical-step", choices=CRITICAL_STEPS, default=None,
-                    help=_h(CutConfig, "critical_step", "", "critical step the automatic step follows (system: the whole assembly's, about 1.8 x longer steps; per-disk: SPEC 3's bound)"))
+    _critical_step_option(ct, CutConfig, None)
     ct.add_argument("--seed", type=int, default=None)
     ct.add_argument("--threads", type=int, default=None)
     ct.add_argument("--out", required=True)
@@ -545,8 +550,7 @@ def _parser() -> argparse.ArgumentParser:
     cs.add_argument("--thickness", type=float, default=None)
     cs.add_argument("--drive", choices=DRIVE_READINGS, default=None, help="reading of Table 3's damper")
     cs.add_argument("--interface", default=None, help=_h(CutConfig, "interface", "", "matrix-gravel contacts of the rocks: preset or FILE.toml[:NAME]"))
-    cs.add_argument("--critical-step", choices=CRITICAL_STEPS, default=None,
-                    help=_h(CutConfig, "critical_step", "", "critical step the automatic step follows"))
+    _critical_step_option(cs, CutConfig, None)
     cs.add_argument("--seeds", type=int, nargs="+", default=None,
                     help="rocks to run every case on: seed means in the table, claims judged on intervals (default: seed 1 only)")
     cs.add_argument("--workers", type=int, default=1, help="cuts run in parallel processes, one thread each (default 1)")

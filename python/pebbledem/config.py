@@ -20,7 +20,17 @@ from typing import Any, TypeVar
 
 from ._core import InputError
 
-__all__ = ["Config", "read_toml"]
+__all__ = ["Config", "read_toml", "CRITICAL_STEPS", "check_critical_step"]
+
+#: The critical steps a run's automatic time step can follow
+#: (docs/theory.md, section 6).
+CRITICAL_STEPS = ("system", "per-disk")
+
+
+def check_critical_step(value: str) -> None:
+    """Refuses an unknown ``critical_step``, naming the choices."""
+    if value not in CRITICAL_STEPS:
+        raise InputError(f"invalid input `critical_step` = {value!r}: one of {', '.join(CRITICAL_STEPS)}")
 
 C = TypeVar("C", bound="Config")
 

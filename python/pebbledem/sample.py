@@ -32,7 +32,7 @@ from . import _core
 from ._core import InputError
 from .engine import Simulation
 from .io import SEAL_SIZE, atomic_path, open_sealed, seal
-from .config import Config
+from .config import Config, check_critical_step
 from .materials import Material, check_interface, resolve
 
 __all__ = ["SampleConfig", "Sample", "make_sample", "load_sample", "plot_sample", "plot_panel"]
@@ -108,8 +108,7 @@ class Sample:
         ``critical_step`` (``system`` or ``per-disk``), a user step ``dt`` (s)
         is refused above that critical step times the safety factor.
         ``kwargs`` go to :class:`Simulation`."""
-        if critical_step not in ("system", "per-disk"):
-            raise InputError(f"invalid input `critical_step` = {critical_step!r}: system or per-disk")
+        check_critical_step(critical_step)
         kwargs.setdefault("thickness", self.config.thickness)
         kwargs.setdefault("threads", self.config.threads)
         sim = Simulation(self.positions, self.radii, self.material_ids, self.materials, **kwargs)

@@ -24,9 +24,9 @@ import numpy as np
 from ._core import InputError
 from .io import atomic_path, write_json
 from .progress import Progress
-from .config import Config
+from .config import Config, check_critical_step
 from .materials import preferred
-from .ucs.config import CRITICAL_STEPS, DEFAULT_PLATEN_VELOCITY, UcsConfig
+from .ucs.config import DEFAULT_PLATEN_VELOCITY, UcsConfig
 
 __all__ = ["StudyConfig", "run_study", "PAPER_TRENDS"]
 
@@ -62,8 +62,7 @@ class StudyConfig(Config):
 
     def validate(self) -> None:
         self.check_types("study config")
-        if self.critical_step not in CRITICAL_STEPS:
-            raise InputError(f"invalid input `critical_step` = {self.critical_step!r}: one of {', '.join(CRITICAL_STEPS)}")
+        check_critical_step(self.critical_step)
         if not self.contents or any(not (0 <= c <= 0.6) for c in self.contents):
             raise InputError(f"invalid input `contents` = {self.contents}: fractions in [0, 0.6]")
         if not self.seeds:

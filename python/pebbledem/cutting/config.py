@@ -9,9 +9,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .._core import InputError
-from ..config import Config, read_toml
+from ..config import Config, check_critical_step, read_toml
 from ..materials import preferred
-from ..ucs.config import CRITICAL_STEPS
 
 __all__ = ["CutConfig", "CASES", "QUICK", "load_case", "DRIVE_READINGS"]
 
@@ -192,8 +191,7 @@ class CutConfig(Config):
             raise InputError(f"invalid input `vertical_mass` = {self.vertical_mass} kg: a finite mass > 0 (or none: the cutter's)")
         if not (0 <= self.contact_damping <= 1):
             raise InputError(f"invalid input `contact_damping` = {self.contact_damping}: a critical-damping ratio in [0, 1]")
-        if self.critical_step not in CRITICAL_STEPS:
-            raise InputError(f"invalid input `critical_step` = {self.critical_step!r}: one of {', '.join(CRITICAL_STEPS)}")
+        check_critical_step(self.critical_step)
         if self.drive not in DRIVE_READINGS:
             raise InputError(f"invalid input `drive` = {self.drive!r}: one of {', '.join(DRIVE_READINGS)}")
         if not (0 < self.back_rake_deg < 45):

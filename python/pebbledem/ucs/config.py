@@ -7,13 +7,9 @@ import math
 from dataclasses import dataclass
 
 from .._core import InputError
-from ..config import Config
+from ..config import CRITICAL_STEPS, Config, check_critical_step
 
 __all__ = ["SpecimenConfig", "UcsConfig", "DEFAULT_PLATEN_VELOCITY", "QUASI_STATIC_VELOCITY", "CRITICAL_STEPS"]
-
-#: The critical steps a run's automatic time step can follow
-#: (docs/theory.md, section 6).
-CRITICAL_STEPS = ("system", "per-disk")
 
 
 #: Largest platen velocity (each, m/s) we call quasi-static for a 0.3–0.5 mm
@@ -52,8 +48,7 @@ class SpecimenConfig(Config):
     def check_critical_step(self) -> None:
         """Refuses an unknown ``critical_step`` and a user ``dt`` that is not
         a finite positive number (named with the allowed values)."""
-        if self.critical_step not in CRITICAL_STEPS:
-            raise InputError(f"invalid input `critical_step` = {self.critical_step!r}: one of {', '.join(CRITICAL_STEPS)}")
+        check_critical_step(self.critical_step)
         if self.dt is not None and not (isinstance(self.dt, (int, float)) and math.isfinite(self.dt) and self.dt > 0):
             raise InputError(f"invalid input `dt` = {self.dt!r}: a finite time step > 0 (s), or none for the automatic step")
 
