@@ -4,6 +4,7 @@
 
 use std::time::Instant;
 
+use crate::contact::PairKernel;
 use crate::error::{Error, Result};
 use crate::material::{Material, MaterialTable};
 use crate::packing::{pack, PackParams};
@@ -40,6 +41,8 @@ pub struct BenchResult {
     pub setup_seconds: f64,
     /// Time step (s).
     pub dt: f64,
+    /// The build of the pair kernel that ran (`"avx2"` or `"scalar"`).
+    pub pair_kernel: &'static str,
 }
 
 /// Builds the bonded packing of about `n` disks with `threads` threads.
@@ -75,14 +78,20 @@ pub fn add_platens(sim: &mut Simulation, v: f64) -> Result<()> {
 }
 
 /// Runs the benchmark on about `n` disks (at least 10) for `steps` steps on
-/// `threads` threads.
+/// `threads` threads with the fastest pair kernel of this CPU.
 pub fn run(n: usize, steps: u64, threads: usize, seed: u64) -> Result<BenchResult> {
+    run_with(n, steps, threads, seed, PairKernel::best())
+}
+
+/// [`run`] with the given build of the pair kernel.
+pub fn run_with(n: usize, steps: u64, threads: usize, seed: u64, kernel: PairKernel) -> Result<BenchResult> {
     if n < 10 {
         return Err(Error::input("particles", n, "at least 10"));
     }
     crate::sim::params::check_threads(threads)?;
     let t0 = Instant::now();
     let mut sim = bonded_packing(n, threads, seed)?;
+    sim.set_pair_kernel(kernel)?;
     add_platens(&mut sim, 0.05)?;
     sim.run(1)?;
     let setup = t0.elapsed().as_secs_f64();
@@ -102,5 +111,6 @@ pub fn run(n: usize, steps: u64, threads: usize, seed: u64) -> Result<BenchResul
         state_checksum: sim.state_checksum(),
         setup_seconds: setup,
         dt: sim.dt(),
+        pair_kernel: kernel.name(),
     })
 }

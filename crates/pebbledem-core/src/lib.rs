@@ -38,7 +38,7 @@ pub mod wall;
 
 pub use body::{Body, BodyMotion};
 pub use contact::friction::Stribeck;
-pub use contact::{BreakEvent, BreakMode, Pair, PairOut, BOND_BROKEN, BOND_INTACT, BOND_NONE};
+pub use contact::{BreakEvent, BreakMode, Pair, PairKernel, PairOut, BOND_BROKEN, BOND_INTACT, BOND_NONE};
 pub use error::{Error, Result};
 pub use material::{ContactProps, Material, MaterialTable};
 pub use measure::{BondTable, ContactTable};

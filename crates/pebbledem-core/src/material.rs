@@ -260,6 +260,18 @@ impl MaterialTable {
         &self.pairs[a as usize * self.materials.len() + b as usize]
     }
 
+    /// Index of the pair (`a`, `b`) in the pair table ([`MaterialTable::pair_at`]).
+    #[inline]
+    pub(crate) fn pair_index(&self, a: u8, b: u8) -> usize {
+        a as usize * self.materials.len() + b as usize
+    }
+
+    /// Parameters and derived constants of the pair at `index`.
+    #[inline]
+    pub(crate) fn pair_at(&self, index: usize) -> (&ContactProps, &Derived) {
+        (&self.pairs[index], &self.derived[index])
+    }
+
     /// True when some pair of materials has a dashpot.
     pub fn has_dashpots(&self) -> bool {
         self.pairs.iter().any(|p| p.damp_n > 0.0 || p.damp_s > 0.0)

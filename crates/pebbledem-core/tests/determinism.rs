@@ -18,3 +18,43 @@ fn one_and_two_threads_are_bit_identical() {
     assert_eq!(a.2, b.2);
     assert!(!a.1.is_empty(), "the platen should break bonds");
 }
+
+/// The AVX2 and scalar builds of the pair kernel give the same bits on a
+/// run with two materials (mixed blocks), a dashpot on the mixed pair,
+/// platens that break bonds, on 1 and 2 threads.
+#[test]
+fn avx2_and_scalar_pair_kernels_are_bit_identical() {
+    use pebbledem_core::{Material, MaterialTable, PairKernel, Params, Simulation};
+    if !PairKernel::Avx2.available() {
+        eprintln!("no AVX2 on this CPU: only the scalar build runs");
+        return;
+    }
+    let base = bonded_packing(1600, 1, 5).unwrap();
+    let pos = base.positions().to_vec();
+    let radius = base.radii().to_vec();
+    let run = |kernel: PairKernel, threads: usize| {
+        let mut mats = MaterialTable::new(vec![Material::sandstone(), Material::gravel()]).unwrap();
+        let mut mixed = *mats.pair(0, 1);
+        mixed.damp_n = 0.2;
+        mats.set_pair(0, 1, mixed).unwrap();
+        let ids: Vec<u8> = (0..pos.len()).map(|k| u8::from(k % 7 < 2)).collect();
+        let params = Params { threads, ..Params::default() };
+        let mut sim = Simulation::new(pos.clone(), radius.clone(), ids, mats, params).unwrap();
+        sim.install_bonds(0.05 * 0.3e-3).unwrap();
+        sim.reset_contact_forces();
+        sim.set_pair_kernel(kernel).unwrap();
+        let top = sim.positions().iter().zip(sim.radii()).map(|(p, r)| p[1] + r).fold(f64::MIN, f64::max);
+        sim.add_wall([-1.0, top], [1.0, top], [0.0, -2.0], 0.3).unwrap();
+        sim.add_wall([1.0, 0.0], [-1.0, 0.0], [0.0, 0.0], 0.3).unwrap();
+        sim.run(3000).unwrap();
+        (sim.state_checksum(), sim.breaks().to_vec(), sim.walls()[0].force)
+    };
+    let scalar = run(PairKernel::Scalar, 1);
+    assert!(!scalar.1.is_empty(), "the platen should break bonds");
+    for (kernel, threads) in [(PairKernel::Avx2, 1), (PairKernel::Avx2, 2), (PairKernel::Scalar, 2)] {
+        let r = run(kernel, threads);
+        assert_eq!(r.0, scalar.0, "{kernel:?} on {threads} threads");
+        assert_eq!(r.1, scalar.1);
+        assert_eq!(r.2, scalar.2);
+    }
+}

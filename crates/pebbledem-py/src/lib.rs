@@ -514,6 +514,17 @@ impl Simulation {
     fn threads(&self) -> usize {
         self.inner.params().threads
     }
+    /// The build of the pair kernel the steps run: "avx2" or "scalar"
+    /// (the same bits either way; default the fastest this CPU runs).
+    #[getter]
+    fn pair_kernel(&self) -> &'static str {
+        self.inner.pair_kernel().name()
+    }
+    #[setter]
+    fn set_pair_kernel(&mut self, name: &str) -> PyResult<()> {
+        let k = core::PairKernel::from_name(name).map_err(to_py)?;
+        self.inner.set_pair_kernel(k).map_err(to_py)
+    }
     fn kinetic_energy(&self) -> f64 {
         self.inner.kinetic_energy()
     }
@@ -541,8 +552,10 @@ impl Simulation {
 }
 
 /// Runs the engine benchmark; returns a dict (see `pebbledem bench`).
+/// `pair_kernel` ("avx2" or "scalar") picks the build of the pair kernel;
+/// default the fastest this CPU runs.
 #[pyfunction]
-#[pyo3(signature = (particles, steps, threads=1, seed=1))]
+#[pyo3(signature = (particles, steps, threads=1, seed=1, pair_kernel=None))]
 #[pyo3(name = "bench")]
 fn run_bench<'py>(
     py: Python<'py>,
@@ -550,8 +563,13 @@ fn run_bench<'py>(
     steps: u64,
     threads: usize,
     seed: u64,
+    pair_kernel: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let r = py.detach(move || core::bench::run(particles, steps, threads, seed)).map_err(to_py)?;
+    let kernel = match pair_kernel {
+        Some(name) => core::PairKernel::from_name(name).map_err(to_py)?,
+        None => core::PairKernel::best(),
+    };
+    let r = py.detach(move || core::bench::run_with(particles, steps, threads, seed, kernel)).map_err(to_py)?;
     let d = PyDict::new(py);
     d.set_item("particles", r.particles)?;
     d.set_item("steps", r.steps)?;
@@ -565,6 +583,7 @@ fn run_bench<'py>(
     d.set_item("state_checksum", format!("{:016x}", r.state_checksum))?;
     d.set_item("setup_seconds", r.setup_seconds)?;
     d.set_item("dt", r.dt)?;
+    d.set_item("pair_kernel", r.pair_kernel)?;
     Ok(d)
 }
 

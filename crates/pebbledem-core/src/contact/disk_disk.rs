@@ -1,11 +1,23 @@
 //! The disk–disk kernel: geometry of a pair, the linear law and the bond law,
-//! the pair's force and moments. Pairs are processed in blocks of
-//! [`GEO_BLOCK`] whose square roots and reciprocals are computed first in one
-//! loop that vectorises; the laws then no longer wait on sqrt → div latency
-//! pair after pair. Same operations as one pair at a time, so the same bits.
+//! the pair's force and moments.
+//!
+//! Pairs run in blocks of [`LANES`]: a scalar pass gathers each pair's
+//! particles and history into the block's lane arrays, one loop over the
+//! lanes computes geometry and both laws with selects instead of branches
+//! (that loop is what the compiler turns into vector code: four lanes a
+//! register with AVX2), and a scalar pass writes history and output back.
+//! The laws are [`super::law::linear`] and [`super::law::bond`], the same
+//! functions the one-pair reference kernel calls, so every path does the same
+//! IEEE operations in the same order, no FMA contraction (Rust never
+//! contracts), and gives the same bits: the [`PairKernel::Avx2`] build and
+//! the [`PairKernel::Scalar`] build of the block, and the reference.
 
-use super::law::{bond_law, linear_kn, linear_law};
-use super::{BreakEvent, Kin, Law, Pair, PairGeom, PairOut, BOND_INTACT};
+#[cfg(target_arch = "x86_64")]
+use super::lanes::F64x4;
+use super::lanes::Lane;
+use super::law::{bond, bond_const, linear, linear_kn, LinearConst};
+use super::{BreakEvent, BreakMode, Kin, Pair, PairGeom, PairOut, BOND_BROKEN, BOND_INTACT};
+use crate::error::{Error, Result};
 use crate::material::MaterialTable;
 
 /// What every kernel reads of the disks and the run: the particle arrays of
@@ -33,68 +45,298 @@ pub(crate) struct KernelCtx<'a> {
     pub dt: f64,
 }
 
-/// Pairs per block of [`GeoBlock`].
-pub(crate) const GEO_BLOCK: usize = 16;
-
-/// Geometry of a block of pairs: centre offset `d` (j − i), `|d|²`, `|d|`,
-/// `1/|d|` and `1/(R_i + R_j)`, exactly as the kernel would compute them.
-pub(crate) struct GeoBlock {
-    d: [[f64; 2]; GEO_BLOCK],
-    d2: [f64; GEO_BLOCK],
-    dist: [f64; GEO_BLOCK],
-    inv_d: [f64; GEO_BLOCK],
-    rsum: [f64; GEO_BLOCK],
-    inv_l: [f64; GEO_BLOCK],
+/// Which build of the block kernel runs the pair pass. Both give the same
+/// bits; only the speed differs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PairKernel {
+    /// The block compiled for AVX2 (x86-64 with AVX2 only, detected at run
+    /// time; four f64 lanes a register, no FMA).
+    Avx2,
+    /// The block compiled for the baseline target (x86-64: SSE2).
+    Scalar,
 }
 
-impl Default for GeoBlock {
-    fn default() -> Self {
-        GeoBlock {
-            d: [[0.0; 2]; GEO_BLOCK],
-            d2: [1.0; GEO_BLOCK],
-            dist: [1.0; GEO_BLOCK],
-            inv_d: [1.0; GEO_BLOCK],
-            rsum: [1.0; GEO_BLOCK],
-            inv_l: [1.0; GEO_BLOCK],
+impl PairKernel {
+    /// The fastest build this CPU runs.
+    pub fn best() -> PairKernel {
+        if PairKernel::Avx2.available() {
+            PairKernel::Avx2
+        } else {
+            PairKernel::Scalar
+        }
+    }
+
+    /// True when this CPU can run the build.
+    pub fn available(self) -> bool {
+        match self {
+            PairKernel::Scalar => true,
+            #[cfg(target_arch = "x86_64")]
+            PairKernel::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(not(target_arch = "x86_64"))]
+            PairKernel::Avx2 => false,
+        }
+    }
+
+    /// Its name: `"avx2"` or `"scalar"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            PairKernel::Avx2 => "avx2",
+            PairKernel::Scalar => "scalar",
+        }
+    }
+
+    /// The build named `name`, refused when unknown or not available here.
+    pub fn from_name(name: &str) -> Result<PairKernel> {
+        let k = match name {
+            "avx2" => PairKernel::Avx2,
+            "scalar" => PairKernel::Scalar,
+            _ => return Err(Error::input("pair_kernel", name, "\"avx2\" or \"scalar\"")),
+        };
+        if !k.available() {
+            return Err(Error::input("pair_kernel", name, "a build this CPU runs (\"scalar\"; no AVX2 here)"));
+        }
+        Ok(k)
+    }
+}
+
+/// The constants of each lane's material pair.
+struct Consts<V> {
+    emod: V,
+    inv_kratio: V,
+    fric: V,
+    damp_n: V,
+    damp_s: V,
+    pb_emod: V,
+    inv_pb_kratio: V,
+    pb_ten: V,
+    pb_coh: V,
+    pb_mcf: V,
+    pb_rmul: V,
+    tan_fa: V,
+}
+
+impl<V: Lane> Consts<V> {
+    /// Lane `k` holds the constants of material pair `keys[k]`: one load
+    /// and a broadcast when every lane has the same pair (the usual case).
+    #[inline(always)]
+    fn of(keys: &[usize; 4], mats: &MaterialTable) -> Consts<V> {
+        let uniform = keys[..V::WIDTH].iter().all(|&k| k == keys[0]);
+        let field = |f: &dyn Fn(usize) -> f64| {
+            if uniform {
+                V::splat(f(keys[0]))
+            } else {
+                V::from_fn(|k| f(keys[k]))
+            }
+        };
+        let p = |k: usize| mats.pair_at(k).0;
+        let d = |k: usize| mats.pair_at(k).1;
+        Consts {
+            emod: field(&|k| p(k).emod),
+            inv_kratio: field(&|k| d(k).inv_kratio),
+            fric: field(&|k| p(k).fric),
+            damp_n: field(&|k| p(k).damp_n),
+            damp_s: field(&|k| p(k).damp_s),
+            pb_emod: field(&|k| p(k).pb_emod),
+            inv_pb_kratio: field(&|k| d(k).inv_pb_kratio),
+            pb_ten: field(&|k| p(k).pb_ten),
+            pb_coh: field(&|k| p(k).pb_coh),
+            pb_mcf: field(&|k| p(k).pb_mcf),
+            pb_rmul: field(&|k| p(k).pb_rmul),
+            tan_fa: field(&|k| d(k).tan_fa),
         }
     }
 }
 
-impl GeoBlock {
-    /// Loads the block's pairs (at most [`GEO_BLOCK`]); lanes past the end
-    /// keep earlier values, computed on but never read.
-    #[inline]
-    pub(crate) fn fill(&mut self, pairs: &[Pair], pos: &[[f64; 2]], radius: &[f64]) {
-        for (l, p) in pairs.iter().enumerate() {
-            let (i, j) = (p.i as usize, p.j as usize);
-            let d = [pos[j][0] - pos[i][0], pos[j][1] - pos[i][1]];
-            self.d[l] = d;
-            self.d2[l] = d[0] * d[0] + d[1] * d[1];
-            self.rsum[l] = radius[i] + radius[j];
-        }
-        for l in 0..GEO_BLOCK {
-            self.dist[l] = self.d2[l].sqrt();
-            self.inv_d[l] = 1.0 / self.dist[l];
-            self.inv_l[l] = 1.0 / self.rsum[l];
-        }
-    }
-}
-
-/// Disk–disk kernel for lane `l` of a filled [`GeoBlock`]: geometry, linear
-/// law, bond law; updates the pair's history, writes its output and returns
-/// the break, if its bond broke (step and time are filled in by the caller).
-#[inline]
-pub(crate) fn pair_kernel(
-    p: &mut Pair,
-    o: &mut PairOut,
-    geo: &GeoBlock,
-    l: usize,
+/// One group of at most `V::WIDTH` pairs: loads each lane's particles and
+/// history straight into registers (lanes past the end repeat the last
+/// pair, computed on but never written back), geometry and both laws
+/// branch-free, then history and output written back and breaks logged.
+/// `DAMP` as in [`linear`].
+#[inline(always)]
+fn group<V: Lane, const DAMP: bool>(
+    pairs: &mut [Pair],
+    outs: &mut [PairOut],
     cx: &KernelCtx<'_>,
-) -> Option<BreakEvent> {
+    breaks: &mut Vec<BreakEvent>,
+) {
+    let (pos, vel, omega, radius, inv_mass) = (cx.pos, cx.vel, cx.omega, cx.radius, cx.inv_mass);
+    let last = pairs.len() - 1;
+    let (mut ii, mut jj, mut keys) = ([0usize; 4], [0usize; 4], [0usize; 4]);
+    for k in 0..V::WIDTH {
+        let q = &pairs[k.min(last)];
+        (ii[k], jj[k]) = (q.i as usize, q.j as usize);
+        keys[k] = cx.mats.pair_index(cx.mat[ii[k]], cx.mat[jj[k]]);
+    }
+    let hist = |f: &dyn Fn(&Pair) -> f64| V::from_fn(|k| f(&pairs[k.min(last)]));
+    let (zero, half, one) = (V::splat(0.0), V::splat(0.5), V::splat(1.0));
+    let (thick, dt) = (V::splat(cx.thick), V::splat(cx.dt));
+    let c = Consts::<V>::of(&keys, cx.mats);
+
+    let dx = V::from_fn(|k| pos[jj[k]][0] - pos[ii[k]][0]);
+    let dy = V::from_fn(|k| pos[jj[k]][1] - pos[ii[k]][1]);
+    let ri = V::from_fn(|k| radius[ii[k]]);
+    let rj = V::from_fn(|k| radius[jj[k]]);
+    let d2 = dx * dx + dy * dy;
+    let rsum = ri + rj;
+    let dist = d2.sqrt();
+    let inv_d = one / dist;
+    let inv_l = one / rsum;
+    let bonded = hist(&|q| f64::from(u8::from(q.bond == BOND_INTACT))).ne(zero);
+    // An unbonded pair out of touch carries nothing and forgets its history.
+    let apart = !bonded & d2.ge(rsum * rsum);
+    let n = [dx * inv_d, dy * inv_d];
+    let t = [-n[1], n[0]];
+    let g = dist - rsum;
+    let ai = ri + half * g;
+    let aj = rj + half * g;
+    let wi = V::from_fn(|k| omega[ii[k]]);
+    let wj = V::from_fn(|k| omega[jj[k]]);
+    let dvx = V::from_fn(|k| vel[jj[k]][0] - vel[ii[k]][0]);
+    let dvy = V::from_fn(|k| vel[jj[k]][1] - vel[ii[k]][1]);
+    let kin = Kin { g, vn: dvx * n[0] + dvy * n[1], vs: dvx * t[0] + dvy * t[1] - (ai * wi + aj * wj) };
+    let kn = linear_kn(c.emod, ri, rj, thick, inv_l);
+    let imsum = V::from_fn(|k| inv_mass[ii[k]] + inv_mass[jj[k]]);
+    let mc = V::select(imsum.gt(zero) & (c.damp_n.gt(zero) | c.damp_s.gt(zero)), one / imsum, zero);
+    let lc = LinearConst { kn, inv_kratio: c.inv_kratio, fric: c.fric, damp_n: c.damp_n, damp_s: c.damp_s, mc, dt };
+    let lin = linear::<V, DAMP>(&lc, hist(&|q| q.gref), hist(&|q| q.fs), &kin, bonded);
+    let geom = PairGeom { ri, rj, t: thick, inv_l };
+    let bc = bond_const(c.pb_rmul, c.pb_emod, c.inv_pb_kratio, c.pb_ten, c.pb_coh, c.pb_mcf, c.tan_fa, &geom, dt);
+    let (fb_n, fb_s, mb) = (hist(&|q| q.bond_fn), hist(&|q| q.bond_fs), hist(&|q| q.bond_m));
+    let b = bond(&bc, fb_n, fb_s, mb, &kin, wj - wi);
+    let broke = bonded & (b.tension | b.shear);
+    let holds = bonded & !broke;
+    let fnt = V::select(holds, lin.fn_tot - b.fb_n, lin.fn_tot);
+    let fst = V::select(holds, lin.fs_tot + b.fb_s, lin.fs_tot);
+    let m = V::select(holds, b.mb, zero);
+    let fx = fnt * n[0] + fst * t[0];
+    let fy = fnt * n[1] + fst * t[1];
+    let ti = -ai * fst - m;
+    let tj = -aj * fst + m;
+
+    // A broken bond's forces are zeroed; an unbonded pair's stay (zero).
+    let bond_new = |new: V, old: V| V::select(holds, new, V::select(broke, zero, old)).to_array();
+    let live = |x: V| V::select(apart, zero, x).to_array();
+    let (nb_n, nb_s, nmb) = (bond_new(b.fb_n, fb_n), bond_new(b.fb_s, fb_s), bond_new(b.mb, mb));
+    let (gref, fs, lin_fn) = (live(lin.gref), live(lin.fs), live(lin.fn_lin));
+    let (fx, fy, ti, tj) = (live(fx), live(fy), live(ti), live(tj));
+    let brk = V::select(broke, V::select(b.tension, one, V::splat(2.0)), zero).to_array();
+    let (cpx, cpy) = ((ai * n[0]).to_array(), (ai * n[1]).to_array());
+    for (k, (p, o)) in pairs.iter_mut().zip(outs.iter_mut()).enumerate() {
+        p.gref = gref[k];
+        p.fs = fs[k];
+        p.lin_fn = lin_fn[k];
+        p.bond_fn = nb_n[k];
+        p.bond_fs = nb_s[k];
+        p.bond_m = nmb[k];
+        *o = PairOut { f: [fx[k], fy[k]], ti: ti[k], tj: tj[k] };
+        if brk[k] != 0.0 {
+            p.bond = BOND_BROKEN;
+            let i = p.i as usize;
+            breaks.push(BreakEvent {
+                step: 0,
+                time: 0.0,
+                pos: [pos[i][0] + cpx[k], pos[i][1] + cpy[k]],
+                mode: if brk[k] == 1.0 { BreakMode::Tension } else { BreakMode::Shear },
+                i: p.i,
+                j: p.j,
+                mat_i: cx.mat[i],
+                mat_j: cx.mat[p.j as usize],
+            });
+        }
+    }
+}
+
+/// The pair pass over `pairs` (outputs into `outs`, aligned), `V::WIDTH`
+/// pairs at a time; breaks appended to `breaks` with step and time left
+/// for the caller.
+#[inline(always)]
+fn pass<V: Lane, const DAMP: bool>(
+    pairs: &mut [Pair],
+    outs: &mut [PairOut],
+    cx: &KernelCtx<'_>,
+    breaks: &mut Vec<BreakEvent>,
+) {
+    for (pb, ob) in pairs.chunks_mut(V::WIDTH).zip(outs.chunks_mut(V::WIDTH)) {
+        group::<V, DAMP>(pb, ob, cx, breaks);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn pass_avx2<const DAMP: bool>(
+    pairs: &mut [Pair],
+    outs: &mut [PairOut],
+    cx: &KernelCtx<'_>,
+    breaks: &mut Vec<BreakEvent>,
+) {
+    pass::<F64x4, DAMP>(pairs, outs, cx, breaks)
+}
+
+fn pass_scalar<const DAMP: bool>(
+    pairs: &mut [Pair],
+    outs: &mut [PairOut],
+    cx: &KernelCtx<'_>,
+    breaks: &mut Vec<BreakEvent>,
+) {
+    pass::<f64, DAMP>(pairs, outs, cx, breaks)
+}
+
+/// The disk–disk forces of `pairs` (history updated in place, output into
+/// the aligned `outs`) with the `kernel` build; bonds that broke are
+/// appended to `breaks` (step and time are the caller's to fill in).
+#[inline(never)]
+pub(crate) fn pair_pass(
+    kernel: PairKernel,
+    pairs: &mut [Pair],
+    outs: &mut [PairOut],
+    cx: &KernelCtx<'_>,
+    breaks: &mut Vec<BreakEvent>,
+) {
+    debug_assert_eq!(pairs.len(), outs.len());
+    let damp = cx.mats.has_dashpots();
+    match kernel {
+        #[cfg(target_arch = "x86_64")]
+        PairKernel::Avx2 => {
+            // SAFETY: a `PairKernel::Avx2` is only ever held where the CPU
+            // has AVX2 (`PairKernel::from_name` and `best` check it).
+            unsafe {
+                if damp {
+                    pass_avx2::<true>(pairs, outs, cx, breaks)
+                } else {
+                    pass_avx2::<false>(pairs, outs, cx, breaks)
+                }
+            }
+        }
+        _ => {
+            if damp {
+                pass_scalar::<true>(pairs, outs, cx, breaks)
+            } else {
+                pass_scalar::<false>(pairs, outs, cx, breaks)
+            }
+        }
+    }
+}
+
+/// True when any output of a pair is infinite or NaN (exponent bits all set).
+#[inline]
+pub(crate) fn non_finite(o: &PairOut) -> bool {
+    const EXP: u64 = 0x7ff0_0000_0000_0000;
+    let e = |x: f64| x.to_bits() & EXP == EXP;
+    e(o.f[0]) | e(o.f[1]) | e(o.ti) | e(o.tj)
+}
+
+/// The one-pair kernel the block kernel replaced, with branches where the
+/// block has selects: the readable statement of the physics, and the
+/// reference the block kernel is tested against bit for bit.
+#[cfg(test)]
+pub(crate) fn pair_kernel(p: &mut Pair, o: &mut PairOut, cx: &KernelCtx<'_>) -> Option<BreakEvent> {
+    use super::law::{bond_law, linear_law};
+    use super::Law;
     let (pos, vel, omega, radius) = (cx.pos, cx.vel, cx.omega, cx.radius);
     let (i, j) = (p.i as usize, p.j as usize);
     let (ri, rj) = (radius[i], radius[j]);
-    let (d, d2) = (geo.d[l], geo.d2[l]);
+    let d = [pos[j][0] - pos[i][0], pos[j][1] - pos[i][1]];
+    let d2 = d[0] * d[0] + d[1] * d[1];
     let bonded = p.bond == BOND_INTACT;
     let rsum = ri + rj;
     if !bonded && d2 >= rsum * rsum {
@@ -104,7 +346,8 @@ pub(crate) fn pair_kernel(
         *o = PairOut::default();
         return None;
     }
-    let (dist, inv_d) = (geo.dist[l], geo.inv_d[l]);
+    let dist = d2.sqrt();
+    let inv_d = 1.0 / dist;
     let n = [d[0] * inv_d, d[1] * inv_d];
     let t = [-n[1], n[0]];
     let g = dist - rsum;
@@ -116,8 +359,8 @@ pub(crate) fn pair_kernel(
     let (mi, mj) = (cx.mat[i], cx.mat[j]);
     let props = cx.mats.pair(mi, mj);
     let law = Law { props, der: cx.mats.pair_derived(mi, mj), dt: cx.dt };
-    let inv_l = geo.inv_l[l];
-    let kn = linear_kn(props, ri, rj, cx.thick, inv_l);
+    let inv_l = 1.0 / rsum;
+    let kn = linear_kn::<f64>(props.emod, ri, rj, cx.thick, inv_l);
     let imsum = cx.inv_mass[i] + cx.inv_mass[j];
     let mc = if imsum > 0.0 && (props.damp_n > 0.0 || props.damp_s > 0.0) { 1.0 / imsum } else { 0.0 };
     let (lin_fn, mut fnt, mut fst) = linear_law(&law, &mut p.gref, &mut p.fs, &kin, kn, mc, bonded);
@@ -149,10 +392,106 @@ pub(crate) fn pair_kernel(
     event
 }
 
-/// True when any output of a pair is infinite or NaN (exponent bits all set).
-#[inline]
-pub(crate) fn non_finite(o: &PairOut) -> bool {
-    const EXP: u64 = 0x7ff0_0000_0000_0000;
-    let e = |x: f64| x.to_bits() & EXP == EXP;
-    e(o.f[0]) | e(o.f[1]) | e(o.ti) | e(o.tj)
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::{BOND_INTACT, BOND_NONE};
+    use crate::material::{ContactProps, Material};
+    use crate::rng::Rng;
+
+    /// Random pairs in every state the kernel meets: apart, touching,
+    /// bonded and loaded up to and past strength, two materials, a dashpot
+    /// on the mixed pair, a fixed disk; the block kernel (both builds)
+    /// against the one-pair reference, bit for bit.
+    #[test]
+    fn block_kernel_matches_the_one_pair_reference_bit_for_bit() {
+        let mut mats = MaterialTable::new(vec![Material::sandstone(), Material::gravel()]).unwrap();
+        let mut mixed: ContactProps = *mats.pair(0, 1);
+        mixed.damp_n = 0.3;
+        mixed.damp_s = 0.1;
+        mats.set_pair(0, 1, mixed).unwrap();
+        let undamped = MaterialTable::new(vec![Material::sandstone(), Material::gravel()]).unwrap();
+        let mut rng = Rng::new(11);
+        let n = 400;
+        let radius: Vec<f64> = (0..n).map(|_| rng.range(0.3e-3, 0.5e-3)).collect();
+        let pos: Vec<[f64; 2]> = (0..n).map(|k| [k as f64 * 1e-3, rng.range(-1e-5, 1e-5)]).collect();
+        let vel: Vec<[f64; 2]> = (0..n).map(|_| [rng.range(-0.5, 0.5), rng.range(-0.5, 0.5)]).collect();
+        let omega: Vec<f64> = (0..n).map(|_| rng.range(-300.0, 300.0)).collect();
+        let mat: Vec<u8> = (0..n).map(|_| u8::from(rng.uniform() < 0.3)).collect();
+        let inv_mass: Vec<f64> = (0..n).map(|k| if k == 7 { 0.0 } else { rng.range(1e2, 1e3) }).collect();
+        let mut pairs = Vec::new();
+        for i in 0..n - 1 {
+            for j in [i + 1, (i + 2).min(n - 1)] {
+                if j == i || pairs.iter().any(|p: &Pair| p.i == i as u32 && p.j == j as u32) {
+                    continue;
+                }
+                let mut p = Pair::new(i as u32, j as u32);
+                let s = rng.uniform();
+                p.bond = if s < 0.6 { BOND_INTACT } else { BOND_NONE };
+                p.gref = if rng.uniform() < 0.3 { -rng.range(0.0, 1e-5) } else { 0.0 };
+                p.fs = rng.range(-2e4, 2e4);
+                if p.bond == BOND_INTACT {
+                    // From far below to past the strength (~1e4 N here).
+                    let scale = rng.range(0.0, 4e4);
+                    p.bond_fn = rng.range(-1.0, 1.0) * scale;
+                    p.bond_fs = rng.range(-1.0, 1.0) * scale;
+                    p.bond_m = rng.range(-1.0, 1.0) * scale * 1e-4;
+                }
+                pairs.push(p);
+            }
+        }
+        // Spacing 1 mm against radius sums of 0.6–1 mm: i, i+1 overlap or
+        // not; i, i+2 are always apart (bonded ones are stretched).
+        for table in [&mats, &undamped] {
+            let cx = KernelCtx {
+                pos: &pos,
+                vel: &vel,
+                omega: &omega,
+                radius: &radius,
+                mat: &mat,
+                inv_mass: &inv_mass,
+                mats: table,
+                thick: 1.0,
+                dt: 1e-7,
+            };
+            let mut ref_pairs = pairs.clone();
+            let mut ref_outs = vec![PairOut::default(); pairs.len()];
+            let mut ref_breaks = Vec::new();
+            for (p, o) in ref_pairs.iter_mut().zip(ref_outs.iter_mut()) {
+                ref_breaks.extend(pair_kernel(p, o, &cx));
+            }
+            assert!(ref_breaks.len() > 5, "some bonds should break ({})", ref_breaks.len());
+            assert!(ref_breaks.iter().any(|e| e.mode == BreakMode::Shear));
+            assert!(ref_breaks.iter().any(|e| e.mode == BreakMode::Tension));
+            assert!(ref_outs.iter().filter(|o| **o == PairOut::default()).count() > 10, "some pairs apart");
+            for kernel in [PairKernel::Scalar, PairKernel::Avx2] {
+                if !kernel.available() {
+                    continue;
+                }
+                let mut p2 = pairs.clone();
+                let mut o2 = vec![PairOut::default(); pairs.len()];
+                let mut b2 = Vec::new();
+                pair_pass(kernel, &mut p2, &mut o2, &cx, &mut b2);
+                let bits = |o: &[PairOut]| -> Vec<u64> {
+                    o.iter().flat_map(|o| [o.f[0], o.f[1], o.ti, o.tj]).map(f64::to_bits).collect()
+                };
+                let hist = |p: &[Pair]| -> Vec<u64> {
+                    p.iter()
+                        .flat_map(|p| [p.gref, p.fs, p.bond_fn, p.bond_fs, p.bond_m, p.lin_fn, f64::from(p.bond)])
+                        .map(f64::to_bits)
+                        .collect()
+                };
+                assert_eq!(bits(&o2), bits(&ref_outs), "{kernel:?} outputs");
+                assert_eq!(hist(&p2), hist(&ref_pairs), "{kernel:?} history");
+                assert_eq!(b2, ref_breaks, "{kernel:?} breaks");
+            }
+        }
+    }
+
+    #[test]
+    fn unknown_kernel_names_are_refused_with_the_choices() {
+        let e = PairKernel::from_name("sse9").unwrap_err().to_string();
+        assert!(e.contains("pair_kernel") && e.contains("sse9") && e.contains("avx2"), "{e}");
+        assert_eq!(PairKernel::from_name("scalar").unwrap(), PairKernel::Scalar);
+    }
 }

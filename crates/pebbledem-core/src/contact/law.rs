@@ -1,27 +1,102 @@
 //! The contact laws (SPEC section 2, paper Eq. 1–10): the linear contact
 //! with Coulomb slip and dashpots, and the linear parallel bond. The sign
 //! conventions are those of the module [`crate::contact`].
+//!
+//! Both laws are pure functions of values ([`linear`], [`bond`]): no branch,
+//! only selects, so that the block kernel of [`super::disk_disk`] runs them
+//! lane by lane in vector registers, and the one-contact kernels (walls, the
+//! reference disk–disk kernel) run the same operations in the same order.
 
-use super::{BreakMode, Kin, Law, Pair, PairGeom, BOND_BROKEN};
+use super::lanes::Lane;
+#[cfg(test)]
+use super::{BreakMode, Pair, BOND_BROKEN};
+use super::{Kin, Law, PairGeom};
+#[cfg(test)]
 use crate::material::ContactProps;
 
 /// Linear normal stiffness of a disk–disk contact:
 /// `k_n = 2·min(R)·t·E*/(R_i+R_j)`; `inv_l` is `1/(R_i+R_j)`.
-#[inline]
-pub(crate) fn linear_kn(props: &ContactProps, ri: f64, rj: f64, t: f64, inv_l: f64) -> f64 {
-    2.0 * ri.min(rj) * t * props.emod * inv_l
+#[inline(always)]
+pub(crate) fn linear_kn<V: Lane>(emod: V, ri: V, rj: V, t: V, inv_l: V) -> V {
+    V::splat(2.0) * ri.min(rj) * t * emod * inv_l
 }
 
-/// Bond section: returns (R̄, Ā, Ī).
-#[inline]
-pub(crate) fn bond_section(props: &ContactProps, ri: f64, rj: f64, t: f64) -> (f64, f64, f64) {
-    let rb = props.pb_rmul * ri.min(rj);
-    (rb, 2.0 * rb * t, 2.0 / 3.0 * rb * rb * rb * t)
+/// Bond section: returns (R̄, Ā, Ī) for the radius multiplier λ̄.
+#[inline(always)]
+pub(crate) fn bond_section<V: Lane>(rmul: V, ri: V, rj: V, t: V) -> (V, V, V) {
+    let rb = rmul * ri.min(rj);
+    (rb, V::splat(2.0) * rb * t, V::splat(2.0 / 3.0) * rb * rb * rb * t)
 }
 
-/// The linear part: updates `gref`/`fs` history and returns
+/// What the linear law of one contact reads besides its history.
+#[derive(Clone, Copy)]
+pub(crate) struct LinearConst<V> {
+    /// Normal stiffness k_n (N/m).
+    pub kn: V,
+    /// 1/κ* (k_s = k_n/κ*).
+    pub inv_kratio: V,
+    /// Friction coefficient μ.
+    pub fric: V,
+    /// Normal dashpot ratio β_n.
+    pub damp_n: V,
+    /// Shear dashpot ratio β_s.
+    pub damp_s: V,
+    /// Reduced mass of the dashpots (kg; 0 without dashpots).
+    pub mc: V,
+    /// Time step (s).
+    pub dt: V,
+}
+
+/// The linear law's new history and forces.
+#[derive(Clone, Copy)]
+pub(crate) struct LinearOut<V> {
+    /// Reference gap after the step.
+    pub gref: V,
+    /// Shear history after the step.
+    pub fs: V,
+    /// Linear normal force F_n (≥ 0).
+    pub fn_lin: V,
+    /// Total normal force, dashpot included.
+    pub fn_tot: V,
+    /// Total shear force, dashpot included.
+    pub fs_tot: V,
+}
+
+/// The linear part on values: history `gref`, `fs` in, new history and
+/// forces out. `DAMP = false` leaves the dashpot terms out, which gives the
+/// same bits whenever both ratios are zero (the caller's promise).
+#[inline(always)]
+pub(crate) fn linear<V: Lane, const DAMP: bool>(
+    c: &LinearConst<V>,
+    gref: V,
+    fs: V,
+    k: &Kin<V>,
+    bonded: V::Mask,
+) -> LinearOut<V> {
+    let zero = V::splat(0.0);
+    // Branch-free on purpose: after a force reset the penetration of genesis
+    // contacts hovers around zero, and a branch on its sign mispredicts.
+    let gref = V::select(k.g.ge(zero), zero, gref);
+    let pen = gref - k.g;
+    let kn = c.kn;
+    let ks = kn * c.inv_kratio;
+    let fn_lin = kn * pen.max(zero);
+    let cap = c.fric * fn_lin;
+    let fs_new = (fs - ks * k.vs * c.dt).max(-cap).min(cap);
+    let (mut fn_tot, mut fs_tot) = (fn_lin, fs_new);
+    if DAMP {
+        let on = (c.damp_n.gt(zero) | c.damp_s.gt(zero)) & (pen.gt(zero) | bonded);
+        let two = V::splat(2.0);
+        let dn = fn_lin - two * c.damp_n * (c.mc * kn).sqrt() * k.vn;
+        let ds = fs_new - two * c.damp_s * (c.mc * ks).sqrt() * k.vs;
+        fn_tot = V::select(on, dn, fn_tot);
+        fs_tot = V::select(on, ds, fs_tot);
+    }
+    LinearOut { gref, fs: fs_new, fn_lin, fn_tot, fs_tot }
+}
+
+/// The linear part with the history in place: returns
 /// (linear F_n, total normal force, total shear force) on j.
-/// `kn` normal stiffness; `mc` reduced mass for the dashpots.
 #[inline]
 pub(crate) fn linear_law(
     law: &Law<'_>,
@@ -32,46 +107,125 @@ pub(crate) fn linear_law(
     mc: f64,
     bonded: bool,
 ) -> (f64, f64, f64) {
-    let (props, der, dt) = (law.props, law.der, law.dt);
-    // Branch-free on purpose: after a force reset the penetration of genesis
-    // contacts hovers around zero, and a branch on its sign mispredicts.
-    *gref = if k.g >= 0.0 { 0.0 } else { *gref };
-    let pen = *gref - k.g;
-    let ks = kn * der.inv_kratio;
-    let fn_lin = kn * pen.max(0.0);
-    let cap = props.fric * fn_lin;
-    let mut fs_new = (*fs - ks * k.vs * dt).max(-cap).min(cap);
-    *fs = fs_new;
-    let mut fn_tot = fn_lin;
-    if (props.damp_n > 0.0 || props.damp_s > 0.0) && (pen > 0.0 || bonded) {
-        fn_tot -= 2.0 * props.damp_n * (mc * kn).sqrt() * k.vn;
-        fs_new -= 2.0 * props.damp_s * (mc * ks).sqrt() * k.vs;
-    }
-    (fn_lin, fn_tot, fs_new)
+    let (props, der) = (law.props, law.der);
+    let c = LinearConst {
+        kn,
+        inv_kratio: der.inv_kratio,
+        fric: props.fric,
+        damp_n: props.damp_n,
+        damp_s: props.damp_s,
+        mc,
+        dt: law.dt,
+    };
+    let o = linear::<f64, true>(&c, *gref, *fs, k, bonded);
+    (*gref, *fs) = (o.gref, o.fs);
+    (o.fn_lin, o.fn_tot, o.fs_tot)
 }
 
-/// The parallel bond: increments the bond forces and checks strength.
-/// Returns the failure mode when the bond breaks (its forces are then zeroed).
+/// What the bond law of one pair reads besides its history.
+#[derive(Clone, Copy)]
+pub(crate) struct BondConst<V> {
+    /// Bond normal stiffness per area k̄_n = Ē*/L (Pa/m).
+    pub kbn: V,
+    /// 1/κ̄*.
+    pub inv_pb_kratio: V,
+    /// Bond radius R̄ (m).
+    pub rb: V,
+    /// Ā (m²).
+    pub area: V,
+    /// Ī (m⁴).
+    pub inertia: V,
+    /// σ̄_c (Pa).
+    pub ten: V,
+    /// c̄ (Pa).
+    pub coh: V,
+    /// β̄.
+    pub mcf: V,
+    /// tan φ̄.
+    pub tan_fa: V,
+    /// Time step (s).
+    pub dt: V,
+}
+
+/// The bond's new forces and whether it broke (`tension` first: a bond
+/// that fails both ways breaks in tension).
+#[derive(Clone, Copy)]
+pub(crate) struct BondOut<V: Lane> {
+    /// F̄_n after the increment (N, tension positive).
+    pub fb_n: V,
+    /// F̄_s after the increment (N).
+    pub fb_s: V,
+    /// M̄ after the increment (N·m).
+    pub mb: V,
+    /// σ̄ > σ̄_c.
+    pub tension: V::Mask,
+    /// Not `tension`, and τ̄ above the Mohr–Coulomb strength.
+    pub shear: V::Mask,
+}
+
+/// The parallel bond on values: increments the bond forces and checks
+/// strength (the forces returned are those before any break).
 ///
 /// The strength checks are written without divisions: with `Ā = 2R̄t` and
 /// `Ī = (2/3)R̄³t`, `σ̄ > σ̄_c` ⇔ `(F̄_n − σ̄_c·Ā)·R̄ + 3β̄·|M̄| > 0`, and
 /// `τ̄ > c̄ − σ·tan φ̄` ⇔ `|F̄_s| > c̄·Ā − min(F̄_n, σ̄_c·Ā)·tan φ̄`.
-#[inline]
+#[inline(always)]
+pub(crate) fn bond<V: Lane>(c: &BondConst<V>, fb_n: V, fb_s: V, mb: V, k: &Kin<V>, wrel: V) -> BondOut<V> {
+    let kbn_a = c.kbn * c.area;
+    let fb_n = fb_n + kbn_a * k.vn * c.dt;
+    let fb_s = fb_s - kbn_a * c.inv_pb_kratio * k.vs * c.dt;
+    let mb = mb - c.kbn * c.inertia * wrel * c.dt;
+    let ten_a = c.ten * c.area;
+    let tension = ((fb_n - ten_a) * c.rb + V::splat(3.0) * c.mcf * mb.abs()).gt(V::splat(0.0));
+    let strength = c.coh * c.area - fb_n.min(ten_a) * c.tan_fa;
+    let shear = !tension & fb_s.abs().gt(strength);
+    BondOut { fb_n, fb_s, mb, tension, shear }
+}
+
+/// The constants of [`bond`] for the pair geometry `g` from the parameters
+/// λ̄, Ē*, 1/κ̄*, σ̄_c, c̄, β̄ and tan φ̄.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn bond_const<V: Lane>(
+    rmul: V,
+    pb_emod: V,
+    inv_pb_kratio: V,
+    ten: V,
+    coh: V,
+    mcf: V,
+    tan_fa: V,
+    g: &PairGeom<V>,
+    dt: V,
+) -> BondConst<V> {
+    let (rb, area, inertia) = bond_section(rmul, g.ri, g.rj, g.t);
+    BondConst { kbn: pb_emod * g.inv_l, inv_pb_kratio, rb, area, inertia, ten, coh, mcf, tan_fa, dt }
+}
+
+/// The parallel bond with the history in `p`: returns the failure mode when
+/// the bond breaks (its forces are then zeroed). The reference kernel's
+/// form (the block kernel runs [`bond`] on its lanes).
+#[cfg(test)]
 pub(crate) fn bond_law(p: &mut Pair, k: &Kin, wrel: f64, law: &Law<'_>, geom: &PairGeom) -> Option<BreakMode> {
-    let (props, der, dt) = (law.props, law.der, law.dt);
-    let PairGeom { ri, rj, t, inv_l } = *geom;
-    let (rb, area, inertia) = bond_section(props, ri, rj, t);
-    let kbn = props.pb_emod * inv_l;
-    let kbn_a = kbn * area;
-    p.bond_fn += kbn_a * k.vn * dt;
-    p.bond_fs -= kbn_a * der.inv_pb_kratio * k.vs * dt;
-    p.bond_m -= kbn * inertia * wrel * dt;
-    let ten_a = props.pb_ten * area;
-    let mode = if (p.bond_fn - ten_a) * rb + 3.0 * props.pb_mcf * p.bond_m.abs() > 0.0 {
+    let props: &ContactProps = law.props;
+    let c = bond_const(
+        props.pb_rmul,
+        props.pb_emod,
+        law.der.inv_pb_kratio,
+        props.pb_ten,
+        props.pb_coh,
+        props.pb_mcf,
+        law.der.tan_fa,
+        geom,
+        law.dt,
+    );
+    let o = bond::<f64>(&c, p.bond_fn, p.bond_fs, p.bond_m, k, wrel);
+    (p.bond_fn, p.bond_fs, p.bond_m) = (o.fb_n, o.fb_s, o.mb);
+    let mode = if o.tension {
         Some(BreakMode::Tension)
+    } else if o.shear {
+        Some(BreakMode::Shear)
     } else {
-        let strength = props.pb_coh * area - p.bond_fn.min(ten_a) * der.tan_fa;
-        (p.bond_fs.abs() > strength).then_some(BreakMode::Shear)
+        None
     };
     if mode.is_some() {
         p.bond = BOND_BROKEN;

@@ -32,7 +32,10 @@
 pub(crate) mod disk_disk;
 pub(crate) mod disk_wall;
 pub mod friction;
+pub(crate) mod lanes;
 pub(crate) mod law;
+
+pub use disk_disk::PairKernel;
 
 /// Bond state of a pair.
 pub const BOND_NONE: u8 = 0;
@@ -121,13 +124,13 @@ impl Pair {
 }
 
 /// Geometry and kinematics of one contact, as the kernels need them.
-pub(crate) struct Kin {
+pub(crate) struct Kin<V = f64> {
     /// Gap (m).
-    pub g: f64,
+    pub g: V,
     /// Normal relative velocity δ̇_n (positive separating).
-    pub vn: f64,
+    pub vn: V,
     /// Tangential relative velocity δ̇_s at the contact point.
-    pub vs: f64,
+    pub vs: V,
 }
 
 /// The constants a contact law reads besides the contact's own state: the
@@ -143,13 +146,13 @@ pub(crate) struct Law<'a> {
 
 /// The two radii of a pair, the disks' thickness and `1/(R_i + R_j)`.
 #[derive(Clone, Copy)]
-pub(crate) struct PairGeom {
+pub(crate) struct PairGeom<V = f64> {
     /// Radius of i (m).
-    pub ri: f64,
+    pub ri: V,
     /// Radius of j (m).
-    pub rj: f64,
+    pub rj: V,
     /// Out-of-plane thickness (m).
-    pub t: f64,
+    pub t: V,
     /// `1/(R_i + R_j)` (1/m).
-    pub inv_l: f64,
+    pub inv_l: V,
 }

@@ -160,7 +160,7 @@ impl Simulation {
             // before the next rebuild; every other pair is a candidate.
             let candidate = g < self.clock.skin;
             let (mut kn, mut ks, mut kb) = (0.0, 0.0, 0.0);
-            let kn_lin = linear_kn(props, ri, rj, t, 1.0 / (ri + rj));
+            let kn_lin = linear_kn(props.emod, ri, rj, t, 1.0 / (ri + rj));
             if candidate {
                 kn = kn_lin;
                 ks = kn / props.kratio;
@@ -175,7 +175,7 @@ impl Simulation {
             let cn = 2.0 * props.damp_n * (mc * kn_lin).sqrt();
             let cs = 2.0 * props.damp_s * (mc * kn_lin / props.kratio).sqrt();
             if bonded {
-                let (_, area, inertia) = bond_section(props, ri, rj, t);
+                let (_, area, inertia) = bond_section(props.pb_rmul, ri, rj, t);
                 let kbn = props.pb_emod / (ri + rj);
                 kn += kbn * area;
                 ks += kbn / props.pb_kratio * area;

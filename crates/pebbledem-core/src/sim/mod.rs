@@ -52,7 +52,7 @@ pub(crate) use domain::Domain;
 pub(crate) use particles::Particles;
 
 use crate::body::Body;
-use crate::contact::{BreakEvent, Pair, PairOut};
+use crate::contact::{BreakEvent, Pair, PairKernel, PairOut};
 use crate::error::{check_finite, check_positive, Error, Result};
 use crate::material::MaterialTable;
 use crate::wall::{Wall, WallContact};
@@ -67,6 +67,9 @@ pub struct Simulation {
     pub(crate) boundary: Boundary,
     pub(crate) clock: Clock,
     pub(crate) domain: Domain,
+    /// The build of the pair kernel the steps run (not part of the state:
+    /// every build gives the same bits).
+    pub(crate) kernel: PairKernel,
 }
 
 impl Simulation {
@@ -125,6 +128,7 @@ impl Simulation {
             boundary: Boundary::new(n),
             clock: Clock { dirty: true, ..Clock::default() },
             domain: Domain::new(n),
+            kernel: PairKernel::best(),
         };
         sim.update_masses();
         sim.rebuild()?;
@@ -150,7 +154,8 @@ impl Simulation {
             return Err(Error::input("checkpoint.material_ids", "out of range", format!("ids < {}", mats.len())));
         }
         let skin = clock.skin;
-        let mut sim = Simulation { params, mats, particles, contacts, boundary, clock, domain };
+        let mut sim =
+            Simulation { params, mats, particles, contacts, boundary, clock, domain, kernel: PairKernel::best() };
         sim.update_masses();
         if sim.clock.skin.to_bits() != skin.to_bits() {
             return Err(Error::input("checkpoint.skin", skin, "the skin implied by the radii and skin_factor"));

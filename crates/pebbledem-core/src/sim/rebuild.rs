@@ -223,11 +223,11 @@ impl Simulation {
             let (i, j) = (p.i as usize, p.j as usize);
             let props = self.mats.pair(self.particles.mat[i], self.particles.mat[j]);
             let (ri, rj) = (self.particles.radius[i], self.particles.radius[j]);
-            let kn = linear_kn(props, ri, rj, t, 1.0 / (ri + rj));
+            let kn = linear_kn(props.emod, ri, rj, t, 1.0 / (ri + rj));
             let ks = kn / props.kratio;
             let (mut ktr, mut ksh, mut krot) = (kn, ks, 0.0);
             if p.bond == BOND_INTACT {
-                let (_, area, inertia) = bond_section(props, ri, rj, t);
+                let (_, area, inertia) = bond_section(props.pb_rmul, ri, rj, t);
                 let kbn = props.pb_emod / (ri + rj);
                 ktr += kbn * area;
                 ksh += kbn / props.pb_kratio * area;

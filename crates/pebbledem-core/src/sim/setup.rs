@@ -6,7 +6,7 @@ use super::params::check_threads;
 use super::{dist, Simulation};
 use crate::body::{Body, BodyMotion};
 use crate::contact::friction::Stribeck;
-use crate::contact::{Pair, BOND_INTACT};
+use crate::contact::{Pair, PairKernel, BOND_INTACT};
 use crate::drive::{Drive, DriveParams, Impact};
 use crate::error::{check_finite, check_non_negative, check_positive, check_range, Error, Result};
 use crate::material::MaterialTable;
@@ -440,6 +440,21 @@ impl Simulation {
         check_threads(threads)?;
         self.params.threads = threads;
         Ok(())
+    }
+
+    /// Sets the build of the pair kernel (refused when this CPU cannot run
+    /// it). Every build gives the same bits: this only changes the speed.
+    pub fn set_pair_kernel(&mut self, kernel: PairKernel) -> Result<()> {
+        if !kernel.available() {
+            return Err(Error::input("pair_kernel", kernel.name(), "a build this CPU runs (\"scalar\"; no AVX2 here)"));
+        }
+        self.kernel = kernel;
+        Ok(())
+    }
+
+    /// The build of the pair kernel the steps run.
+    pub fn pair_kernel(&self) -> PairKernel {
+        self.kernel
     }
 
     /// Sets or clears the user time step (s); refused when above the stable one.

@@ -7,7 +7,7 @@ use std::sync::Mutex;
 
 use super::{dist, Simulation};
 use crate::body::Body;
-use crate::contact::disk_disk::{non_finite, pair_kernel, GeoBlock, KernelCtx, GEO_BLOCK};
+use crate::contact::disk_disk::{non_finite, pair_pass, KernelCtx};
 use crate::contact::disk_wall::wall_kernel;
 use crate::contact::BreakEvent;
 use crate::error::{Error, Result};
@@ -94,7 +94,8 @@ impl Simulation {
     fn segment(&mut self, max_steps: u64) -> Result<u64> {
         // (phases are numbered in a u32, two a step)
         let max_steps = max_steps.min(1 << 30);
-        let Simulation { params, mats, particles: ps, contacts: cs, boundary: bd, clock, .. } = self;
+        let Simulation { params, mats, particles: ps, contacts: cs, boundary: bd, clock, kernel, .. } = self;
+        let kernel = *kernel;
         let n = ps.pos.len();
         let nthr = params.threads.min((n / MIN_PARTICLES_PER_THREAD).max(1));
         let dt = clock.dt;
@@ -192,16 +193,7 @@ impl Simulation {
             let chunk = unsafe { pairs.chunk_mut(r.clone()) };
             let ochunk = unsafe { outs.chunk_mut(r) };
             let mut local = Vec::new();
-            // Blocks of GEO_BLOCK pairs (see contact::disk_disk).
-            let mut geo = GeoBlock::default();
-            for (pb, ob) in chunk.chunks_mut(GEO_BLOCK).zip(ochunk.chunks_mut(GEO_BLOCK)) {
-                geo.fill(pb, cx.pos, radius);
-                for (l, (p, o)) in pb.iter_mut().zip(ob.iter_mut()).enumerate() {
-                    if let Some(ev) = pair_kernel(p, o, &geo, l, &cx) {
-                        local.push(ev);
-                    }
-                }
-            }
+            pair_pass(kernel, chunk, ochunk, &cx, &mut local);
             // Finiteness check in a second, branch-free sweep over the
             // outputs just written (still in cache): it vectorises, where
             // the same test inside the kernel loop cost 14% of a step.
