@@ -172,8 +172,9 @@ fn group<V: Lane, const DAMP: bool>(
     let (thick, dt) = (V::splat(cx.thick), V::splat(cx.dt));
     let c = Consts::<V>::of(&keys, cx.mats);
 
-    let dx = V::from_fn(|k| pos[jj[k]][0] - pos[ii[k]][0]);
-    let dy = V::from_fn(|k| pos[jj[k]][1] - pos[ii[k]][1]);
+    let (xi, yi) = V::from_pairs(|k| &pos[ii[k]]);
+    let (xj, yj) = V::from_pairs(|k| &pos[jj[k]]);
+    let (dx, dy) = (xj - xi, yj - yi);
     let ri = V::from_fn(|k| radius[ii[k]]);
     let rj = V::from_fn(|k| radius[jj[k]]);
     let d2 = dx * dx + dy * dy;
@@ -191,17 +192,21 @@ fn group<V: Lane, const DAMP: bool>(
     let aj = rj + half * g;
     let wi = V::from_fn(|k| omega[ii[k]]);
     let wj = V::from_fn(|k| omega[jj[k]]);
-    let dvx = V::from_fn(|k| vel[jj[k]][0] - vel[ii[k]][0]);
-    let dvy = V::from_fn(|k| vel[jj[k]][1] - vel[ii[k]][1]);
+    let (vxi, vyi) = V::from_pairs(|k| &vel[ii[k]]);
+    let (vxj, vyj) = V::from_pairs(|k| &vel[jj[k]]);
+    let (dvx, dvy) = (vxj - vxi, vyj - vyi);
     let kin = Kin { g, vn: dvx * n[0] + dvy * n[1], vs: dvx * t[0] + dvy * t[1] - (ai * wi + aj * wj) };
     let kn = linear_kn(c.emod, ri, rj, thick, inv_l);
     let imsum = V::from_fn(|k| inv_mass[ii[k]] + inv_mass[jj[k]]);
     let mc = V::select(imsum.gt(zero) & (c.damp_n.gt(zero) | c.damp_s.gt(zero)), one / imsum, zero);
     let lc = LinearConst { kn, inv_kratio: c.inv_kratio, fric: c.fric, damp_n: c.damp_n, damp_s: c.damp_s, mc, dt };
-    let lin = linear::<V, DAMP>(&lc, hist(&|q| q.gref), hist(&|q| q.fs), &kin, bonded);
+    let [h_gref, h_bond, h_m] = Pair::HISTORY;
+    let two = |at: usize| V::from_pairs(|k| pairs[k.min(last)].history(at));
+    let (gref0, fs0) = two(h_gref);
+    let lin = linear::<V, DAMP>(&lc, gref0, fs0, &kin, bonded);
     let geom = PairGeom { ri, rj, t: thick, inv_l };
     let bc = bond_const(c.pb_rmul, c.pb_emod, c.inv_pb_kratio, c.pb_ten, c.pb_coh, c.pb_mcf, c.tan_fa, &geom, dt);
-    let (fb_n, fb_s, mb) = (hist(&|q| q.bond_fn), hist(&|q| q.bond_fs), hist(&|q| q.bond_m));
+    let ((fb_n, fb_s), (mb, _)) = (two(h_bond), two(h_m));
     let b = bond(&bc, fb_n, fb_s, mb, &kin, wj - wi);
     let broke = bonded & (b.tension | b.shear);
     let holds = bonded & !broke;
@@ -214,21 +219,21 @@ fn group<V: Lane, const DAMP: bool>(
     let tj = -aj * fst + m;
 
     // A broken bond's forces are zeroed; an unbonded pair's stay (zero).
-    let bond_new = |new: V, old: V| V::select(holds, new, V::select(broke, zero, old)).to_array();
-    let live = |x: V| V::select(apart, zero, x).to_array();
-    let (nb_n, nb_s, nmb) = (bond_new(b.fb_n, fb_n), bond_new(b.fb_s, fb_s), bond_new(b.mb, mb));
-    let (gref, fs, lin_fn) = (live(lin.gref), live(lin.fs), live(lin.fn_lin));
-    let (fx, fy, ti, tj) = (live(fx), live(fy), live(ti), live(tj));
+    let bond_new = |new: V, old: V| V::select(holds, new, V::select(broke, zero, old));
+    let live = |x: V| V::select(apart, zero, x);
+    let base = pairs.as_mut_ptr() as *mut f64;
+    let np = pairs.len();
+    // SAFETY: `np` pairs from `base`, each `Pair::STRIDE` f64 apart, with two
+    // adjacent history fields at each offset of `Pair::HISTORY`.
+    unsafe {
+        V::write_pairs(live(lin.gref), live(lin.fs), base.add(h_gref), Pair::STRIDE, np);
+        V::write_pairs(bond_new(b.fb_n, fb_n), bond_new(b.fb_s, fb_s), base.add(h_bond), Pair::STRIDE, np);
+        V::write_pairs(bond_new(b.mb, mb), live(lin.fn_lin), base.add(h_m), Pair::STRIDE, np);
+    }
+    V::write_rows(live(fx), live(fy), live(ti), live(tj), PairOut::as_rows_mut(outs));
     let brk = V::select(broke, V::select(b.tension, one, V::splat(2.0)), zero).to_array();
     let (cpx, cpy) = ((ai * n[0]).to_array(), (ai * n[1]).to_array());
-    for (k, (p, o)) in pairs.iter_mut().zip(outs.iter_mut()).enumerate() {
-        p.gref = gref[k];
-        p.fs = fs[k];
-        p.lin_fn = lin_fn[k];
-        p.bond_fn = nb_n[k];
-        p.bond_fs = nb_s[k];
-        p.bond_m = nmb[k];
-        *o = PairOut { f: [fx[k], fy[k]], ti: ti[k], tj: tj[k] };
+    for (k, p) in pairs.iter_mut().enumerate() {
         if brk[k] != 0.0 {
             p.bond = BOND_BROKEN;
             let i = p.i as usize;

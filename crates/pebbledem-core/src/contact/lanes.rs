@@ -27,6 +27,17 @@ pub(crate) trait Lane:
     fn from_fn(f: impl Fn(usize) -> f64) -> Self;
     /// The lanes, in the first `WIDTH` places.
     fn to_array(self) -> [f64; 4];
+    /// Two lanes from `WIDTH` pairs of values: lane `k` of the first is
+    /// `f(k)[0]`, of the second `f(k)[1]` (an x, y pair loaded as one).
+    fn from_pairs<'a>(f: impl Fn(usize) -> &'a [f64; 2]) -> (Self, Self);
+    /// Writes row `k` = `[a_k, b_k, c_k, d_k]` into `out[k]`, for every row
+    /// of `out` (at most `WIDTH`).
+    fn write_rows(a: Self, b: Self, c: Self, d: Self, out: &mut [[f64; 4]]);
+    /// Writes `[a_k, b_k]` to `base + k·stride` for `k < n` (`n ≤ WIDTH`).
+    ///
+    /// # Safety
+    /// Each of those `n` places must be two f64 the caller may write.
+    unsafe fn write_pairs(a: Self, b: Self, base: *mut f64, stride: usize, n: usize);
     /// Square root (correctly rounded).
     fn sqrt(self) -> Self;
     /// |x| (the sign bit cleared).
@@ -59,6 +70,20 @@ impl Lane for f64 {
     #[inline(always)]
     fn to_array(self) -> [f64; 4] {
         [self, 0.0, 0.0, 0.0]
+    }
+    #[inline(always)]
+    fn from_pairs<'a>(f: impl Fn(usize) -> &'a [f64; 2]) -> (f64, f64) {
+        let v = f(0);
+        (v[0], v[1])
+    }
+    #[inline(always)]
+    fn write_rows(a: f64, b: f64, c: f64, d: f64, out: &mut [[f64; 4]]) {
+        out[0] = [a, b, c, d];
+    }
+    #[inline(always)]
+    unsafe fn write_pairs(a: f64, b: f64, base: *mut f64, _stride: usize, _n: usize) {
+        // SAFETY: the caller's promise.
+        unsafe { (base as *mut [f64; 2]).write_unaligned([a, b]) }
     }
     #[inline(always)]
     fn sqrt(self) -> f64 {
@@ -182,6 +207,57 @@ mod avx {
             // SAFETY: four values into a four-value array; AVX as above.
             unsafe { _mm256_storeu_pd(a.as_mut_ptr(), self.0) };
             a
+        }
+        #[inline(always)]
+        fn from_pairs<'a>(f: impl Fn(usize) -> &'a [f64; 2]) -> (F64x4, F64x4) {
+            // SAFETY: each pointer is a reference to two f64; AVX as above.
+            unsafe {
+                let ld = |k: usize| _mm_loadu_pd(f(k).as_ptr());
+                // [x0 y0 x2 y2] and [x1 y1 x3 y3], then x and y apart.
+                let a = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(ld(0)), ld(2));
+                let b = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(ld(1)), ld(3));
+                (F64x4(_mm256_unpacklo_pd(a, b)), F64x4(_mm256_unpackhi_pd(a, b)))
+            }
+        }
+        #[inline(always)]
+        fn write_rows(a: F64x4, b: F64x4, c: F64x4, d: F64x4, out: &mut [[f64; 4]]) {
+            if out.len() < 4 {
+                let (a, b, c, d) = (a.to_array(), b.to_array(), c.to_array(), d.to_array());
+                for (k, row) in out.iter_mut().enumerate() {
+                    *row = [a[k], b[k], c[k], d[k]];
+                }
+                return;
+            }
+            // SAFETY: four rows of four f64 in bounds (checked above); AVX as above.
+            // Rows from columns: a 4 × 4 transpose in registers.
+            unsafe {
+                let t0 = _mm256_unpacklo_pd(a.0, b.0); // a0 b0 a2 b2
+                let t1 = _mm256_unpackhi_pd(a.0, b.0); // a1 b1 a3 b3
+                let t2 = _mm256_unpacklo_pd(c.0, d.0); // c0 d0 c2 d2
+                let t3 = _mm256_unpackhi_pd(c.0, d.0); // c1 d1 c3 d3
+                let o = out.as_mut_ptr() as *mut f64;
+                _mm256_storeu_pd(o, _mm256_permute2f128_pd::<0x20>(t0, t2));
+                _mm256_storeu_pd(o.add(4), _mm256_permute2f128_pd::<0x20>(t1, t3));
+                _mm256_storeu_pd(o.add(8), _mm256_permute2f128_pd::<0x31>(t0, t2));
+                _mm256_storeu_pd(o.add(12), _mm256_permute2f128_pd::<0x31>(t1, t3));
+            }
+        }
+        #[inline(always)]
+        unsafe fn write_pairs(a: F64x4, b: F64x4, base: *mut f64, stride: usize, n: usize) {
+            // SAFETY: the caller's promise; AVX as above.
+            unsafe {
+                let t0 = _mm256_unpacklo_pd(a.0, b.0); // a0 b0 a2 b2
+                let t1 = _mm256_unpackhi_pd(a.0, b.0); // a1 b1 a3 b3
+                let rows = [
+                    _mm256_castpd256_pd128(t0),
+                    _mm256_castpd256_pd128(t1),
+                    _mm256_extractf128_pd::<1>(t0),
+                    _mm256_extractf128_pd::<1>(t1),
+                ];
+                for (k, r) in rows.iter().enumerate().take(n) {
+                    _mm_storeu_pd(base.add(k * stride), *r);
+                }
+            }
         }
         #[inline(always)]
         fn sqrt(self) -> F64x4 {

@@ -74,8 +74,11 @@ pub struct BreakEvent {
     pub mat_j: u8,
 }
 
-/// A candidate pair with its history and this step's output.
+/// A candidate pair with its history and this step's output. `repr(C)`:
+/// the pair kernel loads and stores the f64 fields two at a time
+/// (`gref, fs`, `bond_fn, bond_fs`, `bond_m, lin_fn`).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C)]
 pub struct Pair {
     /// First particle (i < j).
     pub i: u32,
@@ -101,6 +104,7 @@ pub struct Pair {
 /// gather pass reads 32 bytes per pair: total force on j `[fx, fy]` (N),
 /// moment on i and moment on j (N·m).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(C)]
 pub struct PairOut {
     /// Total force on j (i feels the opposite), N.
     pub f: [f64; 2],
@@ -110,7 +114,40 @@ pub struct PairOut {
     pub tj: f64,
 }
 
+impl PairOut {
+    /// The outputs as rows `[fx, fy, ti, tj]` (the struct's `repr(C)` layout).
+    #[inline]
+    pub(crate) fn as_rows_mut(outs: &mut [PairOut]) -> &mut [[f64; 4]] {
+        const _: () = assert!(std::mem::size_of::<PairOut>() == 32 && std::mem::align_of::<PairOut>() == 8);
+        // SAFETY: `PairOut` is `repr(C)` of four f64 (fx, fy, ti, tj), the
+        // size and alignment of `[f64; 4]` (asserted above).
+        unsafe { std::slice::from_raw_parts_mut(outs.as_mut_ptr() as *mut [f64; 4], outs.len()) }
+    }
+}
+
 impl Pair {
+    /// f64 places from one pair to the next.
+    pub(crate) const STRIDE: usize = std::mem::size_of::<Pair>() / 8;
+    /// Offsets (in f64) of the three history pairs (`gref, fs`), (`bond_fn,
+    /// bond_fs`), (`bond_m, lin_fn`).
+    pub(crate) const HISTORY: [usize; 3] = {
+        use std::mem::offset_of;
+        assert!(std::mem::size_of::<Pair>() % 8 == 0);
+        assert!(offset_of!(Pair, fs) == offset_of!(Pair, gref) + 8);
+        assert!(offset_of!(Pair, bond_fs) == offset_of!(Pair, bond_fn) + 8);
+        assert!(offset_of!(Pair, lin_fn) == offset_of!(Pair, bond_m) + 8);
+        [offset_of!(Pair, gref) / 8, offset_of!(Pair, bond_fn) / 8, offset_of!(Pair, bond_m) / 8]
+    };
+
+    /// Two adjacent history fields from offset `at` (one of [`Pair::HISTORY`]).
+    #[inline(always)]
+    pub(crate) fn history(&self, at: usize) -> &[f64; 2] {
+        debug_assert!(Pair::HISTORY.contains(&at));
+        // SAFETY: `at` is the offset of two adjacent f64 fields of this
+        // `repr(C)` struct (asserted in `HISTORY`).
+        unsafe { &*((self as *const Pair as *const f64).add(at) as *const [f64; 2]) }
+    }
+
     /// A fresh, unbonded pair.
     pub fn new(i: u32, j: u32) -> Self {
         Pair { i, j, bond: BOND_NONE, gref: 0.0, fs: 0.0, bond_fn: 0.0, bond_fs: 0.0, bond_m: 0.0, lin_fn: 0.0 }

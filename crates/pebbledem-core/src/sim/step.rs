@@ -236,15 +236,14 @@ impl Simulation {
                 let mut m = ext_moment[k];
                 for &e in &adj[adj_off[k] as usize..adj_off[k + 1] as usize] {
                     let p = &outs[(e >> 1) as usize];
-                    if e & 1 == 1 {
-                        f[0] += p.f[0];
-                        f[1] += p.f[1];
-                        m += p.tj;
-                    } else {
-                        f[0] -= p.f[0];
-                        f[1] -= p.f[1];
-                        m += p.ti;
-                    }
+                    // Branch-free (the side is a coin toss to the predictor):
+                    // as i the particle feels −f, and f + (−x) is f − x
+                    // exactly (IEEE defines subtraction so), the same bits.
+                    let side = e & 1;
+                    let flip = u64::from(side ^ 1) << 63;
+                    f[0] += f64::from_bits(p.f[0].to_bits() ^ flip);
+                    f[1] += f64::from_bits(p.f[1].to_bits() ^ flip);
+                    m += if side == 1 { p.tj } else { p.ti };
                 }
                 for c in &wcs[wc_off[k] as usize..wc_off[k + 1] as usize] {
                     f[0] += c.f[0];
