@@ -20,6 +20,10 @@ def test_bench_prints_one_json_line():
     for k in ("particles", "steps", "threads", "seconds", "particle_steps_per_s", "bytes_per_particle", "contacts", "bonds", "state_checksum"):
         assert k in d
     assert d["threads"] == 2 and d["steps"] == 50 and d["bonds"] > d["particles"]
+    r = run("bench", "--particles", "600", "--steps", "50", "--threads", "2", "--pair-kernel", "scalar")
+    assert r.returncode == 0, r.stderr
+    e = json.loads(r.stdout.strip().splitlines()[-1])
+    assert e["pair_kernel"] == "scalar" and e["state_checksum"] == d["state_checksum"]
 
 
 def test_bench_bad_input_exits_2():

@@ -178,6 +178,23 @@ def test_callback_reports_progress():
     assert seen == [250, 500, 750, 1000]
 
 
+def test_pair_kernels_give_the_same_bits_and_bad_names_are_refused():
+    kernels = ["scalar"]
+    first = _core.bench(1200, 200, 1, 3)
+    if first["pair_kernel"] == "avx2":
+        kernels.append("avx2")
+    runs = {k: _core.bench(1200, 200, 2, 3, pair_kernel=k) for k in kernels}
+    assert {r["state_checksum"] for r in runs.values()} == {first["state_checksum"]}
+    assert all(runs[k]["pair_kernel"] == k for k in kernels)
+    with pytest.raises(_core.InputError, match="pair_kernel.*sse9"):
+        _core.bench(1200, 10, 1, 3, pair_kernel="sse9")
+    sim = _big()
+    sim._sim.pair_kernel = "scalar"
+    assert sim._sim.pair_kernel == "scalar"
+    with pytest.raises(_core.InputError, match="pair_kernel"):
+        sim._sim.pair_kernel = "neon"
+
+
 def test_one_and_two_threads_bit_identical():
     a = _core.bench(1200, 200, 1, 3)
     b = _core.bench(1200, 200, 2, 3)

@@ -33,7 +33,7 @@ def _cmd_demo(a: argparse.Namespace) -> dict:
 def _cmd_bench(a: argparse.Namespace) -> dict:
     from . import _core
 
-    return _core.bench(a.particles, a.steps, a.threads, a.seed)
+    return _core.bench(a.particles, a.steps, a.threads, a.seed, pair_kernel=a.pair_kernel)
 
 
 def _cmd_sample(a: argparse.Namespace) -> dict:
@@ -592,6 +592,8 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--steps", type=int, default=2000)
     b.add_argument("--threads", type=int, default=1)
     b.add_argument("--seed", type=int, default=1)
+    b.add_argument("--pair-kernel", choices=["avx2", "scalar"], default=None,
+                   help="build of the pair kernel (default: the fastest this CPU runs; both give the same bits)")
     b.set_defaults(func=_cmd_bench)
     return p
 

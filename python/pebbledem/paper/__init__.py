@@ -70,7 +70,11 @@ def _stage_study(d: Path, quick: bool, progress: bool = False) -> dict:
 
 
 #: Rocks every cutting case runs on: a verdict never rests on one rock.
-CUT_SEEDS = {"quick": [1, 2, 3], "full": [1, 2, 3, 4, 5]}
+#: Rocks per cutting case. Five in both modes: with three, a percentile
+#: bootstrap interval of a paired difference excludes zero whenever the three
+#: differences share a sign (a 1-in-4 chance with no effect at all), and the
+#: three-rock verdicts of session 7 flipped against five (docs/cutting.md).
+CUT_SEEDS = {"quick": [1, 2, 3, 4, 5], "full": [1, 2, 3, 4, 5]}
 
 
 def _stage_cutting(d: Path, quick: bool, progress: bool = False) -> dict:

@@ -49,15 +49,16 @@ pub(crate) struct KernelCtx<'a> {
 /// bits; only the speed differs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PairKernel {
-    /// The block compiled for AVX2 (x86-64 with AVX2 only, detected at run
-    /// time; four f64 lanes a register, no FMA).
+    /// Four pairs at a time in AVX registers (x86-64 with AVX2, detected at
+    /// run time; no FMA).
     Avx2,
-    /// The block compiled for the baseline target (x86-64: SSE2).
+    /// One pair at a time.
     Scalar,
 }
 
 impl PairKernel {
-    /// The fastest build this CPU runs.
+    /// The fastest build this CPU runs. (Eight AVX-512 lanes were tried:
+    /// the same bits and no faster, docs/performance.md.)
     pub fn best() -> PairKernel {
         if PairKernel::Avx2.available() {
             PairKernel::Avx2
@@ -167,7 +168,6 @@ fn group<V: Lane, const DAMP: bool>(
         (ii[k], jj[k]) = (q.i as usize, q.j as usize);
         keys[k] = cx.mats.pair_index(cx.mat[ii[k]], cx.mat[jj[k]]);
     }
-    let hist = |f: &dyn Fn(&Pair) -> f64| V::from_fn(|k| f(&pairs[k.min(last)]));
     let (zero, half, one) = (V::splat(0.0), V::splat(0.5), V::splat(1.0));
     let (thick, dt) = (V::splat(cx.thick), V::splat(cx.dt));
     let c = Consts::<V>::of(&keys, cx.mats);
@@ -182,7 +182,7 @@ fn group<V: Lane, const DAMP: bool>(
     let dist = d2.sqrt();
     let inv_d = one / dist;
     let inv_l = one / rsum;
-    let bonded = hist(&|q| f64::from(u8::from(q.bond == BOND_INTACT))).ne(zero);
+    let bonded = V::from_fn(|k| f64::from(u8::from(pairs[k.min(last)].bond == BOND_INTACT))).ne(zero);
     // An unbonded pair out of touch carries nothing and forgets its history.
     let apart = !bonded & d2.ge(rsum * rsum);
     let n = [dx * inv_d, dy * inv_d];

@@ -88,6 +88,8 @@ impl Simulation {
         }
         self.contacts.pairs = merged;
         self.contacts.out.clear();
+        // One place more for the gather pass's sentinel (sim/step.rs).
+        self.contacts.out.reserve_exact(self.contacts.pairs.len() + 1);
         self.contacts.out.resize(self.contacts.pairs.len(), PairOut::default());
         self.contacts.build_adjacency(self.particles.len());
         // Wall contacts, sorted by (particle, wall).

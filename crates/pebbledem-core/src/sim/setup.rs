@@ -446,7 +446,8 @@ impl Simulation {
     /// it). Every build gives the same bits: this only changes the speed.
     pub fn set_pair_kernel(&mut self, kernel: PairKernel) -> Result<()> {
         if !kernel.available() {
-            return Err(Error::input("pair_kernel", kernel.name(), "a build this CPU runs (\"scalar\"; no AVX2 here)"));
+            // The same message as a name that is not available.
+            return Err(PairKernel::from_name(kernel.name()).unwrap_err());
         }
         self.kernel = kernel;
         Ok(())

@@ -128,6 +128,8 @@ impl Simulation {
         // bits, and the inner loop's trip count stops being a coin toss for
         // the branch predictor. The sentinel is one extra output past the
         // pairs' for the length of the segment.
+        // (rebuilds reserve its place: no reallocation here)
+        cs.out.reserve_exact(1);
         cs.out.push(PairOut { f: [-0.0, -0.0], ti: -0.0, tj: -0.0 });
         let sentinel = ((cs.pairs.len() as u32) << 1) | 1;
         let (rows, row_base, row_len) = {
