@@ -1,16 +1,16 @@
 //! The disk–disk kernel: geometry of a pair, the linear law and the bond law,
 //! the pair's force and moments.
 //!
-//! Pairs run in blocks of [`LANES`]: a scalar pass gathers each pair's
-//! particles and history into the block's lane arrays, one loop over the
-//! lanes computes geometry and both laws with selects instead of branches
-//! (that loop is what the compiler turns into vector code: four lanes a
-//! register with AVX2), and a scalar pass writes history and output back.
-//! The laws are [`super::law::linear`] and [`super::law::bond`], the same
-//! functions the one-pair reference kernel calls, so every path does the same
-//! IEEE operations in the same order, no FMA contraction (Rust never
-//! contracts), and gives the same bits: the [`PairKernel::Avx2`] build and
-//! the [`PairKernel::Scalar`] build of the block, and the reference.
+//! Pairs run in groups of `V::WIDTH` (a [`Lane`]: four with AVX2, one
+//! otherwise): each lane's particles and history are loaded straight into
+//! registers (an x, y pair as one 128-bit load, split in registers), geometry
+//! and both laws run with selects instead of branches, and history and output
+//! are written back (the output as a 4 × 4 transpose, the history two fields
+//! at a time). The laws are [`super::law::linear`] and [`super::law::bond`],
+//! the same functions the one-pair reference kernel calls, so every path does
+//! the same IEEE operations in the same order, no FMA contraction (Rust never
+//! contracts), and gives the same bits: the [`PairKernel::Avx2`] build, the
+//! [`PairKernel::Scalar`] build and the reference.
 
 #[cfg(target_arch = "x86_64")]
 use super::lanes::F64x4;
