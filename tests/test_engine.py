@@ -189,10 +189,10 @@ def test_pair_kernels_give_the_same_bits_and_bad_names_are_refused():
     with pytest.raises(_core.InputError, match="pair_kernel.*sse9"):
         _core.bench(1200, 10, 1, 3, pair_kernel="sse9")
     sim = _big()
-    sim._sim.pair_kernel = "scalar"
-    assert sim._sim.pair_kernel == "scalar"
+    sim.pair_kernel = "scalar"
+    assert sim.pair_kernel == "scalar"
     with pytest.raises(_core.InputError, match="pair_kernel"):
-        sim._sim.pair_kernel = "neon"
+        sim.pair_kernel = "neon"
 
 
 def test_one_and_two_threads_bit_identical():

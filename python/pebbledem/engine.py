@@ -256,6 +256,17 @@ class Simulation:
         """Changes the number of worker threads (results do not depend on it)."""
         self._sim.set_threads(int(threads))
 
+    @property
+    def pair_kernel(self) -> str:
+        """The build of the pair kernel the steps run: ``"avx2"`` (four pairs a
+        register, where the CPU has AVX2: the default there) or ``"scalar"``.
+        Both give the same bits; setting one this CPU cannot run is refused."""
+        return self._sim.pair_kernel
+
+    @pair_kernel.setter
+    def pair_kernel(self, name: str) -> None:
+        self._sim.pair_kernel = str(name)
+
     def set_dt(self, dt: float | None = None) -> None:
         """Sets a user time step (s), refused above the stable one; None: automatic."""
         self._sim.set_dt(None if dt is None else float(dt))
