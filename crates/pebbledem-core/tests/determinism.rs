@@ -58,3 +58,19 @@ fn avx2_and_scalar_pair_kernels_are_bit_identical() {
         assert_eq!(r.2, scalar.2);
     }
 }
+
+/// The benchmark's final state, pinned: the same bits on every build (AVX2
+/// or scalar pair kernel, native or generic x86-64), thread count and CPU
+/// measured so far (AMD and Intel), and since session 5's held step. A
+/// change to the physics or to the order of its operations changes this
+/// number: that change must then say so and update it on purpose.
+#[test]
+fn the_bench_state_is_pinned() {
+    use pebbledem_core::bench::run_with;
+    use pebbledem_core::PairKernel;
+    for kernel in [PairKernel::Scalar, PairKernel::Avx2].into_iter().filter(|k| k.available()) {
+        let r = run_with(1200, 300, 1, 1, kernel).unwrap();
+        assert_eq!(r.particles, 1202);
+        assert_eq!(format!("{:016x}", r.state_checksum), "65c550fd60d99d07", "{kernel:?}");
+    }
+}
