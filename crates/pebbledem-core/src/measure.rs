@@ -180,11 +180,12 @@ impl Simulation {
             + 7 * size_of::<f64>() // rot, omega, moment, radius, mass, inv_mass, inv_inertia
             + size_of::<f64>() // ext_moment
             + 2 // mat, fixed
-            + 2 * size_of::<u32>(); // adj_off, wc_off
+            + size_of::<u32>(); // wc_off
         let total = per_particle * n
             + self.contacts.pairs.capacity() * size_of::<Pair>()
             + self.contacts.out.capacity() * size_of::<PairOut>()
             + self.contacts.adj.capacity() * size_of::<u32>()
+            + self.contacts.rows.capacity() * size_of::<(usize, usize)>()
             + self.boundary.wcs.capacity() * size_of::<WallContact>();
         total as f64 / n as f64
     }

@@ -93,10 +93,15 @@ impl PairKernel {
             "scalar" => PairKernel::Scalar,
             _ => return Err(Error::input("pair_kernel", name, "\"avx2\" or \"scalar\"")),
         };
-        if !k.available() {
-            return Err(Error::input("pair_kernel", name, "a build this CPU runs (\"scalar\"; no AVX2 here)"));
+        k.check()
+    }
+
+    /// The build itself, refused when this CPU cannot run it.
+    pub fn check(self) -> Result<PairKernel> {
+        if !self.available() {
+            return Err(Error::input("pair_kernel", self.name(), "a build this CPU runs (\"scalar\"; no AVX2 here)"));
         }
-        Ok(k)
+        Ok(self)
     }
 }
 

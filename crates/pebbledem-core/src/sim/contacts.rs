@@ -1,51 +1,82 @@
 //! The disk–disk contact group: candidate pairs with their history (bonds
-//! included), this step's outputs, the CSR adjacency the gather pass reads,
-//! and the break log; with their sections of the state format.
+//! included), this step's outputs, the adjacency the gather pass reads, and
+//! the break log; with their sections of the state format.
 
 use crate::codec::{corrupt, R, W};
 use crate::contact::{BreakEvent, BreakMode, Pair, PairOut};
 use crate::error::Result;
 
+/// The output the gather pass's padding entries point at: −0.0 everywhere,
+/// and x + (−0.0) is x for every x, so a padded sum keeps its bits.
+const SENTINEL: PairOut = PairOut { f: [-0.0, -0.0], ti: -0.0, tj: -0.0 };
+
 /// Pairs, outputs, adjacency and the break log.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub(crate) struct Contacts {
     /// Candidate pairs, sorted by (i, j), with their history.
     pub pairs: Vec<Pair>,
-    /// This step's output of every pair (aligned with `pairs`).
+    /// This step's output of every pair (aligned with `pairs`), then one
+    /// more: `out[pairs.len()]` is the sentinel the adjacency pads with.
     pub out: Vec<PairOut>,
-    /// CSR offsets of each particle's pair entries; derived.
-    pub adj_off: Vec<u32>,
-    /// Entries `pair << 1 | side` (side 1: the particle is j); derived.
+    /// Each particle's pair entries `pair << 1 | side` (side 1: the particle
+    /// is j), in pair order, in rows of one length per motion ticket (its
+    /// particles' largest count), short rows padded with the sentinel entry
+    /// (`pairs.len() << 1 | 1`): the gather loop's trip count is then the
+    /// same across a ticket, where a count per particle mispredicted.
+    /// Derived.
     pub adj: Vec<u32>,
+    /// Per motion ticket: where its rows start in `adj`, and their length.
+    pub rows: Vec<(usize, usize)>,
     /// Every bond break so far, in order.
     pub breaks: Vec<BreakEvent>,
 }
 
 impl Contacts {
-    /// No pairs yet, for `n` particles.
-    pub fn new(n: usize) -> Self {
-        Contacts { adj_off: vec![0; n + 1], ..Default::default() }
+    /// No pairs yet.
+    pub fn new() -> Self {
+        Contacts { pairs: Vec::new(), out: vec![SENTINEL], adj: Vec::new(), rows: Vec::new(), breaks: Vec::new() }
     }
 
-    /// CSR adjacency of the pairs, each particle's entries in pair order.
-    pub fn build_adjacency(&mut self, n: usize) {
-        self.adj_off.clear();
-        self.adj_off.resize(n + 1, 0);
+    /// Zeroed outputs for the current pairs, and the sentinel after them.
+    pub fn reset_outputs(&mut self) {
+        self.out.clear();
+        self.out.reserve_exact(self.pairs.len() + 1);
+        self.out.resize(self.pairs.len(), PairOut::default());
+        self.out.push(SENTINEL);
+    }
+
+    /// The adjacency of the pairs for `n` particles, in rows per ticket of
+    /// `chunk` particles (see [`Contacts::adj`]).
+    pub fn build_adjacency(&mut self, n: usize, chunk: usize) {
+        let mut off = vec![0u32; n + 1];
         for p in &self.pairs {
-            self.adj_off[p.i as usize + 1] += 1;
-            self.adj_off[p.j as usize + 1] += 1;
+            off[p.i as usize + 1] += 1;
+            off[p.j as usize + 1] += 1;
         }
         for k in 0..n {
-            self.adj_off[k + 1] += self.adj_off[k];
+            off[k + 1] += off[k];
         }
-        self.adj.resize(self.adj_off[n] as usize, 0);
-        let mut fill: Vec<u32> = self.adj_off[..n].to_vec();
+        let mut csr = vec![0u32; off[n] as usize];
+        let mut fill: Vec<u32> = off[..n].to_vec();
         for (k, p) in self.pairs.iter().enumerate() {
             let e = (k as u32) << 1;
-            self.adj[fill[p.i as usize] as usize] = e;
+            csr[fill[p.i as usize] as usize] = e;
             fill[p.i as usize] += 1;
-            self.adj[fill[p.j as usize] as usize] = e | 1;
+            csr[fill[p.j as usize] as usize] = e | 1;
             fill[p.j as usize] += 1;
+        }
+        let sentinel = ((self.pairs.len() as u32) << 1) | 1;
+        self.adj.clear();
+        self.rows.clear();
+        for t in 0..n.div_ceil(chunk).max(1) {
+            let r = t * chunk..((t + 1) * chunk).min(n);
+            let len = r.clone().map(|k| (off[k + 1] - off[k]) as usize).max().unwrap_or(0);
+            self.rows.push((self.adj.len(), len));
+            for k in r {
+                let own = &csr[off[k] as usize..off[k + 1] as usize];
+                self.adj.extend_from_slice(own);
+                self.adj.extend(std::iter::repeat(sentinel).take(len - own.len()));
+            }
         }
     }
 
@@ -65,7 +96,8 @@ impl Contacts {
     /// Reads the pair section for `n` particles (adjacency left to
     /// [`Contacts::build_adjacency`]).
     pub fn decode_pairs(r: &mut R<'_>, n: usize) -> Result<Contacts> {
-        let mut c = Contacts::new(n);
+        let mut c = Contacts::new();
+        c.out.clear();
         let np = r.len("pairs", 89)?;
         for _ in 0..np {
             let i = r.u32("pair")?;
@@ -91,6 +123,7 @@ impl Contacts {
         if c.pairs.windows(2).any(|w| w[0].key() >= w[1].key()) {
             return Err(corrupt("pairs not sorted", r.at));
         }
+        c.out.push(SENTINEL);
         Ok(c)
     }
 

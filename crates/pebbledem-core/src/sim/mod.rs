@@ -124,7 +124,7 @@ impl Simulation {
             params,
             mats,
             particles: Particles::new(pos, radius, mat),
-            contacts: Contacts::new(n),
+            contacts: Contacts::new(),
             boundary: Boundary::new(n),
             clock: Clock { dirty: true, ..Clock::default() },
             domain: Domain::new(n),
@@ -160,7 +160,7 @@ impl Simulation {
         if sim.clock.skin.to_bits() != skin.to_bits() {
             return Err(Error::input("checkpoint.skin", skin, "the skin implied by the radii and skin_factor"));
         }
-        sim.contacts.build_adjacency(n);
+        sim.contacts.build_adjacency(n, step::PARTICLE_CHUNK);
         sim.boundary.build_spans();
         sim.boundary.build_wall_offsets(n);
         Ok(sim)
@@ -254,7 +254,7 @@ impl Simulation {
     }
     /// This step's output of every pair (aligned with [`Simulation::pairs`]).
     pub fn pair_outputs(&self) -> &[PairOut] {
-        &self.contacts.out
+        &self.contacts.out[..self.contacts.pairs.len()]
     }
     /// Walls with their measured forces.
     pub fn walls(&self) -> &[Wall] {

@@ -21,9 +21,10 @@
 //! second order). A user step is never changed: a rebuild that finds it
 //! above `safety × Δt_crit` raises [`Error::UnstableTimeStep`].
 
+use super::step::PARTICLE_CHUNK;
 use super::Simulation;
 use crate::contact::law::{bond_section, linear_kn};
-use crate::contact::{Pair, PairOut, BOND_INTACT};
+use crate::contact::{Pair, BOND_INTACT};
 use crate::error::{Error, Result};
 use crate::neighbor::candidate_pairs_threads;
 use crate::wall::{nearest_feature, WallContact};
@@ -87,11 +88,8 @@ impl Simulation {
             merged.retain(|p| !self.domain.touches_removed(p.i, p.j));
         }
         self.contacts.pairs = merged;
-        self.contacts.out.clear();
-        // One place more for the gather pass's sentinel (sim/step.rs).
-        self.contacts.out.reserve_exact(self.contacts.pairs.len() + 1);
-        self.contacts.out.resize(self.contacts.pairs.len(), PairOut::default());
-        self.contacts.build_adjacency(self.particles.len());
+        self.contacts.reset_outputs();
+        self.contacts.build_adjacency(self.particles.len(), PARTICLE_CHUNK);
         // Wall contacts, sorted by (particle, wall).
         // A body's faces make one contact per disk, keyed by its first wall.
         self.boundary.build_spans();

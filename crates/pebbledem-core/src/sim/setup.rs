@@ -445,11 +445,7 @@ impl Simulation {
     /// Sets the build of the pair kernel (refused when this CPU cannot run
     /// it). Every build gives the same bits: this only changes the speed.
     pub fn set_pair_kernel(&mut self, kernel: PairKernel) -> Result<()> {
-        if !kernel.available() {
-            // The same message as a name that is not available.
-            return Err(PairKernel::from_name(kernel.name()).unwrap_err());
-        }
-        self.kernel = kernel;
+        self.kernel = kernel.check()?;
         Ok(())
     }
 

@@ -9,7 +9,7 @@ use super::{dist, Simulation};
 use crate::body::Body;
 use crate::contact::disk_disk::{non_finite, pair_pass, KernelCtx};
 use crate::contact::disk_wall::wall_kernel;
-use crate::contact::{BreakEvent, PairOut};
+use crate::contact::BreakEvent;
 use crate::error::{Error, Result};
 use crate::team::{Shared, Tickets, STOP};
 use crate::wall::{Servo, Wall};
@@ -21,8 +21,8 @@ pub const MIN_PARTICLES_PER_THREAD: usize = 512;
 /// Pairs per ticket of the pair phase (about 25 µs of work: small enough that
 /// the phase ends evenly, large enough that claiming costs nothing).
 const PAIR_CHUNK: usize = 1024;
-/// Particles per ticket of the motion phase.
-const PARTICLE_CHUNK: usize = 512;
+/// Particles per ticket of the motion phase (the adjacency's rows follow it).
+pub(super) const PARTICLE_CHUNK: usize = 512;
 /// Phases in a row a thread may have to park before it leaves the segment.
 const RETIRE_AFTER_PARKS: u32 = 3;
 
@@ -121,35 +121,9 @@ impl Simulation {
         let fixed = &ps.fixed[..];
         let ext_force = &ps.ext_force[..];
         let ext_moment = &ps.ext_moment[..];
-        // The gather pass reads each particle's pair entries in rows of the
-        // same length across a motion ticket (the ticket's largest count),
-        // shorter rows filled with a sentinel entry whose output is −0.0
-        // everywhere: x + (−0.0) is x for every x, so the sums keep their
-        // bits, and the inner loop's trip count stops being a coin toss for
-        // the branch predictor. The sentinel is one extra output past the
-        // pairs' for the length of the segment.
-        // (rebuilds reserve its place: no reallocation here)
-        cs.out.reserve_exact(1);
-        cs.out.push(PairOut { f: [-0.0, -0.0], ti: -0.0, tj: -0.0 });
-        let sentinel = ((cs.pairs.len() as u32) << 1) | 1;
-        let (rows, row_base, row_len) = {
-            let (adj_off, adj) = (&cs.adj_off[..], &cs.adj[..]);
-            let tickets = n.div_ceil(PARTICLE_CHUNK).max(1);
-            let mut rows = Vec::with_capacity(adj.len() + adj.len() / 2);
-            let (mut base, mut len) = (Vec::with_capacity(tickets), Vec::with_capacity(tickets));
-            for t in 0..tickets {
-                let r = t * PARTICLE_CHUNK..((t + 1) * PARTICLE_CHUNK).min(n);
-                let d = r.clone().map(|k| (adj_off[k + 1] - adj_off[k]) as usize).max().unwrap_or(0);
-                base.push(rows.len());
-                len.push(d);
-                for k in r {
-                    let own = &adj[adj_off[k] as usize..adj_off[k + 1] as usize];
-                    rows.extend_from_slice(own);
-                    rows.extend(std::iter::repeat_n(sentinel, d - own.len()));
-                }
-            }
-            (rows, base, len)
-        };
+        // Each particle's pair entries, in rows of one length per motion
+        // ticket (`Contacts::adj`).
+        let (adj, rows) = (&cs.adj[..], &cs.rows[..]);
         let wc_off = &bd.wc_off[..];
         let pos_ref = &ps.pos_ref[..];
         let wall_ref = &bd.wall_ref[..];
@@ -258,11 +232,11 @@ impl Simulation {
             };
             let mut dmax2 = 0.0f64;
             let mut first_bad = u64::MAX;
-            let (base, len) = (row_base[t], row_len[t]);
+            let (base, len) = rows[t];
             for (o, k) in r.enumerate() {
                 let mut f = [gravity[0] * mass[k] + ext_force[k][0], gravity[1] * mass[k] + ext_force[k][1]];
                 let mut m = ext_moment[k];
-                for &e in &rows[base + o * len..base + (o + 1) * len] {
+                for &e in &adj[base + o * len..base + (o + 1) * len] {
                     let p = &outs[(e >> 1) as usize];
                     // Branch-free (the side is a coin toss to the predictor):
                     // as i the particle feels −f, and f + (−x) is f − x
@@ -455,7 +429,6 @@ impl Simulation {
             work(0);
         });
         let (done, failure) = outcome.into_inner().unwrap();
-        self.contacts.out.pop();
         if let Some(e) = failure {
             return Err(e);
         }
