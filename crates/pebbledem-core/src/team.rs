@@ -106,10 +106,19 @@ impl Tickets {
     }
 
     /// Adds the `count` tickets a thread completed to the phase's total
-    /// (`size`); true for the thread that completes it, which must then
-    /// [`Tickets::open`] the next phase.
+    /// (`size`, at least 1); true for the thread that completes it, which must
+    /// then [`Tickets::open`] the next phase.
+    ///
+    /// Only a thread that completed tickets can complete the phase: one with
+    /// none to add could otherwise read the finished total in the moment
+    /// between the completing thread's add and its reset of the total, and
+    /// open the next phase a second time (the phase's tickets then ran twice,
+    /// the total overshot and every thread waited for good).
     #[inline]
     pub(crate) fn complete(&self, count: usize, size: usize) -> bool {
+        if count == 0 {
+            return false;
+        }
         if self.done.fetch_add(count, Ordering::AcqRel) + count == size {
             self.done.store(0, Ordering::Relaxed);
             true
@@ -292,5 +301,44 @@ mod tests {
             work(0);
         });
         assert!(hits.iter().all(|h| h.load(Ordering::SeqCst) == 1));
+    }
+
+    #[test]
+    fn a_phase_is_completed_by_one_thread_only() {
+        // Four threads on (at most) two cores, phases of one ticket: most
+        // threads complete zero tickets, and one preempted between its
+        // completing add and the reset of the total must not let a thread
+        // with nothing done complete the phase a second time (which opened
+        // the next phase twice and hung a two-thread run in CI).
+        const PHASES: u32 = 100_000;
+        let t = Tickets::new(4, 1);
+        let opened = AtomicUsize::new(0);
+        let twice = AtomicUsize::new(0);
+        let work = |lane: usize| loop {
+            let phase = t.phase();
+            if phase == STOP {
+                return;
+            }
+            let count = usize::from(t.next(lane, phase, 1).is_some());
+            if t.complete(count, 1) {
+                if opened.fetch_add(1, Ordering::SeqCst) != phase as usize {
+                    twice.fetch_add(1, Ordering::SeqCst);
+                    t.open(STOP, 0);
+                    return;
+                }
+                t.open(if phase + 1 == PHASES { STOP } else { phase + 1 }, 1);
+            } else {
+                t.wait_past(phase);
+            }
+        };
+        std::thread::scope(|s| {
+            let hs: Vec<_> = (1..4).map(|k| s.spawn(move || work(k))).collect();
+            let mut ts: Vec<_> = hs.iter().map(|h| h.thread().clone()).collect();
+            ts.push(std::thread::current());
+            t.register(ts);
+            work(0);
+        });
+        assert_eq!(twice.load(Ordering::SeqCst), 0, "a phase was completed twice");
+        assert_eq!(opened.load(Ordering::SeqCst), PHASES as usize);
     }
 }
