@@ -26,8 +26,10 @@ paper: $(VENV)/.installed
 demo: $(VENV)/.installed
 	$(VENV)/bin/pebbledem demo --out out/demo --threads $(THREADS)
 
+# libtest has no per-test time limit: a hang fails the target after 25 minutes
+# (a clean build and the tests take about 3) instead of holding CI to its limit.
 cargo-test:
-	cargo test --release
+	timeout -k 30 1500 cargo test --release
 
 wheel: $(VENV)/.ready
 	rm -rf dist

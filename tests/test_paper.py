@@ -60,3 +60,57 @@ def test_simulated_field_comparison_is_judged_on_its_interval():
     assert judged(-40.0, -10.0) == "reproduced"
     assert judged(5.0, 30.0) == "contradicted"
     assert judged(-20.0, 15.0) == "inconclusive"
+
+
+def _bank_module():
+    """benches/paper_full.py, the cross-session bank of `paper --full`."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parent.parent / "benches" / "paper_full.py"
+    spec = importlib.util.spec_from_file_location("paper_full", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_full_paper_bank_round_trip_and_refuses_a_different_cut(tmp_path, capsys):
+    import pytest
+
+    bank = _bank_module()
+    run, store, fresh = tmp_path / "run", tmp_path / "bank", tmp_path / "fresh"
+    # Two finished cuts and one in progress (no summary yet), a finished full
+    # stage and a quick one (not banked: another mode).
+    for case, seed, wall in (("T-1", 1, 1800.0), ("T-2", 3, 1700.0)):
+        d = run / "cutting" / case / f"seed-{seed}"
+        d.mkdir(parents=True)
+        (d / "summary.json").write_text(json.dumps({"wall_seconds": wall, "case": case, "seed": seed}))
+        (d / "cut.h5").write_bytes(b"series" + bytes([seed]))
+        (d / "vtk").mkdir()
+    (run / "cutting" / "T-3" / "seed-1").mkdir(parents=True)
+    (run / "ucs").mkdir()
+    (run / "ucs" / "stage.json").write_text(json.dumps({"mode": "full", "result": {"figures": ["curve.png"]}}))
+    (run / "ucs" / "curve.png").write_bytes(b"png")
+    (run / "study").mkdir()
+    (run / "study" / "stage.json").write_text(json.dumps({"mode": "quick", "result": {}}))
+
+    bank.main(["bank", "--out", str(run), "--bank", str(store)])
+    got = json.loads(capsys.readouterr().out)
+    assert got["moved"] == {"copied": 6, "same": 0}
+    assert got["bank"]["cuts_finished"] == 2 and got["bank"]["cut_wall_seconds"] == 3500.0
+    assert got["bank"]["stages_finished"] == ["ucs"]
+    assert not (store / "cutting" / "T-1" / "seed-1" / "vtk").exists(), "VTK frames are not banked"
+    assert not (store / "cutting" / "T-3").exists(), "an unfinished cut is not banked"
+
+    bank.main(["restore", "--out", str(fresh), "--bank", str(store)])
+    got = json.loads(capsys.readouterr().out)
+    assert got["moved"]["copied"] == 6 and got["run"]["cuts_finished"] == 2
+    assert (fresh / "cutting" / "T-2" / "seed-3" / "cut.h5").read_bytes() == b"series\x03"
+    bank.main(["bank", "--out", str(run), "--bank", str(store)])
+    assert json.loads(capsys.readouterr().out)["moved"] == {"copied": 0, "same": 6}, "banking again changes nothing"
+
+    # A cut with other contents than the banked one is refused, not overwritten.
+    (run / "cutting" / "T-1" / "seed-1" / "cut.h5").write_bytes(b"other")
+    with pytest.raises(SystemExit, match="other contents"):
+        bank.main(["bank", "--out", str(run), "--bank", str(store)])
+    assert (store / "cutting" / "T-1" / "seed-1" / "cut.h5").read_bytes() == b"series\x01"

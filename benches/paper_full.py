@@ -1,0 +1,116 @@
+"""``pebbledem paper --full`` across sessions (issue 15).
+
+The full reproduction is about seven hours of this two-core machine (twenty
+full-size cuts of about half an hour each on one thread, two at a time, plus
+the full UCS and gravel study), longer than one working session, and a fresh
+machine starts without the last session's ``out/``. The paper command already
+reuses every finished stage (``DIR/<stage>/stage.json``) and every finished
+cut (``DIR/cutting/<case>/seed-<s>/summary.json``, refused if its inputs
+differ). This script moves those finished pieces between a run folder and a
+bank committed under ``benches/results/`` so that the next session resumes
+where the last stopped, and reports what is banked as JSON:
+
+    python benches/paper_full.py status  [--out out/paper-full]
+    python benches/paper_full.py bank    [--out out/paper-full]
+    python benches/paper_full.py restore [--out out/paper-full]
+    pebbledem paper --full --out out/paper-full      # resumes, reusing both
+
+What is banked of a cut: ``summary.json`` (its inputs, timings and figures),
+``cut.h5`` (the series the ensemble figures are drawn from, and the final
+state of Fig. 13) and its two figures; not the VTK frames. Of a finished stage:
+``stage.json`` and the figures it lists. ``bank`` and ``restore`` never
+overwrite a file that is already there with other contents: a cut is either
+the same bits (the runs are deterministic) or a mistake to be looked at.
+"""
+
+from __future__ import annotations
+
+import argparse
+import filecmp
+import json
+import shutil
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+BANK = ROOT / "benches" / "results" / "paper-full"
+CUT_FILES = ("summary.json", "cut.h5", "fig13_rock.png", "fig14_signals.png")
+STAGES = ("samples", "ucs", "study", "cutting", "field")
+
+
+def finished_cuts(run: Path) -> list[Path]:
+    """Run folders (relative to ``run``) of the cuts that finished."""
+    return sorted(p.parent.relative_to(run) for p in (run / "cutting").glob("T-*/seed-*/summary.json"))
+
+
+def finished_stages(run: Path) -> dict[str, list[str]]:
+    """Finished full-mode stages and the files each one's report needs."""
+    out = {}
+    for st in STAGES:
+        marker = run / st / "stage.json"
+        if marker.exists():
+            saved = json.loads(marker.read_text())
+            if saved.get("mode") == "full":
+                out[st] = ["stage.json"] + list(saved["result"].get("figures", []))
+    return out
+
+
+def _copy(src: Path, dst: Path) -> str:
+    """Copies one file; 'same' when an identical copy is there, an error when
+    a different one is."""
+    if dst.exists():
+        if filecmp.cmp(src, dst, shallow=False):
+            return "same"
+        raise SystemExit(f"{dst} exists with other contents than {src}: look at both before moving either")
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copy2(src, dst)
+    return "copied"
+
+
+def move(src_root: Path, dst_root: Path) -> dict[str, int]:
+    """Every finished cut and stage of ``src_root`` into ``dst_root``."""
+    counts = {"copied": 0, "same": 0}
+    for rel in finished_cuts(src_root):
+        for name in CUT_FILES:
+            f = src_root / rel / name
+            if f.exists():
+                counts[_copy(f, dst_root / rel / name)] += 1
+    for st, files in finished_stages(src_root).items():
+        if st == "cutting":
+            files = [f for f in files if not f.startswith("T-")] + ["cases.json"]
+        for name in files:
+            f = src_root / st / name
+            if f.exists():
+                counts[_copy(f, dst_root / st / name)] += 1
+    return counts
+
+
+def status(root: Path) -> dict:
+    cuts = finished_cuts(root)
+    walls = [json.loads((root / c / "summary.json").read_text())["wall_seconds"] for c in cuts]
+    return {"folder": str(root), "cuts_finished": len(cuts), "cuts": [str(c) for c in cuts],
+            "cut_wall_seconds": sum(walls), "stages_finished": sorted(finished_stages(root))}
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("action", choices=["status", "bank", "restore"])
+    ap.add_argument("--out", type=Path, default=ROOT / "out" / "paper-full", help="the paper --full run folder")
+    ap.add_argument("--bank", type=Path, default=BANK, help="the committed bank")
+    a = ap.parse_args(argv)
+    res: dict = {"benchmark": "paper-full", "action": a.action}
+    if a.action == "bank":
+        if not a.out.exists():
+            sys.exit(f"--out {a.out}: no such run folder")
+        res["moved"] = move(a.out, a.bank)
+    elif a.action == "restore":
+        if not a.bank.exists():
+            sys.exit(f"--bank {a.bank}: nothing banked")
+        res["moved"] = move(a.bank, a.out)
+    res["bank"] = status(a.bank) if a.bank.exists() else None
+    res["run"] = status(a.out) if a.out.exists() else None
+    print(json.dumps(res, indent=2))
+
+
+if __name__ == "__main__":
+    main()
