@@ -43,7 +43,9 @@ pytest: wheel
 	# Real public LAS files for the field-log tests: lasio's own examples
 	# (MIT), from its source distribution on PyPI.
 	$(TESTVENV)/bin/pip download -q --no-binary :all: --no-deps "lasio==0.31" -d $(TESTVENV)/lasio-sdist
-	PEBBLEDEM_LASIO_SDIST="$$(ls $(TESTVENV)/lasio-sdist/lasio-*.tar.gz)" $(TESTVENV)/bin/pytest
+	# A test that hangs (a deadlock in native code included) fails after ten
+	# minutes with every thread's stack (pytest-timeout, a [test] extra).
+	PEBBLEDEM_LASIO_SDIST="$$(ls $(TESTVENV)/lasio-sdist/lasio-*.tar.gz)" $(TESTVENV)/bin/pytest --timeout=600 --timeout-method=thread
 
 test: cargo-test pytest
 
