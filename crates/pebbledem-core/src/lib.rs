@@ -19,6 +19,10 @@
 //! - [`state`]: the checkpoint format;
 //! - [`bench`]: the engine benchmark behind `pebbledem bench`.
 
+// Checks such as `!(x > 0.0)` are meant: NaN fails them, where `x <= 0.0`
+// would let a NaN input through.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod bench;
 pub mod body;
 pub(crate) mod codec;

@@ -275,7 +275,7 @@ fn lanczos_top(
             *x *= s;
         }
     };
-    let mut rng = Rng::new(0x5eed_0f_1a9c);
+    let mut rng = Rng::new(0x5e_ed0f_1a9c);
     let mut v: Vec<f64> = (0..m).map(|_| rng.range(-1.0, 1.0)).collect();
     let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
     v.iter_mut().for_each(|x| *x /= norm);
