@@ -304,12 +304,29 @@ mod tests {
     }
 
     #[test]
+    fn a_thread_with_no_tickets_done_never_completes_a_phase() {
+        // The window of the race below, set up by hand: the completing
+        // thread has added its count (the total is the phase's size) and not
+        // yet reset it; a thread that completed nothing must not see its add
+        // as the completing one.
+        let t = Tickets::new(2, 3);
+        t.done.store(3, Ordering::SeqCst);
+        assert!(!t.complete(0, 3));
+        t.done.store(0, Ordering::SeqCst);
+        assert!(!t.complete(2, 3));
+        assert!(t.complete(1, 3), "the add that makes the total completes the phase");
+        assert_eq!(t.done.load(Ordering::SeqCst), 0, "and resets the total");
+    }
+
+    #[test]
     fn a_phase_is_completed_by_one_thread_only() {
         // Four threads on (at most) two cores, phases of one ticket: most
         // threads complete zero tickets, and one preempted between its
         // completing add and the reset of the total must not let a thread
         // with nothing done complete the phase a second time (which opened
-        // the next phase twice and hung a two-thread run in CI).
+        // the next phase twice and hung a two-thread run in CI). Timing-
+        // dependent (on an idle machine the old rule failed it in 0.07 s);
+        // the test above is the deterministic one.
         const PHASES: u32 = 100_000;
         let t = Tickets::new(4, 1);
         let opened = AtomicUsize::new(0);
