@@ -249,6 +249,17 @@ pub(crate) fn chunk(n: usize, parts: usize, k: usize) -> std::ops::Range<usize> 
 mod tests {
     use super::*;
 
+    /// Runs `work(lane)` on `n` threads registered with `t` (lane 0 on this one).
+    fn on_threads(t: &Tickets, n: usize, work: impl Fn(usize) + Sync + Copy + Send) {
+        std::thread::scope(|s| {
+            let hs: Vec<_> = (1..n).map(|k| s.spawn(move || work(k))).collect();
+            let mut ts: Vec<_> = hs.iter().map(|h| h.thread().clone()).collect();
+            ts.push(std::thread::current());
+            t.register(ts);
+            work(0);
+        });
+    }
+
     #[test]
     fn chunks_cover_range() {
         for n in [0, 1, 7, 100] {
@@ -293,13 +304,7 @@ mod tests {
                 t.wait_past(phase);
             }
         };
-        std::thread::scope(|s| {
-            let hs: Vec<_> = (1..3).map(|k| s.spawn(move || work(k))).collect();
-            let mut ts: Vec<_> = hs.iter().map(|h| h.thread().clone()).collect();
-            ts.push(std::thread::current());
-            t.register(ts);
-            work(0);
-        });
+        on_threads(&t, 3, work);
         assert!(hits.iter().all(|h| h.load(Ordering::SeqCst) == 1));
     }
 
@@ -348,13 +353,7 @@ mod tests {
                 t.wait_past(phase);
             }
         };
-        std::thread::scope(|s| {
-            let hs: Vec<_> = (1..4).map(|k| s.spawn(move || work(k))).collect();
-            let mut ts: Vec<_> = hs.iter().map(|h| h.thread().clone()).collect();
-            ts.push(std::thread::current());
-            t.register(ts);
-            work(0);
-        });
+        on_threads(&t, 4, work);
         assert_eq!(twice.load(Ordering::SeqCst), 0, "a phase was completed twice");
         assert_eq!(opened.load(Ordering::SeqCst), PHASES as usize);
     }
