@@ -114,3 +114,14 @@ def test_full_paper_bank_round_trip_and_refuses_a_different_cut(tmp_path, capsys
     with pytest.raises(SystemExit, match="other contents"):
         bank.main(["bank", "--out", str(run), "--bank", str(store)])
     assert (store / "cutting" / "T-1" / "seed-1" / "cut.h5").read_bytes() == b"series\x01"
+
+
+def test_cut_workers_out_of_range_is_refused_before_any_stage(tmp_path):
+    import pytest
+
+    from pebbledem.config import InputError
+
+    for bad in (0, 65, 1.5):
+        with pytest.raises(InputError, match="cut_workers"):
+            run_paper(tmp_path / "p", quick=True, progress=False, stages=["field"], cut_workers=bad)
+    assert not (tmp_path / "p").exists(), "nothing was written"

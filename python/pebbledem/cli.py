@@ -291,7 +291,7 @@ def _cmd_optimise(a: argparse.Namespace) -> dict:
 def _cmd_paper(a: argparse.Namespace) -> dict:
     from .paper import run_paper
 
-    s = run_paper(a.out, quick=not a.full, progress=not a.quiet, stages=a.stages)
+    s = run_paper(a.out, quick=not a.full, progress=not a.quiet, stages=a.stages, cut_workers=a.cut_workers)
     return {"report": s["report"], "mode": s["mode"], "wall_seconds": s["wall_seconds"],
             "verdicts": [{k: v[k] for k in ("claim", "verdict")} for v in s["verdicts"]]}
 
@@ -340,6 +340,9 @@ def _parser() -> argparse.ArgumentParser:
     mode.add_argument("--full", action="store_true", help="the paper's resolution (hours)")
     pp.add_argument("--stages", nargs="+", default=None, choices=["samples", "ucs", "study", "cutting", "field"])
     pp.add_argument("--out", default="out/paper")
+    pp.add_argument("--cut-workers", type=int, default=None, metavar="N",
+                    help="cuts at a time: N worker processes of one thread each, or 1 for one cut at a time on two threads "
+                         "(default 2; results do not depend on it)")
     pp.add_argument("--quiet", action="store_true")
     pp.set_defaults(func=_cmd_paper)
 

@@ -22,6 +22,7 @@ import json
 import time
 from pathlib import Path
 
+from ..config import InputError
 from ..io import write_json
 from ..progress import Progress
 from . import claims
@@ -76,12 +77,20 @@ def _stage_study(d: Path, quick: bool, progress: bool = False) -> dict:
 #: three-rock verdicts of session 7 flipped against five (docs/cutting.md).
 CUT_SEEDS = {"quick": [1, 2, 3, 4, 5], "full": [1, 2, 3, 4, 5]}
 
+#: Cuts at a time. Several: worker processes of one thread each; one: each cut
+#: on the case's two threads. Two processes are the faster on this two-core
+#: machine at both sizes: independent processes do not wait for each other
+#: when the host takes a vCPU away, two threads of one cut do at every phase
+#: (docs/performance.md, "Paper reproduction").
+CUT_WORKERS = {"quick": 2, "full": 2}
 
-def _stage_cutting(d: Path, quick: bool, progress: bool = False) -> dict:
+
+def _stage_cutting(d: Path, quick: bool, progress: bool = False, workers: int | None = None) -> dict:
     from ..cutting import QUICK, run_cases
 
+    mode = "quick" if quick else "full"
     r = run_cases(["T-1", "T-2", "T-3", "T-4"], d, dict(QUICK) if quick else {}, progress=progress,
-                  seeds=CUT_SEEDS["quick" if quick else "full"], workers=2)
+                  seeds=CUT_SEEDS[mode], workers=workers or CUT_WORKERS[mode])
     rep = r["representative"]  # the rock nearest each case's median severity
     return r | {"figures": [f"T-1/seed-{rep['T-1']}/fig13_rock.png", f"T-4/seed-{rep['T-4']}/fig14_signals.png",
                             "fig15_velocity.png", "fig16_mse_depth.png"]}
@@ -156,8 +165,13 @@ def _report(out: Path, res: dict, verdicts: list[dict], quick: bool) -> None:
     (out / "report.html").write_text("\n".join(parts), encoding="utf-8")
 
 
-def run_paper(out: str | Path, quick: bool = True, progress: bool = True, stages: list[str] | None = None) -> dict:
-    """Runs (or completes) every stage into ``out`` and writes the report."""
+def run_paper(out: str | Path, quick: bool = True, progress: bool = True, stages: list[str] | None = None,
+              cut_workers: int | None = None) -> dict:
+    """Runs (or completes) every stage into ``out`` and writes the report.
+    ``cut_workers``: cuts at a time (default :data:`CUT_WORKERS` of the mode;
+    results do not depend on it)."""
+    if cut_workers is not None and not (isinstance(cut_workers, int) and 1 <= cut_workers <= 64):
+        raise InputError(f"invalid input `cut_workers` = {cut_workers!r}: an integer in [1, 64]")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
@@ -179,9 +193,11 @@ def run_paper(out: str | Path, quick: bool = True, progress: bool = True, stages
         ts = time.perf_counter()
         if st == "field":
             r = _stage_field(d, quick, out)
+        elif st == "cutting":
+            r = _stage_cutting(d, quick, progress, cut_workers)
         else:
             # Each stage shows its own progress bar under the overall one.
-            r = {"samples": _stage_samples, "ucs": _stage_ucs, "study": _stage_study, "cutting": _stage_cutting}[st](d, quick, progress)
+            r = {"samples": _stage_samples, "ucs": _stage_ucs, "study": _stage_study}[st](d, quick, progress)
         r["stage_seconds"] = time.perf_counter() - ts
         write_json(marker, {"mode": mode, "result": r})
         res[st] = r
