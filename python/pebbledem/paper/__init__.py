@@ -78,10 +78,10 @@ def _stage_study(d: Path, quick: bool, progress: bool = False) -> dict:
 CUT_SEEDS = {"quick": [1, 2, 3, 4, 5], "full": [1, 2, 3, 4, 5]}
 
 #: Cuts at a time. Several: worker processes of one thread each; one: each cut
-#: on the case's two threads. Two processes are the faster on this two-core
-#: machine at both sizes: independent processes do not wait for each other
-#: when the host takes a vCPU away, two threads of one cut do at every phase
-#: (docs/performance.md, "Paper reproduction").
+#: on the case's two threads. Two processes on this two-core machine: at quick
+#: size clearly the faster (two threads scale worse on 2,101 disks), at full
+#: size within a few percent of one cut on two threads (docs/performance.md,
+#: "Paper reproduction").
 CUT_WORKERS = {"quick": 2, "full": 2}
 
 
