@@ -1,7 +1,7 @@
 """``pebbledem paper --full`` across sessions (issue 15).
 
 The full reproduction is about seven hours of this two-core machine (twenty
-full-size cuts of about half an hour each on one thread, two at a time, plus
+full-size cuts of about forty minutes each on one thread, two at a time, plus
 the full UCS and gravel study), longer than one working session, and a fresh
 machine starts without the last session's ``out/``. The paper command already
 reuses every finished stage (``DIR/<stage>/stage.json``) and every finished
@@ -86,10 +86,16 @@ def move(src_root: Path, dst_root: Path) -> dict[str, int]:
 
 
 def status(root: Path) -> dict:
+    """What ``root`` holds, and the run's time so far: the cuts' own wall
+    seconds plus the other finished stages' (the cutting stage's own time
+    would count again the cuts it ran)."""
     cuts = finished_cuts(root)
     walls = [json.loads((root / c / "summary.json").read_text())["wall_seconds"] for c in cuts]
+    stages = {st: json.loads((root / st / "stage.json").read_text())["result"].get("stage_seconds", 0.0)
+              for st in finished_stages(root)}
     return {"folder": str(root), "cuts_finished": len(cuts), "cuts": [str(c) for c in cuts],
-            "cut_wall_seconds": sum(walls), "stages_finished": sorted(finished_stages(root))}
+            "cut_wall_seconds": sum(walls), "stages_finished": sorted(stages), "stage_seconds": stages,
+            "total_seconds": sum(walls) + sum(v for st, v in stages.items() if st != "cutting")}
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -89,7 +89,7 @@ def test_full_paper_bank_round_trip_and_refuses_a_different_cut(tmp_path, capsys
         (d / "vtk").mkdir()
     (run / "cutting" / "T-3" / "seed-1").mkdir(parents=True)
     (run / "ucs").mkdir()
-    (run / "ucs" / "stage.json").write_text(json.dumps({"mode": "full", "result": {"figures": ["curve.png"]}}))
+    (run / "ucs" / "stage.json").write_text(json.dumps({"mode": "full", "result": {"figures": ["curve.png"], "stage_seconds": 60.0}}))
     (run / "ucs" / "curve.png").write_bytes(b"png")
     (run / "study").mkdir()
     (run / "study" / "stage.json").write_text(json.dumps({"mode": "quick", "result": {}}))
@@ -98,7 +98,7 @@ def test_full_paper_bank_round_trip_and_refuses_a_different_cut(tmp_path, capsys
     got = json.loads(capsys.readouterr().out)
     assert got["moved"] == {"copied": 6, "same": 0}
     assert got["bank"]["cuts_finished"] == 2 and got["bank"]["cut_wall_seconds"] == 3500.0
-    assert got["bank"]["stages_finished"] == ["ucs"]
+    assert got["bank"]["stages_finished"] == ["ucs"] and got["bank"]["total_seconds"] == 3560.0
     assert not (store / "cutting" / "T-1" / "seed-1" / "vtk").exists(), "VTK frames are not banked"
     assert not (store / "cutting" / "T-3").exists(), "an unfinished cut is not banked"
 
