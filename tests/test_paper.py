@@ -121,7 +121,7 @@ def test_cut_workers_out_of_range_is_refused_before_any_stage(tmp_path):
 
     from pebbledem.config import InputError
 
-    for bad in (0, 65, 1.5):
+    for bad in (0, 65, 1.5, True):
         with pytest.raises(InputError, match="cut_workers"):
             run_paper(tmp_path / "p", quick=True, progress=False, stages=["field"], cut_workers=bad)
     assert not (tmp_path / "p").exists(), "nothing was written"

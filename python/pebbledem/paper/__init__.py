@@ -170,7 +170,7 @@ def run_paper(out: str | Path, quick: bool = True, progress: bool = True, stages
     """Runs (or completes) every stage into ``out`` and writes the report.
     ``cut_workers``: cuts at a time (default :data:`CUT_WORKERS` of the mode;
     results do not depend on it)."""
-    if cut_workers is not None and not (isinstance(cut_workers, int) and 1 <= cut_workers <= 64):
+    if cut_workers is not None and not (isinstance(cut_workers, int) and not isinstance(cut_workers, bool) and 1 <= cut_workers <= 64):
         raise InputError(f"invalid input `cut_workers` = {cut_workers!r}: an integer in [1, 64]")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
