@@ -62,8 +62,21 @@ impl Tickets {
     }
 
     /// The threads to wake when a phase opens (set once they exist).
-    pub(crate) fn register(&self, threads: Vec<Thread>) {
+    fn register(&self, threads: Vec<Thread>) {
         let _ = self.threads.set(threads);
+    }
+
+    /// Runs `work(lane)` on one thread per lane inside one scope (lane 0 on
+    /// the calling thread), every thread registered to be woken by
+    /// [`Tickets::open`].
+    pub(crate) fn run_lanes(&self, work: impl Fn(usize) + Sync + Send + Copy) {
+        std::thread::scope(|s| {
+            let hs: Vec<_> = (1..self.lanes.len()).map(|k| s.spawn(move || work(k))).collect();
+            let mut ts: Vec<Thread> = hs.iter().map(|h| h.thread().clone()).collect();
+            ts.push(std::thread::current());
+            self.register(ts);
+            work(0);
+        });
     }
 
     /// The open phase.
@@ -249,17 +262,6 @@ pub(crate) fn chunk(n: usize, parts: usize, k: usize) -> std::ops::Range<usize> 
 mod tests {
     use super::*;
 
-    /// Runs `work(lane)` on `n` threads registered with `t` (lane 0 on this one).
-    fn on_threads(t: &Tickets, n: usize, work: impl Fn(usize) + Sync + Copy + Send) {
-        std::thread::scope(|s| {
-            let hs: Vec<_> = (1..n).map(|k| s.spawn(move || work(k))).collect();
-            let mut ts: Vec<_> = hs.iter().map(|h| h.thread().clone()).collect();
-            ts.push(std::thread::current());
-            t.register(ts);
-            work(0);
-        });
-    }
-
     #[test]
     fn chunks_cover_range() {
         for n in [0, 1, 7, 100] {
@@ -304,7 +306,7 @@ mod tests {
                 t.wait_past(phase);
             }
         };
-        on_threads(&t, 3, work);
+        t.run_lanes(work);
         assert!(hits.iter().all(|h| h.load(Ordering::SeqCst) == 1));
     }
 
@@ -353,7 +355,7 @@ mod tests {
                 t.wait_past(phase);
             }
         };
-        on_threads(&t, 4, work);
+        t.run_lanes(work);
         assert_eq!(twice.load(Ordering::SeqCst), 0, "a phase was completed twice");
         assert_eq!(opened.load(Ordering::SeqCst), PHASES as usize);
     }

@@ -13,7 +13,6 @@ use crate::contact::BreakEvent;
 use crate::error::{Error, Result};
 use crate::team::{Shared, Tickets, STOP};
 use crate::wall::{Servo, Wall};
-use std::thread::Thread;
 
 /// Particle count below which extra threads are not worth their hand-offs.
 pub const MIN_PARTICLES_PER_THREAD: usize = 512;
@@ -421,13 +420,7 @@ impl Simulation {
                 }
             }
         };
-        std::thread::scope(|sc| {
-            let handles: Vec<_> = (1..nthr).map(|lane| sc.spawn(move || work(lane))).collect();
-            let mut threads: Vec<Thread> = handles.iter().map(|h| h.thread().clone()).collect();
-            threads.push(std::thread::current());
-            tickets.register(threads);
-            work(0);
-        });
+        tickets.run_lanes(work);
         let (done, failure) = outcome.into_inner().unwrap();
         if let Some(e) = failure {
             return Err(e);
