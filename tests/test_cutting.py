@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import pebbledem as pd
-from pebbledem.cutting import CASES, CutConfig, load_case, run_cut, stick_stats
+from pebbledem.cutting import CASES, CutConfig, flight_stats, load_case, run_cut, stick_stats
 
 # Mechanics tests: mass scaling 100 keeps them fast (the physics check of scaling is benches/cutting.py).
 TINY = dict(rock_width=0.03, rock_height=0.012, cut_length=0.012, gravel=0.3, seed=2, threads=2, mass_scaling=100.0)
@@ -23,6 +23,30 @@ def test_stick_detection_on_a_synthetic_signal():
     assert episodes == 3 and frac == pytest.approx((50 + 20 + 100) / 1000)
     frac, episodes = stick_stats(np.zeros(10), 1.0, 0.05)
     assert episodes == 1 and frac == 1.0
+
+
+def test_flight_stats_on_a_synthetic_ballistic_hop():
+    # A cutter launched at 1.2 m/s under 2 kN on 82.3 kg: a parabola of
+    # closed form between two contacts; the flight's fitted deceleration, its
+    # length and apex come back to rounding.
+    a, v0, dt = 2000.0 / 82.3, 1.2, 2e-5
+    t = np.arange(0.0, 0.12, dt)
+    t_land = 2 * v0 / a
+    fly = (t > 0.001) & (t < 0.001 + t_land)
+    tau = np.where(fly, t - 0.001, 0.0)
+    y = np.where(fly, v0 * tau - 0.5 * a * tau**2, 0.0)
+    ts = {"time": t, "f_x": np.where(fly, 0.0, -500.0), "f_y": np.where(fly, 0.0, 2000.0),
+          "v_cy": np.where(fly, v0 - a * tau, 0.0), "depth": -y}
+    f = flight_stats(ts, 2000.0, 82.3)
+    assert f["flights"] == 1 and f["airborne_fraction"] == pytest.approx(fly.mean())
+    assert f["longest_flight_deceleration_m_per_s2"] == pytest.approx(a, rel=1e-9)
+    assert f["deceleration_closed_form_m_per_s2"] == pytest.approx(a)
+    assert f["longest_flight_s"] == pytest.approx(t_land, abs=2 * dt)
+    assert f["max_height_above_surface_m"] == pytest.approx(v0**2 / (2 * a), rel=1e-4)
+    assert f["longest_flight_launch_m_per_s"] == pytest.approx(v0, abs=1.01 * a * dt)  # sampled one record after the launch at most
+    on = {k: (np.zeros(5) if k != "f_x" else -np.ones(5)) for k in ts} | {"depth": np.full(5, np.nan)}
+    g = flight_stats(on, 2000.0, 82.3)
+    assert g["flights"] == 0 and g["airborne_fraction"] == 0.0 and g["max_height_above_surface_m"] is None
 
 
 def test_named_cases_and_case_files(tmp_path):
@@ -44,6 +68,7 @@ def test_named_cases_and_case_files(tmp_path):
         (dict(depth_of_cut=0.05), "depth_of_cut"),
         (dict(depth_of_cut=0.004), "at least 4 x the depth of cut"),
         (dict(drive="welded"), "drive"),
+        (dict(start="moving"), "start"),
         (dict(cut_length=0.5), "cut_length"),
         (dict(k_hb=-1.0), "k_hb"),
         (dict(cutter_density=0.0), "cutter_density"),
@@ -264,3 +289,21 @@ def test_two_readings_of_table_3s_damper():
     assert tb.bit_stage_damping_ratio == pytest.approx(1.235, abs=1e-3)
     with pytest.raises(pd.InputError, match="drive"):
         CutConfig(drive="table-c").validate()
+
+
+def test_the_drive_starts_at_rest_or_steady(tmp_path):
+    # rest: the chain at rest, the driving point set off at v_t (the mass
+    # unit then rings, drive.rs tests the closed form); steady: the whole chain
+    # at v_t, so off the rock nothing moves but at v_t (SI, 1e-9 m/s).
+    h5py = pytest.importorskip("h5py")
+    for start in ("rest", "steady"):
+        s = run_cut(CutConfig(**(TINY | {"start": start})), out=tmp_path / start, progress=False)
+        assert s["drive_start"] == start and s["config"]["start"] == start
+        with h5py.File(tmp_path / start / "cut.h5") as f:
+            v_m, v_c, f_x = (f["series"][k][:] for k in ("v_m", "v_cx", "f_x"))
+        first = int(np.argmax(f_x != 0.0))  # records before the cutter first touches the rock
+        assert f_x[first] != 0.0 and first > 5
+        if start == "steady":
+            assert np.abs(v_m[:first] - 1.0).max() < 1e-9 and np.abs(v_c[:first] - 1.0).max() < 1e-9
+        else:
+            assert v_m[0] < 0.05 and np.all(np.diff(v_m[:first]) > 0)  # accelerating from rest

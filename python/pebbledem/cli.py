@@ -13,7 +13,7 @@ from pathlib import Path
 
 from ._core import InputError, PebbledemError, __version__
 from .calibrate import calibrate
-from .cutting.config import DRIVE_READINGS, QUICK, CutConfig
+from .cutting.config import DRIVE_READINGS, DRIVE_STARTS, QUICK, CutConfig
 from .demo import DemoConfig
 from .lab.config import BiaxialConfig, BrazilianConfig, TensionConfig
 from .sample import SampleConfig
@@ -204,7 +204,7 @@ def _cmd_cut(a: argparse.Namespace) -> dict:
     for flag, key in (("q_h", "q_h"), ("q_v", "q_v"), ("freq", "freq"), ("wob", "f_wob"), ("cut_length", "cut_length"),
                       ("thickness", "thickness"), ("mass_scaling", "mass_scaling"), ("gravel", "gravel"), ("seed", "seed"),
                       ("threads", "threads"), ("depth_of_cut", "depth_of_cut"), ("vertical_mass", "vertical_mass"),
-                      ("contact_damping", "contact_damping"), ("drive", "drive"), ("critical_step", "critical_step"),
+                      ("contact_damping", "contact_damping"), ("drive", "drive"), ("start", "start"), ("critical_step", "critical_step"),
                       ("interface", "interface")):
         v = getattr(a, flag)
         if v is not None:
@@ -247,6 +247,8 @@ def _cmd_cases(a: argparse.Namespace) -> dict:
         base["thickness"] = a.thickness
     if a.drive is not None:
         base["drive"] = a.drive
+    if a.start is not None:
+        base["start"] = a.start
     if a.interface is not None:
         base["interface"] = a.interface
     if a.critical_step is not None:
@@ -327,6 +329,11 @@ def _field_default(name: str) -> float:
 def _quick_help() -> str:
     mm = {k: round(1e3 * v) for k, v in QUICK.items()}
     return f"{mm['rock_width']} x {mm['rock_height']} mm rock, {mm['cut_length']} mm of cut (under 2 minutes)"
+
+
+def _start_help() -> str:
+    return (f"the drive at t = 0: rest (the chain at rest, the driving point set off at v_t) or steady (the whole "
+            f"chain moving at v_t, as a bit meets the rock) (default {CutConfig.default('start')}; docs/cutting.md)")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -523,6 +530,7 @@ def _parser() -> argparse.ArgumentParser:
                     help=_h(CutConfig, "contact_damping", "", "normal dashpot ratio of the cutter's contacts, 0-1"))
     ct.add_argument("--drive", choices=DRIVE_READINGS, default=None,
                     help=f"reading of Table 3's damper (default {CutConfig.default('drive')}; docs/cutting.md)")
+    ct.add_argument("--start", choices=DRIVE_STARTS, default=None, help=_start_help())
     _critical_step_option(ct, CutConfig, None)
     ct.add_argument("--seed", type=int, default=None)
     ct.add_argument("--threads", type=int, default=None)
@@ -552,6 +560,7 @@ def _parser() -> argparse.ArgumentParser:
     cs.add_argument("--mass-scaling", type=float, default=None)
     cs.add_argument("--thickness", type=float, default=None)
     cs.add_argument("--drive", choices=DRIVE_READINGS, default=None, help="reading of Table 3's damper")
+    cs.add_argument("--start", choices=DRIVE_STARTS, default=None, help=_start_help())
     cs.add_argument("--interface", default=None, help=_h(CutConfig, "interface", "", "matrix-gravel contacts of the rocks: preset or FILE.toml[:NAME]"))
     _critical_step_option(cs, CutConfig, None)
     cs.add_argument("--seeds", type=int, nargs="+", default=None,

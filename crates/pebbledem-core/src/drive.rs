@@ -270,6 +270,51 @@ mod tests {
         }
     }
 
+    /// The table-b chain of a 0.41 kg cutter (drill-string stage ζ ≈ 0.0009).
+    fn table_b() -> DriveParams {
+        DriveParams { v_t: 1.0, k_hp: 1e7, c_hp: 50.0, m_eq: M_PDC / 0.005, k_hb: 1e9, c_hb: 5e4 }
+    }
+
+    #[test]
+    fn a_start_from_rest_rings_at_the_driving_speed_and_a_steady_start_does_not() {
+        // Off the rock, from rest: the driving point's velocity step makes the
+        // barely damped mass stage ring. With the bit stage nearly rigid the
+        // chain is one oscillator of mass M + m on k_hp, c_hp, whose relative
+        // motion u = x_p − x obeys (M+m) ü + c_hp u̇ + k_hp u = 0, u(0) = 0,
+        // u̇(0) = v_t, so v = v_t − u̇ = v_t [1 − e^{−ζωt} (cos ω_d t −
+        // (ζω/ω_d) sin ω_d t)]: v_m swings between ~0 and ~2 v_t every period.
+        let p = table_b();
+        let dt = 2e-8;
+        let m = p.m_eq + M_PDC;
+        let w = (p.k_hp / m).sqrt();
+        let zeta = p.c_hp / (2.0 * (p.k_hp * m).sqrt());
+        let wd = w * (1.0 - zeta * zeta).sqrt();
+        let mut d = Drive::new(p, M_PDC, dt).unwrap();
+        let (mut vmin, mut vmax) = (f64::MAX, f64::MIN);
+        let steps = (2.0 * std::f64::consts::TAU / w / dt) as usize; // two periods
+        for n in 1..=steps {
+            d.step(0.0);
+            let t = n as f64 * dt;
+            let v = 1.0 - (-zeta * w * t).exp() * ((wd * t).cos() - zeta * w / wd * (wd * t).sin());
+            // The bit stage's own fast mode and the m/M coupling: 0.5% of v_t.
+            assert!((d.v_m() - v).abs() < 5e-3, "t {t}: v_m {} vs {v}", d.v_m());
+            if n > steps / 4 {
+                vmin = vmin.min(d.v_c());
+                vmax = vmax.max(d.v_c());
+            }
+        }
+        assert!(vmin < 0.02 && vmax > 1.98, "the cutter swings from {vmin} to {vmax} m/s");
+        // Steady: the whole chain at v_t, springs unstretched: nothing rings.
+        let mut d = Drive::new(p, M_PDC, dt).unwrap();
+        d.z[1] = p.v_t;
+        d.z[3] = p.v_t;
+        for _ in 0..steps {
+            d.step(0.0);
+            assert!((d.v_c() - p.v_t).abs() < 1e-9 && (d.v_m() - p.v_t).abs() < 1e-9, "{} {}", d.v_m(), d.v_c());
+        }
+        assert!(((d.x_p() - d.x_c()) - (d.z[0] + d.z[2])).abs() < 1e-9);
+    }
+
     #[test]
     fn impact_waveform_and_phase() {
         let i = Impact { q_h: 0.4, q_v: 0.2, freq: 200.0, f_wob: 2000.0 };

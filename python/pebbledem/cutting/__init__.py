@@ -28,7 +28,7 @@ from .._lazy import lazy_exports
 _EXPORTS = {
     "CutConfig": ".config", "CASES": ".config", "QUICK": ".config", "load_case": ".config", "run_cut": ".run",
     "cutter_vertices": ".run", "SurfaceProfile": ".metrics",
-    "stick_stats": ".metrics", "SERIES": ".metrics", "summarise": ".metrics", "run_cases": ".cases",
+    "stick_stats": ".metrics", "flight_stats": ".metrics", "SERIES": ".metrics", "summarise": ".metrics", "run_cases": ".cases",
     "TABLE_KEYS": ".cases",
 }
 

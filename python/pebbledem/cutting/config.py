@@ -12,8 +12,15 @@ from .._core import InputError
 from ..config import Config, check_critical_step, read_toml
 from ..materials import preferred
 
-__all__ = ["CutConfig", "CASES", "QUICK", "load_case", "DRIVE_READINGS"]
+__all__ = ["CutConfig", "CASES", "QUICK", "load_case", "DRIVE_READINGS", "DRIVE_STARTS"]
 
+#: How the drive chain starts (`--start`): `rest`, the driving point set off
+#: at v_t with the mass unit and the cutter at rest and every spring
+#: unstretched (a step in velocity: the barely damped drill-string stage then
+#: rings at v_t amplitude for the whole cut); `steady`, the whole chain already
+#: moving at v_t, as a bit rotated off bottom meets the rock (docs/cutting.md,
+#: "The start of the drive").
+DRIVE_STARTS = ("rest", "steady")
 #: The two readings of Table 3's damper (SPEC 7), `--drive`.
 DRIVE_READINGS = ("literal", "table-b")
 
@@ -72,6 +79,8 @@ class CutConfig(Config):
     #: stage's, c_hb = 5e4 and c_hp = γ·c_hb; `literal`, c_hp = 5e4 and
     #: c_hb = c_hp/γ (mass stage ζ ≈ 0.87, cutter stage welded).
     drive: str = "table-b"
+    #: The drive's state at t = 0, one of :data:`DRIVE_STARTS`.
+    start: str = "rest"
     alpha: float = 0.005  #: m_pdc / M_eq
     beta: float = 0.01  #: k_hp / k_hb
     gamma: float = 0.001  #: c_hp / c_hb
@@ -194,6 +203,8 @@ class CutConfig(Config):
         check_critical_step(self.critical_step)
         if self.drive not in DRIVE_READINGS:
             raise InputError(f"invalid input `drive` = {self.drive!r}: one of {', '.join(DRIVE_READINGS)}")
+        if self.start not in DRIVE_STARTS:
+            raise InputError(f"invalid input `start` = {self.start!r}: one of {', '.join(DRIVE_STARTS)}")
         if not (0 < self.back_rake_deg < 45):
             raise InputError(f"invalid input `back_rake_deg` = {self.back_rake_deg}: a back-rake angle in (0, 45) degrees")
 

@@ -10,7 +10,7 @@ from ..fragments import fragments
 from ..materials import describe
 from .config import CutConfig
 
-__all__ = ["SERIES", "stick_stats", "summarise"]
+__all__ = ["SERIES", "flight_stats", "stick_stats", "summarise"]
 
 #: Columns of the recorded time series, in order (SI): time, driving point,
 #: mass position and velocity, cutter position, velocities, drive thrust, the
@@ -52,6 +52,40 @@ def stick_stats(v: np.ndarray, v_ref: float, threshold: float) -> tuple[float, i
     stuck = np.abs(v) < threshold * v_ref
     episodes = int(np.sum(stuck[1:] & ~stuck[:-1]) + (1 if len(stuck) and stuck[0] else 0))
     return float(stuck.mean()) if len(stuck) else 0.0, episodes
+
+
+def flight_stats(ts: dict, f_down: float, vertical_mass: float) -> dict:
+    """How much of a cut the cutter spends off the rock, from the recorded
+    series (SI).
+
+    A record is *airborne* when the rock's force on the cutter is zero on both
+    axes. Off the rock nothing but the downward push ``f_down`` (the weight on
+    bit plus the vertical impact's mean, N) acts on the cutter vertically, so
+    each flight is ballistic: ``v̇_cy = −f_down / vertical_mass``. The longest
+    flight's fitted deceleration is returned beside that closed form as a
+    check of the vertical dynamics, with the launch speed (the fit at the
+    flight's first record), its duration and
+    the edge's highest point above the rock's original surface (``depth``
+    negated). ``flights`` counts airborne runs of at least three records."""
+    fx, fy, t, vy = (np.asarray(ts[k], dtype=float) for k in ("f_x", "f_y", "time", "v_cy"))
+    air = (fx == 0.0) & (fy == 0.0)
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], air.astype(np.int8), [0]))))
+    runs = [(a, b) for a, b in zip(edges[::2], edges[1::2]) if b - a >= 3]
+    out = {"airborne_fraction": float(air.mean()) if len(air) else 0.0, "flights": len(runs),
+           "deceleration_closed_form_m_per_s2": f_down / vertical_mass, "longest_flight_s": 0.0,
+           "longest_flight_launch_m_per_s": None, "longest_flight_deceleration_m_per_s2": None}
+    depth = np.asarray(ts["depth"], dtype=float)
+    out["max_height_above_surface_m"] = float(-np.nanmin(depth)) if np.isfinite(depth).any() else None
+    if runs:
+        a, b = max(runs, key=lambda r: r[1] - r[0])
+        # The first and last records of a flight may hold a partial step of contact.
+        tt, vv = t[a + 1:b - 1], vy[a + 1:b - 1]
+        out["longest_flight_s"] = float(t[b - 1] - t[a])
+        if len(tt) >= 2:
+            slope, icept = np.polyfit(tt, vv, 1)
+            out["longest_flight_deceleration_m_per_s2"] = float(-slope)
+            out["longest_flight_launch_m_per_s"] = float(slope * t[a] + icept)  # the fit at the first airborne record
+    return out
 
 
 def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[float, float] | None = None,
@@ -135,6 +169,7 @@ def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[
         "vertical_mass_kg": cfg.vertical_inertia if not cfg.kinematic else None,
         "line_load_n_per_m": cfg.f_wob / cfg.thickness,
         "drive_reading": cfg.drive,
+        "drive_start": cfg.start,
         "interface": describe(sample.interface),
         "drive_on_slice": cfg.drive_params() if not cfg.kinematic else None,
         "contact_damping": cfg.contact_damping,

@@ -87,7 +87,9 @@ def run_cut(
     if cfg.kinematic:
         body = sim.add_body(verts, mass, velocity=(cfg.v_t, 0.0), friction=cfg.mu_s, dynamic=False)
     else:
-        body = sim.add_body(verts, mass, velocity=(0.0, 0.0), friction=cfg.mu_s, dynamic=True)
+        # The chain takes the body's velocity at attachment (rest: all at 0).
+        v0 = cfg.v_t if cfg.start == "steady" else 0.0
+        body = sim.add_body(verts, mass, velocity=(v0, 0.0), friction=cfg.mu_s, dynamic=True)
         sim.set_body_drive(body, **cfg.drive_params())
         sim.set_body_impact(body, f_wob=cfg.f_wob, q_h=cfg.q_h, q_v=cfg.q_v, freq=cfg.freq)
     sim.set_body_stribeck(body, mu_s=cfg.mu_s, mu_d=mu_d, v_r=cfg.v_r)
