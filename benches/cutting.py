@@ -6,6 +6,13 @@
     python benches/cutting.py damping [C ...] [--seeds 1 2 3]   # T-1 quick at drive dampers c_hp = C (N s/m)
     python benches/cutting.py scratch [--out DIR]    # the scratch study (issue 14 item 7; target < 20 min)
     python benches/cutting.py line-load [W ...] [--seeds 1 2 3]   # T-1 quick at line loads F_wob/t = W (N/m)
+    python benches/cutting.py paired A B [--cases T-1 T-4]   # two finished `cases` folders, B - A paired by rock
+
+``paired`` reads two folders that ``pebbledem cases --seeds ...`` wrote with
+different options on the same rocks (e.g. ``--start rest`` and ``--start
+steady``) and reports, per case and summary figure, both ensembles' means and
+spreads and the per-rock difference B − A with its 90% bootstrap interval
+(:func:`pebbledem.stats.estimate`), over the seeds both hold.
 
 ``mass-scaling`` reports, per case and scaling, the relative difference of
 the seed-mean of each summary figure from the unscaled mean (mass_scaling =
@@ -19,6 +26,7 @@ import dataclasses
 import json
 import statistics
 import tempfile
+from pathlib import Path
 
 from pebbledem.cutting import QUICK
 from pebbledem.cutting import CASES, CutConfig, run_cut
@@ -136,6 +144,34 @@ def line_load(loads: list[float], seeds: list[int], thickness: float, drive: str
     return out
 
 
+#: Summary figures ``paired`` compares.
+PAIRED = ("stick_fraction_cutter", "stick_slip_severity", "vcx_std", "vcy_std", "thrust_mean", "thrust_std", "mse_pa",
+          "mean_depth_m", "contact_fraction")
+
+
+def paired(a: str, b: str, cases: list[str]) -> dict:
+    """B − A per rock for each case and figure of :data:`PAIRED`."""
+    from pebbledem.stats import estimate
+
+    def load(root: str, case: str) -> dict[int, dict]:
+        runs = (json.loads(p.read_text()) for p in Path(root, case).glob("seed-*/summary.json"))
+        return {r["seed"]: r for r in runs}
+
+    out = {"benchmark": "cutting-paired", "a": a, "b": b, "cases": {}}
+    for case in cases:
+        ra, rb = load(a, case), load(b, case)
+        seeds = sorted(set(ra) & set(rb))
+        if len(seeds) < 2:
+            raise SystemExit(f"paired: {case} has {len(seeds)} rocks in both folders; an interval needs two")
+        row = {"seeds": seeds, "rocks_that_stuck": [sum(r[s]["stick_fraction_cutter"] > 0 for s in seeds) for r in (ra, rb)]}
+        for k in PAIRED:
+            row[k] = {"a": estimate([ra[s][k] for s in seeds], f"{case} A {k}"),
+                      "b": estimate([rb[s][k] for s in seeds], f"{case} B {k}"),
+                      "b_minus_a": estimate([rb[s][k] - ra[s][k] for s in seeds], f"{case} B - A {k}")}
+        out["cases"][case] = row
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="what", required=True)
@@ -158,8 +194,14 @@ def main() -> None:
     ll.add_argument("--thickness", type=float, default=1.0)
     ll.add_argument("--drive", default=CutConfig.default("drive"), choices=["literal", "table-b"],
                     help="reading of Table 3's damper (session 5's numbers: literal)")
+    pr = sub.add_parser("paired")
+    pr.add_argument("a")
+    pr.add_argument("b")
+    pr.add_argument("--cases", nargs="+", default=["T-1", "T-4"], choices=sorted(CASES))
     a = ap.parse_args()
-    if a.what == "scratch":
+    if a.what == "paired":
+        r = paired(a.a, a.b, a.cases)
+    elif a.what == "scratch":
         r = scratch(a.out)
     elif a.what == "line-load":
         r = line_load(a.loads, a.seeds, a.thickness, a.drive)
