@@ -125,3 +125,19 @@ def test_cut_workers_out_of_range_is_refused_before_any_stage(tmp_path):
         with pytest.raises(InputError, match="cut_workers"):
             run_paper(tmp_path / "p", quick=True, progress=False, stages=["field"], cut_workers=bad)
     assert not (tmp_path / "p").exists(), "nothing was written"
+
+
+def test_report_cutting_table_shows_the_share_of_records_on_the_rock(tmp_path):
+    # The cutting table of the report, from two rocks' summaries through the
+    # seed means of `cases`: the contact share is a column, mean ± spread.
+    from pebbledem.cutting.cases import TABLE_KEYS, _seed_mean
+    from pebbledem.paper import _report
+
+    runs = [{k: 0.0 for k in TABLE_KEYS} | {"case": "T-1", "seed": s, "q_h": 0.0, "q_v": 0.0, "contact_fraction": c,
+                                            "vcx_quartiles": [0, 0, 0, 0, 0], "vcy_quartiles": [0, 0, 0, 0, 0]}
+            for s, c in ((1, 0.10), (2, 0.30))]
+    row = _seed_mean(runs)
+    assert row["contact_fraction"] == 0.2 and abs(row["contact_fraction_seed_std"] - 0.1414) < 1e-3
+    _report(tmp_path, {"cutting": {"seeds": [1, 2], "table": [row], "figures": []}}, [], quick=True)
+    html = (tmp_path / "report.html").read_text()
+    assert "cutter on the rock (share of records)" in html and "<td>0.2 ± 0.14</td>" in html

@@ -26,7 +26,7 @@ __all__ = ["TABLE_KEYS", "run_cases", "representative", "resolution", "impact_vs
 #: Summary figures of the cross-case table (means over seeds when several).
 TABLE_KEYS = ("stick_fraction_cutter", "stick_fraction_mass", "stick_episodes", "stick_slip_severity", "vcx_std",
               "vcy_std", "thrust_mean", "thrust_std", "mse_pa", "mean_depth_m", "cracks_tensile", "cracks_shear",
-              "fragments", "stripped_gravels")
+              "fragments", "stripped_gravels", "contact_fraction")
 
 
 def run_cases(names: list[str], out: str | Path, base: dict | None = None, progress: bool = True,

@@ -148,7 +148,8 @@ def _report(out: Path, res: dict, verdicts: list[dict], quick: bool) -> None:
             # (key, heading, factor to the shown unit)
             cols = [("stick_fraction_cutter", "stick fraction", 1), ("stick_slip_severity", "severity", 1),
                     ("vcx_std", "σ v_cx (m/s)", 1), ("vcy_std", "σ v_cy (m/s)", 1), ("thrust_std", "σ thrust (kN)", 1e-3),
-                    ("mse_pa", "MSE (MPa)", 1e-6), ("mean_depth_m", "depth (mm)", 1e3)]
+                    ("mse_pa", "MSE (MPa)", 1e-6), ("mean_depth_m", "depth (mm)", 1e3),
+                    ("contact_fraction", "cutter on the rock (share of records)", 1)]
             seeds = res[st].get("seeds", [])
             parts.append(f"<p>Mean ± standard deviation over {len(seeds)} rocks (seeds {', '.join(map(str, seeds))}).</p>")
             parts.append("<table><tr><th>case</th>" + "".join(f"<th>{html.escape(h)}</th>" for _, h, _ in cols) + "</tr>")
