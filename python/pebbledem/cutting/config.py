@@ -21,6 +21,7 @@ __all__ = ["CutConfig", "CASES", "QUICK", "load_case", "DRIVE_READINGS", "DRIVE_
 #: moving at v_t, as a bit rotated off bottom meets the rock (docs/cutting.md,
 #: "The start of the drive").
 DRIVE_STARTS = ("rest", "steady")
+
 #: The two readings of Table 3's damper (SPEC 7), `--drive`.
 DRIVE_READINGS = ("literal", "table-b")
 

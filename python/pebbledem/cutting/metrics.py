@@ -63,10 +63,10 @@ def flight_stats(ts: dict, f_down: float, vertical_mass: float) -> dict:
     bit plus the vertical impact's mean, N) acts on the cutter vertically, so
     each flight is ballistic: ``v̇_cy = −f_down / vertical_mass``. The longest
     flight's fitted deceleration is returned beside that closed form as a
-    check of the vertical dynamics, with the launch speed (the fit at the
-    flight's first record), its duration and
-    the edge's highest point above the rock's original surface (``depth``
-    negated). ``flights`` counts airborne runs of at least three records."""
+    check of the vertical dynamics, with its launch speed (the fit at the
+    flight's first record) and duration, and the edge's highest point above
+    the rock's original surface (``depth`` negated) over the whole cut.
+    ``flights`` counts airborne runs of at least three records."""
     fx, fy, t, vy = (np.asarray(ts[k], dtype=float) for k in ("f_x", "f_y", "time", "v_cy"))
     air = (fx == 0.0) & (fy == 0.0)
     edges = np.flatnonzero(np.diff(np.concatenate(([0], air.astype(np.int8), [0]))))
