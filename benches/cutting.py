@@ -152,6 +152,7 @@ PAIRED = ("stick_fraction_cutter", "stick_slip_severity", "vcx_std", "vcy_std", 
 def paired(a: str, b: str, cases: list[str]) -> dict:
     """B − A per rock for each case and figure of :data:`PAIRED`."""
     from pebbledem.stats import estimate
+    from pebbledem.stats import paired as paired_difference
 
     def load(root: str, case: str) -> dict[int, dict]:
         runs = (json.loads(p.read_text()) for p in Path(root, case).glob("seed-*/summary.json"))
@@ -167,7 +168,8 @@ def paired(a: str, b: str, cases: list[str]) -> dict:
         for k in PAIRED:
             row[k] = {"a": estimate([ra[s][k] for s in seeds], f"{case} A {k}"),
                       "b": estimate([rb[s][k] for s in seeds], f"{case} B {k}"),
-                      "b_minus_a": estimate([rb[s][k] - ra[s][k] for s in seeds], f"{case} B - A {k}")}
+                      "b_minus_a": paired_difference({s: ra[s][k] for s in seeds}, {s: rb[s][k] for s in seeds},
+                                                     f"{case} B - A {k}")}
         out["cases"][case] = row
     return out
 

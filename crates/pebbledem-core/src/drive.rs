@@ -270,9 +270,10 @@ mod tests {
         }
     }
 
-    /// The table-b chain of a 0.41 kg cutter (drill-string stage ζ ≈ 0.0009).
+    /// The table-b reading of the same table: the absolute damper is the bit
+    /// stage's, c_hb = 5e4 and c_hp = γ c_hb = 50 (drill-string stage ζ ≈ 0.0009).
     fn table_b() -> DriveParams {
-        DriveParams { v_t: 1.0, k_hp: 1e7, c_hp: 50.0, m_eq: M_PDC / 0.005, k_hb: 1e9, c_hb: 5e4 }
+        DriveParams { c_hp: 50.0, c_hb: 5e4, ..table3() }
     }
 
     #[test]
