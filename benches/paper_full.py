@@ -21,6 +21,12 @@ state of Fig. 13) and its two figures; not the VTK frames. Of a finished stage:
 ``stage.json`` and the figures it lists. ``bank`` and ``restore`` never
 overwrite a file that is already there with other contents: a cut is either
 the same bits (the runs are deterministic) or a mistake to be looked at.
+
+A cut in progress (``paper --full`` checkpoints each cut every 300 s and on
+SIGTERM or Ctrl-C) is moved as its ``checkpoint.h5``, which replaces the
+other side's only when it is further along; a banked checkpoint goes when
+its cut's summary is banked. So a session can stop the cut it is in and the
+next one, on any machine, resumes it.
 """
 
 from __future__ import annotations
@@ -32,6 +38,9 @@ import shutil
 import sys
 from pathlib import Path
 
+from pebbledem.checkpoint import read_meta
+from pebbledem.cutting import CHECKPOINT
+
 ROOT = Path(__file__).resolve().parent.parent
 BANK = ROOT / "benches" / "results" / "paper-full"
 CUT_FILES = ("summary.json", "cut.h5", "fig13_rock.png", "fig14_signals.png")
@@ -41,6 +50,18 @@ STAGES = ("samples", "ucs", "study", "cutting", "field")
 def finished_cuts(run: Path) -> list[Path]:
     """Run folders (relative to ``run``) of the cuts that finished."""
     return sorted(p.parent.relative_to(run) for p in (run / "cutting").glob("T-*/seed-*/summary.json"))
+
+
+def cuts_in_progress(run: Path) -> list[Path]:
+    """Run folders (relative to ``run``) of the cuts with a checkpoint and no summary."""
+    return sorted(p.parent.relative_to(run) for p in (run / "cutting").glob(f"T-*/seed-*/{CHECKPOINT}")
+                  if not (p.parent / "summary.json").exists())
+
+
+def _progress(ck: Path) -> dict:
+    """Steps done, of how many, and the wall seconds so far of a checkpoint."""
+    m = read_meta(ck)
+    return {"done_steps": int(m["done"]), "of_steps": int(m["max_steps"]), "wall_seconds": float(m.get("wall_seconds", 0.0))}
 
 
 def finished_stages(run: Path) -> dict[str, list[str]]:
@@ -82,6 +103,23 @@ def move(src_root: Path, dst_root: Path) -> dict[str, int]:
             f = src_root / st / name
             if f.exists():
                 counts[_copy(f, dst_root / st / name)] += 1
+    # Checkpoints of cuts in progress: the one further along wins; one whose
+    # cut has finished on the other side is stale.
+    counts |= {"checkpoints_copied": 0, "checkpoints_kept": 0, "checkpoints_removed": 0}
+    for rel in cuts_in_progress(src_root):
+        src, dst = src_root / rel / CHECKPOINT, dst_root / rel / CHECKPOINT
+        if (dst_root / rel / "summary.json").exists():
+            continue
+        if dst.exists() and _progress(dst)["done_steps"] >= _progress(src)["done_steps"]:
+            counts["checkpoints_kept"] += 1
+            continue
+        dst.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(src, dst)
+        counts["checkpoints_copied"] += 1
+    for rel in finished_cuts(dst_root):
+        if (dst_root / rel / CHECKPOINT).exists():
+            (dst_root / rel / CHECKPOINT).unlink()
+            counts["checkpoints_removed"] += 1
     return counts
 
 
@@ -93,7 +131,8 @@ def status(root: Path) -> dict:
     walls = [json.loads((root / c / "summary.json").read_text())["wall_seconds"] for c in cuts]
     stages = {st: json.loads((root / st / "stage.json").read_text())["result"].get("stage_seconds", 0.0)
               for st in finished_stages(root)}
-    return {"folder": str(root), "cuts_finished": len(cuts), "cuts": [str(c) for c in cuts],
+    going = {str(c): _progress(root / c / CHECKPOINT) for c in cuts_in_progress(root)}
+    return {"folder": str(root), "cuts_finished": len(cuts), "cuts": [str(c) for c in cuts], "cuts_in_progress": going,
             "cut_wall_seconds": sum(walls), "stages_finished": sorted(stages), "stage_seconds": stages,
             "total_seconds": sum(walls) + sum(v for st, v in stages.items() if st != "cutting")}
 

@@ -135,3 +135,48 @@ def test_atomically_written_files_get_the_ordinary_mode(tmp_path):
     mask = os.umask(0)
     os.umask(mask)
     assert (tmp_path / "a.json").stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+def test_cases_resume_a_cut_from_its_checkpoint_on_another_thread_count(tmp_path):
+    from pebbledem.cutting import CHECKPOINT, CutConfig, load_case, run_cases, run_cut
+
+    base = dict(rock_width=0.03, rock_height=0.012, cut_length=0.008, gravel=0.3, mass_scaling=100.0, threads=2)
+    cfg = CutConfig.from_dict(base | load_case("T-4") | {"seed": 3}, "test")
+    ref = run_cut(cfg, progress=False)
+    # A cut stopped part-way: its folder holds a checkpoint (written on two
+    # threads) and no summary yet.
+    d = tmp_path / "T-4" / "seed-3"
+    ck = d / CHECKPOINT
+    run_cut(cfg, progress=False, checkpoint=ck, checkpoint_every_steps=ref["steps"] // 2, checkpoint_every_seconds=0)
+    _, meta, _ = read_checkpoint(ck)
+    assert 0 < meta["done"] < ref["steps"] and meta["wall_seconds"] > 0
+    assert not (d / "summary.json").exists()
+    # Resumed by the ensemble in a worker process of one thread: the same cut.
+    r = run_cases(["T-4"], tmp_path, base, progress=False, seeds=[3, 4], workers=2, checkpoint_every=3600.0)
+    s = json.loads((d / "summary.json").read_text())
+    assert s["resumed"] and s["config"]["threads"] == 1
+    assert s["wall_seconds"] > s["wall_seconds_before_resume"] == meta["wall_seconds"]
+    for k in ("stick_slip_severity", "vcx_std", "thrust_std", "mse_pa", "cracks_tensile", "steps", "mean_depth_m"):
+        assert s[k] == ref[k], k
+    assert not ck.exists() and not (tmp_path / "T-4" / "seed-4" / CHECKPOINT).exists()
+    assert not json.loads((tmp_path / "T-4" / "seed-4" / "summary.json").read_text())["resumed"]
+    assert r["seeds"] == [3, 4]
+    # A checkpoint of other inputs is refused by name, before it is used.
+    other = CutConfig.from_dict(base | load_case("T-1") | {"seed": 6}, "test")
+    run_cut(other, progress=False, checkpoint=tmp_path / "T-4" / "seed-6" / CHECKPOINT, checkpoint_every_steps=ref["steps"] // 2,
+            checkpoint_every_seconds=0)
+    with pytest.raises(pd.InputError, match="seed-6.*another run"):
+        run_cases(["T-4"], tmp_path, base, progress=False, seeds=[5, 6], checkpoint_every=3600.0)
+    assert not (tmp_path / "T-4" / "seed-5").exists()
+
+
+@pytest.mark.parametrize("bad", [0, -1.0, float("nan"), float("inf"), "60", True])
+def test_cases_refuse_a_bad_checkpoint_interval(tmp_path, bad):
+    from pebbledem.cutting import run_cases
+    from pebbledem.paper import run_paper
+
+    with pytest.raises(pd.InputError, match="checkpoint_every"):
+        run_cases(["T-1"], tmp_path, {}, progress=False, checkpoint_every=bad)
+    with pytest.raises(pd.InputError, match="checkpoint_every"):
+        run_paper(tmp_path / "p", checkpoint_every=bad, progress=False)
+    assert not (tmp_path / "T-1").exists() and not (tmp_path / "p" / "samples").exists()

@@ -1,6 +1,7 @@
 """The paper command: stages, reuse, report, verdicts."""
 
 import json
+from pathlib import Path
 
 from pebbledem.paper import run_paper
 from pebbledem.paper.claims import verdicts as _verdicts
@@ -96,7 +97,7 @@ def test_full_paper_bank_round_trip_and_refuses_a_different_cut(tmp_path, capsys
 
     bank.main(["bank", "--out", str(run), "--bank", str(store)])
     got = json.loads(capsys.readouterr().out)
-    assert got["moved"] == {"copied": 6, "same": 0}
+    assert {k: got["moved"][k] for k in ("copied", "same")} == {"copied": 6, "same": 0}
     assert got["bank"]["cuts_finished"] == 2 and got["bank"]["cut_wall_seconds"] == 3500.0
     assert got["bank"]["stages_finished"] == ["ucs"] and got["bank"]["total_seconds"] == 3560.0
     assert not (store / "cutting" / "T-1" / "seed-1" / "vtk").exists(), "VTK frames are not banked"
@@ -107,13 +108,56 @@ def test_full_paper_bank_round_trip_and_refuses_a_different_cut(tmp_path, capsys
     assert got["moved"]["copied"] == 6 and got["run"]["cuts_finished"] == 2
     assert (fresh / "cutting" / "T-2" / "seed-3" / "cut.h5").read_bytes() == b"series\x03"
     bank.main(["bank", "--out", str(run), "--bank", str(store)])
-    assert json.loads(capsys.readouterr().out)["moved"] == {"copied": 0, "same": 6}, "banking again changes nothing"
+    again = json.loads(capsys.readouterr().out)["moved"]
+    assert again == {"copied": 0, "same": 6, "checkpoints_copied": 0, "checkpoints_kept": 0, "checkpoints_removed": 0}, \
+        "banking again changes nothing"
 
     # A cut with other contents than the banked one is refused, not overwritten.
     (run / "cutting" / "T-1" / "seed-1" / "cut.h5").write_bytes(b"other")
     with pytest.raises(SystemExit, match="other contents"):
         bank.main(["bank", "--out", str(run), "--bank", str(store)])
     assert (store / "cutting" / "T-1" / "seed-1" / "cut.h5").read_bytes() == b"series\x01"
+
+
+def test_full_paper_bank_moves_the_checkpoint_of_a_cut_in_progress(tmp_path, capsys):
+    # A cut stopped part-way travels as its checkpoint: the copy further
+    # along wins on either side, and the banked one goes when the cut is done.
+    from pebbledem.checkpoint import write_checkpoint
+
+    bank = _bank_module()
+    run, store, fresh = tmp_path / "run", tmp_path / "bank", tmp_path / "fresh"
+    rel = Path("cutting") / "T-3" / "seed-2"
+
+    def ck(root, done):
+        write_checkpoint(root / rel / "checkpoint.h5", bytes([done % 256]) * 8,
+                         {"kind": "cut", "config": {}, "done": done, "max_steps": 1000, "wall_seconds": done / 10}, {})
+
+    def call(*args):
+        bank.main(list(args))
+        return json.loads(capsys.readouterr().out)
+
+    (run / rel).mkdir(parents=True)
+    ck(run, 100)
+    got = call("bank", "--out", str(run), "--bank", str(store))
+    assert got["moved"]["checkpoints_copied"] == 1
+    assert got["bank"]["cuts_in_progress"] == {str(rel): {"done_steps": 100, "of_steps": 1000, "wall_seconds": 10.0}}
+    assert got["bank"]["cuts_finished"] == 0
+    ck(run, 500)
+    assert call("bank", "--out", str(run), "--bank", str(store))["bank"]["cuts_in_progress"][str(rel)]["done_steps"] == 500
+    (fresh / rel).mkdir(parents=True)
+    ck(fresh, 300)
+    got = call("restore", "--out", str(fresh), "--bank", str(store))
+    assert got["moved"]["checkpoints_copied"] == 1 and got["run"]["cuts_in_progress"][str(rel)]["done_steps"] == 500
+    ck(fresh, 700)
+    got = call("restore", "--out", str(fresh), "--bank", str(store))
+    assert got["moved"]["checkpoints_kept"] == 1 and got["run"]["cuts_in_progress"][str(rel)]["done_steps"] == 700
+    # The cut finishes in the run folder: its checkpoint is gone there, its
+    # summary is banked and the banked checkpoint removed.
+    (run / rel / "checkpoint.h5").unlink()
+    (run / rel / "summary.json").write_text(json.dumps({"wall_seconds": 90.0}))
+    got = call("bank", "--out", str(run), "--bank", str(store))
+    assert got["moved"]["checkpoints_removed"] == 1 and not (store / rel / "checkpoint.h5").exists()
+    assert got["bank"]["cuts_finished"] == 1 and got["bank"]["cuts_in_progress"] == {}
 
 
 def test_cut_workers_out_of_range_is_refused_before_any_stage(tmp_path):

@@ -25,7 +25,7 @@ from . import _core
 from ._core import InputError, PebbledemError
 from .io import SEAL_SIZE, atomic_path, open_sealed, seal, write_json
 
-__all__ = ["FORMAT_VERSION", "write_checkpoint", "read_checkpoint", "Interrupts", "Interrupted", "Checkpointer", "RunLoop"]
+__all__ = ["FORMAT_VERSION", "write_checkpoint", "read_checkpoint", "read_meta", "check_belongs", "Interrupts", "Interrupted", "Checkpointer", "RunLoop"]
 
 FORMAT_VERSION = 1
 
@@ -83,6 +83,31 @@ def read_checkpoint(path: str | Path) -> tuple[_core.Simulation, dict, dict[str,
         except (KeyError, ValueError, TypeError, OSError, RuntimeError, AttributeError) as e:
             raise InputError(f"checkpoint {p} is incomplete or corrupt: {e}") from None
     return _core.Simulation.from_state_bytes(state), meta, series
+
+
+def read_meta(path: str | Path) -> dict:
+    """The loop meta of a checkpoint (its ``kind``, ``config``, ``done``, ...)
+    without loading the state; a bad file is an InputError."""
+    p = Path(path)
+    with open_sealed(p, "checkpoint", " (nothing to resume)") as f:
+        try:
+            if f.attrs.get("kind") != "pebbledem-checkpoint":
+                raise InputError(f"{p} is not a pebbledem checkpoint")
+            return json.loads(f.attrs["meta"])
+        except (KeyError, ValueError, TypeError, OSError, RuntimeError, AttributeError) as e:
+            raise InputError(f"checkpoint {p} is incomplete or corrupt: {e}") from None
+
+
+def check_belongs(path: str | Path, meta: dict, kind: str, config: dict) -> None:
+    """Refuses (InputError) a checkpoint whose meta is of another kind of run
+    or other inputs than ``config``. The thread count is not an input: it
+    never changes a result (bit-identical on 1 and 2), so a run may resume
+    on another."""
+    def inputs(c):
+        return {k: v for k, v in c.items() if k != "threads"} if isinstance(c, dict) else c
+
+    if meta.get("kind") != kind or inputs(meta.get("config")) != inputs(config):
+        raise InputError(f"checkpoint {path} belongs to another run (kind or inputs differ)")
 
 
 class Interrupts:
@@ -166,8 +191,10 @@ class RunLoop:
     def load(self) -> tuple[_core.Simulation, dict, dict[str, np.ndarray]]:
         """(core simulation, loop meta, series) of the checkpoint to resume."""
         core_sim, meta, series = read_checkpoint(self.ckpt.path)
-        if meta.get("kind") != self.kind or meta.get("config") != self.config:
-            raise InputError(f"checkpoint {self.ckpt.path} belongs to another run (kind or inputs differ)")
+        check_belongs(self.ckpt.path, meta, self.kind, self.config)
+        if "threads" in self.config:
+            meta["config"] = dict(meta["config"], threads=self.config["threads"])
+            core_sim.set_threads(int(self.config["threads"]))
         return core_sim, meta, series
 
     def __enter__(self) -> "RunLoop":

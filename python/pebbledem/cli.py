@@ -254,12 +254,14 @@ def _cmd_cases(a: argparse.Namespace) -> dict:
     if a.critical_step is not None:
         base["critical_step"] = a.critical_step
     if a.scheduler is None:
-        return run_cases(a.cases, a.out, base, progress=not a.quiet, seeds=a.seeds, workers=a.workers) | {"out": a.out}
+        return run_cases(a.cases, a.out, base, progress=not a.quiet, seeds=a.seeds, workers=a.workers,
+                         checkpoint_every=a.checkpoint_every) | {"out": a.out}
     from .sweep import executor_for
 
     ex = executor_for(a.scheduler, a.workers)
     try:
-        return run_cases(a.cases, a.out, base, progress=not a.quiet, seeds=a.seeds, executor=ex) | {"out": a.out}
+        return run_cases(a.cases, a.out, base, progress=not a.quiet, seeds=a.seeds, executor=ex,
+                         checkpoint_every=a.checkpoint_every) | {"out": a.out}
     finally:
         ex.shutdown(wait=True)
 
@@ -293,7 +295,8 @@ def _cmd_optimise(a: argparse.Namespace) -> dict:
 def _cmd_paper(a: argparse.Namespace) -> dict:
     from .paper import run_paper
 
-    s = run_paper(a.out, quick=not a.full, progress=not a.quiet, stages=a.stages, cut_workers=a.cut_workers)
+    s = run_paper(a.out, quick=not a.full, progress=not a.quiet, stages=a.stages, cut_workers=a.cut_workers,
+                  checkpoint_every=a.checkpoint_every)
     return {"report": s["report"], "mode": s["mode"], "wall_seconds": s["wall_seconds"],
             "verdicts": [{k: v[k] for k in ("claim", "verdict")} for v in s["verdicts"]]}
 
@@ -350,6 +353,9 @@ def _parser() -> argparse.ArgumentParser:
     pp.add_argument("--cut-workers", type=int, default=None, metavar="N",
                     help="cuts at a time: N worker processes of one thread each, or 1 for one cut at a time on two threads "
                          "(default 2; results do not depend on it)")
+    pp.add_argument("--checkpoint-every", type=float, default=None, metavar="S",
+                    help="each cut keeps DIR/cutting/<case>/seed-<s>/checkpoint.h5, written every S wall seconds and on "
+                         "Ctrl-C or SIGTERM, and resumes from it (default: 300 with --full, none with --quick)")
     pp.add_argument("--quiet", action="store_true")
     pp.set_defaults(func=_cmd_paper)
 
@@ -567,6 +573,9 @@ def _parser() -> argparse.ArgumentParser:
                     help="rocks to run every case on: seed means in the table, claims judged on intervals (default: seed 1 only)")
     cs.add_argument("--workers", type=int, default=1, help="cuts run in parallel processes, one thread each (default 1)")
     cs.add_argument("--scheduler", default=None, help="a Dask scheduler (tcp://HOST:8786) to run the cuts on; the --out folder must be shared")
+    cs.add_argument("--checkpoint-every", type=float, default=None, metavar="S",
+                    help="each cut keeps OUT/<case>/seed-<s>/checkpoint.h5, written every S wall seconds and on Ctrl-C or "
+                         "SIGTERM, and a rerun resumes from it (default: no checkpoints)")
     cs.add_argument("--out", required=True)
     cs.add_argument("--quiet", action="store_true")
     cs.set_defaults(func=_cmd_cases)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from concurrent.futures import Executor
 from pathlib import Path
 
@@ -13,6 +14,7 @@ import numpy as np
 
 from .._core import InputError
 from .._pool import run_jobs
+from ..checkpoint import check_belongs, read_meta
 from ..io import write_json
 from ..paper.claims import cutting_claims
 from ..stats import estimate
@@ -20,8 +22,11 @@ from .config import CutConfig, load_case
 from .figures import plot_cases
 from .run import run_cut
 
-__all__ = ["TABLE_KEYS", "run_cases", "representative", "resolution", "impact_vs_static"]
+__all__ = ["CHECKPOINT", "TABLE_KEYS", "run_cases", "check_checkpoint_every", "representative", "resolution", "impact_vs_static"]
 
+
+#: The checkpoint file of a cut in progress, in its run folder (``run_cases(checkpoint_every=...)``).
+CHECKPOINT = "checkpoint.h5"
 
 #: Summary figures of the cross-case table (means over seeds when several).
 TABLE_KEYS = ("stick_fraction_cutter", "stick_fraction_mass", "stick_episodes", "stick_slip_severity", "vcx_std",
@@ -30,7 +35,8 @@ TABLE_KEYS = ("stick_fraction_cutter", "stick_fraction_mass", "stick_episodes", 
 
 
 def run_cases(names: list[str], out: str | Path, base: dict | None = None, progress: bool = True,
-              seeds: list[int] | None = None, workers: int = 1, executor: Executor | None = None) -> dict:
+              seeds: list[int] | None = None, workers: int = 1, executor: Executor | None = None,
+              checkpoint_every: float | None = None) -> dict:
     """Runs named cases (T-1 … T-4) into ``out/<case>/`` (a case already there
     with the same inputs is reused), then the cross-case figures (paper
     Fig. 15, 16), the table and the claims.
@@ -43,13 +49,21 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
     (docs/cutting.md). ``workers`` > 1 runs the missing cuts in that many
     processes, one thread each (results do not depend on it); ``executor``
     (e.g. :func:`pebbledem.sweep.executor_for` with a Dask scheduler) runs them
-    there instead: the run folders must then be on a disk the workers share."""
+    there instead: the run folders must then be on a disk the workers share.
+
+    ``checkpoint_every`` (wall seconds): each cut keeps a checkpoint in its
+    folder (:data:`CHECKPOINT`), written that often and on SIGINT/SIGTERM; a
+    cut whose folder holds one resumes from it, bit-identically and on any
+    thread count (a checkpoint of other inputs is refused by name), and the
+    file goes when the cut has finished. So a long ensemble can be stopped and
+    continued without losing the cut in progress."""
     out = Path(out)
     seeds = list(seeds) if seeds else [int((base or {}).get("seed", 1))]
     if len(set(seeds)) != len(seeds):
         raise InputError(f"invalid input `seeds` = {seeds}: each seed once")
     if not (isinstance(workers, int) and 1 <= workers <= 64):
         raise InputError(f"invalid input `workers` = {workers}: an integer in [1, 64]")
+    check_checkpoint_every(checkpoint_every)
     plan: dict[str, list[tuple[Path, CutConfig]]] = {}
     for name in names:
         plan[name] = []
@@ -60,9 +74,14 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
             plan[name].append((d, cfg))
     done: dict[Path, dict] = {d: _reuse(d, cfg) for jobs in plan.values() for d, cfg in jobs if (d / "summary.json").exists()}
     todo = [(d, cfg) for jobs in plan.values() for d, cfg in jobs if d not in done]
+    if checkpoint_every is not None:
+        for d, cfg in todo:  # a checkpoint of other inputs refused before any cut runs
+            if (d / CHECKPOINT).exists():
+                check_belongs(d / CHECKPOINT, read_meta(d / CHECKPOINT), "cut", json.loads(json.dumps(cfg.to_dict())))
     parallel = workers > 1 or executor is not None
     # In worker processes one thread each (results do not depend on it).
-    jobs = {d: (dataclasses.replace(cfg, threads=1) if parallel else cfg, d, progress and not parallel) for d, cfg in todo}
+    jobs = {d: (dataclasses.replace(cfg, threads=1) if parallel else cfg, d, progress and not parallel, checkpoint_every)
+            for d, cfg in todo}
     for d, s in run_jobs(_run_one, jobs, workers, executor):
         done[d] = s
         if progress and parallel:
@@ -78,6 +97,13 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
               "resolution": resolution(by_rock), "impact_vs_static": impact_vs_static(by_rock)}
     write_json(out / "cases.json", result)
     return result
+
+
+def check_checkpoint_every(value: float | None) -> None:
+    """Refuses a ``checkpoint_every`` that is neither None nor seconds > 0."""
+    if value is not None and not (isinstance(value, (int, float)) and not isinstance(value, bool)
+                                  and math.isfinite(value) and value > 0):
+        raise InputError(f"invalid input `checkpoint_every` = {value!r}: seconds, a finite number > 0 (or none for no checkpoints)")
 
 
 def representative(by_rock: dict[str, list[dict]]) -> dict[str, int]:
@@ -114,9 +140,19 @@ def impact_vs_static(by_rock: dict[str, list[dict]]) -> dict:
     return out
 
 
-def _run_one(cfg: CutConfig, d: Path, progress: bool) -> dict:
-    """One cut (in this process or a worker)."""
-    return run_cut(cfg, out=d, progress=progress)
+def _run_one(cfg: CutConfig, d: Path, progress: bool, checkpoint_every: float | None = None) -> dict:
+    """One cut (in this process or a worker), from its checkpoint when
+    ``checkpoint_every`` is set and the folder holds one."""
+    if checkpoint_every is None:
+        return run_cut(cfg, out=d, progress=progress)
+    ck = d / CHECKPOINT
+    s = run_cut(cfg, out=d, progress=progress, checkpoint=ck, checkpoint_every_seconds=float(checkpoint_every),
+                resume=ck.exists())
+    # Finished: its summary is written, the checkpoint and a partial summary
+    # of an earlier interruption are stale.
+    ck.unlink(missing_ok=True)
+    (d / "partial_summary.json").unlink(missing_ok=True)
+    return s
 
 
 def _reuse(d: Path, cfg: CutConfig) -> dict:

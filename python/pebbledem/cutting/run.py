@@ -106,8 +106,10 @@ def run_cut(
     rows: list = []
     loop = RunLoop("cut", lp["config"], checkpoint=checkpoint, every_steps=checkpoint_every_steps,
                    every_seconds=checkpoint_every_seconds, resume=resume, out=out)
+    wall_before = 0.0  # wall seconds of the run before the checkpoint resumed
     if resume:
         core_sim, lp, series = loop.load()
+        wall_before = float(lp.get("wall_seconds", 0.0))
         sim = Simulation._wrap(core_sim, sim.materials)
         rows = np.asarray(series["rows"]).reshape(-1, len(SERIES)).tolist() if len(series["rows"]) else []
     chunk, max_steps, (xe0, ye0), body = lp["chunk"], lp["max_steps"], lp["edge0"], lp["body"]
@@ -127,13 +129,16 @@ def run_cut(
             bar.update(min(x_c, cfg.cut_length), f"t = {1e3 * sim.time:7.3f} ms  v_c = {st['velocity'][0]:6.3f} m/s  depth = {1e3 * depth:6.3f} mm")
             if x_c >= cfg.cut_length:
                 break
+            lp["wall_seconds"] = wall_before + time.perf_counter() - t0
             loop.tick(lp["done"], sim, lp, series=lambda: {"rows": np.asarray(rows, dtype=float).ravel()},
                       partial=lambda: {"cut_so_far_m": x_c}, before_stop=bar.close)
     bar.close()
     ts = {c: np.array([r[k] for r in rows]) for k, c in enumerate(SERIES)}
     summary = summarise(cfg, sim, sample, ts, body, edge0=(xe0, ye0), surface=surface)
     summary["warnings"] = cfg.warnings()
-    summary["wall_seconds"] = time.perf_counter() - t0
+    # Of the whole run, across a resume (the part before it as checkpointed).
+    summary["wall_seconds"] = wall_before + time.perf_counter() - t0
+    summary["wall_seconds_before_resume"] = wall_before
     summary["checkpoints_written"] = loop.written
     summary["checkpoint_seconds"] = loop.seconds
     summary["resumed"] = resume

@@ -84,13 +84,20 @@ CUT_SEEDS = {"quick": [1, 2, 3, 4, 5], "full": [1, 2, 3, 4, 5]}
 #: "Paper reproduction").
 CUT_WORKERS = {"quick": 2, "full": 2}
 
+#: Wall seconds between checkpoints of a cut in progress (None: none). A
+#: full-size cut takes 20-80 minutes: with a checkpoint, a stopped run (Ctrl-C,
+#: SIGTERM, the end of a working session) resumes the cut it was in.
+CUT_CHECKPOINT_EVERY = {"quick": None, "full": 300.0}
 
-def _stage_cutting(d: Path, quick: bool, progress: bool = False, workers: int | None = None) -> dict:
+
+def _stage_cutting(d: Path, quick: bool, progress: bool = False, workers: int | None = None,
+                   checkpoint_every: float | None = None) -> dict:
     from ..cutting import QUICK, run_cases
 
     mode = "quick" if quick else "full"
     r = run_cases(["T-1", "T-2", "T-3", "T-4"], d, dict(QUICK) if quick else {}, progress=progress,
-                  seeds=CUT_SEEDS[mode], workers=workers or CUT_WORKERS[mode])
+                  seeds=CUT_SEEDS[mode], workers=workers or CUT_WORKERS[mode],
+                  checkpoint_every=checkpoint_every or CUT_CHECKPOINT_EVERY[mode])
     rep = r["representative"]  # the rock nearest each case's median severity
     return r | {"figures": [f"T-1/seed-{rep['T-1']}/fig13_rock.png", f"T-4/seed-{rep['T-4']}/fig14_signals.png",
                             "fig15_velocity.png", "fig16_mse_depth.png"]}
@@ -167,10 +174,15 @@ def _report(out: Path, res: dict, verdicts: list[dict], quick: bool) -> None:
 
 
 def run_paper(out: str | Path, quick: bool = True, progress: bool = True, stages: list[str] | None = None,
-              cut_workers: int | None = None) -> dict:
+              cut_workers: int | None = None, checkpoint_every: float | None = None) -> dict:
     """Runs (or completes) every stage into ``out`` and writes the report.
     ``cut_workers``: cuts at a time (default :data:`CUT_WORKERS` of the mode;
-    results do not depend on it)."""
+    results do not depend on it). ``checkpoint_every``: wall seconds between
+    checkpoints of each cut in progress, from which a rerun resumes it
+    (default :data:`CUT_CHECKPOINT_EVERY` of the mode)."""
+    from ..cutting.cases import check_checkpoint_every
+
+    check_checkpoint_every(checkpoint_every)  # before any stage runs
     if cut_workers is not None and not (isinstance(cut_workers, int) and not isinstance(cut_workers, bool) and 1 <= cut_workers <= 64):
         raise InputError(f"invalid input `cut_workers` = {cut_workers!r}: an integer in [1, 64]")
     out = Path(out)
@@ -195,7 +207,7 @@ def run_paper(out: str | Path, quick: bool = True, progress: bool = True, stages
         if st == "field":
             r = _stage_field(d, quick, out)
         elif st == "cutting":
-            r = _stage_cutting(d, quick, progress, cut_workers)
+            r = _stage_cutting(d, quick, progress, cut_workers, checkpoint_every)
         else:
             # Each stage shows its own progress bar under the overall one.
             r = {"samples": _stage_samples, "ucs": _stage_ucs, "study": _stage_study}[st](d, quick, progress)
