@@ -180,3 +180,39 @@ def test_cases_refuse_a_bad_checkpoint_interval(tmp_path, bad):
     with pytest.raises(pd.InputError, match="checkpoint_every"):
         run_paper(tmp_path / "p", checkpoint_every=bad, progress=False)
     assert not (tmp_path / "T-1").exists() and not (tmp_path / "p" / "samples").exists()
+
+
+@pytest.mark.slow
+def test_ctrl_c_on_a_cases_run_with_workers_keeps_every_cut_in_progress(tmp_path):
+    # The real path: `pebbledem cases --workers 2 --checkpoint-every S`,
+    # Ctrl-C to its process group while both workers cut, then the same
+    # command again resumes both cuts and ends on the uninterrupted results.
+    from pebbledem.cutting import CHECKPOINT, CutConfig, load_case, run_cut
+
+    case = tmp_path / "tiny.toml"
+    case.write_text('name = "tiny"\nrock_width = 0.03\nrock_height = 0.012\ncut_length = 0.008\ngravel = 0.3\n'
+                    'mass_scaling = 100.0\nq_h = 0.4\nq_v = 0.4\n')
+    out = tmp_path / "cases"
+    cmd = [sys.executable, "-m", "pebbledem.cli", "cases", "--cases", str(case), "--seeds", "1", "2", "--workers", "2",
+           "--checkpoint-every", "0.2", "--out", str(out), "--quiet"]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    cks = [out / "tiny" / f"seed-{s}" / CHECKPOINT for s in (1, 2)]
+    t0 = time.perf_counter()
+    while not all(c.exists() for c in cks) and p.poll() is None and time.perf_counter() - t0 < 300:
+        time.sleep(0.05)
+    assert p.poll() is None, "the cuts finished before both checkpoints appeared: make them longer"
+    os.killpg(p.pid, signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 130, err
+    assert "--resume" not in err
+    for c in cks:
+        _, meta, _ = read_checkpoint(c)
+        assert meta["done"] > 0 and not (c.parent / "summary.json").exists()
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    for s, c in zip((1, 2), cks):
+        got = json.loads((c.parent / "summary.json").read_text())
+        ref = run_cut(CutConfig.from_dict(load_case(str(case)) | {"seed": s, "threads": 1}, "test"), progress=False)
+        assert got["resumed"] and not c.exists() and not (c.parent / "partial_summary.json").exists()
+        for k in ("stick_slip_severity", "vcx_std", "thrust_std", "mse_pa", "cracks_tensile", "steps", "mean_depth_m"):
+            assert got[k] == ref[k], (s, k)

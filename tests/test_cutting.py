@@ -307,3 +307,14 @@ def test_the_drive_starts_at_rest_or_steady(tmp_path):
             assert np.abs(v_m[:first] - 1.0).max() < 1e-9 and np.abs(v_c[:first] - 1.0).max() < 1e-9
         else:
             assert v_m[0] < 0.05 and np.all(np.diff(v_m[:first]) > 0)  # accelerating from rest
+
+
+def test_cases_from_files_run_under_their_names_and_a_name_twice_is_refused(tmp_path):
+    from pebbledem.cutting import run_cases
+
+    (tmp_path / "a").mkdir()
+    for d in ("a", "."):
+        (tmp_path / d / "x.toml").write_text('name = "same"\nq_h = 0.4\n')
+    with pytest.raises(pd.InputError, match="named alike"):
+        run_cases([str(tmp_path / "a" / "x.toml"), str(tmp_path / "x.toml")], tmp_path / "out", progress=False)
+    assert not (tmp_path / "out").exists()

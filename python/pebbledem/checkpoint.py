@@ -37,11 +37,13 @@ class Interrupted(PebbledemError):
     file written (or None); ``exit_code`` is the shell's convention, 128 +
     signal number (130 for Ctrl-C, 143 for SIGTERM)."""
 
-    def __init__(self, signum: int, step: int, checkpoint: Path | None = None) -> None:
+    def __init__(self, signum: int, step: int, checkpoint: Path | None = None,
+                 how: str = "rerun the same command with --resume to continue") -> None:
         self.signum = int(signum)
         self.step = int(step)
         self.checkpoint = checkpoint
-        hint = f"; checkpoint {checkpoint} written: rerun the same command with --resume to continue" if checkpoint else ""
+        self.how = how
+        hint = f"; checkpoint {checkpoint} written: {how}" if checkpoint else ""
         super().__init__(f"interrupted by signal {self.signum} at step {self.step}{hint}")
 
     @property
@@ -49,7 +51,7 @@ class Interrupted(PebbledemError):
         return 128 + self.signum
 
     def __reduce__(self):  # picklable across worker processes despite the custom signature
-        return (Interrupted, (self.signum, self.step, self.checkpoint))
+        return (Interrupted, (self.signum, self.step, self.checkpoint, self.how))
 
 
 def write_checkpoint(path: str | Path, state: bytes, meta: dict, series: dict[str, np.ndarray]) -> None:

@@ -14,7 +14,7 @@ import numpy as np
 
 from .._core import InputError
 from .._pool import run_jobs
-from ..checkpoint import check_belongs, read_meta
+from ..checkpoint import Interrupted, check_belongs, read_meta
 from ..io import write_json
 from ..paper.claims import cutting_claims
 from ..stats import estimate
@@ -65,11 +65,18 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
         raise InputError(f"invalid input `workers` = {workers}: an integer in [1, 64]")
     check_checkpoint_every(checkpoint_every)
     plan: dict[str, list[tuple[Path, CutConfig]]] = {}
-    for name in names:
+    # A case is named by its name (T-1, or a TOML file's `name`, else its
+    # stem), never by the path it came from: its runs go to out/<name>/.
+    specs = {spec: load_case(spec) for spec in names}
+    named = [specs[spec]["name"] for spec in names]
+    if len(set(named)) != len(named):
+        raise InputError(f"invalid input `cases` = {names}: two cases named alike ({named}); each case name once")
+    for spec in names:
+        name = specs[spec]["name"]
         plan[name] = []
         for seed in seeds:
             d = out / name if len(seeds) == 1 else out / name / f"seed-{seed}"
-            cfg = CutConfig.from_dict((base or {}) | load_case(name) | {"seed": seed}, f"case {name}")
+            cfg = CutConfig.from_dict((base or {}) | specs[spec] | {"seed": seed}, f"case {name}")
             cfg.validate()  # every case checked before any runs
             plan[name].append((d, cfg))
     done: dict[Path, dict] = {d: _reuse(d, cfg) for jobs in plan.values() for d, cfg in jobs if (d / "summary.json").exists()}
@@ -88,7 +95,7 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
             print(f"cases: {s['case']} seed {s['seed']} done in {s['wall_seconds']:.0f} s", flush=True)
     by_rock = {name: [done[d] for d, _ in jobs] for name, jobs in plan.items()}
     dirs = {name: [d for d, _ in jobs] for name, jobs in plan.items()}
-    rows = [_seed_mean(by_rock[name]) for name in names]
+    rows = [_seed_mean(by_rock[name]) for name in named]
     plot_cases(out, rows, by_rock, dirs)
     table = [{k: r[k] for k in ("case", "q_h", "q_v", "seeds") + TABLE_KEYS}
              | {f"{k}_seed_std": r[f"{k}_seed_std"] for k in TABLE_KEYS if f"{k}_seed_std" in r} for r in rows]
@@ -146,8 +153,11 @@ def _run_one(cfg: CutConfig, d: Path, progress: bool, checkpoint_every: float | 
     if checkpoint_every is None:
         return run_cut(cfg, out=d, progress=progress)
     ck = d / CHECKPOINT
-    s = run_cut(cfg, out=d, progress=progress, checkpoint=ck, checkpoint_every_seconds=float(checkpoint_every),
-                resume=ck.exists())
+    try:
+        s = run_cut(cfg, out=d, progress=progress, checkpoint=ck, checkpoint_every_seconds=float(checkpoint_every),
+                    resume=ck.exists())
+    except Interrupted as e:  # an ensemble resumes its cuts by itself
+        raise Interrupted(e.signum, e.step, e.checkpoint, "the same command again resumes this cut") from None
     # Finished: its summary is written, the checkpoint and a partial summary
     # of an earlier interruption are stale.
     ck.unlink(missing_ok=True)
