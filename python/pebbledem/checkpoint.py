@@ -70,8 +70,10 @@ def write_checkpoint(path: str | Path, state: bytes, meta: dict, series: dict[st
         seal(tmp)
 
 
-def read_checkpoint(path: str | Path) -> tuple[_core.Simulation, dict, dict[str, np.ndarray]]:
-    """(engine simulation, meta, series) of a checkpoint; a bad file is an InputError."""
+def _read(path: str | Path, whole: bool) -> tuple[dict, bytes | None, dict[str, np.ndarray]]:
+    """(meta, state bytes, series) of a checkpoint, or only its meta (``whole``
+    False); the file's kind and format are checked either way, and a bad
+    file is an InputError."""
     p = Path(path)
     with open_sealed(p, "checkpoint", " (nothing to resume)") as f:
         try:
@@ -80,24 +82,25 @@ def read_checkpoint(path: str | Path) -> tuple[_core.Simulation, dict, dict[str,
             if int(f.attrs.get("format_version", -1)) != FORMAT_VERSION:
                 raise InputError(f"{p}: checkpoint format {f.attrs.get('format_version')} (this pebbledem reads {FORMAT_VERSION})")
             meta = json.loads(f.attrs["meta"])
+            if not whole:
+                return meta, None, {}
             state = f["state"][()].tobytes()
             series = {k: v[()] for k, v in f["series"].items()}
         except (KeyError, ValueError, TypeError, OSError, RuntimeError, AttributeError) as e:
             raise InputError(f"checkpoint {p} is incomplete or corrupt: {e}") from None
+    return meta, state, series
+
+
+def read_checkpoint(path: str | Path) -> tuple[_core.Simulation, dict, dict[str, np.ndarray]]:
+    """(engine simulation, meta, series) of a checkpoint; a bad file is an InputError."""
+    meta, state, series = _read(path, whole=True)
     return _core.Simulation.from_state_bytes(state), meta, series
 
 
 def read_meta(path: str | Path) -> dict:
     """The loop meta of a checkpoint (its ``kind``, ``config``, ``done``, ...)
     without loading the state; a bad file is an InputError."""
-    p = Path(path)
-    with open_sealed(p, "checkpoint", " (nothing to resume)") as f:
-        try:
-            if f.attrs.get("kind") != "pebbledem-checkpoint":
-                raise InputError(f"{p} is not a pebbledem checkpoint")
-            return json.loads(f.attrs["meta"])
-        except (KeyError, ValueError, TypeError, OSError, RuntimeError, AttributeError) as e:
-            raise InputError(f"checkpoint {p} is incomplete or corrupt: {e}") from None
+    return _read(path, whole=False)[0]
 
 
 def check_belongs(path: str | Path, meta: dict, kind: str, config: dict) -> None:

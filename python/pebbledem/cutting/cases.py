@@ -84,7 +84,7 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
     if checkpoint_every is not None:
         for d, cfg in todo:  # a checkpoint of other inputs refused before any cut runs
             if (d / CHECKPOINT).exists():
-                check_belongs(d / CHECKPOINT, read_meta(d / CHECKPOINT), "cut", json.loads(json.dumps(cfg.to_dict())))
+                check_belongs(d / CHECKPOINT, read_meta(d / CHECKPOINT), "cut", _stored(cfg))
     parallel = workers > 1 or executor is not None
     # In worker processes one thread each (results do not depend on it).
     jobs = {d: (dataclasses.replace(cfg, threads=1) if parallel else cfg, d, progress and not parallel, checkpoint_every)
@@ -165,12 +165,17 @@ def _run_one(cfg: CutConfig, d: Path, progress: bool, checkpoint_every: float | 
     return s
 
 
+def _stored(cfg: CutConfig) -> dict:
+    """``cfg``'s inputs in the form a summary or checkpoint stores (JSON)."""
+    return json.loads(json.dumps(cfg.to_dict()))
+
+
 def _reuse(d: Path, cfg: CutConfig) -> dict:
     """The finished run in ``d`` when it was run with ``cfg``'s inputs; a run
     with other inputs (or without its inputs recorded) is refused by name, so
     a changed option never silently reuses a stale result."""
     old = json.loads((d / "summary.json").read_text())
-    new = json.loads(json.dumps(cfg.to_dict()))  # the form the summary stores
+    new = _stored(cfg)
     if "config" not in old:
         raise InputError(f"{d} holds a run without its inputs recorded (an older pebbledem): use another --out or remove it")
     # Threads do not change a result (bit-identical on 1 and 2); a field the
