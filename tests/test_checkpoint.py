@@ -12,6 +12,7 @@ import pytest
 
 import pebbledem as pd
 from pebbledem.checkpoint import read_checkpoint, write_checkpoint
+from pebbledem.cutting import CHECKPOINT as CHECKPOINT_NAME
 from pebbledem.sample import SampleConfig, make_sample
 from pebbledem.ucs import UcsConfig, run_ucs
 
@@ -182,32 +183,56 @@ def test_cases_refuse_a_bad_checkpoint_interval(tmp_path, bad):
     assert not (tmp_path / "T-1").exists() and not (tmp_path / "p" / "samples").exists()
 
 
-@pytest.mark.slow
-def test_ctrl_c_on_a_cases_run_with_workers_keeps_every_cut_in_progress(tmp_path):
-    # The real path: `pebbledem cases --workers 2 --checkpoint-every S`,
-    # Ctrl-C to its process group while both workers cut, then the same
-    # command again resumes both cuts and ends on the uninterrupted results.
-    from pebbledem.cutting import CHECKPOINT, CutConfig, load_case, run_cut
+TINY_CASE = ('name = "tiny"\nrock_width = 0.03\nrock_height = 0.012\ncut_length = 0.008\ngravel = 0.3\n'
+             'mass_scaling = 100.0\nq_h = 0.4\nq_v = 0.4\n')
 
+
+def _stop_cases_with_workers(tmp_path, to_group: bool, signum: int):
+    """`pebbledem cases --workers 2 --checkpoint-every S` on three rocks,
+    stopped by ``signum`` (to the process group as Ctrl-C sends it, or to the
+    parent alone) while both workers cut: both cuts keep a checkpoint, the
+    third never starts, no worker outlives the parent. Returns the command,
+    the checkpoints and the third rock's folder."""
     case = tmp_path / "tiny.toml"
-    case.write_text('name = "tiny"\nrock_width = 0.03\nrock_height = 0.012\ncut_length = 0.008\ngravel = 0.3\n'
-                    'mass_scaling = 100.0\nq_h = 0.4\nq_v = 0.4\n')
+    case.write_text(TINY_CASE)
     out = tmp_path / "cases"
-    cmd = [sys.executable, "-m", "pebbledem.cli", "cases", "--cases", str(case), "--seeds", "1", "2", "--workers", "2",
+    cmd = [sys.executable, "-m", "pebbledem.cli", "cases", "--cases", str(case), "--seeds", "1", "2", "3", "--workers", "2",
            "--checkpoint-every", "0.2", "--out", str(out), "--quiet"]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    cks = [out / "tiny" / f"seed-{s}" / CHECKPOINT for s in (1, 2)]
+    cks = [out / "tiny" / f"seed-{s}" / CHECKPOINT_NAME for s in (1, 2)]
     t0 = time.perf_counter()
     while not all(c.exists() for c in cks) and p.poll() is None and time.perf_counter() - t0 < 300:
         time.sleep(0.05)
     assert p.poll() is None, "the cuts finished before both checkpoints appeared: make them longer"
-    os.killpg(p.pid, signal.SIGINT)
+    (os.killpg if to_group else os.kill)(p.pid, signum)
     _, err = p.communicate(timeout=120)
-    assert p.returncode == 130, err
-    assert "--resume" not in err
+    assert p.returncode == 128 + signum, err
+    assert "--resume" not in err and "the same command again resumes" in err and "1 more run stopped" in err, err
+    t0 = time.perf_counter()
+    alive = True
+    while alive and time.perf_counter() - t0 < 10:  # every worker stopped with the parent
+        try:
+            os.killpg(p.pid, 0)
+            time.sleep(0.1)
+        except ProcessLookupError:
+            alive = False
+    assert not alive, "a worker process outlived the stopped parent"
     for c in cks:
         _, meta, _ = read_checkpoint(c)
         assert meta["done"] > 0 and not (c.parent / "summary.json").exists()
+    third = out / "tiny" / "seed-3"
+    assert not (third / "summary.json").exists() and not (third / CHECKPOINT_NAME).exists()
+    return cmd, case, cks, third
+
+
+@pytest.mark.slow
+def test_ctrl_c_on_a_cases_run_with_workers_keeps_every_cut_in_progress(tmp_path):
+    # Ctrl-C to the process group while both workers cut and a third cut
+    # waits: the third does not start, and the same command again resumes
+    # both cuts and ends on the uninterrupted results.
+    from pebbledem.cutting import CutConfig, load_case, run_cut
+
+    cmd, case, cks, third = _stop_cases_with_workers(tmp_path, to_group=True, signum=signal.SIGINT)
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
     for s, c in zip((1, 2), cks):
@@ -216,3 +241,21 @@ def test_ctrl_c_on_a_cases_run_with_workers_keeps_every_cut_in_progress(tmp_path
         assert got["resumed"] and not c.exists() and not (c.parent / "partial_summary.json").exists()
         for k in ("stick_slip_severity", "vcx_std", "thrust_std", "mse_pa", "cracks_tensile", "steps", "mean_depth_m"):
             assert got[k] == ref[k], (s, k)
+    assert not json.loads((third / "summary.json").read_text())["resumed"]
+
+
+@pytest.mark.slow
+def test_sigterm_to_the_parent_alone_stops_its_workers(tmp_path):
+    # `kill PID` of the parent only: it passes the signal on to its workers
+    # (before session 12 it died at once and left them cutting).
+    _stop_cases_with_workers(tmp_path, to_group=False, signum=signal.SIGTERM)
+
+
+def test_an_interruption_between_runs_names_no_step_and_survives_pickling():
+    import pickle
+
+    from pebbledem.checkpoint import Interrupted
+
+    e = pickle.loads(pickle.dumps(Interrupted(15, None)))
+    assert e.step is None and e.exit_code == 143 and "between runs" in str(e)
+    assert pickle.loads(pickle.dumps(Interrupted(2, 7, None))).step == 7

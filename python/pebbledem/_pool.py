@@ -1,13 +1,58 @@
 """Independent runs on worker processes (the cutting cases, the scratch
-study): one place for the pool, so every study runs its jobs the same way."""
+study): one place for the pool, so every study runs its jobs the same way.
+
+Stopping a pool: SIGINT or SIGTERM to the parent (alone, or with its whole
+process group, as Ctrl-C sends it) is passed on to every worker, so that the
+runs in progress write their checkpoints and stop; no job that had not
+started starts any more (jobs already handed to a worker see a shared stop
+flag and return at once), and the parent raises the first run's
+:class:`~pebbledem.checkpoint.Interrupted` once every worker has stopped.
+Until session 12 the parent died at once on SIGTERM and left its workers
+cutting, and on Ctrl-C it waited for every queued job to run to its end.
+"""
 
 from __future__ import annotations
 
 import multiprocessing
+import os
+import signal
 from collections.abc import Callable, Hashable, Iterator
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, CancelledError, Executor, ProcessPoolExecutor, as_completed, wait
+
+from .checkpoint import Interrupted
 
 __all__ = ["run_jobs"]
+
+#: Seconds between looks at the stop flag while waiting for results.
+_POLL = 0.2
+_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+# In a worker process: the pool's stop flag (a multiprocessing Event).
+_STOP = None
+
+
+class _NotStarted(Exception):
+    """A job a worker skipped because the pool was being stopped."""
+
+
+def _worker_init(stop) -> None:
+    """Worker start: keep the stop flag; a signal between runs sets it (a run
+    with checkpoints installs its own handlers while it runs)."""
+    global _STOP
+    _STOP = stop
+    for s in _SIGNALS:
+        signal.signal(s, lambda signum, frame: stop.set())
+
+
+def _guarded(fn: Callable, args: tuple):
+    if _STOP is not None and _STOP.is_set():
+        raise _NotStarted()
+    try:
+        return fn(*args)
+    except Interrupted:
+        if _STOP is not None:
+            _STOP.set()
+        raise
 
 
 def run_jobs(fn: Callable, jobs: dict[Hashable, tuple], workers: int = 1,
@@ -16,16 +61,74 @@ def run_jobs(fn: Callable, jobs: dict[Hashable, tuple], workers: int = 1,
     finishes: in this process when ``workers`` is 1 (or there is a single
     job) and no ``executor`` is given, else on ``executor`` or on a pool of
     ``workers`` spawned processes (``fn`` must be importable). Results do not
-    depend on where a job ran."""
+    depend on where a job ran. On a pool of its own, SIGINT and SIGTERM stop
+    every worker (module docstring) and raise :class:`Interrupted`."""
     if executor is None and (workers <= 1 or len(jobs) <= 1):
         for key, args in jobs.items():
             yield key, fn(*args)
         return
-    pool = executor or ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
-    try:
-        futures = {pool.submit(fn, *args): key for key, args in jobs.items()}
+    if executor is not None:
+        futures = {executor.submit(fn, *args): key for key, args in jobs.items()}
         for f in as_completed(futures):
             yield futures[f], f.result()
+        return
+    yield from _own_pool(fn, jobs, workers)
+
+
+def _own_pool(fn: Callable, jobs: dict[Hashable, tuple], workers: int) -> Iterator[tuple[Hashable, object]]:
+    ctx = multiprocessing.get_context("spawn")
+    stop = ctx.Event()
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init, initargs=(stop,))
+    caught: list[int] = []
+
+    def on_signal(signum, frame):  # noqa: ARG001
+        caught.append(signum)
+        stop.set()
+        # Passed on: a worker that got it from the process group too just
+        # sets its flag twice.
+        for p in list((getattr(pool, "_processes", None) or {}).values()):
+            try:
+                os.kill(p.pid, signum)
+            except (ProcessLookupError, AttributeError):
+                pass
+
+    old = {}
+    for s in _SIGNALS:
+        try:
+            old[s] = signal.signal(s, on_signal)
+        except ValueError:  # not the main thread: signals stay as they are
+            pass
+    interrupted: list[Interrupted] = []
+    try:
+        pending = {pool.submit(_guarded, fn, args): key for key, args in jobs.items()}
+        cancelled = False
+        while pending:
+            done, _ = wait(pending, timeout=_POLL, return_when=FIRST_COMPLETED)
+            if (caught or interrupted) and not cancelled:
+                for f in pending:
+                    f.cancel()  # those no worker has been handed yet
+                cancelled = True
+            for f in done:
+                key = pending.pop(f)
+                try:
+                    r = f.result()
+                except (_NotStarted, CancelledError):
+                    continue
+                except Interrupted as e:
+                    interrupted.append(e)
+                    continue
+                yield key, r
+        if caught or interrupted:
+            if interrupted:
+                e, more = interrupted[0], len(interrupted) - 1
+                if more:
+                    raise Interrupted(e.signum, e.step, e.checkpoint,
+                                      f"{e.how} (and {more} more run{'s' if more > 1 else ''} stopped, each with its checkpoint)")
+                raise e
+            raise Interrupted(caught[0], None, None)
     finally:
-        if executor is None:
-            pool.shutdown(wait=True)
+        for s, h in old.items():
+            signal.signal(s, h)
+        # On an error the jobs not started yet still run (their results are
+        # reused by a rerun); on a stop they were cancelled above.
+        pool.shutdown(wait=True)

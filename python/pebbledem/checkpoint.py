@@ -33,18 +33,20 @@ FORMAT_VERSION = 1
 class Interrupted(PebbledemError):
     """A run stopped on a signal after writing its checkpoint (if it keeps one).
 
-    ``signum`` is the signal, ``step`` the last step done, ``checkpoint`` the
-    file written (or None); ``exit_code`` is the shell's convention, 128 +
+    ``signum`` is the signal, ``step`` the last step done (None: stopped
+    between runs, before any step of one), ``checkpoint`` the file written
+    (or None); ``exit_code`` is the shell's convention, 128 +
     signal number (130 for Ctrl-C, 143 for SIGTERM)."""
 
-    def __init__(self, signum: int, step: int, checkpoint: Path | None = None,
+    def __init__(self, signum: int, step: int | None, checkpoint: Path | None = None,
                  how: str = "rerun the same command with --resume to continue") -> None:
         self.signum = int(signum)
-        self.step = int(step)
+        self.step = None if step is None else int(step)
         self.checkpoint = checkpoint
         self.how = how
         hint = f"; checkpoint {checkpoint} written: {how}" if checkpoint else ""
-        super().__init__(f"interrupted by signal {self.signum} at step {self.step}{hint}")
+        at = "between runs" if self.step is None else f"at step {self.step}"
+        super().__init__(f"interrupted by signal {self.signum} {at}{hint}")
 
     @property
     def exit_code(self) -> int:
