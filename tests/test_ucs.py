@@ -134,6 +134,34 @@ def test_study_records_cases_and_skips_them(tmp_path):
     assert s2["table"] == s["table"] and s2["wall_seconds"] < s["wall_seconds"]
 
 
+def test_a_failed_study_case_is_recorded_and_an_interrupted_one_is_not(tmp_path, monkeypatch):
+    import pebbledem.study as st
+    from pebbledem.checkpoint import Interrupted
+
+    real = st._case
+    mode = {"0.2": "fail"}
+
+    def fake(args):
+        if args[1] == 0.2:
+            if mode["0.2"] == "fail":
+                raise RuntimeError("a broken case")
+            raise Interrupted(2, 10, None)
+        return real(args)
+
+    monkeypatch.setattr(st, "_case", fake)
+    cfg = st.StudyConfig(contents=[0.0, 0.2], seeds=[1], width=0.015, height=0.03, workers=1)
+    s = st.run_study(cfg, tmp_path, progress=False)
+    assert s["cases"] == 1 and [f["gravel"] for f in s["failed"]] == [0.2]
+    rec = json.loads((tmp_path / "cases" / "0.20_1.failed.json").read_text())
+    assert rec["attempts"] == 1 and "a broken case" in rec["error"]
+    # Interrupted on the retry: the study stops, and the interruption is not
+    # counted as a second failed attempt.
+    mode["0.2"] = "interrupt"
+    with pytest.raises(Interrupted):
+        st.run_study(cfg, tmp_path, progress=False)
+    assert json.loads((tmp_path / "cases" / "0.20_1.failed.json").read_text())["attempts"] == 1
+
+
 def test_study_refuses_an_unknown_material_before_any_case(tmp_path):
     from pebbledem.study import StudyConfig, run_study
 

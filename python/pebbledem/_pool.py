@@ -55,27 +55,53 @@ def _guarded(fn: Callable, args: tuple):
         raise
 
 
-def run_jobs(fn: Callable, jobs: dict[Hashable, tuple], workers: int = 1,
-             executor: Executor | None = None) -> Iterator[tuple[Hashable, object]]:
+def run_jobs(fn: Callable, jobs: dict[Hashable, tuple], workers: int = 1, executor: Executor | None = None,
+             on_error: Callable[[Hashable, Exception], None] | None = None) -> Iterator[tuple[Hashable, object]]:
     """Yields ``(key, fn(*args))`` for every ``key: args`` of ``jobs`` as each
     finishes: in this process when ``workers`` is 1 (or there is a single
     job) and no ``executor`` is given, else on ``executor`` or on a pool of
     ``workers`` spawned processes (``fn`` must be importable). Results do not
     depend on where a job ran. On a pool of its own, SIGINT and SIGTERM stop
-    every worker (module docstring) and raise :class:`Interrupted`."""
+    every worker (module docstring) and raise :class:`Interrupted`.
+
+    A job that raises: with ``on_error``, ``on_error(key, exception)`` is
+    called and the others go on (an :class:`Interrupted` is never an error:
+    it stops the run); without, the exception propagates, on a pool after
+    the other jobs have run (a cut writes its own results, which a rerun
+    reuses)."""
     if executor is None and (workers <= 1 or len(jobs) <= 1):
         for key, args in jobs.items():
-            yield key, fn(*args)
+            r = _call(fn, args, key, on_error)
+            if r is not _FAILED:
+                yield key, r
         return
     if executor is not None:
         futures = {executor.submit(fn, *args): key for key, args in jobs.items()}
         for f in as_completed(futures):
-            yield futures[f], f.result()
+            r = _call(f.result, (), futures[f], on_error)
+            if r is not _FAILED:
+                yield futures[f], r
         return
-    yield from _own_pool(fn, jobs, workers)
+    yield from _own_pool(fn, jobs, workers, on_error)
 
 
-def _own_pool(fn: Callable, jobs: dict[Hashable, tuple], workers: int) -> Iterator[tuple[Hashable, object]]:
+_FAILED = object()
+
+
+def _call(fn: Callable, args: tuple, key: Hashable, on_error):
+    """``fn(*args)``, or :data:`_FAILED` after ``on_error`` took its exception."""
+    if on_error is None:
+        return fn(*args)
+    try:
+        return fn(*args)
+    except (Interrupted, _NotStarted, CancelledError):
+        raise
+    except Exception as e:
+        on_error(key, e)
+        return _FAILED
+
+
+def _own_pool(fn: Callable, jobs: dict[Hashable, tuple], workers: int, on_error) -> Iterator[tuple[Hashable, object]]:
     ctx = multiprocessing.get_context("spawn")
     stop = ctx.Event()
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init, initargs=(stop,))
@@ -111,13 +137,14 @@ def _own_pool(fn: Callable, jobs: dict[Hashable, tuple], workers: int) -> Iterat
             for f in done:
                 key = pending.pop(f)
                 try:
-                    r = f.result()
+                    r = _call(f.result, (), key, on_error)
                 except (_NotStarted, CancelledError):
                     continue
                 except Interrupted as e:
                     interrupted.append(e)
                     continue
-                yield key, r
+                if r is not _FAILED:
+                    yield key, r
         if caught or interrupted:
             if interrupted:
                 e, more = interrupted[0], len(interrupted) - 1

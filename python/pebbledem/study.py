@@ -15,13 +15,14 @@ import dataclasses
 import json
 import os
 import time
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ._core import InputError
+from ._pool import run_jobs
 from .io import atomic_path, write_json
 from .progress import Progress
 from .config import Config, check_critical_step
@@ -141,24 +142,25 @@ def run_study(cfg: StudyConfig, out: str | Path, executor: Executor | None = Non
             todo.append((dataclasses.asdict(cfg), c, s, str(out)))
     bar = Progress(len(todo) or 1, "gravel study", enabled=progress)
     failed = []
-    own = executor is None
-    ex = executor or ProcessPoolExecutor(max_workers=min(cfg.workers, os.cpu_count() or 1))
-    try:
-        futs = {ex.submit(_case, a): a for a in todo}
-        for k, f in enumerate(as_completed(futs), 1):
-            a = futs[f]
-            try:
-                rows.append(f.result())
-            except Exception as e:  # a failed case is recorded; the others go on
-                fp = out / "cases" / f"{a[1]:.2f}_{a[2]}.failed.json"
-                attempts = json.loads(fp.read_text()).get("attempts", 0) + 1 if fp.exists() else 1
-                rec = {"gravel": a[1], "seed": a[2], "error": f"{type(e).__name__}: {e}", "attempts": attempts}
-                write_json(fp, rec)
-                failed.append(rec)
-            bar.update(k, f"{k}/{len(todo)} cases")
-    finally:
-        if own:
-            ex.shutdown()
+    finished = 0
+
+    def record(key, e):  # a failed case is recorded; the others go on
+        nonlocal finished
+        fp = out / "cases" / f"{key[0]:.2f}_{key[1]}.failed.json"
+        attempts = json.loads(fp.read_text()).get("attempts", 0) + 1 if fp.exists() else 1
+        rec = {"gravel": key[0], "seed": key[1], "error": f"{type(e).__name__}: {e}", "attempts": attempts}
+        write_json(fp, rec)
+        failed.append(rec)
+        finished += 1
+        bar.update(finished, f"{finished}/{len(todo)} cases")
+
+    # An interruption (Ctrl-C, SIGTERM) is not a failure: it stops the study,
+    # keeps every finished case, and a rerun goes on from them.
+    jobs = {(a[1], a[2]): (a,) for a in todo}
+    for _, row in run_jobs(_case, jobs, min(cfg.workers, os.cpu_count() or 1), executor, on_error=record):
+        rows.append(row)
+        finished += 1
+        bar.update(finished, f"{finished}/{len(todo)} cases")
     bar.close()
     summary = _summarise(rows, cfg)
     given_up = [json.loads(f.read_text()) for f in sorted((out / "cases").glob("*.failed.json"))]
