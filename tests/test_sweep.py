@@ -62,6 +62,23 @@ def test_failed_case_is_recorded_and_others_continue(tmp_path):
     assert s["ok"] == 1 and len(s["failed"]) == 1 and "impact.freq" in s["failed"][0]["error"]
 
 
+def test_an_interrupted_sweep_case_is_not_recorded_as_failed(tmp_path, monkeypatch):
+    import pebbledem.cutting as cutting
+    from pebbledem.checkpoint import Interrupted
+    from pebbledem.sweep import run_cases_on
+
+    def stopped(cfg, progress=False):
+        raise Interrupted(15, 42, None)
+
+    monkeypatch.setattr(cutting, "run_cut", stopped)  # in this process: workers=1
+    spec = validate_sweep({"kind": "cut", "base": TINY, "grid": {"q_h": [0.0]}})
+    with pytest.raises(Interrupted):
+        run_cases_on(spec["cases"], tmp_path, None, 1, False, workers=1)
+    assert not list((tmp_path / "cases").glob("*.json"))
+    with pytest.raises(pd.InputError, match="workers"):
+        run_cases_on(spec["cases"], tmp_path, None, 1, False, workers=0)
+
+
 @pytest.mark.parametrize(
     "text, needle",
     [

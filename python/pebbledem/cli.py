@@ -270,6 +270,8 @@ def _cmd_sweep(a: argparse.Namespace) -> dict:
     from .sweep import executor_for, load_sweep, run_sweep
 
     spec = load_sweep(a.spec)  # validates every case before any starts
+    if a.scheduler is None:  # local worker processes, stopped cleanly by a signal
+        return run_sweep(spec, a.out, progress=not a.quiet, workers=a.workers) | {"out": a.out}
     ex = executor_for(a.scheduler, a.workers)
     try:
         s = run_sweep(spec, a.out, executor=ex, progress=not a.quiet)
@@ -284,12 +286,13 @@ def _cmd_optimise(a: argparse.Namespace) -> dict:
     base = dict(QUICK) if a.quick else {}
     if a.thickness is not None:
         base["thickness"] = a.thickness
-    ex = executor_for(a.scheduler, a.workers)
+    ex = executor_for(a.scheduler, a.workers) if a.scheduler is not None else None
     try:
         return optimise(base, a.out, objective=a.objective, budget=a.budget, q_max=a.q_max, executor=ex, seeds=a.seeds,
-                        progress=not a.quiet) | {"out": a.out}
+                        progress=not a.quiet, workers=a.workers) | {"out": a.out}
     finally:
-        ex.shutdown(wait=True)
+        if ex is not None:
+            ex.shutdown(wait=True)
 
 
 def _cmd_paper(a: argparse.Namespace) -> dict:

@@ -27,12 +27,14 @@ import itertools
 import json
 import math
 import time
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
 from ._core import InputError
+from ._pool import run_jobs
+from .checkpoint import Interrupted
 from .config import read_toml
 from .io import atomic_path, write_csv, write_json
 from .progress import Progress
@@ -136,6 +138,8 @@ def run_case(case: dict) -> dict:
             from .ucs import run_ucs
 
             s = run_ucs(cfg, progress=False).summary
+    except Interrupted:  # a stop, not a failure: the sweep stops, a rerun runs the case
+        raise
     except Exception as e:  # recorded by the caller; the sweep goes on
         return {"id": case["id"], "status": "failed", "grid": case["grid"], "params": case["params"],
                 "error": f"{type(e).__name__}: {e}", "case_seconds": time.perf_counter() - t0}
@@ -174,8 +178,14 @@ class _ClientExecutor(Executor):
         self.client.close()
 
 
-def run_cases_on(cases: list[dict], out: Path, executor: Executor, retries: int = 1, progress: bool = True) -> list[dict]:
-    """Runs cases not yet recorded in ``out/cases``; returns every record."""
+def run_cases_on(cases: list[dict], out: Path, executor: Executor | None, retries: int = 1, progress: bool = True,
+                 workers: int = 2) -> list[dict]:
+    """Runs cases not yet recorded in ``out/cases`` on ``executor`` (None: a
+    pool of ``workers`` local processes, which SIGINT or SIGTERM stops
+    cleanly, see :func:`pebbledem._pool.run_jobs`); returns every record. An
+    interrupted case is not recorded: a rerun runs it."""
+    if executor is None and not (isinstance(workers, int) and not isinstance(workers, bool) and 1 <= workers <= 64):
+        raise InputError(f"invalid input `workers` = {workers!r}: an integer in [1, 64]")
     cdir = out / "cases"
     cdir.mkdir(parents=True, exist_ok=True)
     records, todo = {}, []
@@ -191,27 +201,31 @@ def run_cases_on(cases: list[dict], out: Path, executor: Executor, retries: int 
                 pass
         todo.append(c)
     bar = Progress(len(todo) or 1, "sweep", enabled=progress)
-    futs = {executor.submit(run_case, c): c for c in todo}
-    for k, f in enumerate(as_completed(futs), 1):
-        c = futs[f]
-        try:
-            r = f.result()
-            if r["status"] != "ok":
-                raise RuntimeError(r["error"])
-        except Exception as e:  # recorded; the others go on
-            prev = cdir / f"{c['id']}.json"
+    by_id = {c["id"]: c for c in todo}
+    finished = 0
+
+    def record(cid: str, r: dict | None, e: Exception | None = None) -> None:
+        nonlocal finished
+        if e is not None or r["status"] != "ok":  # recorded; the others go on
+            c = by_id[cid]
+            prev = cdir / f"{cid}.json"
             attempts = 1
             if prev.exists():
                 try:
                     attempts = json.loads(prev.read_text()).get("attempts", 0) + 1
                 except json.JSONDecodeError:
                     pass
-            msg = str(e) if isinstance(e, RuntimeError) else f"{type(e).__name__}: {e}"
-            r = {"id": c["id"], "status": "failed", "grid": c["grid"], "params": c["params"], "error": msg, "attempts": attempts}
-        with atomic_path(cdir / f"{c['id']}.json") as tmp:
+            msg = r["error"] if e is None else f"{type(e).__name__}: {e}"
+            r = {"id": cid, "status": "failed", "grid": c["grid"], "params": c["params"], "error": msg, "attempts": attempts}
+        with atomic_path(cdir / f"{cid}.json") as tmp:
             tmp.write_text(json.dumps(r))
-        records[c["id"]] = r
-        bar.update(k, f"{k}/{len(todo)}")
+        records[cid] = r
+        finished += 1
+        bar.update(finished, f"{finished}/{len(todo)}")
+
+    for cid, r in run_jobs(run_case, {c["id"]: (c,) for c in todo}, workers, executor,
+                           on_error=lambda cid, e: record(cid, None, e)):
+        record(cid, r)
     bar.close()
     return [records[c["id"]] for c in cases if c["id"] in records]
 
@@ -260,17 +274,13 @@ def _heatmaps(rows: list[dict], out: Path) -> None:
     save(fig, out / "heatmaps.png")
 
 
-def run_sweep(spec: dict, out: str | Path, executor: Executor | None = None, progress: bool = True) -> dict:
-    """Runs a validated sweep (see :func:`load_sweep`) into ``out``."""
+def run_sweep(spec: dict, out: str | Path, executor: Executor | None = None, progress: bool = True,
+              workers: int = 2) -> dict:
+    """Runs a validated sweep (see :func:`load_sweep`) into ``out``, on
+    ``executor`` or (None) on ``workers`` local processes."""
     out = Path(out)
     t0 = time.perf_counter()
-    own = executor is None
-    ex = executor or ProcessPoolExecutor(max_workers=2)
-    try:
-        records = run_cases_on(spec["cases"], out, ex, spec.get("retries", 1), progress)
-    finally:
-        if own:
-            ex.shutdown()
+    records = run_cases_on(spec["cases"], out, executor, spec.get("retries", 1), progress, workers)
     rows = _table(records, out)
     _heatmaps(rows, out)
     summary = {"kind": spec["kind"], "cases": len(records), "ok": sum(r["status"] == "ok" for r in records),
@@ -294,7 +304,8 @@ def _settings(base: dict, qh: list[float], qv: list[float], seeds: list[int]) ->
 
 
 def optimise(base: dict, out: str | Path, *, objective: str = "severity", budget: int = 16, q_max: float = 0.6,
-             executor: Executor | None = None, seed: int = 1, seeds: list[int] | None = None, progress: bool = True) -> dict:
+             executor: Executor | None = None, seed: int = 1, seeds: list[int] | None = None, progress: bool = True,
+             workers: int = 2) -> dict:
     """Finds q_h, q_v in [0, q_max] minimising an objective within ``budget``
     settings: a coarse grid (half the budget), then a finer grid around the
     best point (the rest). Every setting runs on each of ``seeds``' rocks
@@ -321,8 +332,7 @@ def optimise(base: dict, out: str | Path, *, objective: str = "severity", budget
     f = OBJECTIVES[objective]
     n1 = max(2, int(math.isqrt(budget // 2)))
     grid1 = [float(x) for x in np.linspace(0.0, q_max, n1)]
-    own = executor is None
-    ex = executor or ProcessPoolExecutor(max_workers=2)
+    ex = executor  # None: local worker processes
 
     def values(recs: list[dict]) -> dict[tuple, dict[int, float]]:
         by: dict[tuple, dict[int, float]] = {}
@@ -334,23 +344,19 @@ def optimise(base: dict, out: str | Path, *, objective: str = "severity", budget
     def mean(v: dict[int, float]) -> float:
         return float(np.mean(list(v.values())))
 
-    try:
-        cases = [c for st in _settings(base, grid1, grid1, seeds) for c in st]
-        recs = run_cases_on(cases, out, ex, 1, progress)
-        by = values(recs)
-        if not by:
-            raise InputError("every optimiser run failed; see the case records")
-        bh, bv = min(by, key=lambda k: mean(by[k]))
-        left = budget - n1 * n1
-        n2 = max(2, int(math.isqrt(max(left, 4))))
-        h = grid1[1] - grid1[0]
-        qh = sorted({float(x) for x in np.clip(np.linspace(bh - h / 2, bh + h / 2, n2), 0, q_max)})
-        qv = sorted({float(x) for x in np.clip(np.linspace(bv - h / 2, bv + h / 2, n2), 0, q_max)})
-        second = _settings(base, qh, qv, seeds)[: max(left, 0)]
-        recs += run_cases_on([c for st in second for c in st], out, ex, 1, progress)
-    finally:
-        if own:
-            ex.shutdown()
+    cases = [c for st in _settings(base, grid1, grid1, seeds) for c in st]
+    recs = run_cases_on(cases, out, ex, 1, progress, workers)
+    by = values(recs)
+    if not by:
+        raise InputError("every optimiser run failed; see the case records")
+    bh, bv = min(by, key=lambda k: mean(by[k]))
+    left = budget - n1 * n1
+    n2 = max(2, int(math.isqrt(max(left, 4))))
+    h = grid1[1] - grid1[0]
+    qh = sorted({float(x) for x in np.clip(np.linspace(bh - h / 2, bh + h / 2, n2), 0, q_max)})
+    qv = sorted({float(x) for x in np.clip(np.linspace(bv - h / 2, bv + h / 2, n2), 0, q_max)})
+    second = _settings(base, qh, qv, seeds)[: max(left, 0)]
+    recs += run_cases_on([c for st in second for c in st], out, ex, 1, progress, workers)
     by = values(recs)
     bh, bv = best_key = min(by, key=lambda k: mean(by[k]))
     rows = _table(recs, out)
