@@ -18,6 +18,7 @@ import os
 import signal
 from collections.abc import Callable, Hashable, Iterator
 from concurrent.futures import FIRST_COMPLETED, CancelledError, Executor, ProcessPoolExecutor, as_completed, wait
+from concurrent.futures.process import BrokenProcessPool
 
 from .checkpoint import Interrupted
 
@@ -94,7 +95,7 @@ def _call(fn: Callable, args: tuple, key: Hashable, on_error):
         return fn(*args)
     try:
         return fn(*args)
-    except (Interrupted, _NotStarted, CancelledError):
+    except (Interrupted, _NotStarted, CancelledError, BrokenProcessPool):
         raise
     except Exception as e:
         on_error(key, e)
@@ -143,6 +144,10 @@ def _own_pool(fn: Callable, jobs: dict[Hashable, tuple], workers: int, on_error)
                 except Interrupted as e:
                     interrupted.append(e)
                     continue
+                except BrokenProcessPool:
+                    if caught:  # a worker stopped by the signal before it had set up its handlers
+                        continue
+                    raise
                 if r is not _FAILED:
                     yield key, r
         if caught or interrupted:
@@ -150,7 +155,8 @@ def _own_pool(fn: Callable, jobs: dict[Hashable, tuple], workers: int, on_error)
                 e, more = interrupted[0], len(interrupted) - 1
                 if more:
                     raise Interrupted(e.signum, e.step, e.checkpoint,
-                                      f"{e.how} (and {more} more run{'s' if more > 1 else ''} stopped, each with its checkpoint)")
+                                      f"{e.how} (and {more} more run{'s' if more > 1 else ''} stopped"
+                                      f"{', each with its checkpoint' if e.checkpoint else ''})")
                 raise e
             raise Interrupted(caught[0], None, None)
     finally:
