@@ -61,7 +61,8 @@ def cuts_in_progress(run: Path) -> list[Path]:
 def _progress(ck: Path) -> dict:
     """Steps done, of how many, and the wall seconds so far of a checkpoint."""
     m = read_meta(ck)
-    return {"done_steps": int(m["done"]), "of_steps": int(m["max_steps"]), "wall_seconds": float(m.get("wall_seconds", 0.0))}
+    return {"done_steps": int(m["done"]), "of_steps": int(m["max_steps"]), "wall_seconds": float(m.get("wall_seconds", 0.0)),
+            "cut_so_far_m": m.get("cut_so_far_m")}  # None in checkpoints written before session 12
 
 
 def finished_stages(run: Path) -> dict[str, list[str]]:

@@ -138,7 +138,7 @@ def test_atomically_written_files_get_the_ordinary_mode(tmp_path):
     assert (tmp_path / "a.json").stat().st_mode & 0o777 == 0o666 & ~mask
 
 
-def test_cases_resume_a_cut_from_its_checkpoint_on_another_thread_count(tmp_path):
+def test_cases_resume_a_cut_from_its_checkpoint_on_another_thread_count(tmp_path, capsys):
     from pebbledem.cutting import CHECKPOINT, CutConfig, load_case, run_cases, run_cut
 
     base = dict(rock_width=0.03, rock_height=0.012, cut_length=0.008, gravel=0.3, mass_scaling=100.0, threads=2)
@@ -152,6 +152,15 @@ def test_cases_resume_a_cut_from_its_checkpoint_on_another_thread_count(tmp_path
     _, meta, _ = read_checkpoint(ck)
     assert 0 < meta["done"] < ref["steps"] and meta["wall_seconds"] > 0
     assert not (d / "summary.json").exists()
+    # How far it is, as the ensemble's progress lines report it.
+    from pebbledem.cutting import in_progress
+    from pebbledem.cutting.cases import _report_in_progress
+
+    p = in_progress(d)
+    assert p["steps"] == meta["done"] and p["cut_length_m"] == cfg.cut_length and 0 < p["cut_so_far_m"] < cfg.cut_length
+    _report_in_progress({d: "T-4 seed 3"})
+    line = capsys.readouterr().out
+    assert line.startswith("cases: T-4 seed 3: ") and f"step {meta['done']:,}" in line and "% of the cut" in line
     # Resumed by the ensemble in a worker process of one thread: the same cut.
     r = run_cases(["T-4"], tmp_path, base, progress=False, seeds=[3, 4], workers=2, checkpoint_every=3600.0)
     s = json.loads((d / "summary.json").read_text())
@@ -197,15 +206,17 @@ def _stop_cases_with_workers(tmp_path, to_group: bool, signum: int):
     case.write_text(TINY_CASE)
     out = tmp_path / "cases"
     cmd = [sys.executable, "-m", "pebbledem.cli", "cases", "--cases", str(case), "--seeds", "1", "2", "3", "--workers", "2",
-           "--checkpoint-every", "0.2", "--out", str(out), "--quiet"]
+           "--checkpoint-every", "0.2", "--out", str(out)]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     cks = [out / "tiny" / f"seed-{s}" / CHECKPOINT_NAME for s in (1, 2)]
     t0 = time.perf_counter()
     while not all(c.exists() for c in cks) and p.poll() is None and time.perf_counter() - t0 < 300:
         time.sleep(0.05)
     assert p.poll() is None, "the cuts finished before both checkpoints appeared: make them longer"
+    time.sleep(0.5)  # a progress line or two, from the checkpoints
     (os.killpg if to_group else os.kill)(p.pid, signum)
-    _, err = p.communicate(timeout=120)
+    stdout, err = p.communicate(timeout=120)
+    assert "cases: tiny seed 1: " in stdout and "% of the cut" in stdout, stdout
     assert p.returncode == 128 + signum, err
     assert "--resume" not in err and "the same command again resumes" in err and "1 more run stopped" in err, err
     t0 = time.perf_counter()
@@ -259,3 +270,11 @@ def test_an_interruption_between_runs_names_no_step_and_survives_pickling():
     e = pickle.loads(pickle.dumps(Interrupted(15, None)))
     assert e.step is None and e.exit_code == 143 and "between runs" in str(e)
     assert pickle.loads(pickle.dumps(Interrupted(2, 7, None))).step == 7
+
+
+def test_a_worker_pool_reports_while_its_jobs_run():
+    from pebbledem._pool import run_jobs
+
+    beats = []
+    got = dict(run_jobs(time.sleep, {1: (1.0,), 2: (1.0,)}, workers=2, heartbeat=(0.1, lambda: beats.append(1))))
+    assert got == {1: None, 2: None} and len(beats) >= 3

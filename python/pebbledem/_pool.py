@@ -16,6 +16,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import signal
+import time
 from collections.abc import Callable, Hashable, Iterator
 from concurrent.futures import FIRST_COMPLETED, CancelledError, Executor, ProcessPoolExecutor, as_completed, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -57,7 +58,8 @@ def _guarded(fn: Callable, args: tuple):
 
 
 def run_jobs(fn: Callable, jobs: dict[Hashable, tuple], workers: int = 1, executor: Executor | None = None,
-             on_error: Callable[[Hashable, Exception], None] | None = None) -> Iterator[tuple[Hashable, object]]:
+             on_error: Callable[[Hashable, Exception], None] | None = None,
+             heartbeat: tuple[float, Callable[[], None]] | None = None) -> Iterator[tuple[Hashable, object]]:
     """Yields ``(key, fn(*args))`` for every ``key: args`` of ``jobs`` as each
     finishes: in this process when ``workers`` is 1 (or there is a single
     job) and no ``executor`` is given, else on ``executor`` or on a pool of
@@ -69,7 +71,10 @@ def run_jobs(fn: Callable, jobs: dict[Hashable, tuple], workers: int = 1, execut
     called and the others go on (an :class:`Interrupted` is never an error:
     it stops the run); without, the exception propagates, on a pool after
     the other jobs have run (a cut writes its own results, which a rerun
-    reuses)."""
+    reuses).
+
+    ``heartbeat = (seconds, fn)``: on a pool of its own, ``fn()`` is called
+    that often while jobs run (a progress report of the runs in progress)."""
     if executor is None and (workers <= 1 or len(jobs) <= 1):
         for key, args in jobs.items():
             r = _call(fn, args, key, on_error)
@@ -83,7 +88,7 @@ def run_jobs(fn: Callable, jobs: dict[Hashable, tuple], workers: int = 1, execut
             if r is not _FAILED:
                 yield futures[f], r
         return
-    yield from _own_pool(fn, jobs, workers, on_error)
+    yield from _own_pool(fn, jobs, workers, on_error, heartbeat)
 
 
 _FAILED = object()
@@ -102,7 +107,8 @@ def _call(fn: Callable, args: tuple, key: Hashable, on_error):
         return _FAILED
 
 
-def _own_pool(fn: Callable, jobs: dict[Hashable, tuple], workers: int, on_error) -> Iterator[tuple[Hashable, object]]:
+def _own_pool(fn: Callable, jobs: dict[Hashable, tuple], workers: int, on_error,
+              heartbeat) -> Iterator[tuple[Hashable, object]]:
     ctx = multiprocessing.get_context("spawn")
     stop = ctx.Event()
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_worker_init, initargs=(stop,))
@@ -129,8 +135,12 @@ def _own_pool(fn: Callable, jobs: dict[Hashable, tuple], workers: int, on_error)
     try:
         pending = {pool.submit(_guarded, fn, args): key for key, args in jobs.items()}
         cancelled = False
+        beat = time.monotonic()
         while pending:
             done, _ = wait(pending, timeout=_POLL, return_when=FIRST_COMPLETED)
+            if heartbeat is not None and not caught and time.monotonic() - beat >= heartbeat[0]:
+                beat = time.monotonic()
+                heartbeat[1]()
             if (caught or interrupted) and not cancelled:
                 for f in pending:
                     f.cancel()  # those no worker has been handed yet

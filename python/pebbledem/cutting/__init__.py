@@ -29,7 +29,7 @@ _EXPORTS = {
     "CutConfig": ".config", "CASES": ".config", "QUICK": ".config", "load_case": ".config", "run_cut": ".run",
     "cutter_vertices": ".run", "SurfaceProfile": ".metrics",
     "stick_stats": ".metrics", "flight_stats": ".metrics", "SERIES": ".metrics", "summarise": ".metrics", "run_cases": ".cases",
-    "TABLE_KEYS": ".cases", "CHECKPOINT": ".cases",
+    "TABLE_KEYS": ".cases", "CHECKPOINT": ".cases", "in_progress": ".cases",
 }
 
 __all__ = sorted(_EXPORTS)

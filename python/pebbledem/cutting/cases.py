@@ -22,7 +22,8 @@ from .config import CutConfig, load_case
 from .figures import plot_cases
 from .run import run_cut
 
-__all__ = ["CHECKPOINT", "TABLE_KEYS", "run_cases", "check_checkpoint_every", "representative", "resolution", "impact_vs_static"]
+__all__ = ["CHECKPOINT", "TABLE_KEYS", "run_cases", "check_checkpoint_every", "in_progress", "representative", "resolution",
+           "impact_vs_static"]
 
 
 #: The checkpoint file of a cut in progress, in its run folder (``run_cases(checkpoint_every=...)``).
@@ -89,7 +90,11 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
     # In worker processes one thread each (results do not depend on it).
     jobs = {d: (dataclasses.replace(cfg, threads=1) if parallel else cfg, d, progress and not parallel, checkpoint_every)
             for d, cfg in todo}
-    for d, s in run_jobs(_run_one, jobs, workers, executor):
+    # With workers, each cut's bar is off: a line per cut in progress instead,
+    # as often as the cuts checkpoint.
+    labels = {d: f"{name} seed {cfg.seed}" for name, runs in plan.items() for d, cfg in runs if d in jobs}
+    beat = (float(checkpoint_every), lambda: _report_in_progress(labels)) if progress and parallel and checkpoint_every else None
+    for d, s in run_jobs(_run_one, jobs, workers, executor, heartbeat=beat):
         done[d] = s
         if progress and parallel:
             print(f"cases: {s['case']} seed {s['seed']} done in {s['wall_seconds']:.0f} s", flush=True)
@@ -145,6 +150,33 @@ def impact_vs_static(by_rock: dict[str, list[dict]]) -> dict:
         pct = [100.0 * (t4[s][key] / t1[s][key] - 1.0) for s in common if t1[s][key]]
         out[f"{key}_change_pct"] = estimate(pct, f"T-4 vs T-1 {key} change")
     return out
+
+
+def in_progress(d: Path) -> dict | None:
+    """How far the cut of folder ``d`` is, from its checkpoint (None: no
+    checkpoint, or the cut has finished): ``steps``, ``wall_seconds`` and,
+    where the checkpoint has it (since session 12), ``cut_so_far_m``."""
+    ck = d / CHECKPOINT
+    if not ck.exists() or (d / "summary.json").exists():
+        return None
+    try:
+        m = read_meta(ck)
+    except (InputError, OSError):  # being replaced this instant: next time
+        return None
+    return {"steps": int(m["done"]), "wall_seconds": float(m.get("wall_seconds", 0.0)),
+            "cut_so_far_m": m.get("cut_so_far_m"), "cut_length_m": m["config"].get("cut_length")}
+
+
+def _report_in_progress(labels: dict[Path, str]) -> None:
+    """One line per cut in progress (from its last checkpoint)."""
+    for d, label in labels.items():
+        p = in_progress(d)
+        if p is None:
+            continue
+        at = (f"{100 * p['cut_so_far_m'] / p['cut_length_m']:.0f}% of the cut ({1e3 * p['cut_so_far_m']:.1f} of "
+              f"{1e3 * p['cut_length_m']:.0f} mm), " if p["cut_so_far_m"] is not None and p["cut_length_m"] else "")
+        print(f"cases: {label}: {at}step {p['steps']:,}, {p['wall_seconds']:.0f} s so far "
+              "(at its last checkpoint)", flush=True)
 
 
 def _run_one(cfg: CutConfig, d: Path, progress: bool, checkpoint_every: float | None = None) -> dict:

@@ -130,6 +130,7 @@ def run_cut(
             if x_c >= cfg.cut_length:
                 break
             lp["wall_seconds"] = wall_before + time.perf_counter() - t0
+            lp["cut_so_far_m"] = float(x_c)  # in the checkpoint: how far the cut is (progress reports)
             loop.tick(lp["done"], sim, lp, series=lambda: {"rows": np.asarray(rows, dtype=float).ravel()},
                       partial=lambda: {"cut_so_far_m": x_c}, before_stop=bar.close)
     bar.close()
