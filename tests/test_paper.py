@@ -130,7 +130,8 @@ def test_full_paper_bank_moves_the_checkpoint_of_a_cut_in_progress(tmp_path, cap
 
     def ck(root, done):
         write_checkpoint(root / rel / "checkpoint.h5", bytes([done % 256]) * 8,
-                         {"kind": "cut", "config": {}, "done": done, "max_steps": 1000, "wall_seconds": done / 10}, {})
+                         {"kind": "cut", "config": {}, "done": done, "max_steps": 1000, "wall_seconds": done / 10,
+                          "cut_so_far_m": done * 1e-4}, {})
 
     def call(*args):
         bank.main(list(args))
@@ -140,7 +141,8 @@ def test_full_paper_bank_moves_the_checkpoint_of_a_cut_in_progress(tmp_path, cap
     ck(run, 100)
     got = call("bank", "--out", str(run), "--bank", str(store))
     assert got["moved"]["checkpoints_copied"] == 1
-    assert got["bank"]["cuts_in_progress"] == {str(rel): {"done_steps": 100, "of_steps": 1000, "wall_seconds": 10.0}}
+    assert got["bank"]["cuts_in_progress"] == {str(rel): {"done_steps": 100, "of_steps": 1000, "wall_seconds": 10.0,
+                                                          "cut_so_far_m": 0.01}}
     assert got["bank"]["cuts_finished"] == 0
     ck(run, 500)
     assert call("bank", "--out", str(run), "--bank", str(store))["bank"]["cuts_in_progress"][str(rel)]["done_steps"] == 500
