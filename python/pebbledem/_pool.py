@@ -1,5 +1,6 @@
 """Independent runs on worker processes (the cutting cases, the scratch
-study): one place for the pool, so every study runs its jobs the same way.
+study, the gravel study, sweeps and the optimiser on local processes): one
+place for the pool, so every study runs and stops its jobs the same way.
 
 Stopping a pool: SIGINT or SIGTERM to the parent (alone, or with its whole
 process group, as Ctrl-C sends it) is passed on to every worker, so that the
