@@ -22,9 +22,10 @@ from collections.abc import Callable, Hashable, Iterator
 from concurrent.futures import FIRST_COMPLETED, CancelledError, Executor, ProcessPoolExecutor, as_completed, wait
 from concurrent.futures.process import BrokenProcessPool
 
+from ._core import InputError
 from .checkpoint import Interrupted
 
-__all__ = ["run_jobs"]
+__all__ = ["run_jobs", "check_workers"]
 
 #: Seconds between looks at the stop flag while waiting for results.
 _POLL = 0.2
@@ -32,6 +33,13 @@ _SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 # In a worker process: the pool's stop flag (a multiprocessing Event).
 _STOP = None
+
+
+def check_workers(name: str, value) -> None:
+    """Refuses (InputError, naming ``name``) a worker count that is not an
+    integer in [1, 64]."""
+    if not (isinstance(value, int) and not isinstance(value, bool) and 1 <= value <= 64):
+        raise InputError(f"invalid input `{name}` = {value!r}: an integer in [1, 64]")
 
 
 class _NotStarted(Exception):
@@ -97,13 +105,13 @@ _FAILED = object()
 
 def _call(fn: Callable, args: tuple, key: Hashable, on_error):
     """``fn(*args)``, or :data:`_FAILED` after ``on_error`` took its exception."""
-    if on_error is None:
-        return fn(*args)
     try:
         return fn(*args)
     except (Interrupted, _NotStarted, CancelledError, BrokenProcessPool):
         raise
     except Exception as e:
+        if on_error is None:
+            raise
         on_error(key, e)
         return _FAILED
 

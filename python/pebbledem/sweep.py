@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from ._core import InputError
-from ._pool import run_jobs
+from ._pool import check_workers, run_jobs
 from .checkpoint import Interrupted
 from .config import read_toml
 from .io import atomic_path, write_csv, write_json
@@ -184,8 +184,8 @@ def run_cases_on(cases: list[dict], out: Path, executor: Executor | None, retrie
     pool of ``workers`` local processes, which SIGINT or SIGTERM stops
     cleanly, see :func:`pebbledem._pool.run_jobs`); returns every record. An
     interrupted case is not recorded: a rerun runs it."""
-    if executor is None and not (isinstance(workers, int) and not isinstance(workers, bool) and 1 <= workers <= 64):
-        raise InputError(f"invalid input `workers` = {workers!r}: an integer in [1, 64]")
+    if executor is None:
+        check_workers("workers", workers)
     cdir = out / "cases"
     cdir.mkdir(parents=True, exist_ok=True)
     records, todo = {}, []

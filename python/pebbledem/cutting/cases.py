@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .._core import InputError
-from .._pool import run_jobs
+from .._pool import check_workers, run_jobs
 from ..checkpoint import Interrupted, check_belongs, read_meta
 from ..io import write_json
 from ..paper.claims import cutting_claims
@@ -62,8 +62,7 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
     seeds = list(seeds) if seeds else [int((base or {}).get("seed", 1))]
     if len(set(seeds)) != len(seeds):
         raise InputError(f"invalid input `seeds` = {seeds}: each seed once")
-    if not (isinstance(workers, int) and 1 <= workers <= 64):
-        raise InputError(f"invalid input `workers` = {workers}: an integer in [1, 64]")
+    check_workers("workers", workers)
     check_checkpoint_every(checkpoint_every)
     plan: dict[str, list[tuple[Path, CutConfig]]] = {}
     # A case is named by its name (T-1, or a TOML file's `name`, else its

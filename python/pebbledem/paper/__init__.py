@@ -22,7 +22,6 @@ import json
 import time
 from pathlib import Path
 
-from ..config import InputError
 from ..io import write_json
 from ..progress import Progress
 from . import claims
@@ -180,11 +179,12 @@ def run_paper(out: str | Path, quick: bool = True, progress: bool = True, stages
     results do not depend on it). ``checkpoint_every``: wall seconds between
     checkpoints of each cut in progress, from which a rerun resumes it
     (default :data:`CUT_CHECKPOINT_EVERY` of the mode)."""
+    from .._pool import check_workers
     from ..cutting.cases import check_checkpoint_every
 
     check_checkpoint_every(checkpoint_every)  # before any stage runs
-    if cut_workers is not None and not (isinstance(cut_workers, int) and not isinstance(cut_workers, bool) and 1 <= cut_workers <= 64):
-        raise InputError(f"invalid input `cut_workers` = {cut_workers!r}: an integer in [1, 64]")
+    if cut_workers is not None:
+        check_workers("cut_workers", cut_workers)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
