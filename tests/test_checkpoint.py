@@ -192,9 +192,9 @@ def test_cases_refuse_a_bad_checkpoint_interval(tmp_path, bad):
     assert not (tmp_path / "T-1").exists() and not (tmp_path / "p" / "samples").exists()
 
 
-# Long enough (about 2 s a cut on one thread of a fast core) that both cuts
-# are still running when the signal comes; at 8 mm and mass scaling 100 the
-# cuts of an idle fast machine ended first and the signal came between runs.
+# Long enough that both cuts are still running when the signal comes: at 8 mm
+# and mass scaling 100 the cuts of an idle fast machine (session 13's AMD)
+# ended first and the signal came between runs.
 TINY_CASE = ('name = "tiny"\nrock_width = 0.03\nrock_height = 0.012\ncut_length = 0.016\ngravel = 0.3\n'
              'mass_scaling = 25.0\nq_h = 0.4\nq_v = 0.4\n')
 
@@ -217,6 +217,7 @@ def _stop_cases_with_workers(tmp_path, to_group: bool, signum: int):
         time.sleep(0.05)
     assert p.poll() is None, "the cuts finished before both checkpoints appeared: make them longer"
     time.sleep(0.3)  # a progress line or more, from the checkpoints (every 0.2 s)
+    assert not any((c.parent / "summary.json").exists() for c in cks), "a cut finished before the signal: make the tiny cut longer"
     (os.killpg if to_group else os.kill)(p.pid, signum)
     stdout, err = p.communicate(timeout=120)
     assert "cases: tiny seed 1: " in stdout and "% of the cut" in stdout, stdout
