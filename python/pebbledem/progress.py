@@ -9,10 +9,16 @@ __all__ = ["Progress"]
 
 
 class Progress:
-    """Progress over ``total`` units; ``update(done, note)`` redraws at most 5×/s."""
+    """Progress over ``total`` units; ``update(done, note)`` redraws at most 5×/s.
 
-    def __init__(self, total: float, label: str, enabled: bool = True) -> None:
+    ``start`` is what was already done when this process began (a run resumed
+    from a checkpoint): the ETA is the rest at the rate since then, not at the
+    rate of ``done / elapsed``, which a resumed run would overstate.
+    """
+
+    def __init__(self, total: float, label: str, enabled: bool = True, start: float = 0.0) -> None:
         self.total = max(float(total), 1e-300)
+        self.start = min(max(float(start), 0.0), self.total)
         self.label = label
         self.enabled = enabled and sys.stderr is not None
         self.t0 = time.perf_counter()
@@ -36,7 +42,8 @@ class Progress:
             self._decile = decile
         self._last = now
         el = now - self.t0
-        eta = el / frac - el if frac > 0 else float("nan")
+        rate = (done - self.start) / el if el > 0 else 0.0
+        eta = max(self.total - done, 0.0) / rate if rate > 0 else float("nan")
         bar = "#" * int(30 * frac)
         line = f"{self.label} [{bar:<30}] {100 * frac:5.1f}%  {el:6.1f}s  ETA {eta:6.1f}s  {note}"
         sys.stderr.write(f"\r{line}   " if self._tty else line + "\n")

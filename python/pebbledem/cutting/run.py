@@ -113,7 +113,7 @@ def run_cut(
         sim = Simulation._wrap(core_sim, sim.materials)
         rows = np.asarray(series["rows"]).reshape(-1, len(SERIES)).tolist() if len(series["rows"]) else []
     chunk, max_steps, (xe0, ye0), body = lp["chunk"], lp["max_steps"], lp["edge0"], lp["body"]
-    bar = Progress(cfg.cut_length, f"cut {cfg.name}", enabled=progress)
+    bar = Progress(cfg.cut_length, f"cut {cfg.name}", enabled=progress, start=lp.get("cut_so_far_m", 0.0))
     with loop:
         while lp["done"] < max_steps:
             sim.run(chunk)

@@ -111,7 +111,7 @@ def run_ucs(
         if not resume:
             vtk.write(sim, installed)
     max_steps = st["max_steps"]
-    bar = Progress(max_steps, "ucs", enabled=progress)
+    bar = Progress(max_steps, "ucs", enabled=progress, start=st["done"])
 
     def series() -> dict:
         st["vtk_frames"] = [list(f) for f in vtk.frames] if vtk is not None else []
