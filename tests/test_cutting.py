@@ -114,14 +114,18 @@ def test_kinematic_scratch_moves_at_constant_speed(tmp_path):
 
 @pytest.mark.slow
 def test_cli_cut_quick_flags(tmp_path):
+    # Mass-scaled: the flags reaching the run is the point, not the cut (the
+    # unscaled 10 mm took 60-95 s of a slow machine, the longest test).
     r = subprocess.run(
         [sys.executable, "-m", "pebbledem.cli", "cut", "--q-h", "0.4", "--q-v", "0.2", "--freq", "200", "--cut-length", "0.01",
-         "--out", str(tmp_path), "--quiet", "--quick"],
+         "--mass-scaling", "100", "--out", str(tmp_path), "--quiet", "--quick"],
         capture_output=True, text=True, timeout=600,
     )
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout.splitlines()[-1])
-    assert d["q_h"] == 0.4 and d["q_v"] == 0.2 and d["freq_hz"] == 200.0
+    assert d["q_h"] == 0.4 and d["q_v"] == 0.2 and d["freq_hz"] == 200.0 and d["mass_scaling"] == 100.0
+    assert d["config"]["rock_width"] == 0.06 and d["config"]["rock_height"] == 0.02  # --quick: the quick rock
+    assert d["particles"] < 5000  # ... and it was built (the full-size rock has about 14,000 disks)
 
 
 @pytest.mark.slow
