@@ -115,7 +115,8 @@ def test_kinematic_scratch_moves_at_constant_speed(tmp_path):
 @pytest.mark.slow
 def test_cli_cut_quick_flags(tmp_path):
     # Mass-scaled: the flags reaching the run is the point, not the cut (the
-    # unscaled 10 mm took 60-95 s of a slow machine, the longest test).
+    # unscaled 10 mm took 95 s beside two busy cuts on a slow machine, the
+    # longest test of the suite).
     r = subprocess.run(
         [sys.executable, "-m", "pebbledem.cli", "cut", "--q-h", "0.4", "--q-v", "0.2", "--freq", "200", "--cut-length", "0.01",
          "--mass-scaling", "100", "--out", str(tmp_path), "--quiet", "--quick"],
