@@ -29,7 +29,7 @@ demo: $(VENV)/.installed
 # libtest has no per-test time limit: a hang fails the target after 25 minutes
 # (a clean build and the tests take about 3) instead of holding CI to its limit.
 cargo-test:
-	timeout -k 30 1500 cargo test --release
+	timeout -k 30 1500 cargo test --release --workspace
 
 wheel: $(VENV)/.ready
 	rm -rf dist
@@ -45,7 +45,9 @@ pytest: wheel
 	$(TESTVENV)/bin/pip download -q --no-binary :all: --no-deps "lasio==0.31" -d $(TESTVENV)/lasio-sdist
 	# A test that hangs (a deadlock in native code included) fails after ten
 	# minutes with every thread's stack (pytest-timeout, a [test] extra).
-	PEBBLEDEM_LASIO_SDIST="$$(ls $(TESTVENV)/lasio-sdist/lasio-*.tar.gz)" $(TESTVENV)/bin/pytest --timeout=600 --timeout-method=thread
+	# Two pytest workers (pytest-xdist, a [test] extra): most tests keep one core
+	# busy, so one process left the other core idle for most of the suite.
+	PEBBLEDEM_LASIO_SDIST="$$(ls $(TESTVENV)/lasio-sdist/lasio-*.tar.gz)" $(TESTVENV)/bin/pytest -n 2 --dist worksteal --timeout=600 --timeout-method=thread
 
 test: cargo-test pytest
 
