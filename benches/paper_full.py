@@ -40,6 +40,7 @@ from pathlib import Path
 
 from pebbledem.checkpoint import read_meta
 from pebbledem.cutting import CHECKPOINT
+from pebbledem.paper import compute_seconds
 
 ROOT = Path(__file__).resolve().parent.parent
 BANK = ROOT / "benches" / "results" / "paper-full"
@@ -129,13 +130,13 @@ def status(root: Path) -> dict:
     seconds plus the other finished stages' (the cutting stage's own time
     would count again the cuts it ran)."""
     cuts = finished_cuts(root)
-    walls = [json.loads((root / c / "summary.json").read_text())["wall_seconds"] for c in cuts]
     stages = {st: json.loads((root / st / "stage.json").read_text())["result"].get("stage_seconds", 0.0)
               for st in finished_stages(root)}
     going = {str(c): _progress(root / c / CHECKPOINT) for c in cuts_in_progress(root)}
+    comp = compute_seconds(root, "full")  # the same sum as the report's
     return {"folder": str(root), "cuts_finished": len(cuts), "cuts": [str(c) for c in cuts], "cuts_in_progress": going,
-            "cut_wall_seconds": sum(walls), "stages_finished": sorted(stages), "stage_seconds": stages,
-            "total_seconds": sum(walls) + sum(v for st, v in stages.items() if st != "cutting")}
+            "cut_wall_seconds": comp["cut_wall_seconds"], "stages_finished": sorted(stages), "stage_seconds": stages,
+            "total_seconds": comp["total_seconds"]}
 
 
 def main(argv: list[str] | None = None) -> None:

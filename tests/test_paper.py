@@ -187,3 +187,22 @@ def test_report_cutting_table_shows_the_share_of_records_on_the_rock(tmp_path):
     _report(tmp_path, {"cutting": {"seeds": [1, 2], "table": [row], "figures": []}}, [], quick=True)
     html = (tmp_path / "report.html").read_text()
     assert "cutter on the rock (share of records)" in html and "<td>0.2 ± 0.14</td>" in html
+
+
+def test_compute_time_sums_the_cuts_own_walls_and_the_other_stages(tmp_path):
+    # A run spread over several invocations: its time is each cut's own wall
+    # time plus the other stages' of the same mode; the cutting stage's own
+    # time (only its last invocation, and the cuts again) is not added.
+    from pebbledem.paper import _report, compute_seconds
+
+    for case, seed, wall in (("T-1", 1, 1800.0), ("T-4", 2, 2200.0)):
+        d = tmp_path / "cutting" / case / f"seed-{seed}"
+        d.mkdir(parents=True)
+        (d / "summary.json").write_text(json.dumps({"wall_seconds": wall}))
+    for st, mode, secs in (("cutting", "full", 50.0), ("ucs", "full", 900.0), ("study", "quick", 70.0)):
+        (tmp_path / st).mkdir(exist_ok=True)
+        (tmp_path / st / "stage.json").write_text(json.dumps({"mode": mode, "result": {"stage_seconds": secs}}))
+    c = compute_seconds(tmp_path, "full")
+    assert c == {"cuts": 2, "cut_wall_seconds": 4000.0, "stage_seconds": {"ucs": 900.0}, "total_seconds": 4900.0}
+    _report(tmp_path, {"compute": c}, [], quick=False)
+    assert "Compute: 1.36 h in all: 2 cuts 1.11 h" in (tmp_path / "report.html").read_text()

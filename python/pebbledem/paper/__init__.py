@@ -26,7 +26,7 @@ from ..io import write_json
 from ..progress import Progress
 from . import claims
 
-__all__ = ["run_paper", "STAGES"]
+__all__ = ["run_paper", "compute_seconds", "STAGES"]
 
 STAGES = ["samples", "ucs", "study", "cutting", "field"]
 
@@ -120,6 +120,26 @@ def _stage_field(d: Path, quick: bool, out: Path) -> dict:
     return {"sections": rows, "reductions": red, "compare": cmp, "impact_vs_static": ensemble, "figures": ["field.png"]}
 
 
+def compute_seconds(out: str | Path, mode: str) -> dict:
+    """The compute a run folder holds, summed as a run spread over several
+    invocations (and machines) needs it: each finished cut's own
+    ``wall_seconds`` (a resumed cut's includes the part before its resume)
+    and the ``stage_seconds`` of each finished stage of ``mode`` but the
+    cutting stage's, which would count again the cuts it ran (and only those
+    of its last invocation). Seconds; ``total_seconds`` is the sum."""
+    out = Path(out)
+    walls = [json.loads(p.read_text())["wall_seconds"] for p in sorted((out / "cutting").glob("T-*/seed-*/summary.json"))]
+    stages = {}
+    for st in STAGES:
+        marker = out / st / "stage.json"
+        if st != "cutting" and marker.exists():
+            saved = json.loads(marker.read_text())
+            if saved.get("mode") == mode:
+                stages[st] = float(saved["result"].get("stage_seconds", 0.0))
+    return {"cuts": len(walls), "cut_wall_seconds": float(sum(walls)), "stage_seconds": stages,
+            "total_seconds": float(sum(walls) + sum(stages.values()))}
+
+
 def _img(path: Path) -> str:
     if not path.exists():
         return f"<p><em>missing figure {html.escape(path.name)}</em></p>"
@@ -133,6 +153,12 @@ def _report(out: Path, res: dict, verdicts: list[dict], quick: bool) -> None:
              ".reproduced{background:#dfd}.partly,.inconclusive{background:#ffd}.not,.contradicted{background:#fdd}</style></head><body>",
              f"<h1>pebbledem reproduction of Zhang et al., Processes 2023, 11, 671</h1><p>Mode: {'quick (reduced sizes, see docs/paper.md)' if quick else 'full (paper resolution)'}.</p>",
              "<h2>Verdicts</h2><table><tr><th>claim</th><th>paper</th><th>ours</th><th>verdict</th><th>reason</th></tr>"]
+    comp = res.get("compute")
+    if comp:
+        st = ", ".join(f"{k} {v:.0f} s" for k, v in comp["stage_seconds"].items())
+        parts.insert(-1, f"<p>Compute: {comp['total_seconds'] / 3600:.2f} h in all: {comp['cuts']} cuts "
+                         f"{comp['cut_wall_seconds'] / 3600:.2f} h (each cut's own wall time, a resumed cut's "
+                         f"before its resume included){', ' + st if st else ''}.</p>")
     for v in verdicts:
         parts.append(f"<tr class='{v['verdict']}'><td>{html.escape(v['claim'])}</td><td>{html.escape(v['paper'])}</td><td>{html.escape(v['ours'])}</td>"
                      f"<td>{v['verdict']}</td><td>{html.escape(v['reason'])}</td></tr>")
@@ -217,7 +243,10 @@ def run_paper(out: str | Path, quick: bool = True, progress: bool = True, stages
         bar.update(k + 1, f"{st}: {r['stage_seconds']:.0f} s")
     bar.close()
     verdicts = claims.verdicts(res)
-    _report(out, res, verdicts, quick)
-    summary = {"mode": mode, "verdicts": verdicts, "wall_seconds": time.perf_counter() - t0, "report": str(out / "report.html")}
+    compute = compute_seconds(out, mode)
+    _report(out, res | {"compute": compute}, verdicts, quick)
+    # wall_seconds: this invocation; compute: the run's, over every invocation.
+    summary = {"mode": mode, "verdicts": verdicts, "wall_seconds": time.perf_counter() - t0, "compute": compute,
+               "report": str(out / "report.html")}
     write_json(out / "paper.json", summary)
     return summary
