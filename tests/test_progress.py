@@ -52,6 +52,18 @@ def test_eta_of_a_resumed_run_counts_only_the_work_since_the_resume(clock, capsy
 
 def test_no_progress_since_the_resume_gives_no_eta(clock, capsys):
     bar = Progress(1.0, "cut", start=0.5)
-    clock.t += 1.0
+    clock.t += 10.0
     bar.update(0.5)
-    assert "ETA    nans" in capsys.readouterr().err
+    assert "ETA      ?" in capsys.readouterr().err
+
+
+def test_no_eta_from_the_first_seconds(clock, capsys):
+    # A log's first line comes at once: a cut resumed at 82.4% printed "ETA
+    # 8733 s" 0.8 s in, from a cutter that had barely moved (it took 16 min).
+    bar = Progress(1.0, "cut", start=0.824)
+    clock.t += 0.8
+    bar.update(0.8241)
+    assert "ETA      ?" in capsys.readouterr().err
+    clock.t += 60.0
+    bar.update(0.9)  # the next decile: a rate over a minute
+    assert eta_of(capsys.readouterr().err) == pytest.approx(0.1 / (0.076 / 60.8), rel=1e-3)
