@@ -184,9 +184,11 @@ def test_report_cutting_table_shows_the_share_of_records_on_the_rock(tmp_path):
             for s, c in ((1, 0.10), (2, 0.30))]
     row = _seed_mean(runs)
     assert row["contact_fraction"] == 0.2 and abs(row["contact_fraction_seed_std"] - 0.1414) < 1e-3
-    _report(tmp_path, {"cutting": {"seeds": [1, 2], "table": [row], "figures": []}}, [], quick=True)
+    _report(tmp_path, {"cutting": {"seeds": [1, 2], "table": [row], "representative": {"T-1": 2},
+                                   "figures": ["T-1/seed-2/fig13_rock.png"]}}, [], quick=True)
     html = (tmp_path / "report.html").read_text()
     assert "cutter on the rock (share of records)" in html and "<td>0.2 ± 0.14</td>" in html
+    assert "median severity: T-1 rock 2." in html and "T-1/seed-2/fig13_rock.png" in html, "the representative rock is named"
 
 
 def test_compute_time_sums_the_cuts_own_walls_and_the_other_stages(tmp_path):
@@ -206,3 +208,19 @@ def test_compute_time_sums_the_cuts_own_walls_and_the_other_stages(tmp_path):
     assert c == {"cuts": 2, "cut_wall_seconds": 4000.0, "stage_seconds": {"ucs": 900.0}, "total_seconds": 4900.0}
     _report(tmp_path, {"compute": c}, [], quick=False)
     assert "Compute: 1.36 h in all: 2 cuts 1.11 h" in (tmp_path / "report.html").read_text()
+
+
+def test_claim_numbers_are_written_for_people():
+    # Units and names, not summary keys in SI: a thrust difference in kN, a
+    # depth in mm, a stick fraction without a sign.
+    from pebbledem.paper.claims import describe
+
+    e = {"mean": -252.0, "lo": -4790.0, "hi": 4080.0, "n": 5, "level": 0.9}
+    got = describe({"claim": "T-4 has the smallest thrust fluctuation", "estimates": {"T-1 - T-4": e}})
+    assert got == "T-1 − T-4 σ thrust: -0.252 [-4.79, +4.08] kN (90% intervals over 5 rocks)"
+    d = {"mean": -1.37e-4, "lo": -2.57e-4, "hi": -1.77e-5, "n": 5, "level": 0.9}
+    got = describe({"claim": "depth", "estimates": {"T-3 - T-2 mean_depth_m": d}})
+    assert got.startswith("T-3 − T-2 depth: -0.137 [-0.257, -0.0177] mm")
+    s = {"mean": 0.024, "lo": 0.0128, "hi": 0.035, "n": 5, "level": 0.9}
+    got = describe({"claim": "every case shows stick-slip (v_cx = 0 moments)", "estimates": {"T-2": s}})
+    assert got == "T-2 stick fraction: 0.024 [0.0128, 0.035] (90% intervals over 5 rocks)"

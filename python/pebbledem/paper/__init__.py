@@ -140,11 +140,12 @@ def compute_seconds(out: str | Path, mode: str) -> dict:
             "total_seconds": float(sum(walls) + sum(stages.values()))}
 
 
-def _img(path: Path) -> str:
+def _img(path: Path, caption: str | None = None) -> str:
+    caption = caption or path.name
     if not path.exists():
-        return f"<p><em>missing figure {html.escape(path.name)}</em></p>"
+        return f"<p><em>missing figure {html.escape(caption)}</em></p>"
     b = base64.b64encode(path.read_bytes()).decode()
-    return f'<figure><img src="data:image/png;base64,{b}" style="max-width:100%"><figcaption>{html.escape(str(path.name))}</figcaption></figure>'
+    return f'<figure><img src="data:image/png;base64,{b}" style="max-width:100%"><figcaption>{html.escape(caption)}</figcaption></figure>'
 
 
 def _report(out: Path, res: dict, verdicts: list[dict], quick: bool) -> None:
@@ -192,8 +193,12 @@ def _report(out: Path, res: dict, verdicts: list[dict], quick: bool) -> None:
                     cells.append("–" if m is None else f"{m * f:.3g}" + ("" if sd is None else f" ± {sd * f:.2g}"))
                 parts.append(f"<tr><td>{r['case']}</td>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
             parts.append("</table>")
+            rep = res[st].get("representative")
+            if rep:
+                parts.append("<p>Figures 13 and 14 are of a representative rock, the one nearest its case's median "
+                             "severity: " + ", ".join(f"{c} rock {s}" for c, s in sorted(rep.items())) + ".</p>")
         for f in res[st].get("figures", []):
-            parts.append(_img(out / st / f))
+            parts.append(_img(out / st / f, f))  # the relative path names the case and rock
     parts.append("</body></html>")
     (out / "report.html").write_text("\n".join(parts), encoding="utf-8")
 

@@ -78,11 +78,31 @@ def cutting_claims(by_rock: dict[str, list[dict]]) -> list[dict]:
     return out
 
 
+#: The summary keys the claims compare: the name people read, the factor
+#: from SI to the unit shown, and that unit.
+METRICS = {"stick_fraction_cutter": ("stick fraction", 1.0, ""), "stick_slip_severity": ("severity", 1.0, ""),
+           "thrust_std": ("σ thrust", 1e-3, " kN"), "vcx_std": ("σ v_cx", 1.0, " m/s"), "vcy_std": ("σ v_cy", 1.0, " m/s"),
+           "mse_pa": ("MSE", 1e-6, " MPa"), "mean_depth_m": ("depth", 1e3, " mm")}
+#: The metric of the claims whose estimates are labelled by case alone.
+_CLAIM_METRIC = {"every case shows stick-slip (v_cx = 0 moments)": "stick_fraction_cutter",
+                 "T-4 has the least stick-slip": "stick_slip_severity",
+                 "T-4 has the smallest thrust fluctuation": "thrust_std"}
+
+
 def describe(c: dict) -> str:
     """One line of a cutting claim's numbers for people: each estimate's mean
-    and interval, 3 significant figures."""
+    and interval in the metric's unit (kN, MPa, mm, m/s), 3 significant
+    figures, the metric named as people read it ("T-3 − T-2 depth")."""
     first = next(iter(c["estimates"].values()))
-    parts = [f"{k}: {e['mean']:.3g} [{e['lo']:.3g}, {e['hi']:.3g}]" for k, e in c["estimates"].items()]
+    parts = []
+    for k, e in c["estimates"].items():
+        key = next((m for m in METRICS if k.endswith(" " + m)), None)
+        label = k[: -len(key) - 1] if key else k
+        key = key or _CLAIM_METRIC.get(c["claim"])
+        name, f, unit = METRICS[key] if key else ("", 1.0, "")
+        s = "+" if " - " in label else ""  # a difference shows its sign
+        label = f"{label} {name}".strip().replace(" - ", " − ")
+        parts.append(f"{label}: {e['mean'] * f:{s}.3g} [{e['lo'] * f:{s}.3g}, {e['hi'] * f:{s}.3g}]{unit}")
     return f"{'; '.join(parts)} ({100 * first['level']:.0f}% intervals over {first['n']} rocks)"
 
 
