@@ -152,14 +152,14 @@ def _report(out: Path, res: dict, verdicts: list[dict], quick: bool) -> None:
     parts = ["<!doctype html><html><head><meta charset='utf-8'><title>pebbledem: reproduction of Zhang et al. 2023</title>",
              "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:4px 8px;font-size:13px}"
              ".reproduced{background:#dfd}.partly,.inconclusive{background:#ffd}.not,.contradicted{background:#fdd}</style></head><body>",
-             f"<h1>pebbledem reproduction of Zhang et al., Processes 2023, 11, 671</h1><p>Mode: {'quick (reduced sizes, see docs/paper.md)' if quick else 'full (paper resolution)'}.</p>",
-             "<h2>Verdicts</h2><table><tr><th>claim</th><th>paper</th><th>ours</th><th>verdict</th><th>reason</th></tr>"]
+             f"<h1>pebbledem reproduction of Zhang et al., Processes 2023, 11, 671</h1><p>Mode: {'quick (reduced sizes, see docs/paper.md)' if quick else 'full (paper resolution)'}.</p>"]
     comp = res.get("compute")
     if comp:
         st = ", ".join(f"{k} {v:.0f} s" for k, v in comp["stage_seconds"].items())
-        parts.insert(-1, f"<p>Compute: {comp['total_seconds'] / 3600:.2f} h in all: {comp['cuts']} cuts "
-                         f"{comp['cut_wall_seconds'] / 3600:.2f} h (each cut's own wall time, a resumed cut's "
-                         f"before its resume included){', ' + st if st else ''}.</p>")
+        parts.append(f"<p>Compute: {comp['total_seconds'] / 3600:.2f} h in all: {comp['cuts']} cuts "
+                     f"{comp['cut_wall_seconds'] / 3600:.2f} h (each cut's own wall time, a resumed cut's "
+                     f"before its resume included){', ' + st if st else ''}.</p>")
+    parts.append("<h2>Verdicts</h2><table><tr><th>claim</th><th>paper</th><th>ours</th><th>verdict</th><th>reason</th></tr>")
     for v in verdicts:
         parts.append(f"<tr class='{v['verdict']}'><td>{html.escape(v['claim'])}</td><td>{html.escape(v['paper'])}</td><td>{html.escape(v['ours'])}</td>"
                      f"<td>{v['verdict']}</td><td>{html.escape(v['reason'])}</td></tr>")

@@ -20,6 +20,13 @@ PAPER_FIELD = {"wob_mean_pct": -57.13, "wob_std_pct": -57.29, "rop_mean_pct": 98
 FIELD_TOLERANCE_PCT = 0.05
 
 
+#: The claims whose estimates are labelled by case alone (their metric is
+#: the claim's): named once for :func:`cutting_claims` and :func:`describe`.
+EVERY_CASE_STICKS = "every case shows stick-slip (v_cx = 0 moments)"
+T4_LEAST_STICK = "T-4 has the least stick-slip"
+T4_SMALLEST_THRUST_STD = "T-4 has the smallest thrust fluctuation"
+
+
 def _sign_claim(claim: str, estimates: dict[str, Estimate], direction: int, combine: str, numbers: dict) -> dict:
     """A claim about the sign of one or more paired differences: each judged by
     :func:`pebbledem.stats.verdict`; ``combine`` = ``all`` (every difference
@@ -60,12 +67,12 @@ def cutting_claims(by_rock: dict[str, list[dict]]) -> list[dict]:
     sticks = {k: estimate(per(k, "stick_fraction_cutter").values(), f"{k} stick_fraction_cutter") for k in names}
     each = {k: "reproduced" if e["lo"] > 0 else "contradicted" if e["hi"] == 0 else "inconclusive" for k, e in sticks.items()}
     vs = list(each.values())
-    out.append({"claim": "every case shows stick-slip (v_cx = 0 moments)",
+    out.append({"claim": EVERY_CASE_STICKS,
                 "verdict": "reproduced" if all(x == "reproduced" for x in vs) else "contradicted" if "contradicted" in vs else "inconclusive",
                 "each": each, "estimates": sticks, "numbers": means("stick_fraction_cutter"), "direction": "> 0 in every case"})
-    out.append(_sign_claim("T-4 has the least stick-slip", {f"{k} - T-4": diff("T-4", k, "stick_slip_severity") for k in names[:3]},
+    out.append(_sign_claim(T4_LEAST_STICK, {f"{k} - T-4": diff("T-4", k, "stick_slip_severity") for k in names[:3]},
                            +1, "all", means("stick_slip_severity")))
-    out.append(_sign_claim("T-4 has the smallest thrust fluctuation", {f"{k} - T-4": diff("T-4", k, "thrust_std") for k in names[:3]},
+    out.append(_sign_claim(T4_SMALLEST_THRUST_STD, {f"{k} - T-4": diff("T-4", k, "thrust_std") for k in names[:3]},
                            +1, "all", means("thrust_std")))
     out.append(_sign_claim("vertical impact alone can worsen the vibration (T-2 vs T-1)",
                            {f"T-2 - T-1 {k}": diff("T-1", "T-2", k) for k in ("vcx_std", "vcy_std")}, +1, "any",
@@ -84,9 +91,8 @@ METRICS = {"stick_fraction_cutter": ("stick fraction", 1.0, ""), "stick_slip_sev
            "thrust_std": ("σ thrust", 1e-3, " kN"), "vcx_std": ("σ v_cx", 1.0, " m/s"), "vcy_std": ("σ v_cy", 1.0, " m/s"),
            "mse_pa": ("MSE", 1e-6, " MPa"), "mean_depth_m": ("depth", 1e3, " mm")}
 #: The metric of the claims whose estimates are labelled by case alone.
-_CLAIM_METRIC = {"every case shows stick-slip (v_cx = 0 moments)": "stick_fraction_cutter",
-                 "T-4 has the least stick-slip": "stick_slip_severity",
-                 "T-4 has the smallest thrust fluctuation": "thrust_std"}
+_CLAIM_METRIC = {EVERY_CASE_STICKS: "stick_fraction_cutter", T4_LEAST_STICK: "stick_slip_severity",
+                 T4_SMALLEST_THRUST_STD: "thrust_std"}
 
 
 def describe(c: dict) -> str:
