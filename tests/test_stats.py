@@ -62,3 +62,27 @@ def test_claims_follow_the_interval_rule():
     assert {c["claim"]: c for c in cutting_claims(r)}["every case shows stick-slip (v_cx = 0 moments)"]["verdict"] == "contradicted"
     # One rock: no verdicts at all.
     assert cutting_claims(_rocks({k: [1.0] for k in ("T-1", "T-2", "T-3", "T-4")}, "thrust_std")) == []
+
+
+def test_mse_claim_names_the_cuts_that_barely_touched_the_rock():
+    # A cut on the rock in under 5% of its records removes a sliver, and its
+    # MSE is ill-conditioned: the claim names it (case, rock, share, MPa) and
+    # the verdict's reason says so; the verdict itself uses every rock.
+    from pebbledem.paper.claims import LOW_CONTACT_FRACTION, MSE_CLAIM, verdicts
+
+    r = _rocks({"T-1": [5e6] * 3, "T-2": [6e6, 7e6, 8e6], "T-3": [4e6, 5e6, 488e6], "T-4": [5e6] * 3}, "mse_pa")
+    for k, rocks in r.items():
+        for x in rocks:
+            x["contact_fraction"] = 0.2
+    r["T-3"][2]["contact_fraction"] = 0.006
+    c = {x["claim"]: x for x in cutting_claims(r)}[MSE_CLAIM]
+    assert c["low_contact"] == [{"case": "T-3", "seed": 3, "contact_fraction": 0.006, "mse_pa": 488e6}]
+    assert c["verdict"] == "inconclusive", "rock 3's difference of +480 MPa is still counted"
+    reason = {v["claim"]: v for v in verdicts({"cutting": {"claims": [c]}})}[MSE_CLAIM]["reason"]
+    assert f"under {100 * LOW_CONTACT_FRACTION:.0f}% of the records (T-3 rock 3: 0.6% of the records, 488 MPa)" in reason
+    # At the threshold, or without a recorded share: not named.
+    r["T-3"][2]["contact_fraction"] = LOW_CONTACT_FRACTION
+    del r["T-2"][0]["contact_fraction"]
+    c = {x["claim"]: x for x in cutting_claims(r)}[MSE_CLAIM]
+    assert c["low_contact"] == []
+    assert "sliver" not in {v["claim"]: v for v in verdicts({"cutting": {"claims": [c]}})}[MSE_CLAIM]["reason"]

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..stats import Estimate, estimate, paired, verdict
 
-__all__ = ["cutting_claims", "describe", "verdicts", "PAPER_FIELD", "FIELD_TOLERANCE_PCT"]
+__all__ = ["cutting_claims", "describe", "verdicts", "PAPER_FIELD", "FIELD_TOLERANCE_PCT", "LOW_CONTACT_FRACTION"]
 
 #: The field reductions the paper reports (section 5, composite impactor
 #: against the conventional BHA), percent.
@@ -25,6 +25,15 @@ FIELD_TOLERANCE_PCT = 0.05
 EVERY_CASE_STICKS = "every case shows stick-slip (v_cx = 0 moments)"
 T4_LEAST_STICK = "T-4 has the least stick-slip"
 T4_SMALLEST_THRUST_STD = "T-4 has the smallest thrust fluctuation"
+MSE_CLAIM = "horizontal impact lowers MSE more than vertical impact (T-3 < T-2)"
+
+#: Share of the measuring window's records below which a cut counts as
+#: barely touching the rock: its MSE (the work over the swept volume)
+#: divides by a sliver of rock, and one such cut can carry a case's mean
+#: (the full run's T-4 on rock 5: 0.6% of the records on the rock, 488 MPa
+#: against a median of 4.2; docs/cutting.md). Such cuts are named beside
+#: the MSE claim; the claim itself is judged on every rock.
+LOW_CONTACT_FRACTION = 0.05
 
 
 def _sign_claim(claim: str, estimates: dict[str, Estimate], direction: int, combine: str, numbers: dict) -> dict:
@@ -78,8 +87,12 @@ def cutting_claims(by_rock: dict[str, list[dict]]) -> list[dict]:
                            {f"T-2 - T-1 {k}": diff("T-1", "T-2", k) for k in ("vcx_std", "vcy_std")}, +1, "any",
                            {k: means(k) for k in ("vcx_std", "vcy_std")}))
     if all(r["mse_pa"] is not None for k in ("T-2", "T-3") for r in val[k].values()):
-        out.append(_sign_claim("horizontal impact lowers MSE more than vertical impact (T-3 < T-2)",
-                               {"T-3 - T-2 mse_pa": diff("T-2", "T-3", "mse_pa")}, -1, "all", means("mse_pa")))
+        mse = _sign_claim(MSE_CLAIM, {"T-3 - T-2 mse_pa": diff("T-2", "T-3", "mse_pa")}, -1, "all", means("mse_pa"))
+        # Summaries written before the contact share was recorded have none: not flagged.
+        mse["low_contact"] = [{"case": k, "seed": s, "contact_fraction": r["contact_fraction"], "mse_pa": r["mse_pa"]}
+                              for k in ("T-2", "T-3") for s, r in sorted(val[k].items())
+                              if r.get("contact_fraction", 1.0) < LOW_CONTACT_FRACTION]
+        out.append(mse)
     out.append(_sign_claim("horizontal impact raises the depth of cut more than vertical (T-3 > T-2)",
                            {"T-3 - T-2 mean_depth_m": diff("T-2", "T-3", "mean_depth_m")}, +1, "all", means("mean_depth_m")))
     return out
@@ -110,6 +123,16 @@ def describe(c: dict) -> str:
         label = f"{label} {name}".strip().replace(" - ", " − ")
         parts.append(f"{label}: {e['mean'] * f:{s}.3g} [{e['lo'] * f:{s}.3g}, {e['hi'] * f:{s}.3g}]{unit}")
     return f"{'; '.join(parts)} ({100 * first['level']:.0f}% intervals over {first['n']} rocks)"
+
+
+def _low_contact_note(cuts: list[dict]) -> str:
+    """The sentence naming the cuts of a claim that barely touched the rock."""
+    if not cuts:
+        return ""
+    each = ", ".join(f"{c['case']} rock {c['seed']}: {100 * c['contact_fraction']:.1f}% of the records, "
+                     f"{c['mse_pa'] / 1e6:.3g} MPa" for c in cuts)
+    return (f". On the rock in under {100 * LOW_CONTACT_FRACTION:.0f}% of the records ({each}): the MSE of such a cut "
+            "is the work over a sliver of swept rock, ill-conditioned, and can carry its case's mean")
 
 
 def verdicts(res: dict) -> list[dict]:
@@ -143,7 +166,8 @@ def verdicts(res: dict) -> list[dict]:
         v.append({"claim": c["claim"], "paper": f"holds (section 4): {c['direction']}", "ours": describe(c),
                   "verdict": c["verdict"],
                   "reason": "paired by rock; reproduced when the interval excludes 0 in the paper's direction, "
-                            "contradicted when it excludes 0 the other way, else inconclusive (docs/cutting.md)"})
+                            "contradicted when it excludes 0 the other way, else inconclusive (docs/cutting.md)"
+                            + _low_contact_note(c.get("low_contact", []))})
     fl = res.get("field", {})
     if fl.get("reductions"):
         r = fl["reductions"][0]
