@@ -249,6 +249,18 @@ impl<T> Shared<T> {
     }
 }
 
+/// `s[k]` without a bounds check, for the hot loops that test their
+/// indices once per group or per segment instead of at every read.
+///
+/// # Safety
+/// `k < s.len()`.
+#[inline(always)]
+pub(crate) unsafe fn at<T>(s: &[T], k: usize) -> &T {
+    debug_assert!(k < s.len());
+    // SAFETY: the caller's promise.
+    unsafe { s.get_unchecked(k) }
+}
+
 /// Splits `0..n` into `parts` nearly equal contiguous ranges; range `k` of them.
 pub(crate) fn chunk(n: usize, parts: usize, k: usize) -> std::ops::Range<usize> {
     let base = n / parts;

@@ -19,6 +19,7 @@ use super::law::{bond, bond_const, linear, linear_kn, LinearConst};
 use super::{BreakEvent, BreakMode, Kin, Pair, PairGeom, PairOut, BOND_BROKEN, BOND_INTACT};
 use crate::error::{Error, Result};
 use crate::material::MaterialTable;
+use crate::team::at;
 
 /// What every kernel reads of the disks and the run: the particle arrays of
 /// this step (read-only while the pair pass runs), the material table, the
@@ -158,8 +159,13 @@ impl<V: Lane> Consts<V> {
 /// pair, computed on but never written back), geometry and both laws
 /// branch-free, then history and output written back and breaks logged.
 /// `DAMP` as in [`linear`].
+///
+/// # Safety
+/// Every particle array of `cx` is `cx.pos.len()` long (`pass` tests it):
+/// the group tests its pair indices against that length once and then
+/// reads the arrays without bounds checks.
 #[inline(always)]
-fn group<V: Lane, const DAMP: bool>(
+unsafe fn group<V: Lane, const DAMP: bool>(
     pairs: &mut [Pair],
     outs: &mut [PairOut],
     cx: &KernelCtx<'_>,
@@ -168,20 +174,29 @@ fn group<V: Lane, const DAMP: bool>(
     let (pos, vel, omega, radius, inv_mass) = (cx.pos, cx.vel, cx.omega, cx.radius, cx.inv_mass);
     let last = pairs.len() - 1;
     let (mut ii, mut jj, mut keys) = ([0usize; 4], [0usize; 4], [0usize; 4]);
+    let n = pos.len();
+    let mut outside = false;
     for k in 0..V::WIDTH {
         let q = &pairs[k.min(last)];
         (ii[k], jj[k]) = (q.i as usize, q.j as usize);
-        keys[k] = cx.mats.pair_index(cx.mat[ii[k]], cx.mat[jj[k]]);
+        outside |= ii[k] >= n || jj[k] >= n;
+    }
+    // One test for the group, then the particle arrays (each `n` long, the
+    // caller's promise) are read without a bounds check per lane and array.
+    // SAFETY (of every `at` below): ii[k], jj[k] < n.
+    assert!(!outside, "pair index outside the {n} particles");
+    for k in 0..V::WIDTH {
+        keys[k] = cx.mats.pair_index(unsafe { *at(cx.mat, ii[k]) }, unsafe { *at(cx.mat, jj[k]) });
     }
     let (zero, half, one) = (V::splat(0.0), V::splat(0.5), V::splat(1.0));
     let (thick, dt) = (V::splat(cx.thick), V::splat(cx.dt));
     let c = Consts::<V>::of(&keys, cx.mats);
 
-    let (xi, yi) = V::from_pairs(|k| &pos[ii[k]]);
-    let (xj, yj) = V::from_pairs(|k| &pos[jj[k]]);
+    let (xi, yi) = V::from_pairs(|k| unsafe { at(pos, ii[k]) });
+    let (xj, yj) = V::from_pairs(|k| unsafe { at(pos, jj[k]) });
     let (dx, dy) = (xj - xi, yj - yi);
-    let ri = V::from_fn(|k| radius[ii[k]]);
-    let rj = V::from_fn(|k| radius[jj[k]]);
+    let ri = V::from_fn(|k| unsafe { *at(radius, ii[k]) });
+    let rj = V::from_fn(|k| unsafe { *at(radius, jj[k]) });
     let d2 = dx * dx + dy * dy;
     let rsum = ri + rj;
     let dist = d2.sqrt();
@@ -195,14 +210,14 @@ fn group<V: Lane, const DAMP: bool>(
     let g = dist - rsum;
     let ai = ri + half * g;
     let aj = rj + half * g;
-    let wi = V::from_fn(|k| omega[ii[k]]);
-    let wj = V::from_fn(|k| omega[jj[k]]);
-    let (vxi, vyi) = V::from_pairs(|k| &vel[ii[k]]);
-    let (vxj, vyj) = V::from_pairs(|k| &vel[jj[k]]);
+    let wi = V::from_fn(|k| unsafe { *at(omega, ii[k]) });
+    let wj = V::from_fn(|k| unsafe { *at(omega, jj[k]) });
+    let (vxi, vyi) = V::from_pairs(|k| unsafe { at(vel, ii[k]) });
+    let (vxj, vyj) = V::from_pairs(|k| unsafe { at(vel, jj[k]) });
     let (dvx, dvy) = (vxj - vxi, vyj - vyi);
     let kin = Kin { g, vn: dvx * n[0] + dvy * n[1], vs: dvx * t[0] + dvy * t[1] - (ai * wi + aj * wj) };
     let kn = linear_kn(c.emod, ri, rj, thick, inv_l);
-    let imsum = V::from_fn(|k| inv_mass[ii[k]] + inv_mass[jj[k]]);
+    let imsum = V::from_fn(|k| unsafe { *at(inv_mass, ii[k]) + *at(inv_mass, jj[k]) });
     let mc = V::select(imsum.gt(zero) & (c.damp_n.gt(zero) | c.damp_s.gt(zero)), one / imsum, zero);
     let lc = LinearConst { kn, inv_kratio: c.inv_kratio, fric: c.fric, damp_n: c.damp_n, damp_s: c.damp_s, mc, dt };
     let [h_gref, h_bond, h_m] = Pair::HISTORY;
@@ -270,8 +285,16 @@ fn pass<V: Lane, const DAMP: bool>(
     cx: &KernelCtx<'_>,
     breaks: &mut Vec<BreakEvent>,
 ) {
+    let n = cx.pos.len();
+    // `group` reads these arrays by pair index without bounds checks after
+    // testing each index against `n`.
+    assert!(
+        [cx.vel.len(), cx.omega.len(), cx.radius.len(), cx.mat.len(), cx.inv_mass.len()].iter().all(|&l| l == n),
+        "particle arrays of different lengths"
+    );
     for (pb, ob) in pairs.chunks_mut(V::WIDTH).zip(outs.chunks_mut(V::WIDTH)) {
-        group::<V, DAMP>(pb, ob, cx, breaks);
+        // SAFETY: the lengths were tested above.
+        unsafe { group::<V, DAMP>(pb, ob, cx, breaks) };
     }
 }
 

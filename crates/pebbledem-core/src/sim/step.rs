@@ -11,7 +11,7 @@ use crate::contact::disk_disk::{non_finite, pair_pass, KernelCtx};
 use crate::contact::disk_wall::wall_kernel;
 use crate::contact::BreakEvent;
 use crate::error::{Error, Result};
-use crate::team::{Shared, Tickets, STOP};
+use crate::team::{at, Shared, Tickets, STOP};
 use crate::wall::{Servo, Wall};
 
 /// Particle count below which extra threads are not worth their hand-offs.
@@ -37,10 +37,18 @@ struct SerialState<'a> {
 
 /// sign with sign(0) = 0 (SPEC 3: a particle at rest gets no damping force).
 /// Branch-free: velocity signs are random and a branch would mispredict.
+/// Each comparison's 0 or 1 is made as the bits of 0.0 or 1.0 (a mask),
+/// not by an integer conversion: the same values, fewer instructions.
 #[inline]
 fn sign0(x: f64) -> f64 {
-    f64::from(u8::from(x > 0.0)) - f64::from(u8::from(x < 0.0))
+    let one = 1.0f64.to_bits();
+    f64::from_bits(u64::from(x > 0.0).wrapping_neg() & one) - f64::from_bits(u64::from(x < 0.0).wrapping_neg() & one)
 }
+
+/// The sign mask the gather flips a pair's force with, by the entry's side:
+/// side 0 (the particle is i, it feels −f) flips both components, side 1
+/// (j) none. A table load in place of building the mask from the bit.
+const FLIP: [[u64; 2]; 2] = [[1 << 63, 1 << 63], [0, 0]];
 
 /// The error of a non-finite force or moment: `code` is `particle << 2 |
 /// (1 for a moment)`, `overflow` says it appeared in the sum of finite
@@ -134,6 +142,17 @@ impl Simulation {
         let force = Shared::new(&mut ps.force);
         let moment = Shared::new(&mut ps.moment);
         let npairs = cs.pairs.len();
+        // The gather reads `out[e >> 1]` for every adjacency entry `e`
+        // without a bounds check: tested here once a segment (the sentinel
+        // entry points at `out[npairs]`).
+        assert!(cs.out.len() == npairs + 1 && cs.adj.iter().all(|&e| (e >> 1) as usize <= npairs), "stale adjacency");
+        assert!(
+            rows.len() == n.div_ceil(PARTICLE_CHUNK).max(1)
+                && rows.iter().enumerate().all(|(t, &(b, l))| {
+                    b + (((t + 1) * PARTICLE_CHUNK).min(n) - (t * PARTICLE_CHUNK).min(n)) * l <= adj.len()
+                }),
+            "stale adjacency rows"
+        );
         let pairs = Shared::new(&mut cs.pairs);
         let outs = Shared::new(&mut cs.out);
         let wcs = Shared::new(&mut bd.wcs);
@@ -232,21 +251,33 @@ impl Simulation {
             let mut dmax2 = 0.0f64;
             let mut first_bad = u64::MAX;
             let (base, len) = rows[t];
+            // The chunk's rows and particle arrays, sliced once: the loop
+            // below then indexes them by `o < r.len()` with no bounds checks
+            // left for the compiler to keep.
+            let row_all = &adj[base..base + r.len() * len];
+            let (mass, inv_mass, inv_inertia, fixed) =
+                (&mass[r.clone()], &inv_mass[r.clone()], &inv_inertia[r.clone()], &fixed[r.clone()]);
+            let (ext_force, ext_moment, pos_ref) = (&ext_force[r.clone()], &ext_moment[r.clone()], &pos_ref[r.clone()]);
+            let wc_off = &wc_off[r.start..r.end + 1];
             for (o, k) in r.enumerate() {
-                let mut f = [gravity[0] * mass[k] + ext_force[k][0], gravity[1] * mass[k] + ext_force[k][1]];
-                let mut m = ext_moment[k];
-                for &e in &adj[base + o * len..base + (o + 1) * len] {
-                    let p = &outs[(e >> 1) as usize];
+                let mut f = [gravity[0] * mass[o] + ext_force[o][0], gravity[1] * mass[o] + ext_force[o][1]];
+                let mut m = ext_moment[o];
+                // SAFETY: `row_all` holds `r.len()` rows of `len` entries.
+                let row = unsafe { row_all.get_unchecked(o * len..(o + 1) * len) };
+                for &e in row {
+                    // SAFETY: every entry is at most `npairs` and `outs` has
+                    // `npairs + 1` rows (tested at the top of the segment).
+                    let p = unsafe { at(outs, (e >> 1) as usize) };
                     // Branch-free (the side is a coin toss to the predictor):
                     // as i the particle feels −f, and f + (−x) is f − x
                     // exactly (IEEE defines subtraction so), the same bits.
                     let side = e & 1;
-                    let flip = u64::from(side ^ 1) << 63;
-                    f[0] += f64::from_bits(p.f[0].to_bits() ^ flip);
-                    f[1] += f64::from_bits(p.f[1].to_bits() ^ flip);
+                    let flip = FLIP[side as usize];
+                    f[0] += f64::from_bits(p.f[0].to_bits() ^ flip[0]);
+                    f[1] += f64::from_bits(p.f[1].to_bits() ^ flip[1]);
                     m += if side == 1 { p.tj } else { p.ti };
                 }
-                for c in &wcs[wc_off[k] as usize..wc_off[k + 1] as usize] {
+                for c in &wcs[wc_off[o] as usize..wc_off[o + 1] as usize] {
                     f[0] += c.f[0];
                     f[1] += c.f[1];
                     m += c.t;
@@ -261,19 +292,19 @@ impl Simulation {
                 // Locals, stored once: reading x[o] back right after two scalar
                 // stores stalled store-to-load forwarding (23% of this pass).
                 let (mut vk, mut wk, mut xk) = (v[o], w[o], x[o]);
-                if !fixed[k] {
+                if !fixed[o] {
                     for d in 0..2 {
                         let fd = f[d] - alpha * f[d].abs() * sign0(vk[d]);
-                        vk[d] += fd * inv_mass[k] * dtv;
+                        vk[d] += fd * inv_mass[o] * dtv;
                     }
                     let md = m - alpha * m.abs() * sign0(wk);
-                    wk += md * inv_inertia[k] * dtv;
+                    wk += md * inv_inertia[o] * dtv;
                 }
                 xk[0] += vk[0] * dt;
                 xk[1] += vk[1] * dt;
                 (v[o], w[o], x[o]) = (vk, wk, xk);
                 th[o] += wk * dt;
-                let (dx, dy) = (xk[0] - pos_ref[k][0], xk[1] - pos_ref[k][1]);
+                let (dx, dy) = (xk[0] - pos_ref[o][0], xk[1] - pos_ref[o][1]);
                 // Not f64::max: its NaN handling chained a compare and a blend
                 // onto every particle. Same result (a NaN never wins either way).
                 let d2 = dx * dx + dy * dy;
