@@ -57,11 +57,18 @@ def count(binary: Path, particles: int, steps: int, state: Path) -> dict:
                               str(particles), str(steps), "1", str(state)], capture_output=True, text=True, check=True)
         checksum = json.loads(run.stdout.strip().splitlines()[-1])["checksum"]
         ann = subprocess.run(["callgrind_annotate", str(out)], capture_output=True, text=True, check=True).stdout
-    total = int(re.search(r"([\d,]+) \(100\.0%\)\s+PROGRAM TOTALS", ann).group(1).replace(",", ""))
+    return {"steps": steps, **parse_annotate(ann), "checksum": str(checksum)}
+
+
+def parse_annotate(text: str) -> dict:
+    """The program's total and each of `PARTS` (summed over its lines) from
+    `callgrind_annotate`'s function table."""
+    total = int(re.search(r"([\d,]+) \(100\.0%\)\s+PROGRAM TOTALS", text).group(1).replace(",", ""))
     parts = {}
     for key, name in PARTS.items():
-        parts[key] = sum(int(m.group(1).replace(",", "")) for m in re.finditer(r"^\s*([\d,]+) \([\d. %]+\)\s+.*?" + re.escape(name) + r"(?=\s|$)", ann, re.M))
-    return {"steps": steps, "total": total, **parts, "checksum": str(checksum)}
+        line = r"^\s*([\d,]+) \([\d. %]+\)\s+.*?" + re.escape(name) + r"(?=\s|$)"
+        parts[key] = sum(int(m.group(1).replace(",", "")) for m in re.finditer(line, text, re.M))
+    return {"total": total, **parts}
 
 
 def measure(tree: Path, label: str, particles: int, state: Path, s0: int, s1: int) -> dict:

@@ -202,3 +202,25 @@ def test_one_and_two_threads_bit_identical():
     for k in ("particles", "steps", "threads", "seconds", "particle_steps_per_s", "bytes_per_particle", "contacts", "bonds"):
         assert k in a
     assert a["bytes_per_particle"] < 1000
+
+
+def test_instruction_bench_reads_callgrind_annotate_tables():
+    # benches/instructions.py's parser on callgrind_annotate's function table
+    # (the layout of valgrind 3.19): the total, the pair pass, and the step
+    # closure (whose name has spaces in it; its nested closures not counted).
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parent.parent / "benches" / "instructions.py"
+    spec = importlib.util.spec_from_file_location("instructions_bench", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    text = """
+697,115,907 (100.0%)  PROGRAM TOTALS
+--------------------------------------------------------------------------------
+358,274,068 (51.39%)  ???:pebbledem_core::contact::disk_disk::pair_pass [/tmp/qb]
+280,722,799 (40.27%)  ???:pebbledem_core::sim::step::<impl pebbledem_core::sim::Simulation>::segment::{{closure}} [/tmp/qb]
+      1,000 ( 0.00%)  ???:pebbledem_core::sim::step::<impl pebbledem_core::sim::Simulation>::segment::{{closure}}::{{closure}} [/tmp/qb]
+ 14,914,816 ( 2.14%)  ???:pebbledem_core::codec::R::take [/tmp/qb]
+"""
+    assert mod.parse_annotate(text) == {"total": 697115907, "pair_pass": 358274068, "step": 280722799}
