@@ -251,11 +251,12 @@ unsafe fn group<V: Lane, const DAMP: bool>(
         V::write_pairs(bond_new(b.mb, mb), live(lin.fn_lin), base.add(h_m), Pair::STRIDE, np);
     }
     V::write_rows(live(fx), live(fy), live(ti), live(tj), PairOut::as_rows_mut(outs));
-    // Breaks are rare: the loop over lanes only when one broke.
-    let brk = V::select(broke, V::select(b.tension, one, V::splat(2.0)), zero).to_array();
-    if brk[..np].iter().all(|&x| x == 0.0) {
+    // Breaks are rare: the loop over lanes only when one broke (a lane past
+    // the end repeats the last pair, so it breaks only when that one does).
+    if !V::any(broke) {
         return;
     }
+    let brk = V::select(broke, V::select(b.tension, one, V::splat(2.0)), zero).to_array();
     let (cpx, cpy) = ((ai * n[0]).to_array(), (ai * n[1]).to_array());
     for (k, p) in pairs.iter_mut().enumerate() {
         if brk[k] != 0.0 {

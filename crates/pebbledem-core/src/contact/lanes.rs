@@ -54,6 +54,8 @@ pub(crate) trait Lane:
     fn ne(self, o: Self) -> Self::Mask;
     /// `m ? a : b`, lane by lane.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// True when some lane of `m` is set.
+    fn any(m: Self::Mask) -> bool;
 }
 
 impl Lane for f64 {
@@ -120,6 +122,10 @@ impl Lane for f64 {
     #[inline(always)]
     fn ne(self, o: f64) -> bool {
         self != o
+    }
+    #[inline(always)]
+    fn any(m: bool) -> bool {
+        m
     }
     #[inline(always)]
     fn select(m: bool, a: f64, b: f64) -> f64 {
@@ -254,8 +260,15 @@ mod avx {
                     _mm256_extractf128_pd::<1>(t0),
                     _mm256_extractf128_pd::<1>(t1),
                 ];
-                for (k, r) in rows.iter().enumerate().take(n) {
-                    _mm_storeu_pd(base.add(k * stride), *r);
+                if n == 4 {
+                    // A whole group (all but a chunk's last): no loop.
+                    for (k, r) in rows.iter().enumerate() {
+                        _mm_storeu_pd(base.add(k * stride), *r);
+                    }
+                } else {
+                    for (k, r) in rows.iter().enumerate().take(n) {
+                        _mm_storeu_pd(base.add(k * stride), *r);
+                    }
                 }
             }
         }
@@ -293,6 +306,11 @@ mod avx {
         fn ne(self, o: F64x4) -> M64x4 {
             // SAFETY: as above.
             M64x4(unsafe { _mm256_cmp_pd::<_CMP_NEQ_UQ>(self.0, o.0) })
+        }
+        #[inline(always)]
+        fn any(m: M64x4) -> bool {
+            // SAFETY: as above.
+            unsafe { _mm256_movemask_pd(m.0) != 0 }
         }
         #[inline(always)]
         fn select(m: M64x4, a: F64x4, b: F64x4) -> F64x4 {
