@@ -55,9 +55,9 @@ def count(binary: Path, particles: int, steps: int, state: Path) -> dict:
         out = Path(d) / "callgrind.out"
         run = subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", str(binary),
                               str(particles), str(steps), "1", str(state)], capture_output=True, text=True, check=True)
-        checksum = json.loads(run.stdout.strip().splitlines()[-1])["checksum"]
+        last = json.loads(run.stdout.strip().splitlines()[-1])
         ann = subprocess.run(["callgrind_annotate", str(out)], capture_output=True, text=True, check=True).stdout
-    return {"steps": steps, **parse_annotate(ann), "checksum": str(checksum)}
+    return {"steps": steps, **parse_annotate(ann), "particles": last["particles"], "checksum": str(last["checksum"])}
 
 
 def parse_annotate(text: str) -> dict:
@@ -78,8 +78,7 @@ def measure(tree: Path, label: str, particles: int, state: Path, s0: int, s1: in
     a, b = count(binary, particles, s0, state), count(binary, particles, s1, state)
     for r in (a, b):
         print(json.dumps({"build": label} | r), flush=True)
-    n = json.loads(subprocess.run([str(binary), str(particles), "0", "1", str(state)], capture_output=True, text=True,
-                                  check=True).stdout.strip().splitlines()[-1])["particles"]
+    n = b["particles"]
     per = {k: (b[k] - a[k]) / ((s1 - s0) * n) for k in ("total", *PARTS)}
     return {"build": label, "particles": n, "instructions_per_particle_step": per, "checksum": b["checksum"]}
 

@@ -260,15 +260,13 @@ mod avx {
                     _mm256_extractf128_pd::<1>(t0),
                     _mm256_extractf128_pd::<1>(t1),
                 ];
+                let store = |k: usize| _mm_storeu_pd(base.add(k * stride), rows[k]);
+                // A whole group (all but a chunk's last) with a constant
+                // count, which the compiler unrolls: no per-lane test.
                 if n == 4 {
-                    // A whole group (all but a chunk's last): no loop.
-                    for (k, r) in rows.iter().enumerate() {
-                        _mm_storeu_pd(base.add(k * stride), *r);
-                    }
+                    (0..4).for_each(store)
                 } else {
-                    for (k, r) in rows.iter().enumerate().take(n) {
-                        _mm_storeu_pd(base.add(k * stride), *r);
-                    }
+                    (0..n).for_each(store)
                 }
             }
         }

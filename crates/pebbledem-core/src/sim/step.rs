@@ -146,13 +146,6 @@ impl Simulation {
         // without a bounds check: tested here once a segment (the sentinel
         // entry points at `out[npairs]`).
         assert!(cs.out.len() == npairs + 1 && cs.adj.iter().all(|&e| (e >> 1) as usize <= npairs), "stale adjacency");
-        assert!(
-            rows.len() == n.div_ceil(PARTICLE_CHUNK).max(1)
-                && rows.iter().enumerate().all(|(t, &(b, l))| {
-                    b + (((t + 1) * PARTICLE_CHUNK).min(n) - (t * PARTICLE_CHUNK).min(n)) * l <= adj.len()
-                }),
-            "stale adjacency rows"
-        );
         let pairs = Shared::new(&mut cs.pairs);
         let outs = Shared::new(&mut cs.out);
         let wcs = Shared::new(&mut bd.wcs);
@@ -251,9 +244,9 @@ impl Simulation {
             let mut dmax2 = 0.0f64;
             let mut first_bad = u64::MAX;
             let (base, len) = rows[t];
-            // The chunk's rows and particle arrays, sliced once: the loop
-            // below then indexes them by `o < r.len()` with no bounds checks
-            // left for the compiler to keep.
+            // The chunk's rows and particle arrays, sliced once (checked
+            // here): the loop below then indexes them by `o < r.len()` with
+            // no bounds checks left for the compiler to keep.
             let row_all = &adj[base..base + r.len() * len];
             let (mass, inv_mass, inv_inertia, fixed) =
                 (&mass[r.clone()], &inv_mass[r.clone()], &inv_inertia[r.clone()], &fixed[r.clone()]);
