@@ -158,21 +158,30 @@ impl<V: Lane> Consts<V> {
 /// history straight into registers (lanes past the end repeat the last
 /// pair, computed on but never written back), geometry and both laws
 /// branch-free, then history and output written back and breaks logged.
-/// `DAMP` as in [`linear`].
+/// `DAMP` as in [`linear`]. `FULL`: the group has exactly `V::WIDTH` pairs
+/// (every group but a pass's last), so lane `k` is pair `k` with no
+/// clamping to the last pair and no per-lane count in the stores.
 ///
 /// # Safety
 /// Every particle array of `cx` is `cx.pos.len()` long (`pass` tests it):
 /// the group tests its pair indices against that length once and then
 /// reads the arrays without bounds checks.
 #[inline(always)]
-unsafe fn group<V: Lane, const DAMP: bool>(
+unsafe fn group<V: Lane, const DAMP: bool, const FULL: bool>(
     pairs: &mut [Pair],
     outs: &mut [PairOut],
     cx: &KernelCtx<'_>,
     breaks: &mut Vec<BreakEvent>,
 ) {
     let (pos, vel, omega, radius, inv_mass) = (cx.pos, cx.vel, cx.omega, cx.radius, cx.inv_mass);
-    let last = pairs.len() - 1;
+    // Lane k reads pair `k.min(last)`; a full group's `last` is the
+    // constant `WIDTH − 1`, so the clamp folds away.
+    let last = if FULL {
+        assert!(pairs.len() == V::WIDTH && outs.len() == V::WIDTH, "a full group has WIDTH pairs");
+        V::WIDTH - 1
+    } else {
+        pairs.len() - 1
+    };
     let (mut ii, mut jj, mut keys) = ([0usize; 4], [0usize; 4], [0usize; 4]);
     let n = pos.len();
     let mut outside = false;
@@ -242,7 +251,7 @@ unsafe fn group<V: Lane, const DAMP: bool>(
     let bond_new = |new: V, old: V| V::select(holds, new, V::select(broke, zero, old));
     let live = |x: V| V::select(apart, zero, x);
     let base = pairs.as_mut_ptr() as *mut f64;
-    let np = pairs.len();
+    let np = if FULL { V::WIDTH } else { pairs.len() };
     // SAFETY: `np` pairs from `base`, each `Pair::STRIDE` f64 apart, with two
     // adjacent history fields at each offset of `Pair::HISTORY`.
     unsafe {
@@ -293,9 +302,17 @@ fn pass<V: Lane, const DAMP: bool>(
         [cx.vel.len(), cx.omega.len(), cx.radius.len(), cx.mat.len(), cx.inv_mass.len()].iter().all(|&l| l == n),
         "particle arrays of different lengths"
     );
-    for (pb, ob) in pairs.chunks_mut(V::WIDTH).zip(outs.chunks_mut(V::WIDTH)) {
+    assert!(outs.len() == pairs.len(), "one output row a pair");
+    let mut pc = pairs.chunks_exact_mut(V::WIDTH);
+    let mut oc = outs.chunks_exact_mut(V::WIDTH);
+    for (pb, ob) in (&mut pc).zip(&mut oc) {
         // SAFETY: the lengths were tested above.
-        unsafe { group::<V, DAMP>(pb, ob, cx, breaks) };
+        unsafe { group::<V, DAMP, true>(pb, ob, cx, breaks) };
+    }
+    let (pb, ob) = (pc.into_remainder(), oc.into_remainder());
+    if !pb.is_empty() {
+        // SAFETY: as above.
+        unsafe { group::<V, DAMP, false>(pb, ob, cx, breaks) };
     }
 }
 
