@@ -106,6 +106,39 @@ impl PairKernel {
     }
 }
 
+/// Pairs a group key covers: the width of the widest lane type, so that a
+/// key's group is one AVX2 group (and four one-pair groups of the scalar
+/// build).
+pub(crate) const GROUP: usize = 4;
+/// The group key of a group whose pairs are not all of one material pair.
+pub(crate) const MIXED: u32 = u32::MAX;
+
+/// The group keys of `pairs` into `keys`: for each run of [`GROUP`] pairs
+/// (the last one shorter) the index of their material pair
+/// ([`MaterialTable::pair_index`]) when they share it, else [`MIXED`]. The
+/// pair pass then loads a group's constants from its key, with no lookup
+/// of the disks' materials; only mixed groups look them up lane by lane.
+///
+/// Also the test the pair pass relies on to read the particle arrays
+/// without bounds checks: panics unless every pair's `i` and `j` is below
+/// the particle count `mat.len()`.
+pub(crate) fn group_keys(pairs: &[Pair], mat: &[u8], mats: &MaterialTable, keys: &mut Vec<u32>) {
+    let n = mat.len();
+    keys.clear();
+    keys.extend(pairs.chunks(GROUP).map(|g| {
+        let key = |p: &Pair| {
+            assert!((p.i as usize) < n && (p.j as usize) < n, "pair ({}, {}) outside the {n} particles", p.i, p.j);
+            mats.pair_index(mat[p.i as usize], mat[p.j as usize]) as u32
+        };
+        let k0 = key(&g[0]);
+        if g.iter().all(|p| key(p) == k0) {
+            k0
+        } else {
+            MIXED
+        }
+    }));
+}
+
 /// The constants of each lane's material pair.
 struct Consts<V> {
     emod: V,
@@ -124,10 +157,10 @@ struct Consts<V> {
 
 impl<V: Lane> Consts<V> {
     /// Lane `k` holds the constants of material pair `keys[k]`: one load
-    /// and a broadcast when every lane has the same pair (the usual case).
+    /// and a broadcast when every lane has the same pair (`uniform`, the
+    /// usual case; `keys[0]` is then that pair).
     #[inline(always)]
-    fn of(keys: &[usize; 4], mats: &MaterialTable) -> Consts<V> {
-        let uniform = keys[..V::WIDTH].iter().all(|&k| k == keys[0]);
+    fn of(uniform: bool, keys: &[usize; 4], mats: &MaterialTable) -> Consts<V> {
         let field = |f: &dyn Fn(usize) -> f64| {
             if uniform {
                 V::splat(f(keys[0]))
@@ -158,18 +191,21 @@ impl<V: Lane> Consts<V> {
 /// history straight into registers (lanes past the end repeat the last
 /// pair, computed on but never written back), geometry and both laws
 /// branch-free, then history and output written back and breaks logged.
-/// `DAMP` as in [`linear`]. `FULL`: the group has exactly `V::WIDTH` pairs
+/// `DAMP` as in [`linear`]; `gkey` the group's key ([`group_keys`]; a
+/// one-pair group takes the key of the [`GROUP`] it belongs to, which is
+/// its own pair's unless [`MIXED`]). `FULL`: the group has exactly `V::WIDTH` pairs
 /// (every group but a pass's last), so lane `k` is pair `k` with no
 /// clamping to the last pair and no per-lane count in the stores.
 ///
 /// # Safety
-/// Every particle array of `cx` is `cx.pos.len()` long (`pass` tests it):
-/// the group tests its pair indices against that length once and then
-/// reads the arrays without bounds checks.
+/// Every particle array of `cx` is `cx.pos.len()` long (`pass` tests it)
+/// and every pair's `i` and `j` is below that length (the contract of
+/// [`pair_pass`]): the group reads the arrays without bounds checks.
 #[inline(always)]
 unsafe fn group<V: Lane, const DAMP: bool, const FULL: bool>(
     pairs: &mut [Pair],
     outs: &mut [PairOut],
+    gkey: u32,
     cx: &KernelCtx<'_>,
     breaks: &mut Vec<BreakEvent>,
 ) {
@@ -184,22 +220,23 @@ unsafe fn group<V: Lane, const DAMP: bool, const FULL: bool>(
     };
     let (mut ii, mut jj, mut keys) = ([0usize; 4], [0usize; 4], [0usize; 4]);
     let n = pos.len();
-    let mut outside = false;
     for k in 0..V::WIDTH {
         let q = &pairs[k.min(last)];
         (ii[k], jj[k]) = (q.i as usize, q.j as usize);
-        outside |= ii[k] >= n || jj[k] >= n;
+        debug_assert!(ii[k] < n && jj[k] < n, "pair index outside the {n} particles");
     }
-    // One test for the group, then the particle arrays (each `n` long, the
-    // caller's promise) are read without a bounds check per lane and array.
-    // SAFETY (of every `at` below): ii[k], jj[k] < n.
-    assert!(!outside, "pair index outside the {n} particles");
-    for k in 0..V::WIDTH {
-        keys[k] = cx.mats.pair_index(unsafe { *at(cx.mat, ii[k]) }, unsafe { *at(cx.mat, jj[k]) });
+    // SAFETY (of every `at` below): ii[k], jj[k] < n, the caller's promise.
+    let uniform = gkey != MIXED;
+    if uniform {
+        keys[0] = gkey as usize;
+    } else {
+        for k in 0..V::WIDTH {
+            keys[k] = cx.mats.pair_index(unsafe { *at(cx.mat, ii[k]) }, unsafe { *at(cx.mat, jj[k]) });
+        }
     }
     let (zero, half, one) = (V::splat(0.0), V::splat(0.5), V::splat(1.0));
     let (thick, dt) = (V::splat(cx.thick), V::splat(cx.dt));
-    let c = Consts::<V>::of(&keys, cx.mats);
+    let c = Consts::<V>::of(uniform, &keys, cx.mats);
 
     let (xi, yi) = V::from_pairs(|k| unsafe { at(pos, ii[k]) });
     let (xj, yj) = V::from_pairs(|k| unsafe { at(pos, jj[k]) });
@@ -211,7 +248,7 @@ unsafe fn group<V: Lane, const DAMP: bool, const FULL: bool>(
     let dist = d2.sqrt();
     let inv_d = one / dist;
     let inv_l = one / rsum;
-    let bonded = V::from_fn(|k| f64::from(u8::from(pairs[k.min(last)].bond == BOND_INTACT))).ne(zero);
+    let bonded = V::mask_from_fn(|k| pairs[k.min(last)].bond == BOND_INTACT);
     // An unbonded pair out of touch carries nothing and forgets its history.
     let apart = !bonded & d2.ge(rsum * rsum);
     let n = [dx * inv_d, dy * inv_d];
@@ -285,16 +322,21 @@ unsafe fn group<V: Lane, const DAMP: bool, const FULL: bool>(
     }
 }
 
-/// The pair pass over `pairs` (outputs into `outs`, aligned), `V::WIDTH`
-/// pairs at a time; breaks appended to `breaks` with step and time left
-/// for the caller.
+/// The pair pass over `pairs` (outputs into `outs`, aligned; `gkeys` their
+/// group keys), `V::WIDTH` pairs at a time; breaks appended to `breaks`
+/// with step and time left for the caller.
+///
+/// # Safety
+/// Every pair's `i` and `j` is below `cx.pos.len()`.
 #[inline(always)]
-fn pass<V: Lane, const DAMP: bool>(
+unsafe fn pass<V: Lane, const DAMP: bool>(
     pairs: &mut [Pair],
     outs: &mut [PairOut],
+    gkeys: &[u32],
     cx: &KernelCtx<'_>,
     breaks: &mut Vec<BreakEvent>,
 ) {
+    const { assert!(GROUP % V::WIDTH == 0) };
     let n = cx.pos.len();
     // `group` reads these arrays by pair index without bounds checks after
     // testing each index against `n`.
@@ -303,16 +345,21 @@ fn pass<V: Lane, const DAMP: bool>(
         "particle arrays of different lengths"
     );
     assert!(outs.len() == pairs.len(), "one output row a pair");
+    assert!(gkeys.len() == pairs.len().div_ceil(GROUP), "one key a group of pairs");
+    let key = |g: usize| gkeys[g * V::WIDTH / GROUP];
     let mut pc = pairs.chunks_exact_mut(V::WIDTH);
     let mut oc = outs.chunks_exact_mut(V::WIDTH);
+    let mut g = 0;
     for (pb, ob) in (&mut pc).zip(&mut oc) {
-        // SAFETY: the lengths were tested above.
-        unsafe { group::<V, DAMP, true>(pb, ob, cx, breaks) };
+        // SAFETY: the lengths were tested above, the indices are the
+        // caller's promise.
+        unsafe { group::<V, DAMP, true>(pb, ob, key(g), cx, breaks) };
+        g += 1;
     }
     let (pb, ob) = (pc.into_remainder(), oc.into_remainder());
     if !pb.is_empty() {
         // SAFETY: as above.
-        unsafe { group::<V, DAMP, false>(pb, ob, cx, breaks) };
+        unsafe { group::<V, DAMP, false>(pb, ob, key(g), cx, breaks) };
     }
 }
 
@@ -321,29 +368,42 @@ fn pass<V: Lane, const DAMP: bool>(
 unsafe fn pass_avx2<const DAMP: bool>(
     pairs: &mut [Pair],
     outs: &mut [PairOut],
+    gkeys: &[u32],
     cx: &KernelCtx<'_>,
     breaks: &mut Vec<BreakEvent>,
 ) {
-    pass::<F64x4, DAMP>(pairs, outs, cx, breaks)
+    // SAFETY: the caller's promise (and AVX2, checked by `pair_pass`'s caller).
+    unsafe { pass::<F64x4, DAMP>(pairs, outs, gkeys, cx, breaks) }
 }
 
-fn pass_scalar<const DAMP: bool>(
+/// # Safety
+/// As [`pass`].
+unsafe fn pass_scalar<const DAMP: bool>(
     pairs: &mut [Pair],
     outs: &mut [PairOut],
+    gkeys: &[u32],
     cx: &KernelCtx<'_>,
     breaks: &mut Vec<BreakEvent>,
 ) {
-    pass::<f64, DAMP>(pairs, outs, cx, breaks)
+    // SAFETY: the caller's promise.
+    unsafe { pass::<f64, DAMP>(pairs, outs, gkeys, cx, breaks) }
 }
 
 /// The disk–disk forces of `pairs` (history updated in place, output into
-/// the aligned `outs`) with the `kernel` build; bonds that broke are
+/// the aligned `outs`; `gkeys` their [`group_keys`], `pairs` starting at a
+/// multiple of [`GROUP`]) with the `kernel` build; bonds that broke are
 /// appended to `breaks` (step and time are the caller's to fill in).
+///
+/// # Safety
+/// Every pair's `i` and `j` is below `cx.pos.len()` (the particle arrays
+/// are read without bounds checks): [`group_keys`] of these pairs with
+/// the same particles tests it.
 #[inline(never)]
-pub(crate) fn pair_pass(
+pub(crate) unsafe fn pair_pass(
     kernel: PairKernel,
     pairs: &mut [Pair],
     outs: &mut [PairOut],
+    gkeys: &[u32],
     cx: &KernelCtx<'_>,
     breaks: &mut Vec<BreakEvent>,
 ) {
@@ -356,19 +416,20 @@ pub(crate) fn pair_pass(
             // has AVX2 (`PairKernel::from_name` and `best` check it).
             unsafe {
                 if damp {
-                    pass_avx2::<true>(pairs, outs, cx, breaks)
+                    pass_avx2::<true>(pairs, outs, gkeys, cx, breaks)
                 } else {
-                    pass_avx2::<false>(pairs, outs, cx, breaks)
+                    pass_avx2::<false>(pairs, outs, gkeys, cx, breaks)
                 }
             }
         }
-        _ => {
+        // SAFETY: the caller's promise.
+        _ => unsafe {
             if damp {
-                pass_scalar::<true>(pairs, outs, cx, breaks)
+                pass_scalar::<true>(pairs, outs, gkeys, cx, breaks)
             } else {
-                pass_scalar::<false>(pairs, outs, cx, breaks)
+                pass_scalar::<false>(pairs, outs, gkeys, cx, breaks)
             }
-        }
+        },
     }
 }
 
@@ -526,7 +587,11 @@ mod tests {
                 let mut p2 = pairs.clone();
                 let mut o2 = vec![PairOut::default(); pairs.len()];
                 let mut b2 = Vec::new();
-                pair_pass(kernel, &mut p2, &mut o2, &cx, &mut b2);
+                let mut gkeys = Vec::new();
+                group_keys(&p2, &mat, table, &mut gkeys);
+                assert!(gkeys.contains(&MIXED) && gkeys.iter().any(|&k| k != MIXED));
+                // SAFETY: group_keys tested the pairs' indices.
+                unsafe { pair_pass(kernel, &mut p2, &mut o2, &gkeys, &cx, &mut b2) };
                 let bits = |o: &[PairOut]| -> Vec<u64> {
                     o.iter().flat_map(|o| [o.f[0], o.f[1], o.ti, o.tj]).map(f64::to_bits).collect()
                 };
@@ -541,6 +606,26 @@ mod tests {
                 assert_eq!(b2, ref_breaks, "{kernel:?} breaks");
             }
         }
+    }
+
+    /// The keys of groups of four: uniform groups their pair's index,
+    /// mixed ones MIXED, a short last group by its own pairs; and a pair
+    /// outside the particles refused (the pair pass reads unchecked).
+    #[test]
+    fn group_keys_mark_mixed_groups_and_refuse_pairs_outside_the_particles() {
+        let mats = MaterialTable::new(vec![Material::sandstone(), Material::gravel()]).unwrap();
+        let mat = [0u8, 0, 1, 1, 0, 1];
+        let pairs: Vec<Pair> = [(0, 1), (0, 1), (1, 0), (0, 1), (0, 2), (2, 3), (2, 3), (3, 2), (2, 3), (3, 5)]
+            .map(|(i, j)| Pair::new(i, j))
+            .into();
+        let mut keys = Vec::new();
+        group_keys(&pairs, &mat, &mats, &mut keys);
+        assert_eq!(keys, vec![mats.pair_index(0, 0) as u32, MIXED, mats.pair_index(1, 1) as u32]);
+        let out = std::panic::catch_unwind(|| {
+            let mut keys = Vec::new();
+            group_keys(&[Pair::new(0, 6)], &mat, &mats, &mut keys);
+        });
+        assert!(out.is_err(), "a pair past the last particle must be refused");
     }
 
     #[test]

@@ -7,8 +7,7 @@
 //! scalar form in Rust is looser are pinned to the vector instruction's
 //! meaning on both sides: `max(a, b)` is `a > b ? a : b` (`vmaxpd`), `min`
 //! is `a < b ? a : b` (`vminpd`), comparisons are the ordered ones of Rust's
-//! `<`, `>`, `>=` and `!=` is unordered, as in Rust. So the same code gives
-//! the same bits in either lane type.
+//! `>` and `>=`. So the same code gives the same bits in either lane type.
 
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -25,6 +24,9 @@ pub(crate) trait Lane:
     /// Lane `k` holds `f(k)` (built in registers, not through memory: a
     /// vector load of values just stored one by one stalls).
     fn from_fn(f: impl Fn(usize) -> f64) -> Self;
+    /// The mask whose lane `k` is `f(k)` (built in integer registers from
+    /// the flags, without a branch a lane).
+    fn mask_from_fn(f: impl Fn(usize) -> bool) -> Self::Mask;
     /// The lanes, in the first `WIDTH` places.
     fn to_array(self) -> [f64; 4];
     /// Two lanes from `WIDTH` pairs of values: lane `k` of the first is
@@ -50,8 +52,6 @@ pub(crate) trait Lane:
     fn gt(self, o: Self) -> Self::Mask;
     /// `self >= o` (false with a NaN).
     fn ge(self, o: Self) -> Self::Mask;
-    /// `self != o` (true with a NaN).
-    fn ne(self, o: Self) -> Self::Mask;
     /// `m ? a : b`, lane by lane.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
     /// True when some lane of `m` is set.
@@ -67,6 +67,10 @@ impl Lane for f64 {
     }
     #[inline(always)]
     fn from_fn(f: impl Fn(usize) -> f64) -> f64 {
+        f(0)
+    }
+    #[inline(always)]
+    fn mask_from_fn(f: impl Fn(usize) -> bool) -> bool {
         f(0)
     }
     #[inline(always)]
@@ -118,10 +122,6 @@ impl Lane for f64 {
     #[inline(always)]
     fn ge(self, o: f64) -> bool {
         self >= o
-    }
-    #[inline(always)]
-    fn ne(self, o: f64) -> bool {
-        self != o
     }
     #[inline(always)]
     fn any(m: bool) -> bool {
@@ -206,6 +206,13 @@ mod avx {
         fn from_fn(f: impl Fn(usize) -> f64) -> F64x4 {
             // SAFETY: as above.
             F64x4(unsafe { _mm256_set_pd(f(3), f(2), f(1), f(0)) })
+        }
+        #[inline(always)]
+        fn mask_from_fn(f: impl Fn(usize) -> bool) -> M64x4 {
+            // All bits set where true (0 − 1), as a comparison's mask.
+            let m = |k: usize| -i64::from(f(k));
+            // SAFETY: as above.
+            M64x4(unsafe { _mm256_castsi256_pd(_mm256_set_epi64x(m(3), m(2), m(1), m(0))) })
         }
         #[inline(always)]
         fn to_array(self) -> [f64; 4] {
@@ -299,11 +306,6 @@ mod avx {
         fn ge(self, o: F64x4) -> M64x4 {
             // SAFETY: as above.
             M64x4(unsafe { _mm256_cmp_pd::<_CMP_GE_OQ>(self.0, o.0) })
-        }
-        #[inline(always)]
-        fn ne(self, o: F64x4) -> M64x4 {
-            // SAFETY: as above.
-            M64x4(unsafe { _mm256_cmp_pd::<_CMP_NEQ_UQ>(self.0, o.0) })
         }
         #[inline(always)]
         fn any(m: M64x4) -> bool {

@@ -29,12 +29,24 @@ pub(crate) struct Contacts {
     pub rows: Vec<(usize, usize)>,
     /// Every bond break so far, in order.
     pub breaks: Vec<BreakEvent>,
+    /// The material pair of each group of four pairs, or a mark that
+    /// they mix pairs (`crate::contact::disk_disk::group_keys`). Derived,
+    /// refreshed at the start of every segment (the materials of the disks
+    /// may change between runs).
+    pub gkeys: Vec<u32>,
 }
 
 impl Contacts {
     /// No pairs yet.
     pub fn new() -> Self {
-        Contacts { pairs: Vec::new(), out: vec![SENTINEL], adj: Vec::new(), rows: Vec::new(), breaks: Vec::new() }
+        Contacts {
+            pairs: Vec::new(),
+            out: vec![SENTINEL],
+            adj: Vec::new(),
+            rows: Vec::new(),
+            breaks: Vec::new(),
+            gkeys: Vec::new(),
+        }
     }
 
     /// Zeroed outputs for the current pairs, and the sentinel after them.

@@ -7,7 +7,7 @@ use std::sync::Mutex;
 
 use super::{dist, Simulation};
 use crate::body::Body;
-use crate::contact::disk_disk::{non_finite, pair_pass, KernelCtx};
+use crate::contact::disk_disk::{group_keys, non_finite, pair_pass, KernelCtx, GROUP};
 use crate::contact::disk_wall::wall_kernel;
 use crate::contact::BreakEvent;
 use crate::error::{Error, Result};
@@ -20,6 +20,8 @@ pub const MIN_PARTICLES_PER_THREAD: usize = 512;
 /// Pairs per ticket of the pair phase (about 25 µs of work: small enough that
 /// the phase ends evenly, large enough that claiming costs nothing).
 const PAIR_CHUNK: usize = 1024;
+// A pair chunk starts a group of the group keys.
+const _: () = assert!(PAIR_CHUNK % GROUP == 0);
 /// Particles per ticket of the motion phase (the adjacency's rows follow it).
 pub(super) const PARTICLE_CHUNK: usize = 512;
 /// Phases in a row a thread may have to park before it leaves the segment.
@@ -122,16 +124,27 @@ impl Simulation {
         let mats = &*mats;
         let radius = &ps.radius[..];
         let mat = &ps.mat[..];
-        let mass = &ps.mass[..];
         let inv_mass = &ps.inv_mass[..];
         let inv_inertia = &ps.inv_inertia[..];
         let fixed = &ps.fixed[..];
-        let ext_force = &ps.ext_force[..];
+        // Each particle's force before its contacts, gravity and the external
+        // force, m·g + F_ext: fixed for the segment (both change only between
+        // runs), so made once here rather than at every step; the same
+        // operations on the same values as at every step.
+        let base_force: Vec<[f64; 2]> =
+            ps.mass.iter().zip(&ps.ext_force).map(|(&m, e)| [gravity[0] * m + e[0], gravity[1] * m + e[1]]).collect();
+        let base_force = &base_force[..];
         let ext_moment = &ps.ext_moment[..];
         // Each particle's pair entries, in rows of one length per motion
         // ticket (`Contacts::adj`).
         let (adj, rows) = (&cs.adj[..], &cs.rows[..]);
         let wc_off = &bd.wc_off[..];
+        // The motion pass slices `wcs` by `wc_off` without checks: tested
+        // here once a segment (the wall contacts do not change within it).
+        assert!(
+            wc_off.len() == n + 1 && wc_off.windows(2).all(|w| w[0] <= w[1]) && wc_off[n] as usize <= bd.wcs.len(),
+            "stale wall-contact offsets"
+        );
         let pos_ref = &ps.pos_ref[..];
         let wall_ref = &bd.wall_ref[..];
         let spans = &bd.spans[..];
@@ -146,6 +159,11 @@ impl Simulation {
         // without a bounds check: tested here once a segment (the sentinel
         // entry points at `out[npairs]`).
         assert!(cs.out.len() == npairs + 1 && cs.adj.iter().all(|&e| (e >> 1) as usize <= npairs), "stale adjacency");
+        // The group keys of the disks' materials now (they may have changed
+        // since the last segment); this also tests every pair's indices
+        // against the particle count, which the pair pass then relies on.
+        group_keys(&cs.pairs, mat, mats, &mut cs.gkeys);
+        let gkeys = &cs.gkeys[..];
         let pairs = Shared::new(&mut cs.pairs);
         let outs = Shared::new(&mut cs.out);
         let wcs = Shared::new(&mut bd.wcs);
@@ -203,9 +221,12 @@ impl Simulation {
             let (pos, vel, omega) = unsafe { (pos.all(), vel.all(), omega.all()) };
             let cx = KernelCtx { pos, vel, omega, radius, mat, inv_mass, mats, thick, dt: kernel_dt(step_in_segment) };
             let chunk = unsafe { pairs.chunk_mut(r.clone()) };
+            let gk = &gkeys[r.start / GROUP..r.end.div_ceil(GROUP)];
             let ochunk = unsafe { outs.chunk_mut(r) };
             let mut local = Vec::new();
-            pair_pass(kernel, chunk, ochunk, &cx, &mut local);
+            // SAFETY: `group_keys` tested every pair's indices against the
+            // particle count at the top of the segment.
+            unsafe { pair_pass(kernel, chunk, ochunk, gk, &cx, &mut local) };
             // Finiteness check in a second, branch-free sweep over the
             // outputs just written (still in cache): it vectorises, where
             // the same test inside the kernel loop cost 14% of a step.
@@ -248,12 +269,12 @@ impl Simulation {
             // here): the loop below then indexes them by `o < r.len()` with
             // no bounds checks left for the compiler to keep.
             let row_all = &adj[base..base + r.len() * len];
-            let (mass, inv_mass, inv_inertia, fixed) =
-                (&mass[r.clone()], &inv_mass[r.clone()], &inv_inertia[r.clone()], &fixed[r.clone()]);
-            let (ext_force, ext_moment, pos_ref) = (&ext_force[r.clone()], &ext_moment[r.clone()], &pos_ref[r.clone()]);
+            let (base_force, inv_mass, inv_inertia, fixed) =
+                (&base_force[r.clone()], &inv_mass[r.clone()], &inv_inertia[r.clone()], &fixed[r.clone()]);
+            let (ext_moment, pos_ref) = (&ext_moment[r.clone()], &pos_ref[r.clone()]);
             let wc_off = &wc_off[r.start..r.end + 1];
             for (o, k) in r.enumerate() {
-                let mut f = [gravity[0] * mass[o] + ext_force[o][0], gravity[1] * mass[o] + ext_force[o][1]];
+                let mut f = base_force[o];
                 let mut m = ext_moment[o];
                 // SAFETY: `row_all` holds `r.len()` rows of `len` entries.
                 let row = unsafe { row_all.get_unchecked(o * len..(o + 1) * len) };
@@ -270,7 +291,9 @@ impl Simulation {
                     f[1] += f64::from_bits(p.f[1].to_bits() ^ flip[1]);
                     m += if side == 1 { p.tj } else { p.ti };
                 }
-                for c in &wcs[wc_off[o] as usize..wc_off[o + 1] as usize] {
+                // SAFETY: the offsets rise and end within `wcs` (tested at
+                // the top of the segment).
+                for c in unsafe { wcs.get_unchecked(wc_off[o] as usize..wc_off[o + 1] as usize) } {
                     f[0] += c.f[0];
                     f[1] += c.f[1];
                     m += c.t;
