@@ -10,6 +10,18 @@ use crate::error::Result;
 /// and x + (−0.0) is x for every x, so a padded sum keeps its bits.
 const SENTINEL: PairOut = PairOut { f: [-0.0, -0.0], ti: -0.0, tj: -0.0 };
 
+/// Pairs the adjacency's u32 byte offsets can address (the sentinel's
+/// output included): 2²⁷ − 1, about 134 million.
+pub(crate) const MAX_PAIRS: usize = (1 << 27) - 1;
+
+/// The adjacency entry of pair `k` for its particle on `side` (0: i, 1: j):
+/// the byte offset of the pair's output plus 8 for side j.
+#[inline]
+pub(crate) fn entry(k: usize, side: u32) -> u32 {
+    const _: () = assert!(std::mem::size_of::<PairOut>() == 32);
+    ((k as u32) << 5) | (side << 3)
+}
+
 /// Pairs, outputs, adjacency and the break log.
 #[derive(Debug, Clone)]
 pub(crate) struct Contacts {
@@ -18,12 +30,15 @@ pub(crate) struct Contacts {
     /// This step's output of every pair (aligned with `pairs`), then one
     /// more: `out[pairs.len()]` is the sentinel the adjacency pads with.
     pub out: Vec<PairOut>,
-    /// Each particle's pair entries `pair << 1 | side` (side 1: the particle
-    /// is j), in pair order, in rows of one length per motion ticket (its
-    /// particles' largest count), short rows padded with the sentinel entry
-    /// (`pairs.len() << 1 | 1`): the gather loop's trip count is then the
-    /// same across a ticket, where a count per particle mispredicted.
-    /// Derived.
+    /// Each particle's pair entries, in pair order, as byte offsets into
+    /// `out`: `pair · 32 + side · 8` (side 1: the particle is j; a
+    /// `PairOut` is 32 bytes with the moments on i and j at +16 and +24, so
+    /// `entry + 16` is the particle's own moment and `entry & !31` the
+    /// pair's force, with no shift in the gather). In rows of one length
+    /// per motion ticket (its particles' largest count), short rows padded
+    /// with the sentinel's entry (`pairs.len() · 32 + 8`): the gather
+    /// loop's trip count is then the same across a ticket, where a count per
+    /// particle mispredicted. Derived.
     pub adj: Vec<u32>,
     /// Per motion ticket: where its rows start in `adj`, and their length.
     pub rows: Vec<(usize, usize)>,
@@ -60,6 +75,7 @@ impl Contacts {
     /// The adjacency of the pairs for `n` particles, in rows per ticket of
     /// `chunk` particles (see [`Contacts::adj`]).
     pub fn build_adjacency(&mut self, n: usize, chunk: usize) {
+        assert!(self.pairs.len() < MAX_PAIRS, "{} pairs: at most {MAX_PAIRS} (u32 byte offsets)", self.pairs.len());
         let mut off = vec![0u32; n + 1];
         for p in &self.pairs {
             off[p.i as usize + 1] += 1;
@@ -71,13 +87,13 @@ impl Contacts {
         let mut csr = vec![0u32; off[n] as usize];
         let mut fill: Vec<u32> = off[..n].to_vec();
         for (k, p) in self.pairs.iter().enumerate() {
-            let e = (k as u32) << 1;
+            let e = entry(k, 0);
             csr[fill[p.i as usize] as usize] = e;
             fill[p.i as usize] += 1;
-            csr[fill[p.j as usize] as usize] = e | 1;
+            csr[fill[p.j as usize] as usize] = entry(k, 1);
             fill[p.j as usize] += 1;
         }
-        let sentinel = ((self.pairs.len() as u32) << 1) | 1;
+        let sentinel = entry(self.pairs.len(), 1);
         self.adj.clear();
         self.rows.clear();
         for t in 0..n.div_ceil(chunk).max(1) {

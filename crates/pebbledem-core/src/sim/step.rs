@@ -11,7 +11,7 @@ use crate::contact::disk_disk::{group_keys, non_finite, pair_pass, KernelCtx, GR
 use crate::contact::disk_wall::wall_kernel;
 use crate::contact::BreakEvent;
 use crate::error::{Error, Result};
-use crate::team::{at, Shared, Tickets, STOP};
+use crate::team::{Shared, Tickets, STOP};
 use crate::wall::{Servo, Wall};
 
 /// Particle count below which extra threads are not worth their hand-offs.
@@ -49,7 +49,8 @@ fn sign0(x: f64) -> f64 {
 
 /// The sign mask the gather flips a pair's force with, by the entry's side:
 /// side 0 (the particle is i, it feels −f) flips both components, side 1
-/// (j) none. A table load in place of building the mask from the bit.
+/// (j) none. A table load in place of building the mask from the bit; the
+/// row of an entry `e` starts `(e & 8) · 2` bytes in (the side bit is 8).
 const FLIP: [[u64; 2]; 2] = [[1 << 63, 1 << 63], [0, 0]];
 
 /// The error of a non-finite force or moment: `code` is `particle << 2 |
@@ -155,10 +156,14 @@ impl Simulation {
         let force = Shared::new(&mut ps.force);
         let moment = Shared::new(&mut ps.moment);
         let npairs = cs.pairs.len();
-        // The gather reads `out[e >> 1]` for every adjacency entry `e`
-        // without a bounds check: tested here once a segment (the sentinel
-        // entry points at `out[npairs]`).
-        assert!(cs.out.len() == npairs + 1 && cs.adj.iter().all(|&e| (e >> 1) as usize <= npairs), "stale adjacency");
+        // The gather reads the output at byte `e & !31` and the moment at
+        // byte `e + 16` for every adjacency entry `e` without a bounds check:
+        // tested here once a segment that every entry is a pair's output
+        // (`e >> 5 <= npairs`; the sentinel's is `out[npairs]`) plus 0 or 8.
+        assert!(
+            cs.out.len() == npairs + 1 && cs.adj.iter().all(|&e| (e >> 5) as usize <= npairs && e & 0b10111 == 0),
+            "stale adjacency"
+        );
         // The group keys of the disks' materials now (they may have changed
         // since the last segment); this also tests every pair's indices
         // against the particle count, which the pair pass then relies on.
@@ -273,23 +278,27 @@ impl Simulation {
                 (&base_force[r.clone()], &inv_mass[r.clone()], &inv_inertia[r.clone()], &fixed[r.clone()]);
             let (ext_moment, pos_ref) = (&ext_moment[r.clone()], &pos_ref[r.clone()]);
             let wc_off = &wc_off[r.start..r.end + 1];
+            let (ob, fb) = (outs.as_ptr() as *const u8, FLIP.as_ptr() as *const u8);
             for (o, k) in r.enumerate() {
                 let mut f = base_force[o];
                 let mut m = ext_moment[o];
                 // SAFETY: `row_all` holds `r.len()` rows of `len` entries.
                 let row = unsafe { row_all.get_unchecked(o * len..(o + 1) * len) };
                 for &e in row {
-                    // SAFETY: every entry is at most `npairs` and `outs` has
-                    // `npairs + 1` rows (tested at the top of the segment).
-                    let p = unsafe { at(outs, (e >> 1) as usize) };
+                    let e = e as usize;
+                    // SAFETY: every entry is the byte offset of one of the
+                    // `npairs + 1` outputs plus 0 or 8 (tested at the top of
+                    // the segment): `e & !31` is that output, with its force
+                    // first, and `e + 16` its moment on i (+0) or j (+8).
+                    let (pf, pm) = unsafe { (*(ob.add(e & !31) as *const [f64; 2]), *(ob.add(e + 16) as *const f64)) };
                     // Branch-free (the side is a coin toss to the predictor):
                     // as i the particle feels −f, and f + (−x) is f − x
                     // exactly (IEEE defines subtraction so), the same bits.
-                    let side = e & 1;
-                    let flip = FLIP[side as usize];
-                    f[0] += f64::from_bits(p.f[0].to_bits() ^ flip[0]);
-                    f[1] += f64::from_bits(p.f[1].to_bits() ^ flip[1]);
-                    m += if side == 1 { p.tj } else { p.ti };
+                    // SAFETY: (e & 8) · 2 is 0 or 16, a row of `FLIP`.
+                    let flip = unsafe { *(fb.add((e & 8) * 2) as *const [u64; 2]) };
+                    f[0] += f64::from_bits(pf[0].to_bits() ^ flip[0]);
+                    f[1] += f64::from_bits(pf[1].to_bits() ^ flip[1]);
+                    m += pm;
                 }
                 // SAFETY: the offsets rise and end within `wcs` (tested at
                 // the top of the segment).
