@@ -193,9 +193,14 @@ impl<V: Lane> Consts<V> {
 /// branch-free, then history and output written back and breaks logged.
 /// `DAMP` as in [`linear`]; `gkey` the group's key ([`group_keys`]; a
 /// one-pair group takes the key of the [`GROUP`] it belongs to, which is
-/// its own pair's unless [`MIXED`]). `FULL`: the group has exactly `V::WIDTH` pairs
-/// (every group but a pass's last), so lane `k` is pair `k` with no
-/// clamping to the last pair and no per-lane count in the stores.
+/// its own pair's unless [`MIXED`]). `FULL`: the group has exactly
+/// `V::WIDTH` pairs (every group but a pass's last), so lane `k` is pair
+/// `k` with no clamping to the last pair and no per-lane count in the
+/// stores.
+///
+/// Returns the finiteness residue of the outputs written, lane by lane the
+/// sum of x − x over the four outputs: +0 when all are finite, NaN when one
+/// is infinite or NaN.
 ///
 /// # Safety
 /// Every particle array of `cx` is `cx.pos.len()` long (`pass` tests it)
@@ -208,7 +213,7 @@ unsafe fn group<V: Lane, const DAMP: bool, const FULL: bool>(
     gkey: u32,
     cx: &KernelCtx<'_>,
     breaks: &mut Vec<BreakEvent>,
-) {
+) -> V {
     let (pos, vel, omega, radius, inv_mass) = (cx.pos, cx.vel, cx.omega, cx.radius, cx.inv_mass);
     // Lane k reads pair `k.min(last)`; a full group's `last` is the
     // constant `WIDTH − 1`, so the clamp folds away.
@@ -296,11 +301,15 @@ unsafe fn group<V: Lane, const DAMP: bool, const FULL: bool>(
         V::write_pairs(bond_new(b.fb_n, fb_n), bond_new(b.fb_s, fb_s), base.add(h_bond), Pair::STRIDE, np);
         V::write_pairs(bond_new(b.mb, mb), live(lin.fn_lin), base.add(h_m), Pair::STRIDE, np);
     }
-    V::write_rows(live(fx), live(fy), live(ti), live(tj), PairOut::as_rows_mut(outs));
+    let (ofx, ofy, oti, otj) = (live(fx), live(fy), live(ti), live(tj));
+    V::write_rows(ofx, ofy, oti, otj, PairOut::as_rows_mut(outs));
+    // x − x: +0 when finite, NaN otherwise (not the zero clippy expects).
+    #[allow(clippy::eq_op)]
+    let residue = (ofx - ofx) + (ofy - ofy) + (oti - oti) + (otj - otj);
     // Breaks are rare: the loop over lanes only when one broke (a lane past
     // the end repeats the last pair, so it breaks only when that one does).
     if !V::any(broke) {
-        return;
+        return residue;
     }
     let brk = V::select(broke, V::select(b.tension, one, V::splat(2.0)), zero).to_array();
     let (cpx, cpy) = ((ai * n[0]).to_array(), (ai * n[1]).to_array());
@@ -320,11 +329,14 @@ unsafe fn group<V: Lane, const DAMP: bool, const FULL: bool>(
             });
         }
     }
+    residue
 }
 
 /// The pair pass over `pairs` (outputs into `outs`, aligned; `gkeys` their
 /// group keys), `V::WIDTH` pairs at a time; breaks appended to `breaks`
-/// with step and time left for the caller.
+/// with step and time left for the caller. True when every output is
+/// finite (the groups' residues summed in registers: no second sweep over
+/// the outputs).
 ///
 /// # Safety
 /// Every pair's `i` and `j` is below `cx.pos.len()`.
@@ -335,7 +347,7 @@ unsafe fn pass<V: Lane, const DAMP: bool>(
     gkeys: &[u32],
     cx: &KernelCtx<'_>,
     breaks: &mut Vec<BreakEvent>,
-) {
+) -> bool {
     const { assert!(GROUP % V::WIDTH == 0) };
     let n = cx.pos.len();
     // `group` reads these arrays by pair index without bounds checks after
@@ -350,17 +362,20 @@ unsafe fn pass<V: Lane, const DAMP: bool>(
     let mut pc = pairs.chunks_exact_mut(V::WIDTH);
     let mut oc = outs.chunks_exact_mut(V::WIDTH);
     let mut g = 0;
+    let mut residue = V::splat(0.0);
     for (pb, ob) in (&mut pc).zip(&mut oc) {
         // SAFETY: the lengths were tested above, the indices are the
         // caller's promise.
-        unsafe { group::<V, DAMP, true>(pb, ob, key(g), cx, breaks) };
+        residue = residue + unsafe { group::<V, DAMP, true>(pb, ob, key(g), cx, breaks) };
         g += 1;
     }
     let (pb, ob) = (pc.into_remainder(), oc.into_remainder());
     if !pb.is_empty() {
         // SAFETY: as above.
-        unsafe { group::<V, DAMP, false>(pb, ob, key(g), cx, breaks) };
+        residue = residue + unsafe { group::<V, DAMP, false>(pb, ob, key(g), cx, breaks) };
     }
+    // +0 in every lane unless some output was not finite (NaN: not ≥ 0).
+    !V::any(!residue.ge(V::splat(0.0)))
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -371,7 +386,7 @@ unsafe fn pass_avx2<const DAMP: bool>(
     gkeys: &[u32],
     cx: &KernelCtx<'_>,
     breaks: &mut Vec<BreakEvent>,
-) {
+) -> bool {
     // SAFETY: the caller's promise (and AVX2, checked by `pair_pass`'s caller).
     unsafe { pass::<F64x4, DAMP>(pairs, outs, gkeys, cx, breaks) }
 }
@@ -384,7 +399,7 @@ unsafe fn pass_scalar<const DAMP: bool>(
     gkeys: &[u32],
     cx: &KernelCtx<'_>,
     breaks: &mut Vec<BreakEvent>,
-) {
+) -> bool {
     // SAFETY: the caller's promise.
     unsafe { pass::<f64, DAMP>(pairs, outs, gkeys, cx, breaks) }
 }
@@ -393,6 +408,7 @@ unsafe fn pass_scalar<const DAMP: bool>(
 /// the aligned `outs`; `gkeys` their [`group_keys`], `pairs` starting at a
 /// multiple of [`GROUP`]) with the `kernel` build; bonds that broke are
 /// appended to `breaks` (step and time are the caller's to fill in).
+/// Returns true when every output is finite.
 ///
 /// # Safety
 /// Every pair's `i` and `j` is below `cx.pos.len()` (the particle arrays
@@ -406,7 +422,7 @@ pub(crate) unsafe fn pair_pass(
     gkeys: &[u32],
     cx: &KernelCtx<'_>,
     breaks: &mut Vec<BreakEvent>,
-) {
+) -> bool {
     debug_assert_eq!(pairs.len(), outs.len());
     let damp = cx.mats.has_dashpots();
     match kernel {
@@ -431,14 +447,6 @@ pub(crate) unsafe fn pair_pass(
             }
         },
     }
-}
-
-/// True when any output of a pair is infinite or NaN (exponent bits all set).
-#[inline]
-pub(crate) fn non_finite(o: &PairOut) -> bool {
-    const EXP: u64 = 0x7ff0_0000_0000_0000;
-    let e = |x: f64| x.to_bits() & EXP == EXP;
-    e(o.f[0]) | e(o.f[1]) | e(o.ti) | e(o.tj)
 }
 
 /// The one-pair kernel the block kernel replaced, with branches where the
@@ -591,7 +599,8 @@ mod tests {
                 group_keys(&p2, &mat, table, &mut gkeys);
                 assert!(gkeys.contains(&MIXED) && gkeys.iter().any(|&k| k != MIXED));
                 // SAFETY: group_keys tested the pairs' indices.
-                unsafe { pair_pass(kernel, &mut p2, &mut o2, &gkeys, &cx, &mut b2) };
+                let finite = unsafe { pair_pass(kernel, &mut p2, &mut o2, &gkeys, &cx, &mut b2) };
+                assert!(finite, "{kernel:?}: every output is finite here");
                 let bits = |o: &[PairOut]| -> Vec<u64> {
                     o.iter().flat_map(|o| [o.f[0], o.f[1], o.ti, o.tj]).map(f64::to_bits).collect()
                 };
@@ -604,6 +613,13 @@ mod tests {
                 assert_eq!(bits(&o2), bits(&ref_outs), "{kernel:?} outputs");
                 assert_eq!(hist(&p2), hist(&ref_pairs), "{kernel:?} history");
                 assert_eq!(b2, ref_breaks, "{kernel:?} breaks");
+                // A disk at a NaN position (inside a full group): reported.
+                let mut bad_pos = pos.clone();
+                bad_pos[200][0] = f64::NAN;
+                let bad = KernelCtx { pos: &bad_pos, ..cx };
+                let (mut p3, mut o3) = (pairs.clone(), vec![PairOut::default(); pairs.len()]);
+                // SAFETY: the same pairs, tested by group_keys above.
+                assert!(!unsafe { pair_pass(kernel, &mut p3, &mut o3, &gkeys, &bad, &mut Vec::new()) });
             }
         }
     }

@@ -7,7 +7,7 @@ use std::sync::Mutex;
 
 use super::{dist, Simulation};
 use crate::body::Body;
-use crate::contact::disk_disk::{group_keys, non_finite, pair_pass, KernelCtx, GROUP};
+use crate::contact::disk_disk::{group_keys, pair_pass, KernelCtx, GROUP};
 use crate::contact::disk_wall::wall_kernel;
 use crate::contact::BreakEvent;
 use crate::error::{Error, Result};
@@ -45,6 +45,16 @@ struct SerialState<'a> {
 fn sign0(x: f64) -> f64 {
     let one = 1.0f64.to_bits();
     f64::from_bits(u64::from(x > 0.0).wrapping_neg() & one) - f64::from_bits(u64::from(x < 0.0).wrapping_neg() & one)
+}
+
+/// True when `a`, `b` and `c` are all finite: x − x is +0 for a finite x
+/// and NaN for ±∞ or NaN, so the sum is 0 exactly when all three are finite
+/// (three subtractions, two additions and one comparison, where three
+/// `is_finite` tests took a test and a branch each).
+#[inline(always)]
+#[allow(clippy::eq_op)] // x − x is the point: NaN unless x is finite
+fn all_finite(a: f64, b: f64, c: f64) -> bool {
+    (a - a) + (b - b) + (c - c) == 0.0
 }
 
 /// The sign mask the gather flips a pair's force with, by the entry's side:
@@ -231,11 +241,11 @@ impl Simulation {
             let mut local = Vec::new();
             // SAFETY: `group_keys` tested every pair's indices against the
             // particle count at the top of the segment.
-            unsafe { pair_pass(kernel, chunk, ochunk, gk, &cx, &mut local) };
-            // Finiteness check in a second, branch-free sweep over the
-            // outputs just written (still in cache): it vectorises, where
-            // the same test inside the kernel loop cost 14% of a step.
-            if ochunk.iter().fold(false, |acc, o| acc | non_finite(o)) {
+            let finite = unsafe { pair_pass(kernel, chunk, ochunk, gk, &cx, &mut local) };
+            // The pass sums a finiteness residue in registers (a branch
+            // inside the kernel loop cost 14% of a step, a second sweep over
+            // the outputs about 3%).
+            if !finite {
                 // Rare: find the first offending pair of this chunk.
                 if let Some((p, o)) = chunk
                     .iter()
@@ -300,16 +310,18 @@ impl Simulation {
                     f[1] += f64::from_bits(pf[1].to_bits() ^ flip[1]);
                     m += pm;
                 }
-                // SAFETY: the offsets rise and end within `wcs` (tested at
-                // the top of the segment).
-                for c in unsafe { wcs.get_unchecked(wc_off[o] as usize..wc_off[o + 1] as usize) } {
+                // SAFETY: `wc_off` holds `r.len() + 1` offsets (sliced above),
+                // which rise and end within `wcs` (tested at the top of the
+                // segment).
+                let wr = unsafe { *wc_off.get_unchecked(o) as usize..*wc_off.get_unchecked(o + 1) as usize };
+                for c in unsafe { wcs.get_unchecked(wr) } {
                     f[0] += c.f[0];
                     f[1] += c.f[1];
                     m += c.t;
                 }
                 fo[o] = f;
                 mo[o] = m;
-                if !(f[0].is_finite() && f[1].is_finite() && m.is_finite()) {
+                if !all_finite(f[0], f[1], m) {
                     // Only an overflow of finite contact forces gets here.
                     first_bad = first_bad.min(((k as u64) << 2) | u64::from(f[0].is_finite() && f[1].is_finite()));
                     continue;
@@ -495,5 +507,28 @@ impl Simulation {
             }
         }
         Ok(done)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{all_finite, sign0};
+
+    #[test]
+    fn all_finite_is_the_three_is_finite_tests() {
+        let vals =
+            [0.0, -0.0, 1.5, -2.0, f64::MAX, -f64::MAX, f64::MIN_POSITIVE, f64::INFINITY, f64::NEG_INFINITY, f64::NAN];
+        for &a in &vals {
+            for &b in &vals {
+                for &c in &vals {
+                    assert_eq!(all_finite(a, b, c), a.is_finite() && b.is_finite() && c.is_finite(), "{a} {b} {c}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn sign0_is_zero_at_zero() {
+        assert_eq!([sign0(2.5), sign0(-1e-300), sign0(0.0), sign0(-0.0)], [1.0, -1.0, 0.0, 0.0]);
     }
 }
