@@ -224,3 +224,21 @@ def test_instruction_bench_reads_callgrind_annotate_tables():
  14,914,816 ( 2.14%)  ???:pebbledem_core::codec::R::take [/tmp/qb]
 """
     assert mod.parse_annotate(text) == {"total": 697115907, "pair_pass": 358274068, "step": 280722799}
+
+
+def test_quickbench_ab_sizes_are_parsed_or_refused_with_the_form():
+    # benches/quickbench_ab.py's --size N:STEPS[:STATE]: parsed, or refused
+    # naming the value and the form before anything is built.
+    import argparse
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parent.parent / "benches" / "quickbench_ab.py"
+    spec = importlib.util.spec_from_file_location("quickbench_ab", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.parse_size("9000:2000") == (9000, 2000, None)
+    assert mod.parse_size("1000000:60:/tmp/s1m.bin") == (1000000, 60, "/tmp/s1m.bin")
+    for bad in ("9000", "9:100", "9000:0", "a:b", "1:2:3:4"):
+        with pytest.raises(argparse.ArgumentTypeError, match="N:STEPS"):
+            mod.parse_size(bad)
