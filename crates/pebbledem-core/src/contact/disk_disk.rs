@@ -350,8 +350,8 @@ unsafe fn pass<V: Lane, const DAMP: bool>(
 ) -> bool {
     const { assert!(GROUP % V::WIDTH == 0) };
     let n = cx.pos.len();
-    // `group` reads these arrays by pair index without bounds checks after
-    // testing each index against `n`.
+    // `group` reads these arrays by pair index without bounds checks (every
+    // index below `n` is the caller's promise).
     assert!(
         [cx.vel.len(), cx.omega.len(), cx.radius.len(), cx.mat.len(), cx.inv_mass.len()].iter().all(|&l| l == n),
         "particle arrays of different lengths"
