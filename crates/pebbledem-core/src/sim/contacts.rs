@@ -108,6 +108,16 @@ impl Contacts {
         }
     }
 
+    /// True when the outputs are one row a pair plus the sentinel's and
+    /// every adjacency entry is an [`entry`]: the byte offset of one of
+    /// those rows (`e >> 5` at most the pair count) plus 0 or 8. The gather
+    /// reads the force at `e & !31` and the moment at `e + 16` unchecked on
+    /// the strength of this test.
+    pub fn entries_valid(&self) -> bool {
+        let np = self.pairs.len();
+        self.out.len() == np + 1 && self.adj.iter().all(|&e| (e >> 5) as usize <= np && e & 0b10111 == 0)
+    }
+
     /// Writes the pair section: each pair's ids, bond state, history and output.
     pub fn encode_pairs(&self, w: &mut W) {
         w.len(self.pairs.len());

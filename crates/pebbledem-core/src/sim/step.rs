@@ -168,12 +168,8 @@ impl Simulation {
         let npairs = cs.pairs.len();
         // The gather reads the output at byte `e & !31` and the moment at
         // byte `e + 16` for every adjacency entry `e` without a bounds check:
-        // tested here once a segment that every entry is a pair's output
-        // (`e >> 5 <= npairs`; the sentinel's is `out[npairs]`) plus 0 or 8.
-        assert!(
-            cs.out.len() == npairs + 1 && cs.adj.iter().all(|&e| (e >> 5) as usize <= npairs && e & 0b10111 == 0),
-            "stale adjacency"
-        );
+        // tested here once a segment.
+        assert!(cs.entries_valid(), "stale adjacency");
         // The group keys of the disks' materials now (they may have changed
         // since the last segment); this also tests every pair's indices
         // against the particle count, which the pair pass then relies on.
