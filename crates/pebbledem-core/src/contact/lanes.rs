@@ -29,6 +29,10 @@ pub(crate) trait Lane:
     fn mask_from_fn(f: impl Fn(usize) -> bool) -> Self::Mask;
     /// The lanes, in the first `WIDTH` places.
     fn to_array(self) -> [f64; 4];
+    /// Lane `k` from `s[k]` (`s` holds at least `WIDTH` values).
+    fn load(s: &[f64]) -> Self;
+    /// Lane `k` into `s[k]` (`s` holds at least `WIDTH` values).
+    fn store(self, s: &mut [f64]);
     /// Two lanes from `WIDTH` pairs of values: lane `k` of the first is
     /// `f(k)[0]`, of the second `f(k)[1]` (an x, y pair loaded as one).
     fn from_pairs<'a>(f: impl Fn(usize) -> &'a [f64; 2]) -> (Self, Self);
@@ -54,6 +58,9 @@ pub(crate) trait Lane:
     fn ge(self, o: Self) -> Self::Mask;
     /// `m ? a : b`, lane by lane.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// `m ? x : +0.0`, lane by lane, as a bitwise and with the mask (no
+    /// branch in either lane type).
+    fn keep(m: Self::Mask, x: Self) -> Self;
     /// True when some lane of `m` is set.
     fn any(m: Self::Mask) -> bool;
 }
@@ -76,6 +83,14 @@ impl Lane for f64 {
     #[inline(always)]
     fn to_array(self) -> [f64; 4] {
         [self, 0.0, 0.0, 0.0]
+    }
+    #[inline(always)]
+    fn load(s: &[f64]) -> f64 {
+        s[0]
+    }
+    #[inline(always)]
+    fn store(self, s: &mut [f64]) {
+        s[0] = self;
     }
     #[inline(always)]
     fn from_pairs<'a>(f: impl Fn(usize) -> &'a [f64; 2]) -> (f64, f64) {
@@ -134,6 +149,10 @@ impl Lane for f64 {
         } else {
             b
         }
+    }
+    #[inline(always)]
+    fn keep(m: bool, x: f64) -> f64 {
+        f64::from_bits(u64::from(m).wrapping_neg() & x.to_bits())
     }
 }
 
@@ -220,6 +239,18 @@ mod avx {
             // SAFETY: four values into a four-value array; AVX as above.
             unsafe { _mm256_storeu_pd(a.as_mut_ptr(), self.0) };
             a
+        }
+        #[inline(always)]
+        fn load(s: &[f64]) -> F64x4 {
+            assert!(s.len() >= 4);
+            // SAFETY: four values in bounds (checked); AVX as above.
+            F64x4(unsafe { _mm256_loadu_pd(s.as_ptr()) })
+        }
+        #[inline(always)]
+        fn store(self, s: &mut [f64]) {
+            assert!(s.len() >= 4);
+            // SAFETY: four values in bounds (checked); AVX as above.
+            unsafe { _mm256_storeu_pd(s.as_mut_ptr(), self.0) }
         }
         #[inline(always)]
         fn from_pairs<'a>(f: impl Fn(usize) -> &'a [f64; 2]) -> (F64x4, F64x4) {
@@ -316,6 +347,11 @@ mod avx {
         fn select(m: M64x4, a: F64x4, b: F64x4) -> F64x4 {
             // SAFETY: as above. blendv takes `a` where the mask's sign bit is set.
             F64x4(unsafe { _mm256_blendv_pd(b.0, a.0, m.0) })
+        }
+        #[inline(always)]
+        fn keep(m: M64x4, x: F64x4) -> F64x4 {
+            // SAFETY: as above.
+            F64x4(unsafe { _mm256_and_pd(m.0, x.0) })
         }
     }
 }

@@ -35,6 +35,7 @@ mod clock;
 mod contacts;
 mod critical;
 mod domain;
+mod motion;
 pub mod params;
 mod particles;
 mod rebuild;

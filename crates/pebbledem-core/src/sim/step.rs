@@ -5,11 +5,12 @@
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
+use super::motion::{integrate, Chunk, Coef};
 use super::{dist, Simulation};
 use crate::body::Body;
 use crate::contact::disk_disk::{group_keys, pair_pass, KernelCtx, GROUP};
 use crate::contact::disk_wall::wall_kernel;
-use crate::contact::BreakEvent;
+use crate::contact::{BreakEvent, PairKernel};
 use crate::error::{Error, Result};
 use crate::team::{Shared, Tickets, STOP};
 use crate::wall::{Servo, Wall};
@@ -37,24 +38,21 @@ struct SerialState<'a> {
     time: &'a mut f64,
 }
 
-/// sign with sign(0) = 0 (SPEC 3: a particle at rest gets no damping force).
-/// Branch-free: velocity signs are random and a branch would mispredict.
-/// Each comparison's 0 or 1 is made as the bits of 0.0 or 1.0 (a mask),
-/// not by an integer conversion: the same values, fewer instructions.
-#[inline]
-fn sign0(x: f64) -> f64 {
-    let one = 1.0f64.to_bits();
-    f64::from_bits(u64::from(x > 0.0).wrapping_neg() & one) - f64::from_bits(u64::from(x < 0.0).wrapping_neg() & one)
-}
-
 /// True when `a`, `b` and `c` are all finite: x − x is +0 for a finite x
 /// and NaN for ±∞ or NaN, so the sum is 0 exactly when all three are finite
 /// (three subtractions, two additions and one comparison, where three
 /// `is_finite` tests took a test and a branch each).
 #[inline(always)]
-#[allow(clippy::eq_op)] // x − x is the point: NaN unless x is finite
 fn all_finite(a: f64, b: f64, c: f64) -> bool {
-    (a - a) + (b - b) + (c - c) == 0.0
+    finite_residue(a, b, c) == 0.0
+}
+
+/// (a − a) + (b − b) + (c − c): +0 when all three are finite, NaN when one
+/// is not; a sum of residues is +0 exactly when every term is finite.
+#[inline(always)]
+#[allow(clippy::eq_op)] // x − x is the point: NaN unless x is finite
+fn finite_residue(a: f64, b: f64, c: f64) -> f64 {
+    (a - a) + (b - b) + (c - c)
 }
 
 /// The sign mask the gather flips a pair's force with, by the entry's side:
@@ -273,8 +271,7 @@ impl Simulation {
                     omega.chunk_mut(r.clone()),
                 )
             };
-            let mut dmax2 = 0.0f64;
-            let mut first_bad = u64::MAX;
+            let mut resid = 0.0f64;
             let (base, len) = rows[t];
             // The chunk's rows and particle arrays, sliced once (checked
             // here): the loop below then indexes them by `o < r.len()` with
@@ -285,7 +282,7 @@ impl Simulation {
             let (ext_moment, pos_ref) = (&ext_moment[r.clone()], &pos_ref[r.clone()]);
             let wc_off = &wc_off[r.start..r.end + 1];
             let (ob, fb) = (outs.as_ptr() as *const u8, FLIP.as_ptr() as *const u8);
-            for (o, k) in r.enumerate() {
+            for o in 0..r.len() {
                 let mut f = base_force[o];
                 let mut m = ext_moment[o];
                 // SAFETY: `row_all` holds `r.len()` rows of `len` entries.
@@ -317,32 +314,55 @@ impl Simulation {
                 }
                 fo[o] = f;
                 mo[o] = m;
-                if !all_finite(f[0], f[1], m) {
-                    // Only an overflow of finite contact forces gets here.
-                    first_bad = first_bad.min(((k as u64) << 2) | u64::from(f[0].is_finite() && f[1].is_finite()));
-                    continue;
-                }
-                // Locals, stored once: reading x[o] back right after two scalar
-                // stores stalled store-to-load forwarding (23% of this pass).
-                let (mut vk, mut wk, mut xk) = (v[o], w[o], x[o]);
-                if !fixed[o] {
-                    for d in 0..2 {
-                        let fd = f[d] - alpha * f[d].abs() * sign0(vk[d]);
-                        vk[d] += fd * inv_mass[o] * dtv;
-                    }
-                    let md = m - alpha * m.abs() * sign0(wk);
-                    wk += md * inv_inertia[o] * dtv;
-                }
-                xk[0] += vk[0] * dt;
-                xk[1] += vk[1] * dt;
-                (v[o], w[o], x[o]) = (vk, wk, xk);
-                th[o] += wk * dt;
-                let (dx, dy) = (xk[0] - pos_ref[o][0], xk[1] - pos_ref[o][1]);
-                // Not f64::max: its NaN handling chained a compare and a blend
-                // onto every particle. Same result (a NaN never wins either way).
-                let d2 = dx * dx + dy * dy;
-                dmax2 = if d2 > dmax2 { d2 } else { dmax2 };
+                resid += finite_residue(f[0], f[1], m);
             }
+            // Then the update of the whole chunk (`motion::integrate`: four
+            // particles at a time in the AVX2 build, the same bits).
+            let coef = Coef { alpha, dtv, dt };
+            let mut first_bad = u64::MAX;
+            let dmax2 = if resid == 0.0 {
+                let mut c = Chunk {
+                    force: fo,
+                    moment: mo,
+                    inv_mass,
+                    inv_inertia,
+                    fixed,
+                    pos_ref,
+                    vel: v,
+                    omega: w,
+                    pos: x,
+                    rot: th,
+                };
+                integrate(kernel, &mut c, coef)
+            } else {
+                // Rare (an overflow of finite contact forces; the run stops
+                // after this step): the particles with finite sums are
+                // updated, the first bad one is reported.
+                let mut d = 0.0f64;
+                for (o, k) in r.enumerate() {
+                    if !all_finite(fo[o][0], fo[o][1], mo[o]) {
+                        first_bad =
+                            first_bad.min(((k as u64) << 2) | u64::from(fo[o][0].is_finite() && fo[o][1].is_finite()));
+                        continue;
+                    }
+                    let one = o..o + 1;
+                    let mut c = Chunk {
+                        force: &fo[one.clone()],
+                        moment: &mo[one.clone()],
+                        inv_mass: &inv_mass[one.clone()],
+                        inv_inertia: &inv_inertia[one.clone()],
+                        fixed: &fixed[one.clone()],
+                        pos_ref: &pos_ref[one.clone()],
+                        vel: &mut v[one.clone()],
+                        omega: &mut w[one.clone()],
+                        pos: &mut x[one.clone()],
+                        rot: &mut th[one],
+                    };
+                    let d2 = integrate(PairKernel::Scalar, &mut c, coef);
+                    d = if d2 > d { d2 } else { d };
+                }
+                d
+            };
             if first_bad != u64::MAX {
                 bad.fetch_min(first_bad, Ordering::Relaxed);
             }
@@ -508,7 +528,7 @@ impl Simulation {
 
 #[cfg(test)]
 mod tests {
-    use super::{all_finite, sign0};
+    use super::all_finite;
 
     #[test]
     fn all_finite_is_the_three_is_finite_tests() {
@@ -521,10 +541,5 @@ mod tests {
                 }
             }
         }
-    }
-
-    #[test]
-    fn sign0_is_zero_at_zero() {
-        assert_eq!([sign0(2.5), sign0(-1e-300), sign0(0.0), sign0(-0.0)], [1.0, -1.0, 0.0, 0.0]);
     }
 }
