@@ -185,7 +185,7 @@ impl Simulation {
             + self.contacts.pairs.capacity() * size_of::<Pair>()
             + self.contacts.out.capacity() * size_of::<PairOut>()
             + self.contacts.adj.capacity() * size_of::<u32>()
-            + self.contacts.rows.capacity() * size_of::<(usize, usize)>()
+            + self.contacts.rows.capacity() * size_of::<crate::sim::Row>()
             + self.boundary.wcs.capacity() * size_of::<WallContact>();
         total as f64 / n as f64
     }

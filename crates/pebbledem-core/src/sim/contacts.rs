@@ -6,13 +6,17 @@ use crate::codec::{corrupt, R, W};
 use crate::contact::{BreakEvent, BreakMode, Pair, PairOut};
 use crate::error::Result;
 
-/// The output the gather pass's padding entries point at: −0.0 everywhere,
-/// and x + (−0.0) is x for every x, so a padded sum keeps its bits.
-const SENTINEL: PairOut = PairOut { f: [-0.0, -0.0], ti: -0.0, tj: -0.0 };
+/// The output the padding of a row's entries as j points at (their force
+/// and moment are added): −0.0 everywhere, and x + (−0.0) is x for every x.
+const PAD_J: PairOut = PairOut { f: [-0.0, -0.0], ti: -0.0, tj: -0.0 };
+/// The output the padding of a row's entries as i points at (the force is
+/// subtracted, the moment added): a force of +0.0, x − (+0.0) being x for
+/// every x, and moments of −0.0. So a padded sum keeps its bits.
+const PAD_I: PairOut = PairOut { f: [0.0, 0.0], ti: -0.0, tj: -0.0 };
 
-/// Pairs the adjacency's u32 byte offsets can address (the sentinel's
-/// output included): 2²⁷ − 1, about 134 million.
-pub(crate) const MAX_PAIRS: usize = (1 << 27) - 1;
+/// Pairs the adjacency's u32 byte offsets can address (with the two
+/// padding outputs, 2²⁷ rows of 32 bytes): 2²⁷ − 2, about 134 million.
+pub(crate) const MAX_PAIRS: usize = (1 << 27) - 2;
 
 /// The adjacency entry of pair `k` for its particle on `side` (0: i, 1: j):
 /// the byte offset of the pair's output plus 8 for side j.
@@ -22,26 +26,50 @@ pub(crate) fn entry(k: usize, side: u32) -> u32 {
     ((k as u32) << 5) | (side << 3)
 }
 
+/// The shape of one motion ticket's rows in [`Contacts::adj`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Row {
+    /// Where the ticket's first row starts.
+    pub base: usize,
+    /// Rows (the ticket's particles).
+    pub count: usize,
+    /// Entries a row holds as j (added), then as i (subtracted).
+    pub as_j: usize,
+    pub as_i: usize,
+}
+
+impl Row {
+    /// Entries a row.
+    pub fn len(&self) -> usize {
+        self.as_j + self.as_i
+    }
+}
+
 /// Pairs, outputs, adjacency and the break log.
 #[derive(Debug, Clone)]
 pub(crate) struct Contacts {
     /// Candidate pairs, sorted by (i, j), with their history.
     pub pairs: Vec<Pair>,
-    /// This step's output of every pair (aligned with `pairs`), then one
-    /// more: `out[pairs.len()]` is the sentinel the adjacency pads with.
+    /// This step's output of every pair (aligned with `pairs`), then two
+    /// more: `out[pairs.len()]` and `out[pairs.len() + 1]` are the outputs
+    /// the adjacency pads with (`PAD_J`, `PAD_I`).
     pub out: Vec<PairOut>,
-    /// Each particle's pair entries, in pair order, as byte offsets into
-    /// `out`: `pair · 32 + side · 8` (side 1: the particle is j; a
-    /// `PairOut` is 32 bytes with the moments on i and j at +16 and +24, so
-    /// `entry + 16` is the particle's own moment and `entry & !31` the
-    /// pair's force, with no shift in the gather). In rows of one length
-    /// per motion ticket (its particles' largest count), short rows padded
-    /// with the sentinel's entry (`pairs.len() · 32 + 8`): the gather
-    /// loop's trip count is then the same across a ticket, where a count per
-    /// particle mispredicted. Derived.
+    /// Each particle's pair entries as byte offsets into `out`:
+    /// `pair · 32 + side · 8` (a `PairOut` is 32 bytes with the moments on
+    /// i and j at +16 and +24, so `entry + 16` is the particle's own
+    /// moment). A particle's row is its entries as j (side 1: the pair's
+    /// force is added; it sits at `entry − 8`), then its entries as i
+    /// (side 0: the force is subtracted; at `entry`), each part in pair
+    /// order. Pairs are (i < j) sorted by (i, j), so a particle's pairs as
+    /// j all come before its pairs as i: the row is in pair order, and the
+    /// gather needs no side test or sign flip. Rows have one shape
+    /// per motion ticket (its particles' largest count of each side: the
+    /// trip counts are the same across a ticket, where a count per particle
+    /// mispredicted), short parts padded with `PAD_J`'s and `PAD_I`'s
+    /// entries. Derived.
     pub adj: Vec<u32>,
-    /// Per motion ticket: where its rows start in `adj`, and their length.
-    pub rows: Vec<(usize, usize)>,
+    /// Per motion ticket: where its rows start in `adj`, and their shape.
+    pub rows: Vec<Row>,
     /// Every bond break so far, in order.
     pub breaks: Vec<BreakEvent>,
     /// The material pair of each group of four pairs, or a mark that
@@ -56,7 +84,7 @@ impl Contacts {
     pub fn new() -> Self {
         Contacts {
             pairs: Vec::new(),
-            out: vec![SENTINEL],
+            out: vec![PAD_J, PAD_I],
             adj: Vec::new(),
             rows: Vec::new(),
             breaks: Vec::new(),
@@ -64,58 +92,76 @@ impl Contacts {
         }
     }
 
-    /// Zeroed outputs for the current pairs, and the sentinel after them.
+    /// Zeroed outputs for the current pairs, and the padding outputs after them.
     pub fn reset_outputs(&mut self) {
         self.out.clear();
-        self.out.reserve_exact(self.pairs.len() + 1);
+        self.out.reserve_exact(self.pairs.len() + 2);
         self.out.resize(self.pairs.len(), PairOut::default());
-        self.out.push(SENTINEL);
+        self.out.extend([PAD_J, PAD_I]);
     }
 
     /// The adjacency of the pairs for `n` particles, in rows per ticket of
     /// `chunk` particles (see [`Contacts::adj`]).
     pub fn build_adjacency(&mut self, n: usize, chunk: usize) {
-        assert!(self.pairs.len() < MAX_PAIRS, "{} pairs: at most {MAX_PAIRS} (u32 byte offsets)", self.pairs.len());
-        let mut off = vec![0u32; n + 1];
+        let np = self.pairs.len();
+        assert!(np <= MAX_PAIRS, "{np} pairs: at most {MAX_PAIRS} (u32 byte offsets)");
+        // Each particle's entries as j and as i, in pair order (CSR).
+        let mut off = [vec![0u32; n + 1], vec![0u32; n + 1]];
         for p in &self.pairs {
-            off[p.i as usize + 1] += 1;
-            off[p.j as usize + 1] += 1;
+            assert!(p.i < p.j, "pair ({}, {}): the adjacency needs i < j", p.i, p.j);
+            off[0][p.j as usize + 1] += 1;
+            off[1][p.i as usize + 1] += 1;
         }
-        for k in 0..n {
-            off[k + 1] += off[k];
+        for o in &mut off {
+            for k in 0..n {
+                o[k + 1] += o[k];
+            }
         }
-        let mut csr = vec![0u32; off[n] as usize];
-        let mut fill: Vec<u32> = off[..n].to_vec();
+        let mut csr = [vec![0u32; off[0][n] as usize], vec![0u32; off[1][n] as usize]];
+        let mut fill = [off[0][..n].to_vec(), off[1][..n].to_vec()];
         for (k, p) in self.pairs.iter().enumerate() {
-            let e = entry(k, 0);
-            csr[fill[p.i as usize] as usize] = e;
-            fill[p.i as usize] += 1;
-            csr[fill[p.j as usize] as usize] = entry(k, 1);
-            fill[p.j as usize] += 1;
+            for (s, q, side) in [(0, p.j, 1), (1, p.i, 0)] {
+                csr[s][fill[s][q as usize] as usize] = entry(k, side);
+                fill[s][q as usize] += 1;
+            }
         }
-        let sentinel = entry(self.pairs.len(), 1);
+        let pads = [entry(np, 1), entry(np + 1, 0)];
         self.adj.clear();
         self.rows.clear();
         for t in 0..n.div_ceil(chunk).max(1) {
             let r = t * chunk..((t + 1) * chunk).min(n);
-            let len = r.clone().map(|k| (off[k + 1] - off[k]) as usize).max().unwrap_or(0);
-            self.rows.push((self.adj.len(), len));
+            let most = |s: usize| r.clone().map(|k| (off[s][k + 1] - off[s][k]) as usize).max().unwrap_or(0);
+            let row = Row { base: self.adj.len(), count: r.len(), as_j: most(0), as_i: most(1) };
+            self.rows.push(row);
             for k in r {
-                let own = &csr[off[k] as usize..off[k + 1] as usize];
-                self.adj.extend_from_slice(own);
-                self.adj.extend(std::iter::repeat(sentinel).take(len - own.len()));
+                for (s, len) in [(0, row.as_j), (1, row.as_i)] {
+                    let own = &csr[s][off[s][k] as usize..off[s][k + 1] as usize];
+                    self.adj.extend_from_slice(own);
+                    self.adj.extend(std::iter::repeat(pads[s]).take(len - own.len()));
+                }
             }
         }
     }
 
-    /// True when the outputs are one row a pair plus the sentinel's and
-    /// every adjacency entry is an [`entry`]: the byte offset of one of
-    /// those rows (`e >> 5` at most the pair count) plus 0 or 8. The gather
-    /// reads the force at `e & !31` and the moment at `e + 16` unchecked on
-    /// the strength of this test.
+    /// True when the outputs are one row a pair plus the two padding rows,
+    /// the tickets' rows tile the adjacency in order, and every entry is an
+    /// [`entry`] of one of those outputs (`e >> 5` at most one more than
+    /// the pair count) with the side its part of the row says (+8 in the
+    /// part as j, +0 in the part as i). The gather reads the force at `e − 8` or `e` and
+    /// the moment at `e + 16` unchecked on the strength of this test.
     pub fn entries_valid(&self) -> bool {
         let np = self.pairs.len();
-        self.out.len() == np + 1 && self.adj.iter().all(|&e| (e >> 5) as usize <= np && e & 0b10111 == 0)
+        let ok = |e: u32, side: u32| (e >> 5) as usize <= np + 1 && e & 31 == side << 3;
+        let mut at = 0;
+        for r in &self.rows {
+            let Some(part) = self.adj.get(at..at + r.count * r.len()) else { return false };
+            let valid = |row: &[u32]| row.iter().enumerate().all(|(k, &e)| ok(e, u32::from(k < r.as_j)));
+            if r.base != at || !part.chunks(r.len().max(1)).all(valid) {
+                return false;
+            }
+            at += part.len();
+        }
+        self.out.len() == np + 2 && at == self.adj.len()
     }
 
     /// Writes the pair section: each pair's ids, bond state, history and output.
@@ -161,7 +207,7 @@ impl Contacts {
         if c.pairs.windows(2).any(|w| w[0].key() >= w[1].key()) {
             return Err(corrupt("pairs not sorted", r.at));
         }
-        c.out.push(SENTINEL);
+        c.out.extend([PAD_J, PAD_I]);
         Ok(c)
     }
 

@@ -48,7 +48,7 @@ pub use step::MIN_PARTICLES_PER_THREAD;
 
 pub(crate) use boundary::Boundary;
 pub(crate) use clock::Clock;
-pub(crate) use contacts::Contacts;
+pub(crate) use contacts::{Contacts, Row};
 pub(crate) use domain::Domain;
 pub(crate) use particles::Particles;
 

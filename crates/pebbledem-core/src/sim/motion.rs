@@ -1,13 +1,125 @@
-//! The integration half of the motion pass (SPEC 3): local damping and the
-//! central-difference update of one chunk of particles whose forces and
-//! moments are summed, four particles at a time in AVX2 lanes or one at a
-//! time. Each particle gets the same IEEE operations in the same order
-//! either way (written once, in [`Lane`]s), so both builds give the same bits.
+//! The motion pass of one chunk of particles, in two halves:
+//! - [`gather`]: each particle's force and moment, summed in a fixed order
+//!   (its base force, its pairs in pair order, its wall contacts), with the
+//!   rows' part lengths as constants for the usual shapes (the loops
+//!   unrolled whole);
+//! - [`integrate`]: local damping and the central-difference update (SPEC
+//!   3), four particles at a time in AVX2 lanes or one at a time. Each
+//!   particle gets the same IEEE operations in the same order either way
+//!   (written once, in [`Lane`]s), so both builds give the same bits.
 
 #[cfg(target_arch = "x86_64")]
 use crate::contact::lanes::F64x4;
 use crate::contact::lanes::Lane;
-use crate::contact::PairKernel;
+use crate::contact::{PairKernel, PairOut};
+use crate::wall::WallContact;
+
+/// What one chunk's sums read: its rows of the adjacency (`Contacts::adj`:
+/// `as_j` entries of pairs the particle is j of, then `as_i` it is i of),
+/// every pair output, the wall contacts with the chunk's offsets into them,
+/// and each particle's force and moment before contacts.
+pub(super) struct Sums<'a> {
+    pub rows: &'a [u32],
+    pub as_j: usize,
+    pub as_i: usize,
+    pub outs: &'a [PairOut],
+    pub wcs: &'a [WallContact],
+    /// The chunk's particles' first wall contacts, and one past the last.
+    pub wc_off: &'a [u32],
+    pub base_force: &'a [[f64; 2]],
+    pub ext_moment: &'a [f64],
+}
+
+/// Each particle's total force and moment into `force` and `moment` (one a
+/// particle of the chunk); returns the sum of their finiteness residues
+/// (+0 when every one is finite, else NaN).
+///
+/// # Safety
+/// The rows are valid entries of `outs` (`Contacts::entries_valid`: + 8 in
+/// the part as j, + 0 in the part as i), `rows` holds `force.len()` rows of
+/// `as_j + as_i`, and `wc_off` holds `force.len() + 1` rising offsets that
+/// end within `wcs`.
+pub(super) unsafe fn gather(s: &Sums<'_>, force: &mut [[f64; 2]], moment: &mut [f64]) -> f64 {
+    macro_rules! shapes {
+        ($(($j:literal, $i:literal)),*) => {
+            match (s.as_j, s.as_i) {
+                // SAFETY: the caller's promise.
+                $(($j, $i) => unsafe { gather_in::<$j, $i>(s, force, moment) },)*
+                _ => unsafe { gather_in::<0, 0>(s, force, moment) },
+            }
+        };
+    }
+    // The shapes of nearly every chunk of the packings and rocks measured
+    // (5 ± 1 entries a side); others take the loop with run-time lengths.
+    shapes!((4, 4), (4, 5), (4, 6), (5, 4), (5, 5), (5, 6), (6, 4), (6, 5), (6, 6))
+}
+
+/// [`gather`] with the part lengths `J` and `I` (0: `s.as_j`, `s.as_i`,
+/// read at run time).
+///
+/// # Safety
+/// As [`gather`], and a nonzero `J` or `I` is `s.as_j` or `s.as_i`.
+#[inline(always)]
+unsafe fn gather_in<const J: usize, const I: usize>(s: &Sums<'_>, force: &mut [[f64; 2]], moment: &mut [f64]) -> f64 {
+    let (as_j, as_i) = (if J > 0 { J } else { s.as_j }, if I > 0 { I } else { s.as_i });
+    let len = as_j + as_i;
+    let n = force.len();
+    assert!(moment.len() == n && s.base_force.len() == n && s.ext_moment.len() == n);
+    let ob = s.outs.as_ptr() as *const u8;
+    // SAFETY (the reads): the entry `e` of a pair's output is its byte
+    // offset + 8 in a part as j, + 0 in a part as i (the promise): the
+    // pair's force is at `e − 8` or `e`, the particle's own moment (on j at
+    // +24, on i at +16) at `e + 16`.
+    let read = |e: usize, force_at: usize| unsafe {
+        (*(ob.add(force_at) as *const [f64; 2]), *(ob.add(e + 16) as *const f64))
+    };
+    let mut resid = 0.0f64;
+    for o in 0..n {
+        let mut f = s.base_force[o];
+        let mut m = s.ext_moment[o];
+        // SAFETY: `rows` holds `n` rows of `len` entries, the first `as_j`
+        // of each its part as j (the promise).
+        let (rj, ri) = unsafe {
+            (s.rows.get_unchecked(o * len..o * len + as_j), s.rows.get_unchecked(o * len + as_j..(o + 1) * len))
+        };
+        // As j the particle feels +f, as i −f; the row is in pair order, so
+        // the sums run in pair order, as they always did (f − x is
+        // f + (−x) exactly: IEEE defines subtraction so).
+        for &e in rj {
+            let e = e as usize;
+            let (pf, pm) = read(e, e - 8);
+            f[0] += pf[0];
+            f[1] += pf[1];
+            m += pm;
+        }
+        for &e in ri {
+            let e = e as usize;
+            let (pf, pm) = read(e, e);
+            f[0] -= pf[0];
+            f[1] -= pf[1];
+            m += pm;
+        }
+        // SAFETY: `wc_off` holds `n + 1` rising offsets within `wcs`.
+        let wr = unsafe { *s.wc_off.get_unchecked(o) as usize..*s.wc_off.get_unchecked(o + 1) as usize };
+        for c in unsafe { s.wcs.get_unchecked(wr) } {
+            f[0] += c.f[0];
+            f[1] += c.f[1];
+            m += c.t;
+        }
+        force[o] = f;
+        moment[o] = m;
+        resid += finite_residue(f[0], f[1], m);
+    }
+    resid
+}
+
+/// (a − a) + (b − b) + (c − c): +0 when all three are finite, NaN when one
+/// is not; a sum of residues is +0 exactly when every term is finite.
+#[inline(always)]
+#[allow(clippy::eq_op)] // x − x is the point: NaN unless x is finite
+pub(super) fn finite_residue(a: f64, b: f64, c: f64) -> f64 {
+    (a - a) + (b - b) + (c - c)
+}
 
 /// One chunk's particles: their summed forces and moments, constants, and
 /// the state the update advances in place. Every slice has one entry a
@@ -147,7 +259,9 @@ unsafe fn block<V: Lane>(c: &mut Chunk<'_>, o: usize, k: Coef, dmax: V) -> V {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::contact::Pair;
     use crate::rng::Rng;
+    use crate::sim::Contacts;
 
     /// The old per-particle statement of the update, the reference.
     fn reference(c: &mut Chunk<'_>, k: Coef) -> f64 {
@@ -181,6 +295,111 @@ mod tests {
             dmax2 = if d2 > dmax2 { d2 } else { dmax2 };
         }
         dmax2
+    }
+
+    /// Random pairs among `n` particles (i < j, sorted; j among the next
+    /// `w`, each with probability `p`) with random outputs, and their
+    /// adjacency in chunks.
+    fn contacts(n: u32, (w, p): (u32, f64), chunk: usize, seed: u64) -> Contacts {
+        let mut rng = Rng::new(seed);
+        let mut c = Contacts::new();
+        for i in 0..n {
+            for j in i + 1..(i + 1 + w).min(n) {
+                if rng.uniform() < p {
+                    c.pairs.push(Pair::new(i, j));
+                }
+            }
+        }
+        c.reset_outputs();
+        let np = c.pairs.len();
+        for o in &mut c.out[..np] {
+            *o = PairOut {
+                f: [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)],
+                ti: rng.range(-1.0, 1.0),
+                tj: rng.range(-1.0, 1.0),
+            };
+        }
+        c.build_adjacency(n as usize, chunk);
+        c
+    }
+
+    #[test]
+    fn gather_sums_in_pair_order_with_either_loop() {
+        let n = 150;
+        // About 5 pairs a side: shapes around (5, 5), some of them the
+        // constant ones (15-particle chunks); 2 and 9: only the loop of
+        // run-time lengths.
+        for (per, seed) in [((6, 0.85), 1), ((3, 0.7), 2), ((12, 0.75), 3)] {
+            let c = contacts(n, per, 15, seed);
+            assert!(c.entries_valid());
+            let mut rng = Rng::new(seed + 10);
+            let base: Vec<[f64; 2]> = (0..n).map(|_| [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)]).collect();
+            let ext: Vec<f64> = (0..n).map(|_| rng.range(-1.0, 1.0)).collect();
+            // The reference: base, then every pair of the particle in pair
+            // order, −f as i and +f as j.
+            let (mut want_f, mut want_m) = (base.clone(), ext.clone());
+            for (p, o) in c.pairs.iter().zip(&c.out) {
+                let (i, j) = (p.i as usize, p.j as usize);
+                want_f[i] = [want_f[i][0] + -o.f[0], want_f[i][1] + -o.f[1]];
+                want_m[i] += o.ti;
+                want_f[j] = [want_f[j][0] + o.f[0], want_f[j][1] + o.f[1]];
+                want_m[j] += o.tj;
+            }
+            let wc_off = [0u32; 16];
+            let mut shapes = Vec::new();
+            for (t, row) in c.rows.iter().enumerate() {
+                let r = t * 15..t * 15 + row.count;
+                let s = Sums {
+                    rows: &c.adj[row.base..row.base + row.count * row.len()],
+                    as_j: row.as_j,
+                    as_i: row.as_i,
+                    outs: &c.out,
+                    wcs: &[],
+                    wc_off: &wc_off[..row.count + 1],
+                    base_force: &base[r.clone()],
+                    ext_moment: &ext[r.clone()],
+                };
+                shapes.push((row.as_j, row.as_i));
+                for dynamic in [false, true] {
+                    let (mut f, mut m) = (vec![[0.0; 2]; row.count], vec![0.0; row.count]);
+                    // SAFETY: a valid adjacency (tested above), no wall contacts.
+                    let resid = unsafe {
+                        if dynamic {
+                            gather_in::<0, 0>(&s, &mut f, &mut m)
+                        } else {
+                            gather(&s, &mut f, &mut m)
+                        }
+                    };
+                    assert_eq!(resid.to_bits(), 0);
+                    let bits = |v: &[[f64; 2]]| v.iter().map(|x| x.map(f64::to_bits)).collect::<Vec<_>>();
+                    assert_eq!(bits(&f), bits(&want_f[r.clone()]), "ticket {t} {:?}", (row.as_j, row.as_i));
+                    let b1 = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(b1(&m), b1(&want_m[r.clone()]));
+                }
+            }
+            if seed == 1 {
+                assert!(shapes.iter().any(|&(j, i)| (4..=6).contains(&j) && (4..=6).contains(&i)), "{shapes:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_validity_test_refuses_a_wrong_side_or_shape() {
+        let c = contacts(60, (6, 0.7), 16, 4);
+        assert!(c.entries_valid());
+        // An entry as j without its +8, or one past the padding outputs.
+        let row = c.rows[1];
+        for (at, e) in [(row.base, c.adj[row.base] & !8), (row.base + row.as_j, (c.pairs.len() as u32 + 2) << 5)] {
+            let mut bad = c.clone();
+            bad.adj[at] = e;
+            assert!(!bad.entries_valid(), "{at} {e}");
+        }
+        let mut bad = c.clone();
+        bad.rows[1].count += 1;
+        assert!(!bad.entries_valid());
+        let mut bad = c.clone();
+        bad.out.pop();
+        assert!(!bad.entries_valid());
     }
 
     #[test]

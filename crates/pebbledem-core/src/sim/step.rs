@@ -5,7 +5,7 @@
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
-use super::motion::{integrate, Chunk, Coef};
+use super::motion::{finite_residue, gather, integrate, Chunk, Coef, Sums};
 use super::{dist, Simulation};
 use crate::body::Body;
 use crate::contact::disk_disk::{group_keys, pair_pass, KernelCtx, GROUP};
@@ -46,20 +46,6 @@ struct SerialState<'a> {
 fn all_finite(a: f64, b: f64, c: f64) -> bool {
     finite_residue(a, b, c) == 0.0
 }
-
-/// (a − a) + (b − b) + (c − c): +0 when all three are finite, NaN when one
-/// is not; a sum of residues is +0 exactly when every term is finite.
-#[inline(always)]
-#[allow(clippy::eq_op)] // x − x is the point: NaN unless x is finite
-fn finite_residue(a: f64, b: f64, c: f64) -> f64 {
-    (a - a) + (b - b) + (c - c)
-}
-
-/// The sign mask the gather flips a pair's force with, by the entry's side:
-/// side 0 (the particle is i, it feels −f) flips both components, side 1
-/// (j) none. A table load in place of building the mask from the bit; the
-/// row of an entry `e` starts `(e & 8) · 2` bytes in (the side bit is 8).
-const FLIP: [[u64; 2]; 2] = [[1 << 63, 1 << 63], [0, 0]];
 
 /// The error of a non-finite force or moment: `code` is `particle << 2 |
 /// (1 for a moment)`, `overflow` says it appeared in the sum of finite
@@ -144,7 +130,7 @@ impl Simulation {
             ps.mass.iter().zip(&ps.ext_force).map(|(&m, e)| [gravity[0] * m + e[0], gravity[1] * m + e[1]]).collect();
         let base_force = &base_force[..];
         let ext_moment = &ps.ext_moment[..];
-        // Each particle's pair entries, in rows of one length per motion
+        // Each particle's pair entries, in rows of one shape per motion
         // ticket (`Contacts::adj`).
         let (adj, rows) = (&cs.adj[..], &cs.rows[..]);
         let wc_off = &bd.wc_off[..];
@@ -164,9 +150,9 @@ impl Simulation {
         let force = Shared::new(&mut ps.force);
         let moment = Shared::new(&mut ps.moment);
         let npairs = cs.pairs.len();
-        // The gather reads the output at byte `e & !31` and the moment at
-        // byte `e + 16` for every adjacency entry `e` without a bounds check:
-        // tested here once a segment.
+        // The gather reads the force at byte `e − 8` or `e` and the moment
+        // at byte `e + 16` for every adjacency entry `e` without a bounds
+        // check: tested here once a segment.
         assert!(cs.entries_valid(), "stale adjacency");
         // The group keys of the disks' materials now (they may have changed
         // since the last segment); this also tests every pair's indices
@@ -271,51 +257,25 @@ impl Simulation {
                     omega.chunk_mut(r.clone()),
                 )
             };
-            let mut resid = 0.0f64;
-            let (base, len) = rows[t];
-            // The chunk's rows and particle arrays, sliced once (checked
-            // here): the loop below then indexes them by `o < r.len()` with
-            // no bounds checks left for the compiler to keep.
-            let row_all = &adj[base..base + r.len() * len];
-            let (base_force, inv_mass, inv_inertia, fixed) =
-                (&base_force[r.clone()], &inv_mass[r.clone()], &inv_inertia[r.clone()], &fixed[r.clone()]);
-            let (ext_moment, pos_ref) = (&ext_moment[r.clone()], &pos_ref[r.clone()]);
-            let wc_off = &wc_off[r.start..r.end + 1];
-            let (ob, fb) = (outs.as_ptr() as *const u8, FLIP.as_ptr() as *const u8);
-            for o in 0..r.len() {
-                let mut f = base_force[o];
-                let mut m = ext_moment[o];
-                // SAFETY: `row_all` holds `r.len()` rows of `len` entries.
-                let row = unsafe { row_all.get_unchecked(o * len..(o + 1) * len) };
-                for &e in row {
-                    let e = e as usize;
-                    // SAFETY: every entry is the byte offset of one of the
-                    // `npairs + 1` outputs plus 0 or 8 (tested at the top of
-                    // the segment): `e & !31` is that output, with its force
-                    // first, and `e + 16` its moment on i (+0) or j (+8).
-                    let (pf, pm) = unsafe { (*(ob.add(e & !31) as *const [f64; 2]), *(ob.add(e + 16) as *const f64)) };
-                    // Branch-free (the side is a coin toss to the predictor):
-                    // as i the particle feels −f, and f + (−x) is f − x
-                    // exactly (IEEE defines subtraction so), the same bits.
-                    // SAFETY: (e & 8) · 2 is 0 or 16, a row of `FLIP`.
-                    let flip = unsafe { *(fb.add((e & 8) * 2) as *const [u64; 2]) };
-                    f[0] += f64::from_bits(pf[0].to_bits() ^ flip[0]);
-                    f[1] += f64::from_bits(pf[1].to_bits() ^ flip[1]);
-                    m += pm;
-                }
-                // SAFETY: `wc_off` holds `r.len() + 1` offsets (sliced above),
-                // which rise and end within `wcs` (tested at the top of the
-                // segment).
-                let wr = unsafe { *wc_off.get_unchecked(o) as usize..*wc_off.get_unchecked(o + 1) as usize };
-                for c in unsafe { wcs.get_unchecked(wr) } {
-                    f[0] += c.f[0];
-                    f[1] += c.f[1];
-                    m += c.t;
-                }
-                fo[o] = f;
-                mo[o] = m;
-                resid += finite_residue(f[0], f[1], m);
-            }
+            let row = rows[t];
+            // (`entries_valid` tested the rows of `row.count` particles.)
+            assert!(row.count == r.len(), "stale adjacency");
+            // The chunk's particle arrays, sliced once (checked here).
+            let (inv_mass, inv_inertia, fixed, pos_ref) =
+                (&inv_mass[r.clone()], &inv_inertia[r.clone()], &fixed[r.clone()], &pos_ref[r.clone()]);
+            let sums = Sums {
+                rows: &adj[row.base..row.base + r.len() * row.len()],
+                as_j: row.as_j,
+                as_i: row.as_i,
+                outs,
+                wcs,
+                wc_off: &wc_off[r.start..r.end + 1],
+                base_force: &base_force[r.clone()],
+                ext_moment: &ext_moment[r.clone()],
+            };
+            // SAFETY: the adjacency's entries and the wall-contact offsets
+            // were tested at the top of the segment, the rows' count here.
+            let resid = unsafe { gather(&sums, fo, mo) };
             // Then the update of the whole chunk (`motion::integrate`: four
             // particles at a time in the AVX2 build, the same bits).
             let coef = Coef { alpha, dtv, dt };
