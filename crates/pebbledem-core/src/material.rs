@@ -182,6 +182,22 @@ pub struct MaterialTable {
     pairs: Vec<ContactProps>,
     /// Derived constants of each pair, cached for the kernels.
     derived: Vec<Derived>,
+    /// Each pair's constants as the pair kernel reads them ([`KernelRow`]).
+    kernel: Vec<KernelRow>,
+}
+
+/// The twelve constants of a pair the pair kernel reads, as three rows of
+/// four (a group of mixed pairs loads each lane's rows and transposes
+/// them): E*, 1/κ*, μ, β_n | β_s, Ē*, 1/κ̄*, σ̄_c | c̄, the moment
+/// contribution factor, λ̄, tan φ̄.
+pub(crate) type KernelRow = [[f64; 4]; 3];
+
+fn kernel_row(p: &ContactProps, d: &Derived) -> KernelRow {
+    [
+        [p.emod, d.inv_kratio, p.fric, p.damp_n],
+        [p.damp_s, p.pb_emod, d.inv_pb_kratio, p.pb_ten],
+        [p.pb_coh, p.pb_mcf, p.pb_rmul, d.tan_fa],
+    ]
 }
 
 /// Constants derived from a pair's [`ContactProps`], so that the contact
@@ -221,8 +237,9 @@ impl MaterialTable {
                 pairs.push(materials[a.min(b)].props);
             }
         }
-        let derived = pairs.iter().map(Derived::of).collect();
-        Ok(MaterialTable { materials, pairs, derived })
+        let derived: Vec<Derived> = pairs.iter().map(Derived::of).collect();
+        let kernel = pairs.iter().zip(&derived).map(|(p, d)| kernel_row(p, d)).collect();
+        Ok(MaterialTable { materials, pairs, derived, kernel })
     }
 
     /// Sets the parameters of contacts between materials `a` and `b` (both orders).
@@ -234,8 +251,10 @@ impl MaterialTable {
         props.validate(&format!("pair({a},{b})"))?;
         self.pairs[a * n + b] = props;
         self.pairs[b * n + a] = props;
-        self.derived[a * n + b] = Derived::of(&props);
-        self.derived[b * n + a] = Derived::of(&props);
+        for k in [a * n + b, b * n + a] {
+            self.derived[k] = Derived::of(&props);
+            self.kernel[k] = kernel_row(&props, &self.derived[k]);
+        }
         Ok(())
     }
 
@@ -266,10 +285,10 @@ impl MaterialTable {
         a as usize * self.materials.len() + b as usize
     }
 
-    /// Parameters and derived constants of the pair at `index`.
+    /// The pair kernel's constants of the pair at `index`.
     #[inline]
-    pub(crate) fn pair_at(&self, index: usize) -> (&ContactProps, &Derived) {
-        (&self.pairs[index], &self.derived[index])
+    pub(crate) fn kernel_row(&self, index: usize) -> &KernelRow {
+        &self.kernel[index]
     }
 
     /// True when some pair of materials has a dashpot.

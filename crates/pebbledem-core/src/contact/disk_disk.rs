@@ -156,33 +156,49 @@ struct Consts<V> {
 }
 
 impl<V: Lane> Consts<V> {
-    /// Lane `k` holds the constants of material pair `keys[k]`: one load
-    /// and a broadcast when every lane has the same pair (`uniform`, the
-    /// usual case; `keys[0]` is then that pair).
+    /// Lane `k` holds the constants of material pair `keys[k]`: broadcasts
+    /// of one row when every lane has the same pair (`uniform`, the usual
+    /// case; `keys[0]` is then that pair), else each lane's rows loaded and
+    /// transposed.
     #[inline(always)]
     fn of(uniform: bool, keys: &[usize; 4], mats: &MaterialTable) -> Consts<V> {
-        let field = |f: &dyn Fn(usize) -> f64| {
-            if uniform {
-                V::splat(f(keys[0]))
-            } else {
-                V::from_fn(|k| f(keys[k]))
+        // (Written out: `array::map` here was not inlined.)
+        if uniform {
+            let r = mats.kernel_row(keys[0]);
+            let s = |q: usize, k: usize| V::splat(r[q][k]);
+            Consts {
+                emod: s(0, 0),
+                inv_kratio: s(0, 1),
+                fric: s(0, 2),
+                damp_n: s(0, 3),
+                damp_s: s(1, 0),
+                pb_emod: s(1, 1),
+                inv_pb_kratio: s(1, 2),
+                pb_ten: s(1, 3),
+                pb_coh: s(2, 0),
+                pb_mcf: s(2, 1),
+                pb_rmul: s(2, 2),
+                tan_fa: s(2, 3),
             }
-        };
-        let p = |k: usize| mats.pair_at(k).0;
-        let d = |k: usize| mats.pair_at(k).1;
-        Consts {
-            emod: field(&|k| p(k).emod),
-            inv_kratio: field(&|k| d(k).inv_kratio),
-            fric: field(&|k| p(k).fric),
-            damp_n: field(&|k| p(k).damp_n),
-            damp_s: field(&|k| p(k).damp_s),
-            pb_emod: field(&|k| p(k).pb_emod),
-            inv_pb_kratio: field(&|k| d(k).inv_pb_kratio),
-            pb_ten: field(&|k| p(k).pb_ten),
-            pb_coh: field(&|k| p(k).pb_coh),
-            pb_mcf: field(&|k| p(k).pb_mcf),
-            pb_rmul: field(&|k| p(k).pb_rmul),
-            tan_fa: field(&|k| d(k).tan_fa),
+        } else {
+            let r = |k: usize| mats.kernel_row(keys[k]);
+            let [emod, inv_kratio, fric, damp_n] = V::from_rows(|k| &r(k)[0]);
+            let [damp_s, pb_emod, inv_pb_kratio, pb_ten] = V::from_rows(|k| &r(k)[1]);
+            let [pb_coh, pb_mcf, pb_rmul, tan_fa] = V::from_rows(|k| &r(k)[2]);
+            Consts {
+                emod,
+                inv_kratio,
+                fric,
+                damp_n,
+                damp_s,
+                pb_emod,
+                inv_pb_kratio,
+                pb_ten,
+                pb_coh,
+                pb_mcf,
+                pb_rmul,
+                tan_fa,
+            }
         }
     }
 }

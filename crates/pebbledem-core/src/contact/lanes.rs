@@ -36,6 +36,9 @@ pub(crate) trait Lane:
     /// Two lanes from `WIDTH` pairs of values: lane `k` of the first is
     /// `f(k)[0]`, of the second `f(k)[1]` (an x, y pair loaded as one).
     fn from_pairs<'a>(f: impl Fn(usize) -> &'a [f64; 2]) -> (Self, Self);
+    /// Four lanes from `WIDTH` rows of four values: lane `k` of the `q`-th
+    /// is `f(k)[q]` (rows loaded whole and transposed).
+    fn from_rows<'a>(f: impl Fn(usize) -> &'a [f64; 4]) -> [Self; 4];
     /// Writes row `k` = `[a_k, b_k, c_k, d_k]` into `out[k]`, for every row
     /// of `out` (at most `WIDTH`).
     fn write_rows(a: Self, b: Self, c: Self, d: Self, out: &mut [[f64; 4]]);
@@ -96,6 +99,10 @@ impl Lane for f64 {
     fn from_pairs<'a>(f: impl Fn(usize) -> &'a [f64; 2]) -> (f64, f64) {
         let v = f(0);
         (v[0], v[1])
+    }
+    #[inline(always)]
+    fn from_rows<'a>(f: impl Fn(usize) -> &'a [f64; 4]) -> [f64; 4] {
+        *f(0)
     }
     #[inline(always)]
     fn write_rows(a: f64, b: f64, c: f64, d: f64, out: &mut [[f64; 4]]) {
@@ -261,6 +268,25 @@ mod avx {
                 let a = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(ld(0)), ld(2));
                 let b = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(ld(1)), ld(3));
                 (F64x4(_mm256_unpacklo_pd(a, b)), F64x4(_mm256_unpackhi_pd(a, b)))
+            }
+        }
+        #[inline(always)]
+        fn from_rows<'a>(f: impl Fn(usize) -> &'a [f64; 4]) -> [F64x4; 4] {
+            // SAFETY: each pointer is a reference to four f64; AVX as above.
+            // Columns from rows: a 4 × 4 transpose in registers.
+            unsafe {
+                let ld = |k: usize| _mm256_loadu_pd(f(k).as_ptr());
+                let (r0, r1, r2, r3) = (ld(0), ld(1), ld(2), ld(3));
+                let t0 = _mm256_unpacklo_pd(r0, r1); // r0[0] r1[0] r0[2] r1[2]
+                let t1 = _mm256_unpackhi_pd(r0, r1); // r0[1] r1[1] r0[3] r1[3]
+                let t2 = _mm256_unpacklo_pd(r2, r3);
+                let t3 = _mm256_unpackhi_pd(r2, r3);
+                [
+                    F64x4(_mm256_permute2f128_pd::<0x20>(t0, t2)),
+                    F64x4(_mm256_permute2f128_pd::<0x20>(t1, t3)),
+                    F64x4(_mm256_permute2f128_pd::<0x31>(t0, t2)),
+                    F64x4(_mm256_permute2f128_pd::<0x31>(t1, t3)),
+                ]
             }
         }
         #[inline(always)]
