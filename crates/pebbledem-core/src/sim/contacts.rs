@@ -33,8 +33,9 @@ pub(crate) struct Row {
     pub base: usize,
     /// Rows (the ticket's particles).
     pub count: usize,
-    /// Entries a row holds as j (added), then as i (subtracted).
+    /// Entries a row holds as j (added), first.
     pub as_j: usize,
+    /// Entries a row holds as i (subtracted), after them.
     pub as_i: usize,
 }
 
