@@ -242,3 +242,37 @@ def test_quickbench_ab_sizes_are_parsed_or_refused_with_the_form():
     for bad in ("9000", "9:100", "9000:0", "a:b", "1:2:3:4"):
         with pytest.raises(argparse.ArgumentTypeError, match="N:STEPS"):
             mod.parse_size(bad)
+
+
+def test_scaling_bench_summarises_ratios_within_rounds():
+    # benches/scaling.py: medians of the ratios taken within each round
+    # (not ratios of medians), the cost ratio as small rate / large rate,
+    # a size whose runs ended on two states flagged; steal from /proc/stat.
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    bench_dir = Path(__file__).resolve().parent.parent / "benches"
+    sys.path.insert(0, str(bench_dir))
+    try:
+        spec = importlib.util.spec_from_file_location("scaling_bench", bench_dir / "scaling.py")
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+    finally:
+        sys.path.remove(str(bench_dir))
+    # Round 0 a fast machine, round 1 one at half speed, round 2 at a
+    # quarter: within each round two threads are 1.8x one thread and the
+    # large size costs 1.25x the small one, whatever the machine's speed.
+    rows = []
+    for r, speed in enumerate([1.0, 0.5, 0.25]):
+        for p, cost in [(9013, 1.0), (1000180, 1.25)]:
+            for t, gain in [(1, 1.0), (2, 1.8)]:
+                rows.append({"round": r, "particles": p, "threads": t, "mps": 10.0 * speed * gain / cost,
+                             "checksum": "b" if (p, t, r) == (1000180, 2, 2) else "a"})
+    s = mod.summarise(rows, [1, 2], 3)
+    assert s["sizes"]["9013"]["median_paired_ratio_2_to_1_threads"] == pytest.approx(1.8)
+    assert s["sizes"]["9013"]["median_1_threads"] == pytest.approx(5.0)
+    assert s["cost_ratio_largest_to_smallest"]["1"] == pytest.approx(1.25)
+    assert s["cost_ratio_largest_to_smallest"]["2"] == pytest.approx(1.25)
+    assert s["sizes"]["9013"]["same_final_state"] and not s["sizes"]["1000180"]["same_final_state"]
+    assert mod.steal_fraction([10, 0, 5, 80, 0, 0, 0, 5], [30, 0, 10, 140, 0, 0, 0, 20]) == pytest.approx(0.15)
