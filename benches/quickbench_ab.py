@@ -47,6 +47,19 @@ def parse_size(text: str) -> tuple[int, int, str | None]:
     return int(parts[0]), int(parts[1]), parts[2] if len(parts) == 3 else None
 
 
+def prepare_states(binary: Path, sizes: list[tuple[int, int, str | None]], scratch: Path) -> list[Path]:
+    """The saved state of each size: its STATE when that file exists, else a
+    bonded packing of about N disks packed by `binary` (written to STATE
+    when given, else into `scratch`)."""
+    states = []
+    for n, _, given in sizes:
+        state = Path(given) if given else scratch / f"packing-{n}.bin"
+        if not state.exists():
+            subprocess.run([str(binary), str(n), "1", "1", str(state)], check=True, capture_output=True)
+        states.append(state)
+    return states
+
+
 def run(binary: Path, n: int, steps: int, threads: int, state: Path) -> dict:
     out = subprocess.run([str(binary), str(n), str(steps), str(threads), str(state)], capture_output=True, text=True,
                          check=True).stdout
@@ -71,13 +84,7 @@ def main() -> None:
         subprocess.run(["git", "worktree", "add", "--detach", str(wt), sha], cwd=ROOT, check=True, capture_output=True)
         try:
             builds = {"candidate": build(ROOT), "baseline": build(wt)}
-            states = []
-            for n, _, given in sizes:
-                state = Path(given) if given else Path(d) / f"packing-{n}.bin"
-                if not state.exists():
-                    subprocess.run([str(builds["candidate"]), str(n), "1", "1", str(state)], check=True,
-                                   capture_output=True)
-                states.append(state)
+            states = prepare_states(builds["candidate"], sizes, Path(d))
             rows = []
             for r in range(a.rounds):
                 order = ["candidate", "baseline"] if r % 2 == 0 else ["baseline", "candidate"]

@@ -26,13 +26,12 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from quickbench_ab import ROOT, build, parse_size, run  # noqa: E402
+from quickbench_ab import ROOT, build, parse_size, prepare_states, run  # noqa: E402
 
 
 def steal_fraction(before: list[int], after: list[int]) -> float:
@@ -65,12 +64,7 @@ def main() -> None:
     ticks0 = cpu_ticks()
     rows = []
     with tempfile.TemporaryDirectory() as d:
-        states = []
-        for n, _, given in sizes:
-            state = Path(given) if given else Path(d) / f"packing-{n}.bin"
-            if not state.exists():
-                subprocess.run([str(binary), str(n), "1", "1", str(state)], check=True, capture_output=True)
-            states.append(state)
+        states = prepare_states(binary, sizes, Path(d))
         runs = [(k, t) for k in range(len(sizes)) for t in a.threads]
         for r in range(a.rounds):
             for k, t in runs if r % 2 == 0 else runs[::-1]:

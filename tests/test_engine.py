@@ -204,17 +204,30 @@ def test_one_and_two_threads_bit_identical():
     assert a["bytes_per_particle"] < 1000
 
 
+def _bench_module(name: str):
+    """The module benches/NAME.py, loaded from its file (benches/ is not a
+    package; it is on sys.path while loading, for the benches that import
+    each other)."""
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    bench_dir = Path(__file__).resolve().parent.parent / "benches"
+    sys.path.insert(0, str(bench_dir))
+    try:
+        spec = importlib.util.spec_from_file_location(f"{name}_bench", bench_dir / f"{name}.py")
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+    finally:
+        sys.path.remove(str(bench_dir))
+    return mod
+
+
 def test_instruction_bench_reads_callgrind_annotate_tables():
     # benches/instructions.py's parser on callgrind_annotate's function table
     # (the layout of valgrind 3.19): the total, the pair pass, and the step
     # closure (whose name has spaces in it; its nested closures not counted).
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parent.parent / "benches" / "instructions.py"
-    spec = importlib.util.spec_from_file_location("instructions_bench", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = _bench_module("instructions")
     text = """
 697,115,907 (100.0%)  PROGRAM TOTALS
 --------------------------------------------------------------------------------
@@ -230,13 +243,8 @@ def test_quickbench_ab_sizes_are_parsed_or_refused_with_the_form():
     # benches/quickbench_ab.py's --size N:STEPS[:STATE]: parsed, or refused
     # naming the value and the form before anything is built.
     import argparse
-    import importlib.util
-    from pathlib import Path
 
-    path = Path(__file__).resolve().parent.parent / "benches" / "quickbench_ab.py"
-    spec = importlib.util.spec_from_file_location("quickbench_ab", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = _bench_module("quickbench_ab")
     assert mod.parse_size("9000:2000") == (9000, 2000, None)
     assert mod.parse_size("1000000:60:/tmp/s1m.bin") == (1000000, 60, "/tmp/s1m.bin")
     for bad in ("9000", "9:100", "9000:0", "a:b", "1:2:3:4"):
@@ -248,18 +256,7 @@ def test_scaling_bench_summarises_ratios_within_rounds():
     # benches/scaling.py: medians of the ratios taken within each round
     # (not ratios of medians), the cost ratio as small rate / large rate,
     # a size whose runs ended on two states flagged; steal from /proc/stat.
-    import importlib.util
-    import sys
-    from pathlib import Path
-
-    bench_dir = Path(__file__).resolve().parent.parent / "benches"
-    sys.path.insert(0, str(bench_dir))
-    try:
-        spec = importlib.util.spec_from_file_location("scaling_bench", bench_dir / "scaling.py")
-        mod = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(mod)
-    finally:
-        sys.path.remove(str(bench_dir))
+    mod = _bench_module("scaling")
     # Round 0 a fast machine, round 1 one at half speed, round 2 at a
     # quarter: within each round two threads are 1.8x one thread and the
     # large size costs 1.25x the small one, whatever the machine's speed.
