@@ -109,11 +109,14 @@ def damping(values: list[float], seeds: list[int], case: str) -> dict:
     return out
 
 
-def full(case: str) -> dict:
-    cfg = _cfg(case, False)
+def full(case: str, sleep_speed: float | None = None) -> dict:
+    """One full-size cut (``sleep_speed``: sleeping of quiet rock, m/s, or
+    none)."""
+    cfg = _cfg(case, False, sleep_speed=sleep_speed)
     s = _run(cfg)
     return {"benchmark": "cutting-full", "case": case, "config": dataclasses.asdict(cfg), "wall_seconds": s["wall_seconds"],
-            "target_seconds": 1800} | {k: s[k] for k in ("particles", "steps", "simulated_time_s", "mass_scaling") + FIGURES}
+            "target_seconds": 600} | {k: s[k] for k in ("particles", "steps", "simulated_time_s", "mass_scaling") + FIGURES
+                                      + ("contact_fraction", "sleep_speed", "pair_chunks_skipped_share", "resting_particles_end")}
 
 
 def scratch(out: str | None) -> dict:
@@ -184,6 +187,7 @@ def main() -> None:
     m.add_argument("--cases", nargs="+", default=["T-1", "T-4"], choices=sorted(CASES))
     f = sub.add_parser("full")
     f.add_argument("--case", default="T-4", choices=sorted(CASES))
+    f.add_argument("--sleep-speed", type=float, default=None, help="sleeping of quiet rock below this speed, m/s (default off)")
     d = sub.add_parser("damping")
     d.add_argument("values", nargs="*", type=float, default=[5e4, 1e3, 2e2])
     d.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
@@ -214,7 +218,7 @@ def main() -> None:
     elif a.what == "damping":
         r = damping(a.values, a.seeds, a.case)
     else:
-        r = full(a.case)
+        r = full(a.case, a.sleep_speed)
     print(json.dumps(r, indent=2))
 
 

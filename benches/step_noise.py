@@ -2,6 +2,7 @@
 
     python benches/step_noise.py ucs [--workers 2]    # UCS and Brazilian cores: the old step's noise against the new step, half the old step as reference
     python benches/step_noise.py cut [--workers 2]    # quick T-1..T-4 on rocks 1-3 at both steps, paired by rock
+    python benches/step_noise.py sleep [--sleep-speed 1e-6] [--seeds 1 2 3] [--cases T-1 T-4]   # quick cuts without and with sleeping, paired by rock
 
 The noise of a lab test is measured as what the test gives when nothing but
 the time step moves by a few percent: the per-disk step (the old default)
@@ -140,65 +141,92 @@ def ucs(workers: int, reuse: str | None = None) -> dict:
 
 
 def cut(workers: int, out_dir: str | None) -> dict:
+    """Quick T-1..T-4 on rocks 1-3 at the per-disk and the system step."""
+    return compare_cuts({"per-disk": {"critical_step": "per-disk"}, "system": {"critical_step": "system"}}, workers, out_dir,
+                        "step-noise-cut", seeds=[1, 2, 3], cases=["T-1", "T-2", "T-3", "T-4"])
+
+
+def sleep(workers: int, out_dir: str | None, speed: float, seeds: list[int], cases: list[str]) -> dict:
+    """Quick cuts without and with sleeping below ``speed`` (m/s), paired by rock."""
+    return compare_cuts({"awake": {"sleep_speed": None}, "sleep": {"sleep_speed": speed}}, workers, out_dir, "sleep-effect-cut",
+                        seeds=seeds, cases=cases)
+
+
+def compare_cuts(settings: dict[str, dict], workers: int, out_dir: str | None, name: str, *, seeds: list[int],
+                 cases: list[str]) -> dict:
+    """Every case of ``cases`` on every rock of ``seeds`` at quick size under
+    the two ``settings`` (name -> CutConfig fields; the first is the
+    reference ``a``, the second ``b``): per case and figure the b-minus-a
+    difference paired by rock with its 90% bootstrap interval beside a's
+    spread over rocks, and the differences pooled over the cases against
+    the pooled within-case spread."""
     from pebbledem.cutting import QUICK, run_cases
     from pebbledem.cutting.cases import TABLE_KEYS
     from pebbledem.stats import estimate, paired
 
-    root = Path(out_dir or tempfile.mkdtemp(prefix="step-noise-cut-"))
-    seeds, cases = [1, 2, 3], ["T-1", "T-2", "T-3", "T-4"]
+    (na, fa), (nb, fb) = settings.items()
+    root = Path(out_dir or tempfile.mkdtemp(prefix=f"{name}-"))
     t0 = time.perf_counter()
     runs = {}
-    for cs in ("per-disk", "system"):
-        run_cases(cases, root / cs, dict(QUICK, critical_step=cs), progress=False, seeds=seeds, workers=workers)
+    for cs, fields in settings.items():
+        run_cases(cases, root / cs, dict(QUICK, **fields), progress=False, seeds=seeds, workers=workers)
         runs[cs] = {c: {s: json.loads((root / cs / c / f"seed-{s}" / "summary.json").read_text()) for s in seeds} for c in cases}
     keys = [k for k in TABLE_KEYS if k not in ("stick_episodes",)] + ["mean_force_x_n", "mean_force_y_n", "vcx_mean"]
     table = {}
     for c in cases:
         table[c] = {}
         for k in keys:
-            a = {s: runs["per-disk"][c][s][k] for s in seeds if runs["per-disk"][c][s].get(k) is not None}
-            b = {s: runs["system"][c][s][k] for s in seeds if runs["system"][c][s].get(k) is not None}
+            a = {s: runs[na][c][s][k] for s in seeds if runs[na][c][s].get(k) is not None}
+            b = {s: runs[nb][c][s][k] for s in seeds if runs[nb][c][s].get(k) is not None}
             if len(set(a) & set(b)) < 2:
                 continue
             d = paired(a, b, k)
             spread = estimate(list(a.values()), k)
-            table[c][k] = {"per_disk_mean": spread["mean"], "per_disk_rock_std": spread["std"], "system_mean": statistics.mean(b.values()),
+            table[c][k] = {"a_mean": spread["mean"], "a_rock_std": spread["std"], "b_mean": statistics.mean(b.values()),
                            "difference_mean": d["mean"], "difference_interval_90": [d["lo"], d["hi"]],
                            "difference_over_rock_std": d["mean"] / spread["std"] if spread["std"] > 0 else None,
                            "interval_excludes_zero": bool(d["lo"] > 0 or d["hi"] < 0)}
-    # Pooled over the cases: the 12 paired differences of a figure against
-    # the per-disk spread over rocks within a case (pooled variance).
+    # Pooled over the cases: the paired differences of a figure against
+    # a's spread over rocks within a case (pooled variance).
     pooled = {}
     for k in keys:
-        diffs = [runs["system"][c][s][k] - runs["per-disk"][c][s][k] for c in cases for s in seeds
-                 if runs["system"][c][s].get(k) is not None and runs["per-disk"][c][s].get(k) is not None]
-        var = [statistics.variance([runs["per-disk"][c][s][k] for s in seeds]) for c in cases
-               if all(runs["per-disk"][c][s].get(k) is not None for s in seeds)]
+        diffs = [runs[nb][c][s][k] - runs[na][c][s][k] for c in cases for s in seeds
+                 if runs[nb][c][s].get(k) is not None and runs[na][c][s].get(k) is not None]
+        var = [statistics.variance([runs[na][c][s][k] for s in seeds]) for c in cases
+               if all(runs[na][c][s].get(k) is not None for s in seeds)]
         if len(diffs) < 2 or not var:
             continue
         e = estimate(diffs, k)
         sd = statistics.mean(var) ** 0.5
         pooled[k] = {"pairs": len(diffs), "difference_mean": e["mean"], "difference_interval_90": [e["lo"], e["hi"]],
-                     "per_disk_rock_std_pooled": sd, "difference_over_rock_std": e["mean"] / sd if sd > 0 else None,
+                     "a_rock_std_pooled": sd, "difference_over_rock_std": e["mean"] / sd if sd > 0 else None,
                      "interval_excludes_zero": bool(e["lo"] > 0 or e["hi"] < 0)}
     speed = {cs: {"wall_seconds": sum(runs[cs][c][s]["wall_seconds"] for c in cases for s in seeds),
                   "steps": sum(runs[cs][c][s]["steps"] for c in cases for s in seeds),
                   "dt_s": [runs[cs][c][s]["dt_s"] for c in cases for s in seeds],
                   "dt_changes": sum(runs[cs][c][s]["dt_changes"] for c in cases for s in seeds)} for cs in runs}
     flagged = sorted(f"{c} {k}" for c in table for k, v in table[c].items() if v["interval_excludes_zero"])
-    return {"benchmark": "step-noise-cut", "quick": QUICK, "seeds": seeds, "out": str(root), "table": table, "pooled": pooled, "speed": speed,
-            "differences_with_interval_excluding_zero": flagged, "comparisons": sum(len(v) for v in table.values()),
-            "wall_seconds": time.perf_counter() - t0}
+    return {"benchmark": name, "a": {na: fa}, "b": {nb: fb}, "quick": QUICK, "seeds": seeds, "cases": cases, "out": str(root),
+            "table": table, "pooled": pooled, "speed": speed, "differences_with_interval_excluding_zero": flagged,
+            "comparisons": sum(len(v) for v in table.values()), "wall_seconds": time.perf_counter() - t0}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("what", choices=["ucs", "cut"])
+    ap.add_argument("what", choices=["ucs", "cut", "sleep"])
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default=None, help="cut: where the runs go (default a temporary folder)")
     ap.add_argument("--reuse", default=None, help="ucs: rows (JSON lines, as printed on stderr) of an interrupted run to keep")
+    ap.add_argument("--sleep-speed", type=float, default=1e-6, help="sleep: the speed of sleeping, m/s")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3], help="sleep: rocks")
+    ap.add_argument("--cases", nargs="+", default=["T-1", "T-2", "T-3", "T-4"], help="sleep: cases")
     a = ap.parse_args()
-    res = ucs(a.workers, a.reuse) if a.what == "ucs" else cut(a.workers, a.out)
+    if a.what == "ucs":
+        res = ucs(a.workers, a.reuse)
+    elif a.what == "cut":
+        res = cut(a.workers, a.out)
+    else:
+        res = sleep(a.workers, a.out, a.sleep_speed, a.seeds, a.cases)
     print(json.dumps(res, indent=1))
 
 

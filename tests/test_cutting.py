@@ -77,6 +77,9 @@ def test_named_cases_and_case_files(tmp_path):
         (dict(vertical_mass=0.0), "vertical_mass"),
         (dict(vertical_mass=-1.0), "vertical_mass"),
         (dict(contact_damping=1.5), "contact_damping"),
+        (dict(sleep_speed=0.0), "sleep_speed"),
+        (dict(sleep_speed=float("nan")), "sleep_speed"),
+        (dict(sleep_time=-1e-4), "sleep_time"),
     ],
 )
 def test_bad_cut_inputs_fail_before_the_run(kw, needle):
@@ -94,8 +97,9 @@ def test_small_cut_end_to_end(tmp_path):
     for k in ("stick_fraction_cutter", "stick_fraction_mass", "stick_episodes", "stick_slip_severity", "vcx_mean", "vcx_std",
               "vcy_std", "thrust_mean", "thrust_std", "mse_pa", "mean_depth_m", "cracks_tensile", "cracks_shear", "fragments",
               "stripped_gravels", "simulated_time_s", "steps", "wall_seconds", "mass_scaling", "escaped_particles",
-              "neighbour_rebuilds"):
+              "neighbour_rebuilds", "sleep_speed", "resting_particles_end", "pair_chunks_skipped_share"):
         assert k in s, k
+    assert s["sleep_speed"] is None and s["pair_chunks_skipped_share"] == 0.0  # sleeping is off by default
     # (escape itself is provoked and counted in test_engine's domain test)
     assert s["neighbour_rebuilds"] > 0 and s["escaped_particles"] < s["particles"]
     assert s["cut_length_m"] >= 0.012
@@ -104,6 +108,22 @@ def test_small_cut_end_to_end(tmp_path):
     assert json.loads((tmp_path / "summary.json").read_text())["case"] == "tiny-T4"
     for f in ("cut.h5", "fig13_rock.png", "fig14_signals.png", "vtk/cut.pvd"):
         assert (tmp_path / f).exists()
+
+
+def test_a_cut_with_sleeping_rests_quiet_rock_and_says_so(tmp_path):
+    # The tiny cut with sleeping below 1 µm/s: the same on 1 and 2 threads
+    # (the engine's determinism, sleeping included), pair evaluations saved
+    # (about half of them on this 632-disk rock, in two pair chunks), the
+    # setting in the summary and its config.
+    runs = [run_cut(CutConfig(**(TINY | {"q_h": 0.4, "q_v": 0.4, "sleep_speed": 1e-6, "threads": th})), progress=False)
+            for th in (1, 2)]
+    a, b = runs
+    for k in ("vcx_mean", "thrust_std", "mean_depth_m", "cracks_tensile", "resting_particles_end", "pair_chunks_skipped_share"):
+        assert a[k] == b[k], k
+    assert a["sleep_speed"] == 1e-6 and a["config"]["sleep_speed"] == 1e-6 and a["config"]["sleep_time"] == 1e-4
+    assert 0.1 < a["pair_chunks_skipped_share"] < 1
+    assert 0 <= a["resting_particles_end"] < a["particles"]
+    assert 0.2 < a["vcx_mean"] < 3.0  # still pulled along at about v_t
 
 
 def test_kinematic_scratch_moves_at_constant_speed(tmp_path):

@@ -94,6 +94,29 @@ def test_zero_length_wall_and_bad_material_are_refused(pair, sandstone):
         pd.Simulation(np.zeros((1, 2)), np.array([R]), np.array([0]), [sandstone.replace(kratio=-1.0)])
 
 
+def test_sleeping_is_set_read_back_refused_when_bad_and_kept_in_the_state(pair):
+    assert pair.sleep is None
+    with pytest.raises(pd.InputError, match=r"sleep\.time"):
+        pair.set_sleep(1e-6)
+    for speed, time_, field in ((0.0, 1e-4, "sleep.speed"), (1e-6, float("inf"), "sleep.time"), (-1.0, 1e-4, "sleep.speed")):
+        with pytest.raises(pd.InputError, match=field.replace(".", r"\.")):
+            pair.set_sleep(speed, time_)
+    assert pair.sleep is None  # a refused setting changes nothing
+    # Two disks coasting apart below the speed fall asleep after one step;
+    # the setting travels in the state bytes.
+    pair.set_sleep(1e-3, 1e-4)
+    pair.set_velocities(np.array([[-1e-4, 0.0], [1e-4, 0.0]]))
+    pair.run(3)
+    assert pair.resting() == 2 and np.all(pair.velocities() == 0.0)
+    # One pair chunk a step: evaluated at the first two (the first step of a
+    # run evaluates all; the disks moved in it), skipped at the third.
+    assert pair.pair_chunks() == (3, 1)
+    back = pd.Simulation.from_state_bytes(pair.to_state_bytes(), pair.materials)
+    assert back.sleep == (1e-3, 1e-4)
+    pair.set_sleep(None)
+    assert pair.sleep is None
+
+
 def test_unstable_time_step_is_a_time_step_error(sandstone):
     probe = pd.Simulation(np.array([[0.0, 0.0], [2 * R, 0.0]]), np.array([R, R]), np.array([0, 0]), [sandstone])
     with pytest.raises(pd.TimeStepError, match="stable time step") as e:

@@ -205,7 +205,7 @@ def _cmd_cut(a: argparse.Namespace) -> dict:
                       ("thickness", "thickness"), ("mass_scaling", "mass_scaling"), ("gravel", "gravel"), ("seed", "seed"),
                       ("threads", "threads"), ("depth_of_cut", "depth_of_cut"), ("vertical_mass", "vertical_mass"),
                       ("contact_damping", "contact_damping"), ("drive", "drive"), ("start", "start"), ("critical_step", "critical_step"),
-                      ("interface", "interface")):
+                      ("interface", "interface"), ("sleep_speed", "sleep_speed")):
         v = getattr(a, flag)
         if v is not None:
             fields[key] = v
@@ -541,6 +541,8 @@ def _parser() -> argparse.ArgumentParser:
                     help=f"reading of Table 3's damper (default {CutConfig.default('drive')}; docs/cutting.md)")
     ct.add_argument("--start", choices=DRIVE_STARTS, default=None, help=_start_help())
     _critical_step_option(ct, CutConfig, None)
+    ct.add_argument("--sleep-speed", type=float, default=None,
+                    help="sleeping of quiet rock below this speed, m/s (default: off; e.g. 1e-6; docs/theory.md)")
     ct.add_argument("--seed", type=int, default=None)
     ct.add_argument("--threads", type=int, default=None)
     ct.add_argument("--out", required=True)

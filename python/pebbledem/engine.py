@@ -252,6 +252,35 @@ class Simulation:
         """Changes Cundall's local damping α ∈ [0, 0.99]."""
         self._sim.set_local_damping(float(alpha))
 
+    def set_sleep(self, speed: float | None, time: float | None = None) -> None:
+        """Sleeping of quiet disks (docs/theory.md, "Sleeping"): with a speed
+        ``speed`` v_s (m/s) and a time ``time`` τ (s), a free disk whose speeds
+        and force measures (max(|F_x|, |F_y|)·τ/m, |M|·τ·R/I) all fall below
+        v_s is stopped and left out of the step, and a disk at rest moves
+        again when a measure passes 2·v_s; pairs whose disks all rest are not
+        evaluated again. ``speed=None`` turns it off (the default: every disk
+        integrated at every step). τ should reach the slowest period of the
+        assembly over 2π. Every determinism of a run is kept; the results
+        differ from a run without sleeping by what the thresholds allow."""
+        if speed is None:
+            self._sim.set_sleep(None)
+        else:
+            self._sim.set_sleep(float(speed), None if time is None else float(time))
+
+    @property
+    def sleep(self) -> tuple[float, float] | None:
+        """The sleeping thresholds ``(speed, time)`` (m/s, s), None when off."""
+        return self._sim.sleep
+
+    def pair_chunks(self) -> tuple[int, int]:
+        """``(chunks, skipped)``: pair chunks (1,024 pairs) of the steps so far,
+        chunks × steps, and how many of them sleeping skipped."""
+        return self._sim.pair_chunks()
+
+    def resting(self) -> int:
+        """Free disks at rest (zero velocity and spin): with sleeping on, the disks asleep."""
+        return self._sim.resting()
+
     def set_threads(self, threads: int) -> None:
         """Changes the number of worker threads (results do not depend on it)."""
         self._sim.set_threads(int(threads))

@@ -46,7 +46,7 @@ pub use contact::{BreakEvent, BreakMode, Pair, PairKernel, PairOut, BOND_BROKEN,
 pub use error::{Error, Result};
 pub use material::{ContactProps, Material, MaterialTable};
 pub use measure::{BondTable, ContactTable};
-pub use sim::{Params, Simulation, SystemStep};
+pub use sim::{Params, Simulation, Sleep, SystemStep};
 pub use wall::{Wall, WallContact};
 
 /// Version of the engine, stored in every output file.

@@ -172,6 +172,13 @@ impl Simulation {
         crate::codec::fnv(&bytes)
     }
 
+    /// Free disks at rest (zero velocity and spin): with sleeping on
+    /// ([`crate::Sleep`]) the disks asleep.
+    pub fn resting(&self) -> usize {
+        let ps = &self.particles;
+        (0..ps.len()).filter(|&k| !ps.fixed[k] && ps.vel[k] == [0.0; 2] && ps.omega[k] == 0.0).count()
+    }
+
     /// Bytes held per particle by the state, contacts included.
     pub fn bytes_per_particle(&self) -> f64 {
         use std::mem::size_of;

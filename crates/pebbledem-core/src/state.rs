@@ -12,11 +12,12 @@
 //!
 //! Format history: 1 (no domain section), 2 (a body's faces as separate
 //! walls, no body work), 3 (the step recomputed at every rebuild) and 4 (the
-//! held step from the per-disk bound) are refused by name; 5 is current: one
+//! held step from the per-disk bound) are refused by name; 5 and 6: one
 //! contact per (disk, body), each body's vertical inertia and the work it
 //! has done on the rock, each wall's own contact dashpot, and the held time
 //! step (fixed flag, changes so far, the position step of the last step, the
-//! last system-step estimate).
+//! last system-step estimate); 7 adds the sleeping parameters
+//! (`Params::sleep`).
 
 use crate::codec::{corrupt, fnv, R, W};
 use crate::error::{Error, Result};
@@ -25,7 +26,7 @@ use crate::sim::{Boundary, Clock, Contacts, Domain, Params, Particles, Simulatio
 
 const MAGIC: &[u8; 8] = b"PBDMSTAT";
 /// Version of the state format.
-pub const STATE_FORMAT: u32 = 6;
+pub const STATE_FORMAT: u32 = 7;
 
 impl Simulation {
     /// The whole state as bytes (see the module doc).

@@ -76,6 +76,7 @@ impl Simulation {
             threads: threads.unwrap_or(d.threads),
             density_scale: density_scale.unwrap_or(d.density_scale),
             system_step: d.system_step,
+            sleep: d.sleep,
         };
         let inner = core::Simulation::new(pos, rad, mat, table, params).map_err(to_py)?;
         Ok(Simulation { inner })
@@ -297,6 +298,34 @@ impl Simulation {
 
     fn set_local_damping(&mut self, alpha: f64) -> PyResult<()> {
         self.inner.set_local_damping(alpha).map_err(to_py)
+    }
+
+    /// Sleeping of quiet disks: on with a speed `speed` (m/s) and a time
+    /// `time` (s) over which a force is judged, off with `speed=None`.
+    #[pyo3(signature = (speed, time = None))]
+    fn set_sleep(&mut self, speed: Option<f64>, time: Option<f64>) -> PyResult<()> {
+        let sleep = match (speed, time) {
+            (None, _) => None,
+            (Some(speed), Some(time)) => Some(core::Sleep { speed, time }),
+            (Some(_), None) => {
+                return Err(to_py(core::Error::input("sleep.time", "missing", "a time in seconds (> 0) with a speed")))
+            }
+        };
+        self.inner.set_sleep(sleep).map_err(to_py)
+    }
+    /// The sleeping thresholds `(speed, time)` (m/s, s), or None when off.
+    #[getter]
+    fn sleep(&self) -> Option<(f64, f64)> {
+        self.inner.params().sleep.map(|s| (s.speed, s.time))
+    }
+    /// `(chunks, skipped)`: pair chunks of the steps so far (chunks × steps)
+    /// and those sleeping skipped.
+    fn pair_chunks(&self) -> (u64, u64) {
+        self.inner.pair_chunks()
+    }
+    /// Free disks at rest (zero velocity and spin): the disks asleep.
+    fn resting(&self) -> usize {
+        self.inner.resting()
     }
 
     fn set_threads(&mut self, threads: usize) -> PyResult<()> {

@@ -102,6 +102,14 @@ class CutConfig(Config):
     #: the default since session 7) or `per-disk` (SPEC 3's bound;
     #: docs/performance.md measures what the change moves).
     critical_step: str = "system"
+    #: Sleeping of quiet rock (m/s; None: off, every disk integrated at every
+    #: step): a disk whose speed and force measures fall below this speed
+    #: rests until a force wakes it (docs/theory.md, "Sleeping";
+    #: docs/performance.md measures what it saves and moves).
+    sleep_speed: float | None = None
+    #: τ of sleeping (s): the time over which a disk's force is judged
+    #: (about the rock's slowest period over 2π or longer).
+    sleep_time: float = 1e-4
     stick_threshold: float = 0.05  #: stuck when |v| < threshold · v_t
     name: str = "custom"
 
@@ -202,6 +210,10 @@ class CutConfig(Config):
         if not (0 <= self.contact_damping <= 1):
             raise InputError(f"invalid input `contact_damping` = {self.contact_damping}: a critical-damping ratio in [0, 1]")
         check_critical_step(self.critical_step)
+        if self.sleep_speed is not None and not (math.isfinite(self.sleep_speed) and self.sleep_speed > 0):
+            raise InputError(f"invalid input `sleep_speed` = {self.sleep_speed} m/s: a finite speed > 0 (or none: no sleeping)")
+        if not (math.isfinite(self.sleep_time) and self.sleep_time > 0):
+            raise InputError(f"invalid input `sleep_time` = {self.sleep_time} s: a finite time > 0")
         if self.drive not in DRIVE_READINGS:
             raise InputError(f"invalid input `drive` = {self.drive!r}: one of {', '.join(DRIVE_READINGS)}")
         if self.start not in DRIVE_STARTS:

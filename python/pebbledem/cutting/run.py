@@ -73,6 +73,8 @@ def run_cut(
                      allow_strong_interface=cfg.allow_strong_interface, thickness=cfg.thickness, seed=cfg.seed, threads=cfg.threads)
     )
     sim = sample.to_simulation(cfg.critical_step, local_damping=cfg.local_damping, density_scale=cfg.mass_scaling, threads=cfg.threads)
+    if cfg.sleep_speed is not None:
+        sim.set_sleep(cfg.sleep_speed, cfg.sleep_time)
     pos, rad = sim.positions(), sim.radii()
     base = np.flatnonzero(pos[:, 1] - rad < 2 * cfg.rmax)
     sim.set_fixed(base)

@@ -66,6 +66,8 @@ pub(crate) trait Lane:
     fn keep(m: Self::Mask, x: Self) -> Self;
     /// True when some lane of `m` is set.
     fn any(m: Self::Mask) -> bool;
+    /// Bit `k` set where lane `k` of `m` is (the first `WIDTH` bits).
+    fn bits(m: Self::Mask) -> u32;
 }
 
 impl Lane for f64 {
@@ -148,6 +150,10 @@ impl Lane for f64 {
     #[inline(always)]
     fn any(m: bool) -> bool {
         m
+    }
+    #[inline(always)]
+    fn bits(m: bool) -> u32 {
+        u32::from(m)
     }
     #[inline(always)]
     fn select(m: bool, a: f64, b: f64) -> f64 {
@@ -368,6 +374,11 @@ mod avx {
         fn any(m: M64x4) -> bool {
             // SAFETY: as above.
             unsafe { _mm256_movemask_pd(m.0) != 0 }
+        }
+        #[inline(always)]
+        fn bits(m: M64x4) -> u32 {
+            // SAFETY: as above.
+            unsafe { _mm256_movemask_pd(m.0) as u32 }
         }
         #[inline(always)]
         fn select(m: M64x4, a: F64x4, b: F64x4) -> F64x4 {

@@ -37,6 +37,9 @@ pub(crate) struct Clock {
     pub sys_per_disk: f64,
     /// Rebuild count at that estimate (a periodic re-estimate).
     pub sys_rebuild: u64,
+    /// Pair chunks the steps so far had (chunks × steps) and those of them
+    /// sleeping skipped (`Params::sleep`; 0 without it).
+    pub pair_chunks: [u64; 2],
 }
 
 impl Clock {
@@ -62,6 +65,8 @@ impl Clock {
         w.f64(self.sys_dt);
         w.f64(self.sys_per_disk);
         w.u64(self.sys_rebuild);
+        w.u64(self.pair_chunks[0]);
+        w.u64(self.pair_chunks[1]);
     }
 
     /// Reads the clock section.
@@ -80,6 +85,7 @@ impl Clock {
             sys_dt: r.f64("system step")?,
             sys_per_disk: r.f64("system step's per-disk bound")?,
             sys_rebuild: r.u64("system step's rebuild")?,
+            pair_chunks: [r.u64("pair chunks")?, r.u64("pair chunks skipped")?],
         })
     }
 }

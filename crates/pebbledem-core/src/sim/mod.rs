@@ -43,7 +43,7 @@ mod setup;
 mod step;
 
 pub use critical::SystemStep;
-pub use params::Params;
+pub use params::{Params, Sleep};
 pub use step::MIN_PARTICLES_PER_THREAD;
 
 pub(crate) use boundary::Boundary;
@@ -272,6 +272,11 @@ impl Simulation {
     /// The break log, in order.
     pub fn breaks(&self) -> &[BreakEvent] {
         &self.contacts.breaks
+    }
+    /// Pair chunks (1,024 pairs) of the steps so far, chunks × steps, and
+    /// how many of them sleeping skipped ([`crate::Sleep`]; 0 without it).
+    pub fn pair_chunks(&self) -> (u64, u64) {
+        (self.clock.pair_chunks[0], self.clock.pair_chunks[1])
     }
     /// Neighbour-list rebuilds so far (a diagnostic of the skin).
     pub fn rebuild_count(&self) -> u64 {

@@ -256,6 +256,136 @@ unsafe fn block<V: Lane>(c: &mut Chunk<'_>, o: usize, k: Coef, dmax: V) -> V {
     (dx * dx + dy * dy).max(dmax)
 }
 
+/// The sleeping thresholds of a run (`Params::sleep`: the speed `v_s`,
+/// m/s, and the time `τ`, s, over which a force is judged).
+#[derive(Clone, Copy)]
+pub(super) struct Nap {
+    pub speed: f64,
+    pub time: f64,
+}
+
+/// [`integrate`] with sleeping (the rules of `Params::sleep`): a free disk
+/// at rest whose force and moment measures are at most `2·v_s` is not
+/// moved; every other free disk is updated as by [`integrate`], then falls
+/// asleep (velocity and spin set to +0) when its speeds and measures are
+/// all below `v_s`. Sets bit `k % 64` of `moved[k / 64]` for each disk `k`
+/// of the chunk that moved this step (nonzero velocity or spin after its
+/// update, before it fell asleep), clears the others; returns the largest
+/// squared displacement from `pos_ref`. Either build gives the same bits.
+pub(super) fn integrate_sleep(
+    kernel: PairKernel,
+    c: &mut Chunk<'_>,
+    k: Coef,
+    nap: Nap,
+    radius: &[f64],
+    moved: &mut [u64],
+) -> f64 {
+    let n = c.len();
+    assert!(
+        [c.moment.len(), c.inv_mass.len(), c.inv_inertia.len(), c.fixed.len(), c.pos_ref.len(), radius.len()]
+            .iter()
+            .chain(&[c.vel.len(), c.omega.len(), c.pos.len(), c.rot.len()])
+            .all(|&l| l == n)
+            && moved.len() == n.div_ceil(64),
+        "integrate_sleep: slices of unequal lengths"
+    );
+    moved.fill(0);
+    match kernel {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as in `integrate`; the lengths are checked above.
+        PairKernel::Avx2 => unsafe { integrate_sleep_avx2(c, k, nap, radius, moved) },
+        // SAFETY: the lengths are checked above.
+        _ => unsafe { integrate_sleep_lanes::<f64>(c, k, nap, radius, moved) },
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn integrate_sleep_avx2(c: &mut Chunk<'_>, k: Coef, nap: Nap, radius: &[f64], moved: &mut [u64]) -> f64 {
+    // SAFETY: the caller's promise.
+    unsafe { integrate_sleep_lanes::<F64x4>(c, k, nap, radius, moved) }
+}
+
+/// # Safety
+/// The slices of `c` and `radius` have one length, `moved` one word per 64.
+#[inline(always)]
+unsafe fn integrate_sleep_lanes<V: Lane>(
+    c: &mut Chunk<'_>,
+    k: Coef,
+    nap: Nap,
+    radius: &[f64],
+    moved: &mut [u64],
+) -> f64 {
+    let w = V::WIDTH;
+    let full = c.len() / w * w;
+    let mut dmax = V::splat(0.0);
+    for o in (0..full).step_by(w) {
+        // SAFETY: o + w <= full <= len (the promise); o % 64 + w <= 64.
+        let (d, b) = unsafe { block_sleep::<V>(c, o, k, nap, radius, dmax) };
+        dmax = d;
+        moved[o / 64] |= u64::from(b) << (o % 64);
+    }
+    let mut d = dmax.to_array()[..w].iter().fold(0.0, |a, &x| if x > a { x } else { a });
+    for o in full..c.len() {
+        // SAFETY: as above.
+        let (dd, b) = unsafe { block_sleep::<f64>(c, o, k, nap, radius, d) };
+        d = dd;
+        moved[o / 64] |= u64::from(b) << (o % 64);
+    }
+    d
+}
+
+/// Particles `o .. o + V::WIDTH` of `c` with sleeping; returns the running
+/// maximum of the squared displacement and the lanes that moved (bits).
+///
+/// # Safety
+/// `o + V::WIDTH` is at most the length of every slice of `c` and of `radius`.
+#[inline(always)]
+unsafe fn block_sleep<V: Lane>(c: &mut Chunk<'_>, o: usize, k: Coef, nap: Nap, radius: &[f64], dmax: V) -> (V, u32) {
+    let w = V::WIDTH;
+    // SAFETY (every access below): o + w is within each slice (the promise).
+    let (fx, fy) = V::from_pairs(|q| unsafe { c.force.get_unchecked(o + q) });
+    let (vx, vy) = V::from_pairs(|q| unsafe { c.vel.get_unchecked(o + q) });
+    let (x, y) = V::from_pairs(|q| unsafe { c.pos.get_unchecked(o + q) });
+    let (rx, ry) = V::from_pairs(|q| unsafe { c.pos_ref.get_unchecked(o + q) });
+    let m = V::load(unsafe { c.moment.get_unchecked(o..o + w) });
+    let om = V::load(unsafe { c.omega.get_unchecked(o..o + w) });
+    let th = V::load(unsafe { c.rot.get_unchecked(o..o + w) });
+    let im = V::load(unsafe { c.inv_mass.get_unchecked(o..o + w) });
+    let ii = V::load(unsafe { c.inv_inertia.get_unchecked(o..o + w) });
+    let r = V::load(unsafe { radius.get_unchecked(o..o + w) });
+    let free = V::mask_from_fn(|q| unsafe { !*c.fixed.get_unchecked(o + q) });
+    let (alpha, dtv, dt) = (V::splat(k.alpha), V::splat(k.dtv), V::splat(k.dt));
+    let (zero, vs, vs2, tau) = (V::splat(0.0), V::splat(nap.speed), V::splat(2.0 * nap.speed), V::splat(nap.time));
+    // The force and moment measures: the speed each would add in τ.
+    let qf = fx.abs().max(fy.abs()) * im * tau;
+    let qm = m.abs() * ii * tau * r;
+    // At rest and lightly loaded: stays (a NaN measure fails `ge` and moves).
+    let rest = !vx.abs().max(vy.abs()).max(om.abs()).gt(zero);
+    let stay = rest & vs2.ge(qf) & vs2.ge(qm);
+    let moves = free & !stay;
+    let kick = |f: V, v: V, inv: V| v + (f - alpha * f.abs() * sign0(v)) * inv * dtv;
+    let vx = V::select(moves, kick(fx, vx, im), vx);
+    let vy = V::select(moves, kick(fy, vy, im), vy);
+    let om = V::select(moves, kick(m, om, ii), om);
+    let (x, y) = (x + vx * dt, y + vy * dt);
+    let th = th + om * dt;
+    let moved = vx.abs().max(vy.abs()).max(om.abs()).gt(zero);
+    // Falls asleep: every speed and measure below v_s (strictly; a NaN
+    // fails `gt` and stays awake).
+    let naps = free & vs.gt(vx.abs().max(vy.abs()).max(om.abs() * r)) & vs.gt(qf) & vs.gt(qm);
+    let (vx, vy, om) = (V::select(naps, zero, vx), V::select(naps, zero, vy), V::select(naps, zero, om));
+    // SAFETY: w pairs of f64 from `o` within `vel` and `pos`.
+    unsafe {
+        V::write_pairs(vx, vy, c.vel.as_mut_ptr().add(o) as *mut f64, 2, w);
+        V::write_pairs(x, y, c.pos.as_mut_ptr().add(o) as *mut f64, 2, w);
+    }
+    om.store(unsafe { c.omega.get_unchecked_mut(o..o + w) });
+    th.store(unsafe { c.rot.get_unchecked_mut(o..o + w) });
+    let (dx, dy) = (x - rx, y - ry);
+    ((dx * dx + dy * dy).max(dmax), V::bits(moved))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

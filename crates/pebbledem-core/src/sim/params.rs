@@ -30,6 +30,36 @@ pub struct Params {
     /// `sim/critical.rs`) instead of the per-disk bound of SPEC 3. Default
     /// false until its effect on the studies is measured (docs/performance.md).
     pub system_step: bool,
+    /// Sleeping of quiet disks (a disk at rest under a negligible force is
+    /// not moved, and pairs among such disks are not evaluated again); off
+    /// (`None`) by default, when every disk is integrated at every step.
+    pub sleep: Option<Sleep>,
+}
+
+/// When a free disk falls asleep and wakes (`sim/step.rs`, docs/theory.md
+/// "Sleeping"). With the force measure `q_F = max(|F_x|, |F_y|)·τ/m` and
+/// the moment measure `q_M = |M|·τ·R/I` (speeds: what the force would add
+/// in the time `τ`), a disk that moved falls asleep (its velocity and spin
+/// set to zero) when, after its update, `max(|v_x|, |v_y|, |ω|R) < speed`
+/// and `q_F, q_M < speed`; a disk at rest (zero velocity and spin) stays
+/// at rest while `q_F, q_M ≤ 2·speed` and otherwise moves this step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sleep {
+    /// The speed `v_s` under which a disk may sleep (m/s).
+    pub speed: f64,
+    /// The time `τ` (s) over which a force is judged: a disk whose force
+    /// would not take it past `v_s` within `τ` may sleep. It should reach
+    /// the slowest period of the assembly over 2π, so that a disk at the
+    /// turning point of a slow vibration is not taken as quiet.
+    pub time: f64,
+}
+
+impl Sleep {
+    /// Checks both fields (positive and finite).
+    pub fn validate(&self) -> Result<()> {
+        check_positive("sleep.speed", self.speed)?;
+        check_positive("sleep.time", self.time)
+    }
 }
 
 impl Default for Params {
@@ -44,6 +74,7 @@ impl Default for Params {
             threads: 1,
             density_scale: 1.0,
             system_step: false,
+            sleep: None,
         }
     }
 }
@@ -72,6 +103,9 @@ impl Params {
         check_range("skin_factor", self.skin_factor, 0.01, 2.0)?;
         check_threads(self.threads)?;
         check_positive("density_scale", self.density_scale)?;
+        if let Some(s) = &self.sleep {
+            s.validate()?;
+        }
         Ok(())
     }
 
@@ -86,6 +120,10 @@ impl Params {
         w.u64(self.threads as u64);
         w.f64(self.density_scale);
         w.u8(self.system_step as u8);
+        w.u8(self.sleep.is_some() as u8);
+        let s = self.sleep.unwrap_or(Sleep { speed: 0.0, time: 0.0 });
+        w.f64(s.speed);
+        w.f64(s.time);
     }
 
     pub(crate) fn decode(r: &mut R<'_>) -> Result<Params> {
@@ -103,6 +141,11 @@ impl Params {
             threads: r.u64("params")? as usize,
             density_scale: r.f64("params")?,
             system_step: r.u8("params")? == 1,
+            sleep: {
+                let has = r.u8("params")? == 1;
+                let (speed, time) = (r.f64("params")?, r.f64("params")?);
+                has.then_some(Sleep { speed, time })
+            },
         };
         params.validate()?;
         Ok(params)

@@ -2,7 +2,7 @@
 //! loads, materials, bonds, time step and threads. Every setter validates its
 //! input before it changes anything.
 
-use super::params::check_threads;
+use super::params::{check_threads, Sleep};
 use super::{dist, Simulation};
 use crate::body::{Body, BodyMotion};
 use crate::contact::friction::Stribeck;
@@ -426,6 +426,18 @@ impl Simulation {
     pub fn set_system_step(&mut self, on: bool) {
         self.params.system_step = on;
         self.clock.fixed = false;
+    }
+
+    /// Turns sleeping of quiet disks on (`Some`, validated) or off
+    /// (`None`, the default: every disk integrated at every step); see
+    /// [`Sleep`]. Takes effect at the next step (a
+    /// segment of steps starts by evaluating every pair).
+    pub fn set_sleep(&mut self, sleep: Option<Sleep>) -> Result<()> {
+        if let Some(s) = &sleep {
+            s.validate()?;
+        }
+        self.params.sleep = sleep;
+        Ok(())
     }
 
     /// Changes the local damping coefficient α ∈ [0, 0.99].

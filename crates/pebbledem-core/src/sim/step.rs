@@ -2,10 +2,10 @@
 //! rebuilds runs inside one `std::thread::scope`, its passes phases of work
 //! tickets (see the module doc of [`crate::sim`] and `team::Tickets`).
 
-use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
-use super::motion::{finite_residue, gather, integrate, Chunk, Coef, Sums};
+use super::motion::{finite_residue, gather, integrate, integrate_sleep, Chunk, Coef, Nap, Sums};
 use super::{dist, Simulation};
 use crate::body::Body;
 use crate::contact::disk_disk::{group_keys, pair_pass, KernelCtx, GROUP};
@@ -25,6 +25,10 @@ const PAIR_CHUNK: usize = 1024;
 const _: () = assert!(PAIR_CHUNK % GROUP == 0);
 /// Particles per ticket of the motion phase (the adjacency's rows follow it).
 pub(super) const PARTICLE_CHUNK: usize = 512;
+// A motion chunk owns whole words of the sleeping masks.
+const _: () = assert!(PARTICLE_CHUNK % 64 == 0);
+/// Words of the sleeping masks (one bit a particle) a motion chunk owns.
+const CHUNK_WORDS: usize = PARTICLE_CHUNK / 64;
 /// Phases in a row a thread may have to park before it leaves the segment.
 const RETIRE_AFTER_PARKS: u32 = 3;
 
@@ -36,6 +40,35 @@ struct SerialState<'a> {
     breaks_log: &'a mut Vec<BreakEvent>,
     step: &'a mut u64,
     time: &'a mut f64,
+}
+
+/// What sleeping needs of a segment's lists (`Params::sleep`): the range of
+/// mask words (64 particles each) that a pair chunk's particles fall in, and
+/// the range of pair chunks that a motion chunk's particles have pairs in.
+/// Both are ranges, so a test over them is conservative: it may evaluate a
+/// chunk or gather a ticket that needed neither, never the reverse.
+struct SleepMaps {
+    chunk_words: Vec<(usize, usize)>,
+    /// (first, last) pair chunk; first > last when the ticket has no pair.
+    ticket_chunks: Vec<(usize, usize)>,
+}
+
+impl SleepMaps {
+    fn new(pairs: &[crate::contact::Pair], n: usize) -> SleepMaps {
+        let mut chunk_words = vec![(usize::MAX, 0); pairs.len().div_ceil(PAIR_CHUNK)];
+        let mut ticket_chunks = vec![(usize::MAX, 0); n.div_ceil(PARTICLE_CHUNK).max(1)];
+        for (q, p) in pairs.iter().enumerate() {
+            let c = q / PAIR_CHUNK;
+            let (i, j) = (p.i as usize, p.j as usize);
+            let cw = &mut chunk_words[c];
+            *cw = (cw.0.min(i.min(j) / 64), cw.1.max(i.max(j) / 64));
+            for k in [i, j] {
+                let tc = &mut ticket_chunks[k / PARTICLE_CHUNK];
+                *tc = (tc.0.min(c), tc.1.max(c));
+            }
+        }
+        SleepMaps { chunk_words, ticket_chunks }
+    }
 }
 
 /// True when `a`, `b` and `c` are all finite: x − x is +0 for a finite x
@@ -113,6 +146,7 @@ impl Simulation {
         let kernel_dt = |done: u64| if done == 0 { dt_prev } else { dt };
         let kick = |done: u64| if done == 0 { kick0 } else { dt };
         let alpha = params.local_damping;
+        let nap = params.sleep.map(|s| Nap { speed: s.speed, time: s.time });
         let thick = params.thickness;
         let gravity = params.gravity;
         let skin = clock.skin;
@@ -150,6 +184,18 @@ impl Simulation {
         let force = Shared::new(&mut ps.force);
         let moment = Shared::new(&mut ps.moment);
         let npairs = cs.pairs.len();
+        // Sleeping (`Params::sleep`): one bit a particle, set when it moved
+        // in the last motion phase (written by the particle's motion chunk),
+        // and a flag a pair chunk, set when the chunk was evaluated this
+        // step. The first step of a segment evaluates every pair and moves
+        // every chunk (the outputs are reset at a rebuild), so both start
+        // from what that step writes.
+        let sleep_maps = nap.map(|_| SleepMaps::new(&cs.pairs, n));
+        let awake: Vec<AtomicU64> = (0..n.div_ceil(64)).map(|_| AtomicU64::new(u64::MAX)).collect();
+        let chunk_on: Vec<AtomicBool> = (0..npairs.div_ceil(PAIR_CHUNK)).map(|_| AtomicBool::new(true)).collect();
+        // Pair chunks skipped in the segment (counted by the thread that
+        // completes each pair phase).
+        let skipped = AtomicU64::new(0);
         // The gather reads the force at byte `e − 8` or `e` and the moment
         // at byte `e + 16` for every adjacency entry `e` without a bounds
         // check: tested here once a segment.
@@ -210,6 +256,17 @@ impl Simulation {
 
         // Pair ticket: the pair forces of one chunk (history in place, breaks logged).
         let pair_chunk = |t: usize, step_in_segment: u64| {
+            if let Some(maps) = &sleep_maps {
+                // Every particle of the chunk at rest since its last
+                // evaluation: its outputs still hold (same positions, zero
+                // velocities), so it is skipped.
+                let (lo, hi) = maps.chunk_words[t];
+                let asleep = step_in_segment > 0 && awake[lo..=hi].iter().all(|w| w.load(Ordering::Relaxed) == 0);
+                chunk_on[t].store(!asleep, Ordering::Relaxed);
+                if asleep {
+                    return;
+                }
+            }
             let r = t * PAIR_CHUNK..((t + 1) * PAIR_CHUNK).min(npairs);
             // SAFETY: a pair ticket writes only its chunk of pairs and reads
             // particle state, which no ticket writes during the pair phase.
@@ -242,8 +299,23 @@ impl Simulation {
         };
         // Motion ticket: gather the forces of a particle chunk in a fixed
         // order, then local damping and the central-difference update.
-        let motion_chunk = |t: usize, dtv: f64| {
+        let motion_chunk = |t: usize, s: u64| {
+            let dtv = kick(s);
             let r = t * PARTICLE_CHUNK..((t + 1) * PARTICLE_CHUNK).min(n);
+            let words = &awake[t * CHUNK_WORDS..(t * CHUNK_WORDS + r.len().div_ceil(64))];
+            if let Some(maps) = &sleep_maps {
+                // Nothing of the chunk moved last step, no pair of it was
+                // evaluated this step and no wall touches it: its forces and
+                // state stand as they are.
+                let (lo, hi) = maps.ticket_chunks[t];
+                if s > 0
+                    && wc_off[r.start] == wc_off[r.end]
+                    && words.iter().all(|w| w.load(Ordering::Relaxed) == 0)
+                    && (lo > hi || chunk_on[lo..=hi].iter().all(|c| !c.load(Ordering::Relaxed)))
+                {
+                    return;
+                }
+            }
             // SAFETY: a motion ticket reads pair and wall-contact outputs
             // (written in the pair phase) and writes only its chunk of the
             // particle state.
@@ -293,8 +365,24 @@ impl Simulation {
                     pos: x,
                     rot: th,
                 };
-                integrate(kernel, &mut c, coef)
+                match nap {
+                    None => integrate(kernel, &mut c, coef),
+                    Some(nap) => {
+                        let mut moved = [0u64; CHUNK_WORDS];
+                        let moved = &mut moved[..words.len()];
+                        let d = integrate_sleep(kernel, &mut c, coef, nap, &radius[r.clone()], moved);
+                        for (w, m) in words.iter().zip(moved.iter()) {
+                            w.store(*m, Ordering::Relaxed);
+                        }
+                        d
+                    }
+                }
             } else {
+                // (with sleeping: every particle of the chunk counted as
+                // moved, the run stops after this step anyway)
+                for w in words {
+                    w.store(u64::MAX, Ordering::Relaxed);
+                }
                 // Rare (an overflow of finite contact forces; the run stops
                 // after this step): the particles with finite sums are
                 // updated, the first bad one is reported.
@@ -401,6 +489,10 @@ impl Simulation {
                 return STOP;
             }
             if phase % 2 == 0 {
+                if sleep_maps.is_some() {
+                    let k = chunk_on.iter().filter(|c| !c.load(Ordering::Relaxed)).count();
+                    skipped.fetch_add(k as u64, Ordering::Relaxed);
+                }
                 return phase + 1;
             }
             let done = s + 1;
@@ -427,7 +519,7 @@ impl Simulation {
         let run = |phase: u32, t: usize| {
             let s = u64::from(phase / 2);
             if phase % 2 == 1 {
-                motion_chunk(t, kick(s));
+                motion_chunk(t, s);
             } else if t == 0 {
                 serial_ticket(s);
             } else {
@@ -469,6 +561,8 @@ impl Simulation {
         if let Some(e) = failure {
             return Err(e);
         }
+        self.clock.pair_chunks[0] += done * pair_tickets as u64;
+        self.clock.pair_chunks[1] += skipped.into_inner();
         if done < max_steps {
             self.clock.dirty = true;
         } else {

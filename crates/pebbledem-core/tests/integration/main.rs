@@ -8,4 +8,5 @@ mod checkpoint;
 mod determinism;
 mod domain;
 mod physics;
+mod sleep;
 mod time_step;
