@@ -10,9 +10,10 @@ every round, and the median of the paired ratios as the figure.
 Builds `examples/quickbench` of each tree (the project's own
 `target-cpu=native` build) into `target/quickbench-ab` of that tree. Each
 `--size N:STEPS[:STATE]` runs STEPS steps from a saved bonded packing of
-about N disks (the engine bench's): STATE when that file exists, else one
-packed here by the working tree's build (and kept at STATE when given; a
-million disks take minutes to pack). Prints one JSON line per run, then a
+about N disks (the engine bench's): STATE when that file exists (both
+builds must read its state format: 7 since session 20), else one packed
+here by each build (and kept at STATE when given, by the candidate's build
+then; a million disks take minutes to pack). Prints one JSON line per run, then a
 JSON summary: each build's median rate per size (M particle-steps/s), the
 median paired ratio candidate / baseline per size, each build's median
 cost ratio of the largest size to the smallest (per particle-step), and
@@ -84,12 +85,18 @@ def main() -> None:
         subprocess.run(["git", "worktree", "add", "--detach", str(wt), sha], cwd=ROOT, check=True, capture_output=True)
         try:
             builds = {"candidate": build(ROOT), "baseline": build(wt)}
-            states = prepare_states(builds["candidate"], sizes, Path(d))
+            # Each build packs its own states (the packing is deterministic:
+            # the same disks when the packer did not change, which the final
+            # checksums show), so builds of different state formats compare.
+            states = {}
+            for name, binary in builds.items():
+                (Path(d) / name).mkdir()
+                states[name] = prepare_states(binary, sizes, Path(d) / name)
             rows = []
             for r in range(a.rounds):
                 order = ["candidate", "baseline"] if r % 2 == 0 else ["baseline", "candidate"]
                 for name in order:
-                    for (n, steps, _), state in zip(sizes, states):
+                    for (n, steps, _), state in zip(sizes, states[name]):
                         res = run(builds[name], n, steps, a.threads, state)
                         row = {"round": r, "build": name, "particles": res["particles"], "steps": steps,
                                "threads": a.threads, "mps": res["mps"], "checksum": str(res["checksum"])}

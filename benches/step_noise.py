@@ -169,7 +169,11 @@ def compare_cuts(settings: dict[str, dict], workers: int, out_dir: str | None, n
     t0 = time.perf_counter()
     runs = {}
     for cs, fields in settings.items():
-        run_cases(cases, root / cs, dict(QUICK, **fields), progress=False, seeds=seeds, workers=workers)
+        # A setting whose cuts all finished in ROOT/<setting> before (an
+        # earlier run with the same --out) is read back, not run again.
+        done = all((root / cs / c / f"seed-{s}" / "summary.json").exists() for c in cases for s in seeds)
+        if not done:
+            run_cases(cases, root / cs, dict(QUICK, **fields), progress=False, seeds=seeds, workers=workers)
         runs[cs] = {c: {s: json.loads((root / cs / c / f"seed-{s}" / "summary.json").read_text()) for s in seeds} for c in cases}
     keys = [k for k in TABLE_KEYS if k not in ("stick_episodes",)] + ["mean_force_x_n", "mean_force_y_n", "vcx_mean"]
     table = {}
