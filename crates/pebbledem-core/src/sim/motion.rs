@@ -216,6 +216,71 @@ fn sign0<V: Lane>(x: V) -> V {
     V::keep(x.gt(zero), one) - V::keep(zero.gt(x), one)
 }
 
+/// What an update reads of particles `o .. o + V::WIDTH` of a chunk, in lanes.
+struct Lanes<V: Lane> {
+    fx: V,
+    fy: V,
+    vx: V,
+    vy: V,
+    x: V,
+    y: V,
+    rx: V,
+    ry: V,
+    m: V,
+    om: V,
+    th: V,
+    im: V,
+    ii: V,
+    free: V::Mask,
+}
+
+/// Loads particles `o .. o + V::WIDTH` of `c`.
+///
+/// # Safety
+/// `o + V::WIDTH` is at most the length of every slice of `c`.
+#[inline(always)]
+unsafe fn load<V: Lane>(c: &Chunk<'_>, o: usize) -> Lanes<V> {
+    let w = V::WIDTH;
+    // SAFETY (every access below): o + w is within each slice (the promise).
+    let (fx, fy) = V::from_pairs(|q| unsafe { c.force.get_unchecked(o + q) });
+    let (vx, vy) = V::from_pairs(|q| unsafe { c.vel.get_unchecked(o + q) });
+    let (x, y) = V::from_pairs(|q| unsafe { c.pos.get_unchecked(o + q) });
+    let (rx, ry) = V::from_pairs(|q| unsafe { c.pos_ref.get_unchecked(o + q) });
+    Lanes {
+        fx,
+        fy,
+        vx,
+        vy,
+        x,
+        y,
+        rx,
+        ry,
+        m: V::load(unsafe { c.moment.get_unchecked(o..o + w) }),
+        om: V::load(unsafe { c.omega.get_unchecked(o..o + w) }),
+        th: V::load(unsafe { c.rot.get_unchecked(o..o + w) }),
+        im: V::load(unsafe { c.inv_mass.get_unchecked(o..o + w) }),
+        ii: V::load(unsafe { c.inv_inertia.get_unchecked(o..o + w) }),
+        free: V::mask_from_fn(|q| unsafe { !*c.fixed.get_unchecked(o + q) }),
+    }
+}
+
+/// Stores the new velocities, positions, spins and rotations of particles
+/// `o .. o + V::WIDTH` of `c`.
+///
+/// # Safety
+/// As [`load`].
+#[inline(always)]
+unsafe fn store<V: Lane>(c: &mut Chunk<'_>, o: usize, (vx, vy): (V, V), (x, y): (V, V), om: V, th: V) {
+    let w = V::WIDTH;
+    // SAFETY: w pairs of f64 from `o` within `vel` and `pos`.
+    unsafe {
+        V::write_pairs(vx, vy, c.vel.as_mut_ptr().add(o) as *mut f64, 2, w);
+        V::write_pairs(x, y, c.pos.as_mut_ptr().add(o) as *mut f64, 2, w);
+    }
+    om.store(unsafe { c.omega.get_unchecked_mut(o..o + w) });
+    th.store(unsafe { c.rot.get_unchecked_mut(o..o + w) });
+}
+
 /// Particles `o .. o + V::WIDTH` of `c`; returns the running maximum of
 /// the squared displacement.
 ///
@@ -223,18 +288,8 @@ fn sign0<V: Lane>(x: V) -> V {
 /// `o + V::WIDTH` is at most the length of every slice of `c`.
 #[inline(always)]
 unsafe fn block<V: Lane>(c: &mut Chunk<'_>, o: usize, k: Coef, dmax: V) -> V {
-    let w = V::WIDTH;
-    // SAFETY (every access below): o + w is within each slice (the promise).
-    let (fx, fy) = V::from_pairs(|q| unsafe { c.force.get_unchecked(o + q) });
-    let (vx, vy) = V::from_pairs(|q| unsafe { c.vel.get_unchecked(o + q) });
-    let (x, y) = V::from_pairs(|q| unsafe { c.pos.get_unchecked(o + q) });
-    let (rx, ry) = V::from_pairs(|q| unsafe { c.pos_ref.get_unchecked(o + q) });
-    let m = V::load(unsafe { c.moment.get_unchecked(o..o + w) });
-    let om = V::load(unsafe { c.omega.get_unchecked(o..o + w) });
-    let th = V::load(unsafe { c.rot.get_unchecked(o..o + w) });
-    let im = V::load(unsafe { c.inv_mass.get_unchecked(o..o + w) });
-    let ii = V::load(unsafe { c.inv_inertia.get_unchecked(o..o + w) });
-    let free = V::mask_from_fn(|q| unsafe { !*c.fixed.get_unchecked(o + q) });
+    // SAFETY: the caller's promise.
+    let Lanes { fx, fy, vx, vy, x, y, rx, ry, m, om, th, im, ii, free } = unsafe { load::<V>(c, o) };
     let (alpha, dtv, dt) = (V::splat(k.alpha), V::splat(k.dtv), V::splat(k.dt));
     // Damped force and kick, per degree of freedom (the order of the scalar
     // statement `v += (F − α·|F|·sign0(v)) · (1/m) · dtv`).
@@ -244,13 +299,8 @@ unsafe fn block<V: Lane>(c: &mut Chunk<'_>, o: usize, k: Coef, dmax: V) -> V {
     let om = V::select(free, kick(m, om, ii), om);
     let (x, y) = (x + vx * dt, y + vy * dt);
     let th = th + om * dt;
-    // SAFETY: w pairs of f64 from `o` within `vel` and `pos`.
-    unsafe {
-        V::write_pairs(vx, vy, c.vel.as_mut_ptr().add(o) as *mut f64, 2, w);
-        V::write_pairs(x, y, c.pos.as_mut_ptr().add(o) as *mut f64, 2, w);
-    }
-    om.store(unsafe { c.omega.get_unchecked_mut(o..o + w) });
-    th.store(unsafe { c.rot.get_unchecked_mut(o..o + w) });
+    // SAFETY: the caller's promise.
+    unsafe { store(c, o, (vx, vy), (x, y), om, th) };
     let (dx, dy) = (x - rx, y - ry);
     // d2 > dmax ? d2 : dmax (a NaN never wins).
     (dx * dx + dy * dy).max(dmax)
@@ -342,19 +392,9 @@ unsafe fn integrate_sleep_lanes<V: Lane>(
 /// `o + V::WIDTH` is at most the length of every slice of `c` and of `radius`.
 #[inline(always)]
 unsafe fn block_sleep<V: Lane>(c: &mut Chunk<'_>, o: usize, k: Coef, nap: Nap, radius: &[f64], dmax: V) -> (V, u32) {
-    let w = V::WIDTH;
-    // SAFETY (every access below): o + w is within each slice (the promise).
-    let (fx, fy) = V::from_pairs(|q| unsafe { c.force.get_unchecked(o + q) });
-    let (vx, vy) = V::from_pairs(|q| unsafe { c.vel.get_unchecked(o + q) });
-    let (x, y) = V::from_pairs(|q| unsafe { c.pos.get_unchecked(o + q) });
-    let (rx, ry) = V::from_pairs(|q| unsafe { c.pos_ref.get_unchecked(o + q) });
-    let m = V::load(unsafe { c.moment.get_unchecked(o..o + w) });
-    let om = V::load(unsafe { c.omega.get_unchecked(o..o + w) });
-    let th = V::load(unsafe { c.rot.get_unchecked(o..o + w) });
-    let im = V::load(unsafe { c.inv_mass.get_unchecked(o..o + w) });
-    let ii = V::load(unsafe { c.inv_inertia.get_unchecked(o..o + w) });
-    let r = V::load(unsafe { radius.get_unchecked(o..o + w) });
-    let free = V::mask_from_fn(|q| unsafe { !*c.fixed.get_unchecked(o + q) });
+    // SAFETY: the caller's promise (for `c` and for `radius`).
+    let Lanes { fx, fy, vx, vy, x, y, rx, ry, m, om, th, im, ii, free } = unsafe { load::<V>(c, o) };
+    let r = V::load(unsafe { radius.get_unchecked(o..o + V::WIDTH) });
     let (alpha, dtv, dt) = (V::splat(k.alpha), V::splat(k.dtv), V::splat(k.dt));
     let (zero, vs, vs2, tau) = (V::splat(0.0), V::splat(nap.speed), V::splat(2.0 * nap.speed), V::splat(nap.time));
     // The force and moment measures: the speed each would add in τ.
@@ -375,13 +415,8 @@ unsafe fn block_sleep<V: Lane>(c: &mut Chunk<'_>, o: usize, k: Coef, nap: Nap, r
     // fails `gt` and stays awake).
     let naps = free & vs.gt(vx.abs().max(vy.abs()).max(om.abs() * r)) & vs.gt(qf) & vs.gt(qm);
     let (vx, vy, om) = (V::select(naps, zero, vx), V::select(naps, zero, vy), V::select(naps, zero, om));
-    // SAFETY: w pairs of f64 from `o` within `vel` and `pos`.
-    unsafe {
-        V::write_pairs(vx, vy, c.vel.as_mut_ptr().add(o) as *mut f64, 2, w);
-        V::write_pairs(x, y, c.pos.as_mut_ptr().add(o) as *mut f64, 2, w);
-    }
-    om.store(unsafe { c.omega.get_unchecked_mut(o..o + w) });
-    th.store(unsafe { c.rot.get_unchecked_mut(o..o + w) });
+    // SAFETY: the caller's promise.
+    unsafe { store(c, o, (vx, vy), (x, y), om, th) };
     let (dx, dy) = (x - rx, y - ry);
     ((dx * dx + dy * dy).max(dmax), V::bits(moved))
 }
