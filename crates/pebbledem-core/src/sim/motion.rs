@@ -8,6 +8,7 @@
 //!   particle gets the same IEEE operations in the same order either way
 //!   (written once, in [`Lane`]s), so both builds give the same bits.
 
+use super::params::Sleep;
 #[cfg(target_arch = "x86_64")]
 use crate::contact::lanes::F64x4;
 use crate::contact::lanes::Lane;
@@ -151,6 +152,16 @@ impl Chunk<'_> {
     fn len(&self) -> usize {
         self.force.len()
     }
+
+    /// Panics naming `who` unless every slice, and each of `more`, has the
+    /// chunk's length.
+    fn assert_lengths(&self, more: &[usize], who: &str) {
+        let n = self.len();
+        let own =
+            [self.moment.len(), self.inv_mass.len(), self.inv_inertia.len(), self.fixed.len(), self.pos_ref.len()];
+        let state = [self.vel.len(), self.omega.len(), self.pos.len(), self.rot.len()];
+        assert!(own.iter().chain(&state).chain(more).all(|&l| l == n), "{who}: slices of unequal lengths");
+    }
 }
 
 /// Advances every particle of `c`: for a free particle, per degree of
@@ -158,14 +169,7 @@ impl Chunk<'_> {
 /// `x += v·dt`, `θ += ω·dt` (fixed particles keep their velocities).
 /// Returns the largest squared displacement from `pos_ref` (0 at least).
 pub(super) fn integrate(kernel: PairKernel, c: &mut Chunk<'_>, k: Coef) -> f64 {
-    let n = c.len();
-    assert!(
-        [c.moment.len(), c.inv_mass.len(), c.inv_inertia.len(), c.fixed.len(), c.pos_ref.len()]
-            .iter()
-            .chain(&[c.vel.len(), c.omega.len(), c.pos.len(), c.rot.len()])
-            .all(|&l| l == n),
-        "integrate: slices of unequal lengths"
-    );
+    c.assert_lengths(&[], "integrate");
     match kernel {
         #[cfg(target_arch = "x86_64")]
         // SAFETY: a `PairKernel::Avx2` is only ever held where the CPU has
@@ -306,14 +310,6 @@ unsafe fn block<V: Lane>(c: &mut Chunk<'_>, o: usize, k: Coef, dmax: V) -> V {
     (dx * dx + dy * dy).max(dmax)
 }
 
-/// The sleeping thresholds of a run (`Params::sleep`: the speed `v_s`,
-/// m/s, and the time `τ`, s, over which a force is judged).
-#[derive(Clone, Copy)]
-pub(super) struct Nap {
-    pub speed: f64,
-    pub time: f64,
-}
-
 /// [`integrate`] with sleeping (the rules of `Params::sleep`): a free disk
 /// at rest whose force and moment measures are at most `2·v_s` is not
 /// moved; every other free disk is updated as by [`integrate`], then falls
@@ -326,19 +322,12 @@ pub(super) fn integrate_sleep(
     kernel: PairKernel,
     c: &mut Chunk<'_>,
     k: Coef,
-    nap: Nap,
+    nap: Sleep,
     radius: &[f64],
     moved: &mut [u64],
 ) -> f64 {
-    let n = c.len();
-    assert!(
-        [c.moment.len(), c.inv_mass.len(), c.inv_inertia.len(), c.fixed.len(), c.pos_ref.len(), radius.len()]
-            .iter()
-            .chain(&[c.vel.len(), c.omega.len(), c.pos.len(), c.rot.len()])
-            .all(|&l| l == n)
-            && moved.len() == n.div_ceil(64),
-        "integrate_sleep: slices of unequal lengths"
-    );
+    c.assert_lengths(&[radius.len()], "integrate_sleep");
+    assert!(moved.len() == c.len().div_ceil(64), "integrate_sleep: one mask word a 64 disks");
     moved.fill(0);
     match kernel {
         #[cfg(target_arch = "x86_64")]
@@ -351,7 +340,7 @@ pub(super) fn integrate_sleep(
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn integrate_sleep_avx2(c: &mut Chunk<'_>, k: Coef, nap: Nap, radius: &[f64], moved: &mut [u64]) -> f64 {
+unsafe fn integrate_sleep_avx2(c: &mut Chunk<'_>, k: Coef, nap: Sleep, radius: &[f64], moved: &mut [u64]) -> f64 {
     // SAFETY: the caller's promise.
     unsafe { integrate_sleep_lanes::<F64x4>(c, k, nap, radius, moved) }
 }
@@ -362,7 +351,7 @@ unsafe fn integrate_sleep_avx2(c: &mut Chunk<'_>, k: Coef, nap: Nap, radius: &[f
 unsafe fn integrate_sleep_lanes<V: Lane>(
     c: &mut Chunk<'_>,
     k: Coef,
-    nap: Nap,
+    nap: Sleep,
     radius: &[f64],
     moved: &mut [u64],
 ) -> f64 {
@@ -391,7 +380,7 @@ unsafe fn integrate_sleep_lanes<V: Lane>(
 /// # Safety
 /// `o + V::WIDTH` is at most the length of every slice of `c` and of `radius`.
 #[inline(always)]
-unsafe fn block_sleep<V: Lane>(c: &mut Chunk<'_>, o: usize, k: Coef, nap: Nap, radius: &[f64], dmax: V) -> (V, u32) {
+unsafe fn block_sleep<V: Lane>(c: &mut Chunk<'_>, o: usize, k: Coef, nap: Sleep, radius: &[f64], dmax: V) -> (V, u32) {
     // SAFETY: the caller's promise (for `c` and for `radius`).
     let Lanes { fx, fy, vx, vy, x, y, rx, ry, m, om, th, im, ii, free } = unsafe { load::<V>(c, o) };
     let r = V::load(unsafe { radius.get_unchecked(o..o + V::WIDTH) });

@@ -5,7 +5,7 @@
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
-use super::motion::{finite_residue, gather, integrate, integrate_sleep, Chunk, Coef, Nap, Sums};
+use super::motion::{finite_residue, gather, integrate, integrate_sleep, Chunk, Coef, Sums};
 use super::{dist, Simulation};
 use crate::body::Body;
 use crate::contact::disk_disk::{group_keys, pair_pass, KernelCtx, GROUP};
@@ -146,7 +146,7 @@ impl Simulation {
         let kernel_dt = |done: u64| if done == 0 { dt_prev } else { dt };
         let kick = |done: u64| if done == 0 { kick0 } else { dt };
         let alpha = params.local_damping;
-        let nap = params.sleep.map(|s| Nap { speed: s.speed, time: s.time });
+        let nap = params.sleep;
         let thick = params.thickness;
         let gravity = params.gravity;
         let skin = clock.skin;
@@ -191,8 +191,10 @@ impl Simulation {
         // every chunk (the outputs are reset at a rebuild), so both start
         // from what that step writes.
         let sleep_maps = nap.map(|_| SleepMaps::new(&cs.pairs, n));
-        let awake: Vec<AtomicU64> = (0..n.div_ceil(64)).map(|_| AtomicU64::new(u64::MAX)).collect();
-        let chunk_on: Vec<AtomicBool> = (0..npairs.div_ceil(PAIR_CHUNK)).map(|_| AtomicBool::new(true)).collect();
+        // (no masks without sleeping)
+        let (words_n, flags_n) = if nap.is_some() { (n.div_ceil(64), npairs.div_ceil(PAIR_CHUNK)) } else { (0, 0) };
+        let awake: Vec<AtomicU64> = (0..words_n).map(|_| AtomicU64::new(u64::MAX)).collect();
+        let chunk_on: Vec<AtomicBool> = (0..flags_n).map(|_| AtomicBool::new(true)).collect();
         // Pair chunks skipped in the segment (counted by the thread that
         // completes each pair phase).
         let skipped = AtomicU64::new(0);
@@ -302,7 +304,8 @@ impl Simulation {
         let motion_chunk = |t: usize, s: u64| {
             let dtv = kick(s);
             let r = t * PARTICLE_CHUNK..((t + 1) * PARTICLE_CHUNK).min(n);
-            let words = &awake[t * CHUNK_WORDS..(t * CHUNK_WORDS + r.len().div_ceil(64))];
+            let words: &[AtomicU64] =
+                if nap.is_some() { &awake[t * CHUNK_WORDS..(t * CHUNK_WORDS + r.len().div_ceil(64))] } else { &[] };
             if let Some(maps) = &sleep_maps {
                 // Nothing of the chunk moved last step, no pair of it was
                 // evaluated this step and no wall touches it: its forces and
