@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import resource
 import statistics
 import subprocess
 import sys
@@ -62,9 +63,18 @@ def prepare_states(binary: Path, sizes: list[tuple[int, int, str | None]], scrat
 
 
 def run(binary: Path, n: int, steps: int, threads: int, state: Path) -> dict:
+    """One run of the quickbench binary: its JSON line, plus
+    `context_switches`, the run's voluntary and involuntary context switches
+    (all its threads, from `getrusage`). A two-thread run with thousands of
+    them spent its time parked or descheduled (session 21: such runs, in
+    every build, ran at about one thread's rate on an idle machine)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     out = subprocess.run([str(binary), str(n), str(steps), str(threads), str(state)], capture_output=True, text=True,
                          check=True).stdout
-    return json.loads(out.strip().splitlines()[-1])
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    res = json.loads(out.strip().splitlines()[-1])
+    res["context_switches"] = (after.ru_nvcsw - before.ru_nvcsw) + (after.ru_nivcsw - before.ru_nivcsw)
+    return res
 
 
 def main() -> None:
@@ -99,7 +109,8 @@ def main() -> None:
                     for (n, steps, _), state in zip(sizes, states[name]):
                         res = run(builds[name], n, steps, a.threads, state)
                         row = {"round": r, "build": name, "particles": res["particles"], "steps": steps,
-                               "threads": a.threads, "mps": res["mps"], "checksum": str(res["checksum"])}
+                               "threads": a.threads, "mps": res["mps"], "checksum": str(res["checksum"]),
+                               "context_switches": res["context_switches"]}
                         rows.append(row)
                         print(json.dumps(row), flush=True)
         finally:
@@ -115,6 +126,7 @@ def main() -> None:
             "median_candidate": statistics.median(row["mps"] for row in pick["candidate"]),
             "median_paired_ratio": statistics.median(ratios),
             "candidate_faster_rounds": sum(x > 1 for x in ratios),
+            "median_context_switches": {b: statistics.median(row["context_switches"] for row in pick[b]) for b in builds},
             "same_final_state": len({row["checksum"] for row in pick["baseline"] + pick["candidate"]}) == 1,
         }
     if len(counts) > 1:

@@ -71,7 +71,7 @@ def main() -> None:
                 n, steps, _ = sizes[k]
                 res = run(binary, n, steps, t, states[k])
                 row = {"round": r, "particles": res["particles"], "steps": steps, "threads": t, "mps": res["mps"],
-                       "checksum": str(res["checksum"])}
+                       "checksum": str(res["checksum"]), "context_switches": res["context_switches"]}
                 rows.append(row)
                 print(json.dumps(row), flush=True)
     ticks1 = cpu_ticks()
@@ -96,6 +96,9 @@ def summarise(rows: list[dict], threads: list[int], rounds: int) -> dict:
             s[f"median_paired_ratio_{hi}_to_{lo}_threads"] = statistics.median(ratios)
             s["paired_ratios"] = sorted(ratios)
         s["same_final_state"] = len({row["checksum"] for row in rows if row["particles"] == p}) == 1
+        s["median_context_switches"] = {str(t): statistics.median(row["context_switches"] for row in rows
+                                                                  if row["particles"] == p and row["threads"] == t)
+                                        for t in threads}
         summary["sizes"][str(p)] = s
     if len(counts) > 1:
         small, large = counts[0], counts[-1]

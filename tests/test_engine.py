@@ -278,7 +278,8 @@ def test_quickbench_ab_sizes_are_parsed_or_refused_with_the_form():
 def test_scaling_bench_summarises_ratios_within_rounds():
     # benches/scaling.py: medians of the ratios taken within each round
     # (not ratios of medians), the cost ratio as small rate / large rate,
-    # a size whose runs ended on two states flagged; steal from /proc/stat.
+    # a size whose runs ended on two states flagged, the median context
+    # switches per thread count; steal from /proc/stat.
     mod = _bench_module("scaling")
     # Round 0 a fast machine, round 1 one at half speed, round 2 at a
     # quarter: within each round two threads are 1.8x one thread and the
@@ -288,11 +289,13 @@ def test_scaling_bench_summarises_ratios_within_rounds():
         for p, cost in [(9013, 1.0), (1000180, 1.25)]:
             for t, gain in [(1, 1.0), (2, 1.8)]:
                 rows.append({"round": r, "particles": p, "threads": t, "mps": 10.0 * speed * gain / cost,
-                             "checksum": "b" if (p, t, r) == (1000180, 2, 2) else "a"})
+                             "checksum": "b" if (p, t, r) == (1000180, 2, 2) else "a",
+                             "context_switches": 40 * t + 1000 * r})
     s = mod.summarise(rows, [1, 2], 3)
     assert s["sizes"]["9013"]["median_paired_ratio_2_to_1_threads"] == pytest.approx(1.8)
     assert s["sizes"]["9013"]["median_1_threads"] == pytest.approx(5.0)
     assert s["cost_ratio_largest_to_smallest"]["1"] == pytest.approx(1.25)
     assert s["cost_ratio_largest_to_smallest"]["2"] == pytest.approx(1.25)
     assert s["sizes"]["9013"]["same_final_state"] and not s["sizes"]["1000180"]["same_final_state"]
+    assert s["sizes"]["9013"]["median_context_switches"] == {"1": 1040, "2": 1080}
     assert mod.steal_fraction([10, 0, 5, 80, 0, 0, 0, 5], [30, 0, 10, 140, 0, 0, 0, 20]) == pytest.approx(0.15)
