@@ -16,8 +16,11 @@ here by each build (and kept at STATE when given, by the candidate's build
 then; a million disks take minutes to pack). Prints one JSON line per run, then a
 JSON summary: each build's median rate per size (M particle-steps/s), the
 median paired ratio candidate / baseline per size, each build's median
-cost ratio of the largest size to the smallest (per particle-step), and
-whether both builds ended every size on the same state.
+cost ratio of the largest size to the smallest (per particle-step),
+whether both builds ended every size on the same state, and each build's
+median context switches a run per size (a two-thread run with thousands
+spent its time parked or descheduled: such runs ran at about one thread's
+rate, docs/performance.md, session 21).
 """
 
 from __future__ import annotations

@@ -18,7 +18,9 @@ each thread count (M particle-steps/s) and the median paired two-thread /
 one-thread ratio; per thread count the median paired cost ratio of the
 largest size to the smallest (small rate / large rate: the cost of a
 particle-step at the large size in units of the small one's); whether
-every run of a size ended on the same state (1 and 2 threads included).
+every run of a size ended on the same state (1 and 2 threads included);
+per size and thread count the median context switches a run (each row
+has its own, `context_switches`).
 """
 
 from __future__ import annotations
