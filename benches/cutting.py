@@ -25,12 +25,16 @@ import argparse
 import dataclasses
 import json
 import statistics
+import sys
 import tempfile
 from pathlib import Path
 
 from pebbledem.cutting import QUICK
 from pebbledem.cutting import CASES, CutConfig, run_cut
 from pebbledem.cutting.config import BASES
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from machine import Window  # noqa: E402
 
 #: Summary figures compared by the mass-scaling check.
 FIGURES = ("stick_slip_severity", "vcx_mean", "vcx_std", "vcy_std", "thrust_mean", "thrust_std", "mse_pa", "mean_depth_m")
@@ -114,10 +118,12 @@ def full(case: str, sleep_speed: float | None = None, seed: int = 1, base: str =
     """One full-size cut of rock ``seed`` (``sleep_speed``: sleeping of
     quiet rock, m/s, or none)."""
     cfg = _cfg(case, False, sleep_speed=sleep_speed, seed=seed, base=base)
-    s = _run(cfg)
+    with Window() as w:
+        s = _run(cfg)
     return {"benchmark": "cutting-full", "case": case, "config": dataclasses.asdict(cfg), "wall_seconds": s["wall_seconds"],
             "target_seconds": 600} | {k: s[k] for k in ("particles", "steps", "simulated_time_s", "mass_scaling") + FIGURES
-                                      + ("contact_fraction", "sleep_speed", "pair_chunks_skipped_share", "resting_particles_end")}
+                                      + ("contact_fraction", "sleep_speed", "pair_chunks_skipped_share", "resting_particles_end",
+                                         "neighbour_rebuilds")} | {"machine": w.report()}
 
 
 def scratch(out: str | None) -> dict:

@@ -34,22 +34,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from quickbench_ab import ROOT, build, parse_size, prepare_states, run  # noqa: E402
-
-
-def steal_fraction(before: list[int], after: list[int]) -> float:
-    """The share of the CPU time between two `/proc/stat` readings that the
-    hypervisor gave to other guests (the 8th field, steal)."""
-    d = [b - a for a, b in zip(before, after)]
-    total = sum(d[:8])
-    return d[7] / total if total > 0 else 0.0
-
-
-def cpu_ticks() -> list[int] | None:
-    """The machine's CPU counters (`/proc/stat`, first line), None off Linux."""
-    try:
-        return [int(x) for x in Path("/proc/stat").read_text().splitlines()[0].split()[1:]]
-    except (OSError, ValueError, IndexError):
-        return None
+from machine import cpu_ticks, describe, steal_fraction  # noqa: E402,F401
 
 
 def main() -> None:
@@ -80,6 +65,7 @@ def main() -> None:
     summary = summarise(rows, a.threads, a.rounds)
     if ticks0 and ticks1:
         summary["steal_fraction"] = steal_fraction(ticks0, ticks1)
+    summary["machine"] = describe()
     print(json.dumps(summary))
 
 

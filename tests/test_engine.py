@@ -299,3 +299,22 @@ def test_scaling_bench_summarises_ratios_within_rounds():
     assert s["sizes"]["9013"]["same_final_state"] and not s["sizes"]["1000180"]["same_final_state"]
     assert s["sizes"]["9013"]["median_context_switches"] == {"1": 1040, "2": 1080}
     assert mod.steal_fraction([10, 0, 5, 80, 0, 0, 0, 5], [30, 0, 10, 140, 0, 0, 0, 20]) == pytest.approx(0.15)
+
+
+def test_machine_bench_helper_reads_shares_and_names_the_cpu():
+    # benches/machine.py: steal and idle (+ iowait) as shares of the CPU
+    # time between two /proc/stat readings; a window that saw no ticks
+    # gives 0, not a division by zero; the CPU named for every timed bench.
+    mod = _bench_module("machine")
+    before, after = [10, 0, 5, 80, 2, 0, 0, 5], [30, 0, 10, 140, 12, 0, 0, 20]
+    assert mod.steal_fraction(before, after) == pytest.approx(15 / 110)
+    assert mod.idle_fraction(before, after) == pytest.approx(70 / 110)
+    assert mod.idle_fraction(before, before) == 0.0 and mod.steal_fraction(before, before) == 0.0
+    d = mod.describe()
+    assert d["cpu_model"] and d["cpus"] >= 1
+    with mod.Window() as w:
+        sum(range(100_000))
+    r = w.report()
+    assert r["cpu_model"] == d["cpu_model"]
+    if mod.cpu_ticks() is not None:
+        assert 0.0 <= r["steal_fraction"] <= 1.0 and 0.0 <= r["idle_fraction"] <= 1.0
