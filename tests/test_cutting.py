@@ -326,6 +326,13 @@ def test_shallow_cut_warns_with_the_resolution():
     assert CutConfig().warnings() == []
 
 
+def test_sleeping_warns_that_it_moves_the_cut():
+    # At full size sleeping at 1 µm/s moved the stick-slip figures by about
+    # one rock sd (docs/performance.md, session 23): a run with it says so.
+    w = CutConfig(sleep_speed=1e-6).warnings()
+    assert len(w) == 1 and "sleep_speed 1e-06 m/s" in w[0] and "changes the cut" in w[0]
+
+
 def test_scratch_on_homogeneous_rock_pushes_the_cutter_back_and_up():
     # Kinematic scratch, 1 mm deep, no gravel: the rock's force on the cutter
     # points back and up, and F_n/F_s lies within a factor 5 of the sharp-cutter

@@ -545,7 +545,7 @@ def _parser() -> argparse.ArgumentParser:
     ct.add_argument("--start", choices=DRIVE_STARTS, default=None, help=_start_help())
     _critical_step_option(ct, CutConfig, None)
     ct.add_argument("--sleep-speed", type=float, default=None,
-                    help="sleeping of quiet rock below this speed, m/s (default: off; e.g. 1e-6; docs/theory.md)")
+                    help="sleeping of quiet rock below this speed, m/s (default: off; e.g. 1e-6; it moves the full-size results: docs/theory.md)")
     ct.add_argument("--base", choices=BASES, default=None,
                     help="the rock's base: fixed (clamped, the paper's; default) or quiet (absorbing springs and dashpots; docs/theory.md)")
     ct.add_argument("--seed", type=int, default=None)
@@ -582,7 +582,7 @@ def _parser() -> argparse.ArgumentParser:
     cs.add_argument("--base", choices=BASES, default=None,
                     help="the rocks' base: fixed (clamped, the paper's; default) or quiet (absorbing; docs/theory.md)")
     cs.add_argument("--sleep-speed", type=float, default=None,
-                    help="sleeping of quiet rock below this speed, m/s (default: off; docs/theory.md)")
+                    help="sleeping of quiet rock below this speed, m/s (default: off; it moves the full-size results: docs/theory.md)")
     cs.add_argument("--seeds", type=int, nargs="+", default=None,
                     help="rocks to run every case on: seed means in the table, claims judged on intervals (default: seed 1 only)")
     cs.add_argument("--workers", type=int, default=1, help="cuts run in parallel processes, one thread each (default 1)")

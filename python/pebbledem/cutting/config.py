@@ -255,6 +255,11 @@ class CutConfig(Config):
         if self.depth_of_cut < r_mean:
             out.append(f"depth_of_cut {1e3 * self.depth_of_cut:.3g} mm is below one mean particle radius "
                        f"({1e3 * r_mean:.3g} mm): the groove is not resolved by the particles")
+        if self.sleep_speed is not None:
+            out.append(f"sleep_speed {self.sleep_speed:.3g} m/s: sleeping changes the cut, not only its cost; at full size "
+                       "(T-4, five rocks, 1e-6 m/s) it raised the stick-slip severity by 0.35 and the tensile cracks by "
+                       "about 290, about one rock-to-rock spread; do not compare runs with and without it "
+                       "(docs/performance.md, session 23)")
         return out
 
 
