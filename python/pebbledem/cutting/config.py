@@ -257,8 +257,8 @@ class CutConfig(Config):
                        f"({1e3 * r_mean:.3g} mm): the groove is not resolved by the particles")
         if self.sleep_speed is not None:
             out.append(f"sleep_speed {self.sleep_speed:.3g} m/s: sleeping changes the cut, not only its cost; at full size "
-                       "(T-4, five rocks, 1e-6 m/s) it raised the stick-slip severity by 0.35 and the tensile cracks by "
-                       "about 290, about one rock-to-rock spread; do not compare runs with and without it "
+                       "(T-4, five rocks, 1e-6 m/s) it raised the stick-slip severity by 0.35 (about one rock-to-rock "
+                       "spread) and the tensile cracks by about 290; do not compare runs with and without it "
                        "(docs/performance.md, session 23)")
         return out
 
