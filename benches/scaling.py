@@ -34,7 +34,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from quickbench_ab import ROOT, build, parse_size, prepare_states, run  # noqa: E402
-from machine import cpu_ticks, describe, steal_fraction  # noqa: E402,F401
+from machine import Window, steal_fraction  # noqa: E402,F401  (steal_fraction: the name this bench has always had)
 
 
 def main() -> None:
@@ -48,9 +48,8 @@ def main() -> None:
         sys.exit(f"scaling.py: --rounds {a.rounds} and --threads {a.threads} must be at least 1")
     sizes = a.size or [(9000, 2000, None)]
     binary = build(ROOT)
-    ticks0 = cpu_ticks()
     rows = []
-    with tempfile.TemporaryDirectory() as d:
+    with Window() as w, tempfile.TemporaryDirectory() as d:
         states = prepare_states(binary, sizes, Path(d))
         runs = [(k, t) for k in range(len(sizes)) for t in a.threads]
         for r in range(a.rounds):
@@ -61,11 +60,11 @@ def main() -> None:
                        "checksum": str(res["checksum"]), "context_switches": res["context_switches"]}
                 rows.append(row)
                 print(json.dumps(row), flush=True)
-    ticks1 = cpu_ticks()
     summary = summarise(rows, a.threads, a.rounds)
-    if ticks0 and ticks1:
-        summary["steal_fraction"] = steal_fraction(ticks0, ticks1)
-    summary["machine"] = describe()
+    machine = w.report()
+    if "steal_fraction" in machine:
+        summary["steal_fraction"] = machine["steal_fraction"]
+    summary["machine"] = machine
     print(json.dumps(summary))
 
 
