@@ -102,7 +102,7 @@ def test_ucs_elastic_response_does_not_depend_on_the_critical_step():
 
 
 def test_bad_time_step_inputs():
-    with pytest.raises(pd.InputError, match="`critical_step` = 'fast'.*system, per-disk"):
+    with pytest.raises(pd.InputError, match="`critical_step` = 'fast'.*one of per-disk, system"):
         run_ucs(UcsConfig(critical_step="fast", **SMALL), progress=False)
     with pytest.raises(pd.InputError, match="`dt` = -1"):
         run_ucs(UcsConfig(dt=-1e-8, **SMALL), progress=False)

@@ -10,9 +10,11 @@ BOND_GAP_FACTOR: float
 PROPS_KEYS: list[str]
 #: Particles per thread below which the engine uses fewer threads.
 MIN_PARTICLES_PER_THREAD: int
-#: The run-parameter defaults (``Params::default`` in Rust): thickness,
-#: local_damping, gravity, safety, dt, skin_factor, threads, density_scale.
-DEFAULT_PARAMS: dict[str, object]
+#: Every run parameter as the core declares it (``pebbledem_core::schema``),
+#: one dict each: key, group, field, flag, kind, choices, default, required,
+#: optional, unit, lo, lo_closed, hi, hi_closed, allowed, doc
+#: (:mod:`pebbledem.params` builds on it).
+PARAM_SCHEMA: list[dict[str, object]]
 
 class PebbledemError(Exception):
     """Base class of every pebbledem error."""
@@ -45,8 +47,11 @@ class Simulation:
         threads: int | None = None,
         density_scale: float | None = None,
         skin_factor: float | None = None,
+        critical_step: str | None = None,
+        sleep_speed: float | None = None,
+        sleep_time: float | None = None,
     ) -> None:
-        """A keyword left out (None) takes its value from DEFAULT_PARAMS; dt=None picks the step."""
+        """A keyword left out (None) takes the schema's default (PARAM_SCHEMA); dt=None picks the step."""
     def set_pair(self, a: int, b: int, params: dict[str, float]) -> None: ...
     def pair_params(self, a: int, b: int) -> dict[str, float]: ...
     def add_wall(self, a: tuple[float, float], b: tuple[float, float], velocity: tuple[float, float] = ..., friction: float = ...) -> int: ...

@@ -18,7 +18,7 @@ from .demo import DemoConfig
 from .lab.config import BiaxialConfig, BrazilianConfig, TensionConfig
 from .sample import SampleConfig
 from .study import StudyConfig
-from .config import CRITICAL_STEPS
+from .params import JOB_DEFAULTS, EngineParams, add_option
 from .ucs.config import UcsConfig
 
 __all__ = ["main"]
@@ -201,12 +201,10 @@ def _cmd_cut(a: argparse.Namespace) -> dict:
         fields |= load_case(a.case)
     if a.quick:
         fields |= QUICK
-    for flag, key in (("q_h", "q_h"), ("q_v", "q_v"), ("freq", "freq"), ("wob", "f_wob"), ("cut_length", "cut_length"),
-                      ("thickness", "thickness"), ("mass_scaling", "mass_scaling"), ("gravel", "gravel"), ("seed", "seed"),
-                      ("threads", "threads"), ("depth_of_cut", "depth_of_cut"), ("vertical_mass", "vertical_mass"),
-                      ("contact_damping", "contact_damping"), ("drive", "drive"), ("start", "start"), ("critical_step", "critical_step"),
-                      ("interface", "interface"), ("sleep_speed", "sleep_speed"), ("base", "base")):
-        v = getattr(a, flag)
+    for key in ("q_h", "q_v", "freq", "f_wob", "cut_length", "thickness", "mass_scaling", "gravel", "seed", "threads",
+                "depth_of_cut", "vertical_mass", "contact_damping", "drive", "start", "critical_step", "interface",
+                "sleep_speed", "base"):
+        v = getattr(a, key)  # each option's dest is its config key
         if v is not None:
             fields[key] = v
     if a.kinematic:
@@ -317,9 +315,10 @@ def _h(cfg, key: str, unit: str = "", what: str = "") -> str:
 def _critical_step_option(p, cfg, default=...) -> None:
     """The `--critical-step` option of a command whose config is ``cfg``
     (``default``: the config's own unless given, e.g. None to leave it to the config)."""
-    p.add_argument("--critical-step", choices=CRITICAL_STEPS, default=cfg.default("critical_step") if default is ... else default,
-                   help=_h(cfg, "critical_step", "", "critical step the automatic step follows "
-                                                     "(system: the whole assembly's, about 2 x longer; per-disk: SPEC 3's bound)"))
+    if default is ...:
+        add_option(p, cfg, "critical_step")
+    else:
+        add_option(p, cfg, "critical_step", default=default)
 
 
 def _arg_default(func, name: str):
@@ -368,7 +367,7 @@ def _parser() -> argparse.ArgumentParser:
     d = sub.add_parser("demo", help="pack, bond and crush a small sandstone sample")
     d.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
     d.add_argument("--seed", type=int, default=DemoConfig.default("seed"))
-    d.add_argument("--threads", type=int, default=DemoConfig.default("threads"))
+    add_option(d, DemoConfig, "threads")
     d.add_argument("--quiet", action="store_true", help="no progress bar")
     d.set_defaults(func=_cmd_demo)
 
@@ -386,9 +385,9 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--gravel-material", default=SampleConfig.default("gravel_material"), help=_h(SampleConfig, "gravel_material", "", "preset or FILE.toml[:NAME]"))
     s.add_argument("--interface", default=SampleConfig.default("interface"), help=_h(SampleConfig, "interface", "", "preset or FILE.toml[:NAME]"))
     s.add_argument("--allow-strong-interface", action="store_true", help="allow an interface stiffer or stronger than both matrix and gravel")
-    s.add_argument("--thickness", type=float, default=SampleConfig.default("thickness"), help=_h(SampleConfig, "thickness", "m", "out-of-plane thickness t"))
+    add_option(s, SampleConfig, "thickness")
     s.add_argument("--seed", type=int, default=SampleConfig.default("seed"))
-    s.add_argument("--threads", type=int, default=SampleConfig.default("threads"))
+    add_option(s, SampleConfig, "threads")
     s.add_argument("--out", default="sample.h5")
     s.add_argument("--png", default=None)
     s.add_argument("--quiet", action="store_true")
@@ -405,7 +404,7 @@ def _parser() -> argparse.ArgumentParser:
     u.add_argument("--width", type=float, default=UcsConfig.default("width"), help=_h(UcsConfig, "width", "m"))
     u.add_argument("--height", type=float, default=UcsConfig.default("height"), help=_h(UcsConfig, "height", "m"))
     u.add_argument("--seed", type=int, default=UcsConfig.default("seed"))
-    u.add_argument("--threads", type=int, default=UcsConfig.default("threads"))
+    add_option(u, UcsConfig, "threads")
     u.add_argument("--platen-velocity", type=float, default=UcsConfig.default("platen_velocity"), help=_h(UcsConfig, "platen_velocity", "m/s", "each platen"))
     u.add_argument("--gravel-density-scale", type=float, default=UcsConfig.default("gravel_density_scale"),
                    help=_h(UcsConfig, "gravel_density_scale", "", "density factor of the gravel only (explicit mass scaling, 1-100)"))
@@ -428,7 +427,7 @@ def _parser() -> argparse.ArgumentParser:
         q.add_argument("--allow-strong-interface", action="store_true", help="allow an interface stiffer or stronger than both matrix and gravel")
         _critical_step_option(q, cfg)
         q.add_argument("--seed", type=int, default=cfg.default("seed"))
-        q.add_argument("--threads", type=int, default=cfg.default("threads"))
+        add_option(q, cfg, "threads")
         q.add_argument("--loading-velocity", type=float, default=cfg.default("loading_velocity"),
                        help=_h(cfg, "loading_velocity", "m/s", "each platen or grip"))
         q.add_argument("--stop-fraction", type=float, default=cfg.default("stop_fraction"),
@@ -440,7 +439,7 @@ def _parser() -> argparse.ArgumentParser:
     bz = sub.add_parser("brazilian", help="Brazilian disc test: BTS = 2F/(pi D t), failure pattern (summary.json, curve.csv, brazilian.h5, figures)")
     lab_options(bz, BrazilianConfig)
     bz.add_argument("--diameter", type=float, default=BrazilianConfig.default("diameter"), help=_h(BrazilianConfig, "diameter", "m", "disc diameter D"))
-    bz.add_argument("--thickness", type=float, default=BrazilianConfig.default("thickness"), help=_h(BrazilianConfig, "thickness", "m", "out-of-plane thickness t"))
+    add_option(bz, BrazilianConfig, "thickness")
     bz.add_argument("--flat-angle-deg", type=float, default=BrazilianConfig.default("flat_angle_deg"),
                     help=_h(BrazilianConfig, "flat_angle_deg", "degrees", "half-angle of the two loading flats (0: plain disc)"))
     bz.set_defaults(func=_cmd_brazilian)
@@ -473,7 +472,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="width of the verification sample, m (height 2x; default %(default)s)")
     c.add_argument("--max-trials", type=int, default=_arg_default(calibrate, "max_trials"), help="default %(default)s")
     c.add_argument("--seed", type=int, default=1)
-    c.add_argument("--threads", type=int, default=2)
+    add_option(c, EngineParams, "threads", default=JOB_DEFAULTS["threads"])
     c.add_argument("--quiet", action="store_true")
     c.set_defaults(func=_cmd_calibrate)
 
@@ -526,30 +525,26 @@ def _parser() -> argparse.ArgumentParser:
     ct = sub.add_parser("cut", help="PDC cutting under a spring-mass drive and composite impact (paper Fig. 13-16)")
     ct.add_argument("--case", default=None, help="T-1|T-2|T-3|T-4 or FILE.toml of CutConfig fields")
     ct.add_argument("--quick", action="store_true", help=_quick_help())
-    ct.add_argument("--q-h", type=float, default=None, help="horizontal impact amplitude coefficient (0.4 = 40%%)")
-    ct.add_argument("--q-v", type=float, default=None, help="vertical impact amplitude coefficient")
-    ct.add_argument("--freq", type=float, default=None, help=_h(CutConfig, "freq", "Hz", "impact frequency"))
-    ct.add_argument("--wob", type=float, default=None, help=_h(CutConfig, "f_wob", "N", "weight on bit on the slice"))
+    for key in ("q_h", "q_v", "freq", "f_wob"):  # --q-h, --q-v, --freq, --wob
+        add_option(ct, CutConfig, key, default=None)
     ct.add_argument("--cut-length", type=float, default=None, help=_h(CutConfig, "cut_length", "m"))
     ct.add_argument("--depth-of-cut", type=float, default=None, help=_h(CutConfig, "depth_of_cut", "m", "initial depth of cut"))
-    ct.add_argument("--thickness", type=float, default=None, help=_h(CutConfig, "thickness", "m", "out-of-plane thickness t"))
-    ct.add_argument("--mass-scaling", type=float, default=None, help=_h(CutConfig, "mass_scaling", "", "rock density factor (1: none)"))
+    add_option(ct, CutConfig, "thickness", default=None)
+    add_option(ct, CutConfig, "mass_scaling", default=None, help="rock density factor")
     ct.add_argument("--gravel", type=float, default=None, help=_h(CutConfig, "gravel", "", "gravel content of the rock"))
     ct.add_argument("--interface", default=None, help=_h(CutConfig, "interface", "", "matrix-gravel contacts: preset or FILE.toml[:NAME]"))
     ct.add_argument("--kinematic", action="store_true", help="scratch test: constant speed v_t and depth")
     ct.add_argument("--vertical-mass", type=float, default=None, help="the cutter's vertical inertia on the slice, kg (default: m_pdc + M_eq, it moves vertically with the drive's mass unit)")
-    ct.add_argument("--contact-damping", type=float, default=None,
-                    help=_h(CutConfig, "contact_damping", "", "normal dashpot ratio of the cutter's contacts, 0-1"))
+    add_option(ct, CutConfig, "contact_damping", default=None, help="the cutter's")
     ct.add_argument("--drive", choices=DRIVE_READINGS, default=None,
                     help=f"reading of Table 3's damper (default {CutConfig.default('drive')}; docs/cutting.md)")
     ct.add_argument("--start", choices=DRIVE_STARTS, default=None, help=_start_help())
     _critical_step_option(ct, CutConfig, None)
-    ct.add_argument("--sleep-speed", type=float, default=None,
-                    help="sleeping of quiet rock below this speed, m/s (default: off; e.g. 1e-6; it moves the full-size results: docs/theory.md)")
+    add_option(ct, CutConfig, "sleep_speed", default=None, help="e.g. 1e-6; it moves the full-size results (docs/theory.md)")
     ct.add_argument("--base", choices=BASES, default=None,
                     help="the rock's base: fixed (clamped, the paper's; default) or quiet (absorbing springs and dashpots; docs/theory.md)")
     ct.add_argument("--seed", type=int, default=None)
-    ct.add_argument("--threads", type=int, default=None)
+    add_option(ct, CutConfig, "threads", default=None)
     ct.add_argument("--out", required=True)
     ct.add_argument("--checkpoint", default=None, help="checkpoint file (default OUT/checkpoint.h5 when checkpointing)")
     ct.add_argument("--checkpoint-every-s", type=float, default=None, help="wall seconds between checkpoints (e.g. 60)")
@@ -573,16 +568,15 @@ def _parser() -> argparse.ArgumentParser:
     cs = sub.add_parser("cases", help="run T-1..T-4 and compare them (paper Fig. 15, 16; claims of section 4)")
     cs.add_argument("--cases", nargs="+", default=["T-1", "T-2", "T-3", "T-4"])
     cs.add_argument("--quick", action="store_true")
-    cs.add_argument("--mass-scaling", type=float, default=None)
-    cs.add_argument("--thickness", type=float, default=None)
+    add_option(cs, CutConfig, "mass_scaling", default=None, help="rock density factor")
+    add_option(cs, CutConfig, "thickness", default=None)
     cs.add_argument("--drive", choices=DRIVE_READINGS, default=None, help="reading of Table 3's damper")
     cs.add_argument("--start", choices=DRIVE_STARTS, default=None, help=_start_help())
     cs.add_argument("--interface", default=None, help=_h(CutConfig, "interface", "", "matrix-gravel contacts of the rocks: preset or FILE.toml[:NAME]"))
     _critical_step_option(cs, CutConfig, None)
     cs.add_argument("--base", choices=BASES, default=None,
                     help="the rocks' base: fixed (clamped, the paper's; default) or quiet (absorbing; docs/theory.md)")
-    cs.add_argument("--sleep-speed", type=float, default=None,
-                    help="sleeping of quiet rock below this speed, m/s (default: off; it moves the full-size results: docs/theory.md)")
+    add_option(cs, CutConfig, "sleep_speed", default=None, help="it moves the full-size results (docs/theory.md)")
     cs.add_argument("--seeds", type=int, nargs="+", default=None,
                     help="rocks to run every case on: seed means in the table, claims judged on intervals (default: seed 1 only)")
     cs.add_argument("--workers", type=int, default=1, help="cuts run in parallel processes, one thread each (default 1)")
@@ -608,7 +602,7 @@ def _parser() -> argparse.ArgumentParser:
     op.add_argument("--seeds", type=int, nargs="+", default=[1], help="rocks every setting runs on (>= 2: intervals and ties)")
     op.add_argument("--q-max", type=float, default=0.6)
     op.add_argument("--quick", action="store_true")
-    op.add_argument("--thickness", type=float, default=None)
+    add_option(op, CutConfig, "thickness", default=None)
     op.add_argument("--scheduler", default=None)
     op.add_argument("--workers", type=int, default=2)
     op.add_argument("--out", required=True)
@@ -618,14 +612,14 @@ def _parser() -> argparse.ArgumentParser:
     pn = sub.add_parser("panel", help="picture of samples at several gravel contents (paper Fig. 7)")
     pn.add_argument("--contents", type=float, nargs="+", default=[5, 15, 25, 35, 45], help="percent")
     pn.add_argument("--seed", type=int, default=1)
-    pn.add_argument("--threads", type=int, default=2)
+    add_option(pn, EngineParams, "threads", default=JOB_DEFAULTS["threads"])
     pn.add_argument("--out", default="panel.png")
     pn.set_defaults(func=_cmd_panel)
 
     b = sub.add_parser("bench", help="engine benchmark: one JSON line")
     b.add_argument("--particles", type=int, default=9000)
     b.add_argument("--steps", type=int, default=2000)
-    b.add_argument("--threads", type=int, default=1)
+    add_option(b, EngineParams, "threads")
     b.add_argument("--seed", type=int, default=1)
     b.add_argument("--pair-kernel", choices=["avx2", "scalar"], default=None,
                    help="build of the pair kernel (default: the fastest this CPU runs; both give the same bits)")

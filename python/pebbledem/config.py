@@ -1,9 +1,11 @@
 """The one config layer: every job's inputs are a dataclass deriving from
 :class:`Config`, built from keyword arguments, a dict (:meth:`Config.from_dict`)
 or a TOML file (:meth:`Config.from_toml`). Unknown keys and values of the wrong
-type are refused with the key's name before any work; each job's own
-``validate`` then checks ranges. The dataclass defaults are the only defaults:
-the command line builds its help from them (:meth:`Config.default`).
+type are refused with the key's name before any work; a field that holds a
+run parameter of the core (declared with :func:`pebbledem.params.param`) is
+range-checked there, against the core's schema, and each job's own
+``validate`` then checks what is the job's own. The dataclass defaults are the
+only defaults: the command line builds its help from them (:meth:`Config.default`).
 
 Light on purpose (standard library only) so that the command line can import
 every job's config at start-up.
@@ -20,17 +22,7 @@ from typing import Any, TypeVar
 
 from ._core import InputError
 
-__all__ = ["Config", "read_toml", "CRITICAL_STEPS", "check_critical_step"]
-
-#: The critical steps a run's automatic time step can follow
-#: (docs/theory.md, section 6).
-CRITICAL_STEPS = ("system", "per-disk")
-
-
-def check_critical_step(value: str) -> None:
-    """Refuses an unknown ``critical_step``, naming the choices."""
-    if value not in CRITICAL_STEPS:
-        raise InputError(f"invalid input `critical_step` = {value!r}: one of {', '.join(CRITICAL_STEPS)}")
+__all__ = ["Config", "read_toml"]
 
 C = TypeVar("C", bound="Config")
 
@@ -114,7 +106,8 @@ class Config:
 
     def check_types(self, source: str = "config") -> None:
         """Every field holds a value of its declared type (ints count as
-        floats, bools never count as numbers); floats must be finite."""
+        floats, bools never count as numbers); floats must be finite; a run
+        parameter lies in the range the core's schema declares."""
         for f in dataclasses.fields(self):  # type: ignore[arg-type]
             v = getattr(self, f.name)
             base, optional = _kind(f.type if isinstance(f.type, str) else getattr(f.type, "__name__", str(f.type)))
@@ -122,8 +115,18 @@ class Config:
                 continue
             if not _ok(v, base):
                 raise InputError(f"{source}: invalid input `{f.name}` = {v!r}: must be a {f.type}")
-            if base == "float" and not math.isfinite(v):
+            if base == "float" and not math.isfinite(v) and "param" not in f.metadata:  # a parameter: the schema's words
                 raise InputError(f"{source}: invalid input `{f.name}` = {v!r}: a finite number")
+        from .params import check_params
+
+        check_params(self, source)
+
+    def engine_params(self) -> dict[str, Any]:
+        """The engine parameters this config holds, by their engine keys
+        (the keywords of :class:`pebbledem.Simulation`)."""
+        from .params import engine_params
+
+        return engine_params(self)
 
     def to_dict(self) -> dict[str, Any]:
         """The config as a plain dict (what summaries and checkpoints record)."""

@@ -15,6 +15,7 @@ import numpy as np
 
 from . import _core
 from .config import Config
+from .params import param
 from .engine import Simulation
 from .io import write_h5, write_json
 from .materials import preset
@@ -34,7 +35,7 @@ class DemoConfig(Config):
     porosity: float = 0.10
     platen_velocity: float = 0.05  #: m/s each platen
     seed: int = 1
-    threads: int = 2
+    threads: int = param("threads")
     stop_fraction: float = 0.7  #: stop once stress falls below this fraction of the peak
     max_strain: float = 0.03
 

@@ -8,8 +8,8 @@ numbers, known material ids, stable time step) are checked by the core before
 anything is built.
 
 Every method of the core has its wrapper here, with keyword arguments and a
-docstring; the constructor's defaults are the core's own
-(``_core.DEFAULT_PARAMS``, from ``Params::default`` in Rust), defined once.
+docstring; the constructor's defaults are the core's own (its schema,
+:data:`pebbledem.params.SCHEMA`), defined once.
 """
 
 from __future__ import annotations
@@ -21,11 +21,12 @@ import numpy as np
 from . import _core
 from ._core import InputError
 from .materials import Material
+from .params import SCHEMA
 
 __all__ = ["Simulation", "DEFAULTS", "as_vec2", "as_vec1", "as_ids"]
 
-#: The engine's run-parameter defaults (SI), as the core defines them.
-DEFAULTS: dict = dict(_core.DEFAULT_PARAMS)
+#: The engine's run-parameter defaults (SI), as the core's schema declares them.
+DEFAULTS: dict = {k: s.default for k, s in SCHEMA.items() if s.group == "engine"}
 
 
 def _array(x, name: str) -> np.ndarray:
@@ -87,6 +88,12 @@ class Simulation:
     threads : worker threads; results are bit-identical for any count.
     density_scale : mass scaling factor (explicit, reported), default 1.
     skin_factor : Verlet skin as a fraction of the smallest radius, default 0.4.
+    critical_step : the critical step the automatic step follows,
+        ``per-disk`` (default) or ``system`` (:meth:`set_system_step`).
+    sleep_speed, sleep_time : sleeping of quiet disks (:meth:`set_sleep`);
+        off by default.
+
+    Ranges and defaults: :data:`pebbledem.params.SCHEMA` (the core's).
     """
 
     def __init__(
@@ -104,6 +111,9 @@ class Simulation:
         threads: int = DEFAULTS["threads"],
         density_scale: float = DEFAULTS["density_scale"],
         skin_factor: float = DEFAULTS["skin_factor"],
+        critical_step: str = DEFAULTS["critical_step"],
+        sleep_speed: float | None = DEFAULTS["sleep_speed"],
+        sleep_time: float = DEFAULTS["sleep_time"],
     ) -> None:
         pos = as_vec2(positions, "positions")
         n = pos.shape[0]
@@ -120,7 +130,8 @@ class Simulation:
             thickness=float(thickness), local_damping=float(local_damping),
             gravity=(float(gravity[0]), float(gravity[1])), safety=float(safety),
             dt=None if dt is None else float(dt), threads=int(threads),
-            density_scale=float(density_scale), skin_factor=float(skin_factor),
+            density_scale=float(density_scale), skin_factor=float(skin_factor), critical_step=str(critical_step),
+            sleep_speed=None if sleep_speed is None else float(sleep_speed), sleep_time=float(sleep_time),
         )
 
     # -- set-up: materials, walls, bodies --------------------------------

@@ -32,7 +32,8 @@ from . import _core
 from ._core import InputError
 from .engine import Simulation
 from .io import SEAL_SIZE, atomic_path, open_sealed, seal
-from .config import Config, check_critical_step
+from .config import Config
+from .params import SCHEMA, param
 from .materials import Material, check_interface, resolve
 
 __all__ = ["SampleConfig", "Sample", "make_sample", "load_sample", "plot_sample", "plot_panel"]
@@ -64,14 +65,14 @@ class SampleConfig(Config):
     #: allow an interface stiffer or stronger than both matrix and gravel
     allow_strong_interface: bool = False
     bond_gap_factor: float = float(_core.BOND_GAP_FACTOR)  #: bond installation gap / R_min
-    thickness: float = 1.0  #: out-of-plane thickness t (m)
+    thickness: float = param("thickness")  #: out-of-plane thickness t (m)
     seed: int = 1
-    threads: int = 2
+    threads: int = param("threads")
 
     def validate(self) -> None:
         """Cheap checks, before any work; the core checks the rest up front too."""
         self.check_types("sample config")
-        for name in ("width", "height", "rmin", "rmax", "thickness", "gravel_rmin", "gravel_rmax"):
+        for name in ("width", "height", "rmin", "rmax", "gravel_rmin", "gravel_rmax"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise InputError(f"invalid input `{name}` = {v}: a finite number > 0")
@@ -79,8 +80,6 @@ class SampleConfig(Config):
             raise InputError(f"invalid input `bond_gap_factor` = {self.bond_gap_factor}: a number in [0, 1]")
         if self.seed < 0:
             raise InputError(f"invalid input `seed` = {self.seed}: an integer >= 0")
-        if self.threads < 1:
-            raise InputError(f"invalid input `threads` = {self.threads}: at least 1")
 
 
 @dataclass
@@ -102,13 +101,19 @@ class Sample:
         """Sample area W·H (m²)."""
         return self.config.width * self.config.height
 
-    def to_simulation(self, critical_step: str = "per-disk", dt: float | None = None, **kwargs) -> Simulation:
+    def to_simulation(self, critical_step: str = SCHEMA["critical_step"].default, dt: float | None = None,
+                      **kwargs) -> Simulation:
         """A simulation of this sample: materials, interface, the same bonds,
         forces reset (stress-free); its automatic step follows
-        ``critical_step`` (``system`` or ``per-disk``), a user step ``dt`` (s)
-        is refused above that critical step times the safety factor.
-        ``kwargs`` go to :class:`Simulation`."""
-        check_critical_step(critical_step)
+        ``critical_step`` (``system`` or ``per-disk``; the engine's default),
+        a user step ``dt`` (s) is refused above that critical step times the
+        safety factor. ``kwargs`` (engine parameters, e.g. a config's
+        :meth:`~pebbledem.config.Config.engine_params`) go to :class:`Simulation`;
+        sleeping (``sleep_speed``, ``sleep_time``) is turned on last."""
+        SCHEMA["critical_step"].check(critical_step)
+        SCHEMA["dt"].check(dt)
+        sleep_speed = kwargs.pop("sleep_speed", None)
+        sleep_time = kwargs.pop("sleep_time", SCHEMA["sleep_time"].default)
         kwargs.setdefault("thickness", self.config.thickness)
         kwargs.setdefault("threads", self.config.threads)
         sim = Simulation(self.positions, self.radii, self.material_ids, self.materials, **kwargs)
@@ -120,6 +125,8 @@ class Sample:
         if dt is not None:
             sim.set_dt(dt)
             sim.settle()
+        if sleep_speed is not None:
+            sim.set_sleep(sleep_speed, sleep_time)
         return sim
 
     def summary(self) -> dict:

@@ -25,7 +25,8 @@ from ._core import InputError
 from ._pool import run_jobs
 from .io import atomic_path, write_json
 from .progress import Progress
-from .config import Config, check_critical_step
+from .config import Config
+from .params import param
 from .materials import preferred
 from .ucs.config import DEFAULT_PLATEN_VELOCITY, UcsConfig
 
@@ -55,15 +56,13 @@ class StudyConfig(Config):
     #: step (explicit mass scaling of the stiff inclusions; see
     #: :func:`pebbledem.ucs.dt_matching_density_scale` and docs/ucs.md).
     match_gravel_dt: bool = True
-    #: The critical step the UCS tests' automatic step follows (see
-    #: :class:`pebbledem.ucs.UcsConfig`).
-    critical_step: str = UcsConfig.default("critical_step")
+    #: The critical step the UCS tests' automatic step follows.
+    critical_step: str = param("critical_step")
     workers: int = 2
     retries: int = 1  #: a failed case is retried on a rerun at most this often
 
     def validate(self) -> None:
         self.check_types("study config")
-        check_critical_step(self.critical_step)
         if not self.contents or any(not (0 <= c <= 0.6) for c in self.contents):
             raise InputError(f"invalid input `contents` = {self.contents}: fractions in [0, 0.6]")
         if not self.seeds:

@@ -29,7 +29,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use crate::error::{check_non_negative, check_positive, Result};
+use crate::error::{check_positive, Result};
 
 /// Drive-chain parameters (SI).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,15 +49,15 @@ pub struct DriveParams {
 }
 
 impl DriveParams {
-    /// Validates every field.
+    /// Validates every field (ranges of [`crate::schema`]).
     pub fn validate(&self) -> Result<()> {
-        crate::error::check_finite("drive.v_t", self.v_t)?;
-        check_non_negative("drive.k_hp", self.k_hp)?;
-        check_non_negative("drive.c_hp", self.c_hp)?;
-        check_positive("drive.m_eq", self.m_eq)?;
-        check_non_negative("drive.k_hb", self.k_hb)?;
-        check_non_negative("drive.c_hb", self.c_hb)?;
-        Ok(())
+        use crate::schema::{C_HB, C_HP, K_HB, K_HP, M_EQ, V_T};
+        V_T.check(self.v_t)?;
+        K_HP.check(self.k_hp)?;
+        C_HP.check(self.c_hp)?;
+        M_EQ.check(self.m_eq)?;
+        K_HB.check(self.k_hb)?;
+        C_HB.check(self.c_hb)
     }
 
     /// The system matrix for a cutter of mass `m`.

@@ -14,6 +14,7 @@
 //!   [`contact::friction`]) and its kernels (disk–disk, disk–wall);
 //! - [`wall`], [`body`], [`drive`]: walls, rigid bodies, the drive chain
 //!   and the impact load;
+//! - [`schema`]: every run parameter's key, default, unit and range;
 //! - [`sim`]: the simulation's state groups, set-up, rebuild and the step;
 //! - [`measure`]: diagnostics (stress, energy, tables, checksums);
 //! - [`state`]: the checkpoint format;
@@ -35,6 +36,7 @@ pub mod neighbor;
 pub mod packing;
 pub mod rng;
 pub mod sample;
+pub mod schema;
 pub mod sim;
 pub mod state;
 pub(crate) mod team;

@@ -41,11 +41,12 @@ fn material_table(materials: &Bound<'_, PyList>) -> PyResult<core::MaterialTable
 #[pymethods]
 impl Simulation {
     /// Every keyword left out (or None) takes the core's default
-    /// (`DEFAULT_PARAMS`, from `Params::default`); `dt=None` picks the step
-    /// automatically.
+    /// (`core::schema`, exported as `PARAM_SCHEMA`); `dt=None` picks the step
+    /// automatically, `sleep_speed=None` leaves sleeping off.
     #[new]
     #[pyo3(signature = (positions, radii, material_ids, materials, *, thickness=None, local_damping=None,
-                        gravity=None, safety=None, dt=None, threads=None, density_scale=None, skin_factor=None))]
+                        gravity=None, safety=None, dt=None, threads=None, density_scale=None, skin_factor=None,
+                        critical_step=None, sleep_speed=None, sleep_time=None))]
     #[allow(clippy::too_many_arguments)] // a Python keyword signature, one argument per parameter
     fn new(
         positions: &Bound<'_, PyAny>,
@@ -60,6 +61,9 @@ impl Simulation {
         threads: Option<usize>,
         density_scale: Option<f64>,
         skin_factor: Option<f64>,
+        critical_step: Option<&str>,
+        sleep_speed: Option<f64>,
+        sleep_time: Option<f64>,
     ) -> PyResult<Self> {
         let pos = vec2(positions, "positions")?;
         let rad = vec1(radii, "radii")?;
@@ -75,8 +79,15 @@ impl Simulation {
             skin_factor: skin_factor.unwrap_or(d.skin_factor),
             threads: threads.unwrap_or(d.threads),
             density_scale: density_scale.unwrap_or(d.density_scale),
-            system_step: d.system_step,
-            sleep: d.sleep,
+            system_step: match critical_step {
+                None => d.system_step,
+                Some(w) if core::schema::CRITICAL_STEPS.contains(&w) => w == "system",
+                Some(w) => {
+                    return Err(to_py(core::Error::input("critical_step", w, core::schema::CRITICAL_STEP.allowed())))
+                }
+            },
+            sleep: sleep_speed
+                .map(|speed| core::Sleep { speed, time: sleep_time.unwrap_or(core::schema::SLEEP_TIME.float()) }),
         };
         let inner = core::Simulation::new(pos, rad, mat, table, params).map_err(to_py)?;
         Ok(Simulation { inner })
@@ -754,6 +765,47 @@ fn containing_polygon<'py>(
     Ok(arr1(py, inside.iter().map(|o| o.map_or(-1, |k| k as i64)).collect()))
 }
 
+/// `PARAM_SCHEMA`: every run parameter of `core::schema` as a dict (key,
+/// group, field, flag, kind, choices, default, optional, unit, lo, lo_closed,
+/// hi, hi_closed, allowed, doc); `pebbledem.params` builds on it.
+fn param_schema(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+    use core::schema::{Kind, Value};
+    let out = PyList::empty(py);
+    for s in core::schema::SPECS {
+        let d = PyDict::new(py);
+        d.set_item("key", s.key)?;
+        d.set_item("group", s.group)?;
+        d.set_item("field", s.field)?;
+        d.set_item("flag", if s.flag.is_empty() { s.key.replace('_', "-") } else { s.flag.to_string() })?;
+        let (kind, choices): (&str, Vec<&str>) = match s.kind {
+            Kind::Float => ("float", vec![]),
+            Kind::Int => ("int", vec![]),
+            Kind::Choice(words) => ("choice", words.to_vec()),
+            Kind::Vec2 => ("vec2", vec![]),
+        };
+        d.set_item("kind", kind)?;
+        d.set_item("choices", choices)?;
+        match s.default {
+            Value::Float(v) => d.set_item("default", v)?,
+            Value::Int(v) => d.set_item("default", v)?,
+            Value::Text(w) => d.set_item("default", w)?,
+            Value::Vec2(v) => d.set_item("default", (v[0], v[1]))?,
+            Value::Unset => d.set_item("default", py.None())?,
+        }
+        d.set_item("required", s.default == Value::Unset && !s.optional)?;
+        d.set_item("optional", s.optional)?;
+        d.set_item("unit", s.unit)?;
+        d.set_item("lo", s.range.lo)?;
+        d.set_item("lo_closed", s.range.lo_closed)?;
+        d.set_item("hi", s.range.hi)?;
+        d.set_item("hi_closed", s.range.hi_closed)?;
+        d.set_item("allowed", s.allowed())?;
+        d.set_item("doc", s.doc)?;
+        out.append(d)?;
+    }
+    Ok(out)
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -770,16 +822,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("BOND_GAP_FACTOR", core::bench::BOND_GAP_FACTOR)?;
     m.add("PROPS_KEYS", convert::PROPS_KEYS.to_vec())?;
     m.add("MIN_PARTICLES_PER_THREAD", core::sim::MIN_PARTICLES_PER_THREAD)?;
-    let d = core::Params::default();
-    let defaults = PyDict::new(py);
-    defaults.set_item("thickness", d.thickness)?;
-    defaults.set_item("local_damping", d.local_damping)?;
-    defaults.set_item("gravity", (d.gravity[0], d.gravity[1]))?;
-    defaults.set_item("safety", d.safety)?;
-    defaults.set_item("dt", d.dt)?;
-    defaults.set_item("skin_factor", d.skin_factor)?;
-    defaults.set_item("threads", d.threads)?;
-    defaults.set_item("density_scale", d.density_scale)?;
-    m.add("DEFAULT_PARAMS", defaults)?;
+    m.add("PARAM_SCHEMA", param_schema(py)?)?;
     Ok(())
 }

@@ -9,8 +9,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .._core import InputError
-from ..config import Config, check_critical_step, read_toml
+from ..config import Config, read_toml
 from ..materials import macro_moduli, preferred, resolve
+from ..params import param
 
 __all__ = ["CutConfig", "CASES", "QUICK", "load_case", "DRIVE_READINGS", "DRIVE_STARTS", "BASES"]
 
@@ -47,13 +48,17 @@ QUICK = {"rock_width": 0.06, "rock_height": 0.02, "cut_length": 0.03}
 
 @dataclass
 class CutConfig(Config):
-    """Inputs of a cutting run (SI)."""
+    """Inputs of a cutting run (SI). Fields declared with
+    :func:`~pebbledem.params.param` are the engine's run parameters: their
+    unit, range and doc are the core's schema (:data:`pebbledem.params.SCHEMA`);
+    a default written here is the cut's own (the paper's section 4.3 and
+    Table 3)."""
 
-    q_h: float = 0.0  #: horizontal impact amplitude coefficient
-    q_v: float = 0.0  #: vertical impact amplitude coefficient
-    freq: float = 200.0  #: impact frequency (Hz)
-    f_wob: float = 2000.0  #: weight on bit (N) on the slice of thickness t; section 4.3 of the paper
-    v_t: float = 1.0  #: driving-point velocity (m/s)
+    q_h: float = param("q_h")  #: horizontal impact amplitude coefficient
+    q_v: float = param("q_v")  #: vertical impact amplitude coefficient
+    freq: float = param("freq", 200.0)  #: impact frequency (Hz)
+    f_wob: float = param("f_wob", 2000.0)  #: weight on bit (N) on the slice of thickness t; section 4.3 of the paper
+    v_t: float = param("v_t", 1.0)  #: driving-point velocity (m/s)
     cut_length: float = 0.16  #: horizontal cutter travel (m)
     rock_width: float = 0.20
     rock_height: float = 0.04
@@ -70,17 +75,19 @@ class CutConfig(Config):
     #: "Vertical inertia").
     vertical_mass: float | None = None
     #: Normal dashpot of the cutter's contacts (critical-damping ratio, 0-1);
-    #: 0: the rock's own contact law (undamped), as before session 4.
-    contact_damping: float = 0.0
+    #: 0: the rock's own contact law (undamped).
+    contact_damping: float = param("contact_damping")
     cutter_density: float = 3200.0
-    mu_s: float = 0.82  #: Stribeck static coefficient
+    mu_s: float = param("mu_s", 0.82)  #: Stribeck static coefficient
     mu_d_ratio: float = 0.7  #: μ_d = ratio · μ_s
-    v_r: float = 0.2  #: Stribeck velocity (m/s)
-    k_hb: float = 1e9  #: bit-stage spring (N/m) per metre of thickness (Table 3 at t = 1 m); the run uses k_hb·t
+    v_r: float = param("v_r", 0.2)  #: Stribeck velocity (m/s)
+    #: bit-stage spring (N/m) per metre of thickness (Table 3 at t = 1 m); the
+    #: run uses k_hb·t, the engine's ``k_hb`` (:meth:`slice_params`)
+    k_hb: float = dataclasses.field(default=1e9, metadata={"per_metre": "k_hb"})
     #: Table 3's one absolute damper (N·s/m per metre of thickness, at the
     #: paper's t = 1 m; the run uses it × t): the mass stage's c_hp under the
     #: `literal` reading, the bit stage's c_hb under `table-b` (see `drive`).
-    c_hp: float = 5e4
+    c_hp: float = dataclasses.field(default=5e4, metadata={"per_metre": "c_hp"})
     #: Reading of Table 3's damper (SPEC 7): `table-b` (the default since the
     #: session-5 study, docs/cutting.md), the absolute value is the second
     #: stage's, c_hb = 5e4 and c_hp = γ·c_hb; `literal`, c_hp = 5e4 and
@@ -91,9 +98,11 @@ class CutConfig(Config):
     alpha: float = 0.005  #: m_pdc / M_eq
     beta: float = 0.01  #: k_hp / k_hb
     gamma: float = 0.001  #: c_hp / c_hb
-    thickness: float = 1.0  #: out-of-plane thickness t (m), paper Eq. 10; see :meth:`slice_params`
-    local_damping: float = 0.05  #: small: cutting is dynamic
-    mass_scaling: float = 1.0  #: rock density factor (1 = none: a scaled rock changes the cutter's bounce, docs/cutting.md)
+    thickness: float = param("thickness")  #: out-of-plane thickness t (m), paper Eq. 10; see :meth:`slice_params`
+    local_damping: float = param("local_damping", 0.05)  #: small: cutting is dynamic
+    #: rock density factor, the engine's ``density_scale`` (1 = none: a scaled
+    #: rock changes the cutter's bounce, docs/cutting.md)
+    mass_scaling: float = param("density_scale")
     kinematic: bool = False  #: scratch test: constant v_t and depth
     matrix: str = dataclasses.field(default_factory=lambda: preferred("sandstone"))  #: calibrated preset when shipped
     gravel_material: str = dataclasses.field(default_factory=lambda: preferred("gravel"))
@@ -101,21 +110,18 @@ class CutConfig(Config):
     interface: str = dataclasses.field(default_factory=lambda: preferred("interface"))
     allow_strong_interface: bool = False  #: allow an interface stiffer or stronger than both neighbours
     seed: int = 1
-    threads: int = 2
+    threads: int = param("threads")
     record_every: float = 2e-5  #: s between time-series rows
-    #: The critical step the automatic step follows: `system` (the whole
-    #: assembly's, by Lanczos: about 1.8 x longer steps on the cutting rocks;
-    #: the default since session 7) or `per-disk` (SPEC 3's bound;
-    #: docs/performance.md measures what the change moves).
-    critical_step: str = "system"
+    #: The critical step the automatic step follows (the jobs' `system`:
+    #: about 1.8 x longer steps on the cutting rocks than `per-disk`).
+    critical_step: str = param("critical_step")
     #: Sleeping of quiet rock (m/s; None: off, every disk integrated at every
     #: step): a disk whose speed and force measures fall below this speed
-    #: rests until a force wakes it (docs/theory.md, "Sleeping";
-    #: docs/performance.md measures what it saves and moves).
-    sleep_speed: float | None = None
+    #: rests until a force wakes it (docs/theory.md, "Sleeping").
+    sleep_speed: float | None = param("sleep_speed")
     #: τ of sleeping (s): the time over which a disk's force is judged
     #: (about the rock's slowest period over 2π or longer).
-    sleep_time: float = 1e-4
+    sleep_time: float = param("sleep_time")
     #: The rock's base, one of :data:`BASES`:
     #: `fixed` (the bottom layer clamped, as the paper's model; the default)
     #: or `quiet` (the same layer held by springs and dashpots of the rock's
@@ -208,14 +214,11 @@ class CutConfig(Config):
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise InputError(f"invalid input `{k}` = {v}: a finite number > 0")
 
+        # v_t > 0 is the cut's own rule (the engine's drive also runs at rest):
+        # the cutter must travel `cut_length`.
         for k in ("v_t", "cut_length", "rock_width", "rock_height", "rmin", "rmax", "depth_of_cut", "cutter_height",
-                  "cutter_thickness", "cutter_density", "v_r", "k_hb", "c_hp", "alpha", "beta", "gamma", "thickness",
-                  "mass_scaling", "record_every"):
+                  "cutter_thickness", "cutter_density", "k_hb", "c_hp", "alpha", "beta", "gamma", "record_every"):
             pos(k)
-        for k in ("q_h", "q_v", "freq", "f_wob", "mu_s"):
-            v = getattr(self, k)
-            if not (math.isfinite(v) and v >= 0):
-                raise InputError(f"invalid input `{k}` = {v}: a finite number >= 0")
         if not (0 < self.mu_d_ratio <= 1):
             raise InputError(f"invalid input `mu_d_ratio` = {self.mu_d_ratio}: in (0, 1]")
         if 4 * self.depth_of_cut > self.rock_height:
@@ -228,13 +231,6 @@ class CutConfig(Config):
             )
         if self.vertical_mass is not None and not (math.isfinite(self.vertical_mass) and self.vertical_mass > 0):
             raise InputError(f"invalid input `vertical_mass` = {self.vertical_mass} kg: a finite mass > 0 (or none: the cutter's)")
-        if not (0 <= self.contact_damping <= 1):
-            raise InputError(f"invalid input `contact_damping` = {self.contact_damping}: a critical-damping ratio in [0, 1]")
-        check_critical_step(self.critical_step)
-        if self.sleep_speed is not None and not (math.isfinite(self.sleep_speed) and self.sleep_speed > 0):
-            raise InputError(f"invalid input `sleep_speed` = {self.sleep_speed} m/s: a finite speed > 0 (or none: no sleeping)")
-        if not (math.isfinite(self.sleep_time) and self.sleep_time > 0):
-            raise InputError(f"invalid input `sleep_time` = {self.sleep_time} s: a finite time > 0")
         if self.base not in BASES:
             raise InputError(f"invalid input `base` = {self.base!r}: one of {', '.join(BASES)}")
         if self.base == "quiet":  # the wave speeds of its materials

@@ -69,9 +69,7 @@ def run_cut(
         print(f"pebbledem cut: warning: {w}", file=sys.stderr)
     t0 = time.perf_counter()
     sample = make_sample(cfg.sample_config())
-    sim = sample.to_simulation(cfg.critical_step, local_damping=cfg.local_damping, density_scale=cfg.mass_scaling, threads=cfg.threads)
-    if cfg.sleep_speed is not None:
-        sim.set_sleep(cfg.sleep_speed, cfg.sleep_time)
+    sim = sample.to_simulation(**cfg.engine_params())
     base_info = hold_base(sim, sample, cfg)
     pos, rad = sim.positions(), sim.radii()
     surface = SurfaceProfile.of(pos, rad, cfg.rmax)

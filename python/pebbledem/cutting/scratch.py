@@ -27,6 +27,7 @@ from pathlib import Path
 from .._core import InputError
 from .._pool import run_jobs
 from ..config import Config
+from ..params import SCHEMA, param
 from ..io import atomic_path
 from ..materials import preferred
 from .config import CutConfig
@@ -52,11 +53,11 @@ class ScratchConfig(Config):
     rock_width: float = 0.03
     rock_height: float = 0.012  #: 4 × the deepest cut
     cut_length: float = 0.015
-    v_t: float = 1.0
+    v_t: float = param("v_t", 1.0)  #: the cutter's constant speed (m/s)
     matrix: str = field(default_factory=lambda: preferred("sandstone"))
     measure_ucs: bool = True  #: measure the UCS at each particle size (else use `ucs_pa` for all)
     ucs_pa: float = 33.10e6  #: paper Table 1, used when `measure_ucs` is off
-    threads: int = 2  #: threads of each UCS run (the scratch runs use one thread each, `jobs` at a time)
+    threads: int = param("threads")  #: threads of each UCS run (the scratch runs use one thread each, `jobs` at a time)
     jobs: int = 2  #: scratch runs in parallel processes (results do not depend on it)
 
     def validate(self) -> None:
@@ -67,8 +68,10 @@ class ScratchConfig(Config):
         bad = [s for s in self.sizes if s not in SIZES]
         if bad or not self.sizes:
             raise InputError(f"invalid input `sizes` = {self.sizes}: names from {sorted(SIZES)}")
-        if not self.local_dampings or any(not (0 <= a < 1) for a in self.local_dampings):
-            raise InputError(f"invalid input `local_dampings` = {self.local_dampings}: each in [0, 1)")
+        if not self.local_dampings:
+            raise InputError("invalid input `local_dampings` = []: at least one local damping")
+        for a in self.local_dampings:
+            SCHEMA["local_damping"].check(a, "local_dampings")
         if len(set(self.seeds)) != len(self.seeds) or not self.seeds:
             raise InputError(f"invalid input `seeds` = {self.seeds}: distinct seeds, at least one")
         if not (isinstance(self.jobs, int) and 1 <= self.jobs <= 64):

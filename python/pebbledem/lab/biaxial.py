@@ -151,7 +151,7 @@ def run_biaxial(cfg: BiaxialConfig, confinement: float, out: str | Path | None =
     t_start = time.perf_counter()
     if out is not None:
         Path(out).mkdir(parents=True, exist_ok=True)  # an interrupt writes its partial summary there
-    sim = sample.to_simulation(cfg.critical_step, cfg.dt, local_damping=cfg.local_damping, threads=cfg.threads)
+    sim = sample.to_simulation(**cfg.engine_params())
     pos, rad = sim.positions(), sim.radii()
     lo, hi = (pos - rad[:, None]).min(axis=0), (pos + rad[:, None]).max(axis=0)
     emod = max(m.emod for m in sample.materials)

@@ -143,7 +143,7 @@ def run_brazilian(cfg: BrazilianConfig | None = None, out: str | Path | None = N
     if sample is None:
         sample = lab_sample(cfg, d_nom, d_nom, cfg.thickness)
     disc = cut_disc(sample, d_nom, np.radians(cfg.flat_angle_deg))
-    sim = disc.to_simulation(cfg.critical_step, cfg.dt, local_damping=cfg.local_damping, threads=cfg.threads, thickness=cfg.thickness)
+    sim = disc.to_simulation(**cfg.engine_params())
     pos, rad = sim.positions(), sim.radii()
     centre = np.array([sample.config.width / 2, sample.config.height / 2])
     lo_y, hi_y = (pos[:, 1] - rad).min(), (pos[:, 1] + rad).max()

@@ -8,6 +8,7 @@ import math
 from dataclasses import dataclass, field
 
 from .._core import InputError
+from ..params import param
 from ..ucs.config import SpecimenConfig
 
 __all__ = ["LabConfig", "BrazilianConfig", "TensionConfig", "BiaxialConfig", "CONFINEMENT_LIMIT_FACTOR"]
@@ -28,14 +29,13 @@ class LabConfig(SpecimenConfig):
 
     loading_velocity: float = 0.025  #: m/s, each platen or grip (the UCS default)
     ramp_steps: int = 8000  #: steps over which the loading speed ramps up from 0
-    local_damping: float = 0.7
+    local_damping: float = param("local_damping")
     stop_fraction: float = 0.8  #: stop when the load < stop_fraction · peak after the peak
     record_every: int = 100  #: steps between curve rows
     vtk_every: int = 0  #: steps between VTK frames (0: initial and final frames only)
 
     def _check_common(self, what: str) -> None:
         self.check_types(what)
-        self.check_critical_step()
         if not (self.loading_velocity > 0 and math.isfinite(self.loading_velocity)):
             raise InputError(f"invalid input `loading_velocity` = {self.loading_velocity}: a finite number > 0 (m/s)")
         if not (0 < self.stop_fraction < 1):
@@ -44,10 +44,6 @@ class LabConfig(SpecimenConfig):
             raise InputError(f"invalid input `gravel` = {self.gravel}: a fraction in [0, 0.7)")
         if self.ramp_steps < 0 or self.record_every < 1 or self.vtk_every < 0:
             raise InputError("invalid input: `ramp_steps` >= 0, `record_every` >= 1, `vtk_every` >= 0")
-        if not (0 <= self.local_damping < 1):
-            raise InputError(f"invalid input `local_damping` = {self.local_damping}: a number in [0, 1)")
-        if self.threads < 1:
-            raise InputError(f"invalid input `threads` = {self.threads}: at least 1")
 
 
 @dataclass
@@ -55,7 +51,7 @@ class BrazilianConfig(LabConfig):
     """A Brazilian (diametral compression) test of a disc cut from a sample."""
 
     diameter: float = 0.05  #: disc diameter D (m)
-    thickness: float = 1.0  #: out-of-plane thickness t (m): BTS = 2F/(π D t)
+    thickness: float = param("thickness")  #: out-of-plane thickness t (m): BTS = 2F/(π D t)
     max_strain: float = 0.05  #: stop at this diametral strain (platen travel / D)
     #: radius of the central circle, as a fraction of D, over which the
     #: centre stress is averaged (and compared with the elastic solution)
@@ -68,8 +64,6 @@ class BrazilianConfig(LabConfig):
         self._check_common("brazilian config")
         if not (self.diameter > 0):
             raise InputError(f"invalid input `diameter` = {self.diameter}: a number > 0 (m)")
-        if not (self.thickness > 0):
-            raise InputError(f"invalid input `thickness` = {self.thickness}: a number > 0 (m)")
         if not (0 < self.max_strain < 0.5):
             raise InputError(f"invalid input `max_strain` = {self.max_strain}: a number in (0, 0.5)")
         if not (0 < self.centre_fraction <= 0.3):

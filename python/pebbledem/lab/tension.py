@@ -34,7 +34,7 @@ def run_tension(cfg: TensionConfig | None = None, out: str | Path | None = None,
     cfg.validate()
     t_start = time.perf_counter()
     sample = specimen(cfg, sample, cfg.width, cfg.height, "the tension sample")
-    sim = sample.to_simulation(cfg.critical_step, cfg.dt, local_damping=cfg.local_damping, threads=cfg.threads)
+    sim = sample.to_simulation(**cfg.engine_params())
     pos, rad = sim.positions(), sim.radii()
     lo, hi = (pos - rad[:, None]).min(axis=0), (pos + rad[:, None]).max(axis=0)
     w0, h0 = hi[0] - lo[0], hi[1] - lo[1]

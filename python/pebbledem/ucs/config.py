@@ -7,9 +7,10 @@ import math
 from dataclasses import dataclass
 
 from .._core import InputError
-from ..config import CRITICAL_STEPS, Config, check_critical_step
+from ..config import Config
+from ..params import param
 
-__all__ = ["SpecimenConfig", "UcsConfig", "DEFAULT_PLATEN_VELOCITY", "QUASI_STATIC_VELOCITY", "CRITICAL_STEPS"]
+__all__ = ["SpecimenConfig", "UcsConfig", "DEFAULT_PLATEN_VELOCITY", "QUASI_STATIC_VELOCITY"]
 
 
 #: Largest platen velocity (each, m/s) we call quasi-static for a 0.3–0.5 mm
@@ -35,22 +36,13 @@ class SpecimenConfig(Config):
     interface: str = "interface"  #: matrix–gravel contacts of a generated sample: preset or FILE.toml[:NAME]
     allow_strong_interface: bool = False  #: allow an interface stiffer or stronger than both neighbours
     seed: int = 1
-    threads: int = 2
-    #: The critical step the automatic time step follows: ``system`` (the
-    #: whole assembly's, Lanczos: 2.1-2.4 x the per-disk bound on the lab
-    #: cores) or ``per-disk`` (SPEC 3's local bound, the default until
-    #: session 7; docs/performance.md measures what the change moves).
-    critical_step: str = "system"
+    threads: int = param("threads")
+    #: The critical step the automatic time step follows (the jobs' default
+    #: ``system``, :data:`pebbledem.params.JOB_DEFAULTS`).
+    critical_step: str = param("critical_step")
     #: A user time step (s) instead of the automatic one; refused above the
     #: critical step times the safety factor (0.8). None: automatic.
-    dt: float | None = None
-
-    def check_critical_step(self) -> None:
-        """Refuses an unknown ``critical_step`` and a user ``dt`` that is not
-        a finite positive number (named with the allowed values)."""
-        check_critical_step(self.critical_step)
-        if self.dt is not None and not (isinstance(self.dt, (int, float)) and math.isfinite(self.dt) and self.dt > 0):
-            raise InputError(f"invalid input `dt` = {self.dt!r}: a finite time step > 0 (s), or none for the automatic step")
+    dt: float | None = param("dt")
 
     def sample_config(self, width: float, height: float, thickness: float = 1.0):
         """The :class:`~pebbledem.sample.SampleConfig` of a generated
@@ -71,7 +63,7 @@ class UcsConfig(SpecimenConfig):
     height: float = 0.10
     platen_velocity: float = DEFAULT_PLATEN_VELOCITY  #: m/s, each platen
     ramp_steps: int = 8000  #: steps over which the platen speed ramps up from 0
-    local_damping: float = 0.7
+    local_damping: float = param("local_damping")
     stop_fraction: float = 0.8  #: stop when σ < stop_fraction · peak after the peak
     max_strain: float = 0.05
     record_every: int = 100  #: steps between curve rows
@@ -83,7 +75,6 @@ class UcsConfig(SpecimenConfig):
     def validate(self) -> None:
         """Types (the config layer) and ranges, before any work."""
         self.check_types("ucs config")
-        self.check_critical_step()
         if not (math.isfinite(self.gravel_density_scale) and 1 <= self.gravel_density_scale <= 100):
             raise InputError(f"invalid input `gravel_density_scale` = {self.gravel_density_scale}: a number in [1, 100]")
         if not (self.platen_velocity > 0 and math.isfinite(self.platen_velocity)):
@@ -94,5 +85,3 @@ class UcsConfig(SpecimenConfig):
             raise InputError(f"invalid input `max_strain` = {self.max_strain}: a number in (0, 0.5)")
         if self.ramp_steps < 0 or self.record_every < 1 or self.vtk_every < 0:
             raise InputError("invalid input: `ramp_steps` >= 0, `record_every` >= 1, `vtk_every` >= 0")
-        if not (0 <= self.local_damping < 1):
-            raise InputError(f"invalid input `local_damping` = {self.local_damping}: a number in [0, 1)")

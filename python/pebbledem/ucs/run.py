@@ -35,7 +35,7 @@ def _ucs_materials(sample: Sample, cfg: UcsConfig) -> list:
 def _ucs_simulation(sample: Sample, cfg: UcsConfig) -> Simulation:
     """The test's simulation: the sample (its materials as the config scales them)."""
     scaled = dataclasses.replace(sample, materials=_ucs_materials(sample, cfg))
-    return scaled.to_simulation(cfg.critical_step, cfg.dt, local_damping=cfg.local_damping, threads=cfg.threads)
+    return scaled.to_simulation(**cfg.engine_params())
 
 
 def run_ucs(

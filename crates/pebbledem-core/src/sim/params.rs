@@ -1,11 +1,12 @@
 //! Run parameters of a simulation and their place in the state format.
 
 use crate::codec::{R, W};
-use crate::error::{check_finite, check_positive, check_range, Error, Result};
+use crate::error::{Error, Result};
+use crate::schema;
 
 /// Run parameters. Every default is the one a quasi-static lab test wants;
-/// these are the only definitions of the defaults (the Python binding and
-/// `pebbledem.engine` take theirs from [`Params::default`]).
+/// defaults, units and ranges are declared once, in [`crate::schema`]
+/// (which the Python layers read through the binding).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Params {
     /// Out-of-plane thickness t of the disks (m). Default 1 m (paper Eq. 10).
@@ -27,8 +28,10 @@ pub struct Params {
     /// forces). Default 1 (none). Reported in every result.
     pub density_scale: f64,
     /// Critical step from the whole linearised assembly (Lanczos,
-    /// `sim/critical.rs`) instead of the per-disk bound of SPEC 3. Default
-    /// false until its effect on the studies is measured (docs/performance.md).
+    /// `sim/critical.rs`) instead of the per-disk bound of SPEC 3: the
+    /// parameter `critical_step` of [`crate::schema`] (`system` / `per-disk`).
+    /// The engine's default is the per-disk bound (packing and bonding use
+    /// it); the lab tests and cuts choose `system`.
     pub system_step: bool,
     /// Sleeping of quiet disks (a disk at rest under a negligible force is
     /// not moved, and pairs among such disks are not evaluated again); off
@@ -55,34 +58,35 @@ pub struct Sleep {
 }
 
 impl Sleep {
-    /// Checks both fields (positive and finite).
+    /// Checks both fields ([`schema::SLEEP_SPEED`], [`schema::SLEEP_TIME`]).
     pub fn validate(&self) -> Result<()> {
-        check_positive("sleep.speed", self.speed)?;
-        check_positive("sleep.time", self.time)
+        schema::SLEEP_SPEED.check(self.speed)?;
+        schema::SLEEP_TIME.check(self.time)
     }
 }
 
 impl Default for Params {
     fn default() -> Self {
         Params {
-            thickness: 1.0,
-            local_damping: 0.7,
-            gravity: [0.0; 2],
-            safety: 0.8,
+            thickness: schema::THICKNESS.float(),
+            local_damping: schema::LOCAL_DAMPING.float(),
+            gravity: schema::GRAVITY.vec2(),
+            safety: schema::SAFETY.float(),
             dt: None,
-            skin_factor: 0.4,
-            threads: 1,
-            density_scale: 1.0,
-            system_step: false,
+            skin_factor: schema::SKIN_FACTOR.float(),
+            threads: schema::THREADS.int() as usize,
+            density_scale: schema::DENSITY_SCALE.float(),
+            system_step: schema::CRITICAL_STEP.default == schema::Value::Text("system"),
             sleep: None,
         }
     }
 }
 
-/// Checks a thread count.
+/// Checks a thread count ([`schema::THREADS`]).
 pub(crate) fn check_threads(threads: usize) -> Result<()> {
-    if threads == 0 || threads > 256 {
-        return Err(Error::input("threads", threads, "an integer in [1, 256]"));
+    let r = schema::THREADS.range;
+    if !(threads as f64 >= r.lo && threads as f64 <= r.hi) {
+        return Err(Error::input("threads", threads, schema::THREADS.allowed()));
     }
     Ok(())
 }
@@ -90,19 +94,17 @@ pub(crate) fn check_threads(threads: usize) -> Result<()> {
 impl Params {
     /// Validates every field.
     pub fn validate(&self) -> Result<()> {
-        check_positive("thickness", self.thickness)?;
-        check_range("local_damping", self.local_damping, 0.0, 0.99)?;
-        check_finite("gravity[0]", self.gravity[0])?;
-        check_finite("gravity[1]", self.gravity[1])?;
-        if !(self.safety > 0.0 && self.safety < 1.0) {
-            return Err(Error::input("safety", self.safety, "a number in (0, 1)"));
-        }
+        schema::THICKNESS.check(self.thickness)?;
+        schema::LOCAL_DAMPING.check(self.local_damping)?;
+        schema::GRAVITY.check_as("gravity[0]", self.gravity[0])?;
+        schema::GRAVITY.check_as("gravity[1]", self.gravity[1])?;
+        schema::SAFETY.check(self.safety)?;
         if let Some(dt) = self.dt {
-            check_positive("dt", dt)?;
+            schema::DT.check(dt)?;
         }
-        check_range("skin_factor", self.skin_factor, 0.01, 2.0)?;
+        schema::SKIN_FACTOR.check(self.skin_factor)?;
         check_threads(self.threads)?;
-        check_positive("density_scale", self.density_scale)?;
+        schema::DENSITY_SCALE.check(self.density_scale)?;
         if let Some(s) = &self.sleep {
             s.validate()?;
         }

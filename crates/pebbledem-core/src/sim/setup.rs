@@ -8,8 +8,9 @@ use crate::body::{Body, BodyMotion};
 use crate::contact::friction::Stribeck;
 use crate::contact::{Pair, PairKernel, BOND_INTACT};
 use crate::drive::{Drive, DriveParams, Impact};
-use crate::error::{check_finite, check_non_negative, check_positive, check_range, Error, Result};
+use crate::error::{check_finite, check_non_negative, check_positive, Error, Result};
 use crate::material::MaterialTable;
+use crate::schema;
 use crate::wall::{nearest_feature, Anchor, Servo, Wall};
 
 impl Simulation {
@@ -76,10 +77,10 @@ impl Simulation {
     /// Sets the impact load and weight on bit of body `b`.
     pub fn set_body_impact(&mut self, b: usize, impact: Impact) -> Result<()> {
         self.check_body(b)?;
-        check_non_negative("impact.q_h", impact.q_h)?;
-        check_non_negative("impact.q_v", impact.q_v)?;
-        check_non_negative("impact.freq", impact.freq)?;
-        check_non_negative("impact.f_wob", impact.f_wob)?;
+        schema::Q_H.check(impact.q_h)?;
+        schema::Q_V.check(impact.q_v)?;
+        schema::FREQ.check(impact.freq)?;
+        schema::F_WOB.check(impact.f_wob)?;
         if impact.freq > 0.0 && impact.freq * self.clock.dt > 0.05 {
             return Err(Error::input(
                 "impact.freq",
@@ -109,9 +110,9 @@ impl Simulation {
     /// Sets the Stribeck friction law of every face of body `b`.
     pub fn set_body_stribeck(&mut self, b: usize, law: Stribeck) -> Result<()> {
         self.check_body(b)?;
-        check_non_negative("stribeck.mu_s", law.mu_s)?;
-        check_non_negative("stribeck.mu_d", law.mu_d)?;
-        check_positive("stribeck.v_r", law.v_r)?;
+        schema::MU_S.check(law.mu_s)?;
+        schema::MU_D.check(law.mu_d)?;
+        schema::V_R.check(law.v_r)?;
         for &w in &self.boundary.bodies[b].walls {
             self.boundary.walls[w].stribeck = Some(law);
         }
@@ -134,7 +135,7 @@ impl Simulation {
     /// in place of the disk material's.
     pub fn set_body_contact_damping(&mut self, b: usize, damp_n: f64) -> Result<()> {
         self.check_body(b)?;
-        check_range("body.contact_damping", damp_n, 0.0, 1.0)?;
+        schema::CONTACT_DAMPING.check(damp_n)?;
         for &w in &self.boundary.bodies[b].walls {
             self.boundary.walls[w].damp_n = Some(damp_n);
         }
@@ -475,9 +476,9 @@ impl Simulation {
         Ok(())
     }
 
-    /// Changes the local damping coefficient α ∈ [0, 0.99].
+    /// Changes the local damping coefficient α ([`schema::LOCAL_DAMPING`]: [0, 1)).
     pub fn set_local_damping(&mut self, alpha: f64) -> Result<()> {
-        check_range("local_damping", alpha, 0.0, 0.99)?;
+        schema::LOCAL_DAMPING.check(alpha)?;
         self.params.local_damping = alpha;
         Ok(())
     }
