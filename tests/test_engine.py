@@ -1,6 +1,7 @@
 """The Python API of the engine: arrays in and out, named errors, GIL and Ctrl-C."""
 
 import _thread
+import os
 import signal
 import threading
 import time
@@ -20,14 +21,20 @@ def test_installed_package_is_not_the_source_tree():
 
 
 def test_build_step_and_read_back(pair):
+    # Two touching disks, the right one leaving at 1 mm/s: no overlap, so no
+    # force; it moves v t exactly and everything else stays as it was.
     pair.set_velocities(np.array([[0.0, 0.0], [1e-3, 0.0]]))
     pair.run(10)
     st = pair.state()
     assert st["positions"].shape == (2, 2) and st["positions"].dtype == np.float64
-    assert st["velocities"].shape == (2, 2)
-    for k in ("rotations", "angular_velocities", "moments", "radii"):
-        assert st[k].shape == (2,)
-    assert st["material_ids"].dtype == np.int64
+    t = 10 * pair.dt
+    np.testing.assert_allclose(st["positions"], [[0.0, 0.0], [2 * R + 1e-3 * t, 0.0]], rtol=1e-12, atol=0.0)
+    np.testing.assert_array_equal(st["velocities"], [[0.0, 0.0], [1e-3, 0.0]])
+    for k in ("rotations", "angular_velocities", "moments"):
+        np.testing.assert_array_equal(st[k], [0.0, 0.0])
+    np.testing.assert_array_equal(st["forces"], 0.0)
+    np.testing.assert_array_equal(st["radii"], [R, R])
+    assert st["material_ids"].dtype == np.int64 and list(st["material_ids"]) == [0, 0]
     assert pair.step_count == 10
     assert pair.time == pytest.approx(10 * pair.dt)
     assert pair.dt <= pair.stable_dt
@@ -311,10 +318,12 @@ def test_machine_bench_helper_reads_shares_and_names_the_cpu():
     assert mod.idle_fraction(before, after) == pytest.approx(70 / 110)
     assert mod.idle_fraction(before, before) == 0.0 and mod.steal_fraction(before, before) == 0.0
     d = mod.describe()
-    assert d["cpu_model"] and d["cpus"] >= 1
+    assert d["cpu_model"] and d["cpus"] == os.cpu_count()
+    # The tests run on Linux: /proc/stat is there and the window reads it.
+    assert os.path.exists("/proc/stat") and mod.cpu_ticks() is not None
     with mod.Window() as w:
         sum(range(100_000))
     r = w.report()
     assert r["cpu_model"] == d["cpu_model"]
-    if mod.cpu_ticks() is not None:
-        assert 0.0 <= r["steal_fraction"] <= 1.0 and 0.0 <= r["idle_fraction"] <= 1.0
+    assert 0.0 <= r["steal_fraction"] <= 1.0 and 0.0 <= r["idle_fraction"] <= 1.0
+    assert r["steal_fraction"] + r["idle_fraction"] <= 1.0

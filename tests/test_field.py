@@ -225,6 +225,12 @@ def test_cli_field_reference_and_log(tmp_path):
     assert header.startswith("name,method,top_m,base_m")
     r = subprocess.run([sys.executable, "-m", "pebbledem.cli", "field", str(p), "--section", "a:0:10", "--out", str(tmp_path / "x")], capture_output=True, text=True)
     assert r.returncode == 2 and "outside" in r.stderr
+    # Sections without a log: refused by name before anything is written (they
+    # used to be ignored silently, and Table 6 written instead).
+    r = subprocess.run([sys.executable, "-m", "pebbledem.cli", "field", "--section", "a:0:10", "--out", str(tmp_path / "nolog")],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "`--section a:0:10`" in r.stderr and "need a LOG" in r.stderr, r.stderr
+    assert not (tmp_path / "nolog").exists()
 
 
 def test_compare_sets_field_beside_simulation(tmp_path):
@@ -440,9 +446,16 @@ def test_time_log_rolling_uses_on_bottom_rows_only():
     t, bit, hole, wob, om, tq, on = time_log()
     log = fd.Log(hole, {"bit_depth": bit, "hole_depth": hole, "wob": wob, "torque": tq, "rpm": om}, "synthetic", index="time", time=t)
     roll = fd.rolling(log, 1.0)
-    np.testing.assert_allclose(roll["wob_mean_kn"][np.isfinite(roll["wob_mean_kn"])], 80.0)
-    np.testing.assert_allclose(roll["rop_m_per_h"][np.isfinite(roll["rop_m_per_h"])], 6.0, rtol=1e-9)
-    np.testing.assert_allclose(roll["torque_mean_kn_m"][np.isfinite(roll["torque_mean_kn_m"])], 12.0)
+    # The hole grows only on bottom, so every 1 m window holds on-bottom rows:
+    # 1 m at 6 m/h is 600 s, 60 rows of 10 s; the 200 rows pulled off bottom
+    # (WOB 0) would pull the mean WOB below 80 kN if they counted. Every value
+    # is compared (a NaN fails).
+    assert len(roll["depth_m"]) == 76
+    np.testing.assert_array_equal(roll["samples"], 60)
+    np.testing.assert_allclose(roll["wob_mean_kn"], 80.0, rtol=1e-12)
+    np.testing.assert_allclose(roll["wob_std_kn"], 0.0, atol=1e-9)
+    np.testing.assert_allclose(roll["rop_m_per_h"], 6.0, rtol=1e-9)
+    np.testing.assert_allclose(roll["torque_mean_kn_m"], 12.0, rtol=1e-12)
 
 
 def test_bad_time_logs_and_options_are_named(tmp_path):

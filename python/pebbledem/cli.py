@@ -139,6 +139,10 @@ def _cmd_field(a: argparse.Namespace) -> dict:
     from . import field as fd
 
     if a.log is None:
+        if a.section or a.sections:
+            given = " ".join([f"--sections {a.sections}"] * bool(a.sections) + [f"--section {t}" for t in a.section])
+            raise InputError(f"invalid input `{given}`: sections need a LOG to reduce; without one `pebbledem field` writes "
+                             "the paper's Table 6, whose three sections are fixed (give the LAS or CSV log first)")
         rows = fd.reference_table(a.baseline or "conventional")
         doc = fd.write_field(rows, a.out, None, {"reference": "paper Table 6", "reductions": [
             fd.reductions(rows, "composite-impactor", "conventional"), fd.reductions(rows, "composite-impactor", "turbine")]})
