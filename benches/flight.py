@@ -1,7 +1,8 @@
 """How much of each finished cut the cutter spends off the rock (issue 15).
 
 Reads finished cut folders (``summary.json`` + ``cut.h5``, as ``cut``,
-``cases`` and ``paper`` write them, or a ``benches/results/paper-full`` bank)
+``cases`` and ``paper`` write them; the committed full-size bank keeps only
+the summaries, so its cuts are rerun with ``pebbledem paper --full`` first)
 and prints one JSON object: per cut, :func:`pebbledem.cutting.metrics.flight_stats`
 (airborne share of the records, flights, the longest flight's launch speed,
 duration and fitted deceleration against the closed form F_down / m_v, the
@@ -9,7 +10,7 @@ edge's highest point above the original surface), the drive's velocity range
 after the first tenth of the records and the stick measures, then the means per
 case::
 
-    python benches/flight.py benches/results/paper-full/cutting
+    python benches/flight.py out/paper-full/cutting
     python benches/flight.py out/paper/cutting out/cases-steady
 
 F_down is the weight on bit plus the mean of the vertical impact

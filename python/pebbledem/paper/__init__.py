@@ -22,11 +22,12 @@ import json
 import time
 from pathlib import Path
 
+from .._core import InputError
 from ..io import write_json
 from ..progress import Progress
 from . import claims
 
-__all__ = ["run_paper", "compute_seconds", "STAGES"]
+__all__ = ["run_paper", "render_report", "compute_seconds", "STAGES"]
 
 STAGES = ["samples", "ucs", "study", "cutting", "field"]
 
@@ -140,15 +141,20 @@ def compute_seconds(out: str | Path, mode: str) -> dict:
             "total_seconds": float(sum(walls) + sum(stages.values()))}
 
 
-def _img(path: Path, caption: str | None = None) -> str:
+def _img(path: Path, caption: str | None = None, out: Path | None = None) -> str:
+    """A figure of the report: inlined as base64, or (``out`` given) linked by
+    its path relative to the report's folder ``out``."""
     caption = caption or path.name
     if not path.exists():
         return f"<p><em>missing figure {html.escape(caption)}</em></p>"
-    b = base64.b64encode(path.read_bytes()).decode()
-    return f'<figure><img src="data:image/png;base64,{b}" style="max-width:100%"><figcaption>{html.escape(caption)}</figcaption></figure>'
+    if out is not None:
+        src = html.escape(path.relative_to(out).as_posix())
+    else:
+        src = "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode()
+    return f'<figure><img src="{src}" style="max-width:100%"><figcaption>{html.escape(caption)}</figcaption></figure>'
 
 
-def _report(out: Path, res: dict, verdicts: list[dict], quick: bool) -> None:
+def _report(out: Path, res: dict, verdicts: list[dict], quick: bool, inline: bool = True) -> None:
     parts = ["<!doctype html><html><head><meta charset='utf-8'><title>pebbledem: reproduction of Zhang et al. 2023</title>",
              "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:4px 8px;font-size:13px}"
              ".reproduced{background:#dfd}.partly,.inconclusive{background:#ffd}.not,.contradicted{background:#fdd}</style></head><body>",
@@ -198,9 +204,30 @@ def _report(out: Path, res: dict, verdicts: list[dict], quick: bool) -> None:
                 parts.append("<p>Figures 13 and 14 are of a representative rock, the one nearest its case's median "
                              "severity: " + ", ".join(f"{c} rock {s}" for c, s in sorted(rep.items())) + ".</p>")
         for f in res[st].get("figures", []):
-            parts.append(_img(out / st / f, f))  # the relative path names the case and rock
+            parts.append(_img(out / st / f, f, None if inline else out))  # the relative path names the case and rock
     parts.append("</body></html>")
     (out / "report.html").write_text("\n".join(parts), encoding="utf-8")
+
+
+def render_report(out: str | Path, inline: bool = True) -> Path:
+    """Writes ``out/report.html`` again from a finished run folder: its
+    stages' ``stage.json`` and its ``paper.json`` (verdicts, compute), no
+    run. ``inline=False`` links the figures by their paths in ``out`` instead
+    of inlining them (a report of a few kilobytes beside its figures, as the
+    banked full-size run keeps it). Returns the report's path."""
+    out = Path(out)
+    summary_path = out / "paper.json"
+    if not summary_path.exists():
+        raise InputError(f"{summary_path} does not exist: not a finished `pebbledem paper` run folder")
+    summary = json.loads(summary_path.read_text())
+    mode = summary["mode"]
+    res: dict = {}
+    for st in STAGES:
+        marker = out / st / "stage.json"
+        if marker.exists() and json.loads(marker.read_text()).get("mode") == mode:
+            res[st] = json.loads(marker.read_text())["result"]
+    _report(out, res | {"compute": summary["compute"]}, summary["verdicts"], mode == "quick", inline)
+    return out / "report.html"
 
 
 def run_paper(out: str | Path, quick: bool = True, progress: bool = True, stages: list[str] | None = None,
