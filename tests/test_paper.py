@@ -224,3 +224,28 @@ def test_claim_numbers_are_written_for_people():
     s = {"mean": 0.024, "lo": 0.0128, "hi": 0.035, "n": 5, "level": 0.9}
     got = describe({"claim": "every case shows stick-slip (v_cx = 0 moments)", "estimates": {"T-2": s}})
     assert got == "T-2 stick fraction: 0.024 [0.0128, 0.035] (90% intervals over 5 rocks)"
+
+
+def test_the_banked_full_run_renders_a_report_that_links_its_figures(tmp_path):
+    # The committed bank: summaries, stage records, paper.json and the figures
+    # the stages list. Its report, rendered again, links every figure by a
+    # path that exists; inlined, it carries the same figures as data.
+    import html
+    import re
+    import shutil
+
+    from pebbledem.paper import render_report
+
+    bank = Path(__file__).resolve().parent.parent / "benches" / "results" / "paper-full"
+    run = tmp_path / "paper-full"
+    shutil.copytree(bank, run)
+    page = render_report(run, inline=False).read_text()
+    srcs = re.findall(r'<img src="([^"]+)"', page)
+    assert len(srcs) == 14 and "missing figure" not in page and "data:image" not in page
+    assert all((run / s).is_file() for s in srcs)
+    assert page == (bank / "report.html").read_text()  # the committed report is this rendering
+    verdicts = json.loads((run / "paper.json").read_text())["verdicts"]
+    assert verdicts and all(html.escape(v["claim"]) in page for v in verdicts)
+    inline = render_report(run).read_text()
+    assert inline.count("data:image/png;base64,") == 14 and len(inline) > 10 * len(page)
+    assert not list(bank.rglob("cut.h5"))  # series are regenerated, not tracked
