@@ -91,32 +91,39 @@ def test_full_paper_bank_round_trip_and_refuses_a_different_cut(tmp_path, capsys
     (run / "cutting" / "T-3" / "seed-1").mkdir(parents=True)
     (run / "ucs").mkdir()
     (run / "ucs" / "stage.json").write_text(json.dumps({"mode": "full", "result": {"figures": ["curve.png"], "stage_seconds": 60.0}}))
-    (run / "ucs" / "curve.png").write_bytes(b"png")
+    from PIL import Image
+
+    Image.new("RGBA", (40, 30), (200, 10, 10, 255)).save(run / "ucs" / "curve.png")
     (run / "study").mkdir()
     (run / "study" / "stage.json").write_text(json.dumps({"mode": "quick", "result": {}}))
 
     bank.main(["bank", "--out", str(run), "--bank", str(store)])
     got = json.loads(capsys.readouterr().out)
-    assert {k: got["moved"][k] for k in ("copied", "same")} == {"copied": 6, "same": 0}
+    # The two summaries, the stage record and its figure; not the cuts' series.
+    assert {k: got["moved"][k] for k in ("copied", "same")} == {"copied": 4, "same": 0}
     assert got["bank"]["cuts_finished"] == 2 and got["bank"]["cut_wall_seconds"] == 3500.0
     assert got["bank"]["stages_finished"] == ["ucs"] and got["bank"]["total_seconds"] == 3560.0
     assert not (store / "cutting" / "T-1" / "seed-1" / "vtk").exists(), "VTK frames are not banked"
+    assert not list(store.rglob("cut.h5")), "series are not banked"
+    with Image.open(store / "ucs" / "curve.png") as im:  # a 256-colour copy of the figure
+        assert im.mode == "P" and im.size == (40, 30) and im.convert("RGB").getpixel((5, 5)) == (200, 10, 10)
     assert not (store / "cutting" / "T-3").exists(), "an unfinished cut is not banked"
 
     bank.main(["restore", "--out", str(fresh), "--bank", str(store)])
     got = json.loads(capsys.readouterr().out)
-    assert got["moved"]["copied"] == 6 and got["run"]["cuts_finished"] == 2
-    assert (fresh / "cutting" / "T-2" / "seed-3" / "cut.h5").read_bytes() == b"series\x03"
+    assert got["moved"]["copied"] == 4 and got["run"]["cuts_finished"] == 2
+    assert json.loads((fresh / "cutting" / "T-2" / "seed-3" / "summary.json").read_text())["seed"] == 3
     bank.main(["bank", "--out", str(run), "--bank", str(store)])
     again = json.loads(capsys.readouterr().out)["moved"]
-    assert again == {"copied": 0, "same": 6, "checkpoints_copied": 0, "checkpoints_kept": 0, "checkpoints_removed": 0}, \
-        "banking again changes nothing"
+    assert again == {"copied": 0, "same": 4, "checkpoints_copied": 0, "checkpoints_kept": 0, "checkpoints_removed": 0}, \
+        "banking again changes nothing (the figure slims to the same bytes)"
 
     # A cut with other contents than the banked one is refused, not overwritten.
-    (run / "cutting" / "T-1" / "seed-1" / "cut.h5").write_bytes(b"other")
+    banked = (store / "cutting" / "T-1" / "seed-1" / "summary.json").read_text()
+    (run / "cutting" / "T-1" / "seed-1" / "summary.json").write_text(json.dumps({"wall_seconds": 1.0, "case": "T-1", "seed": 1}))
     with pytest.raises(SystemExit, match="other contents"):
         bank.main(["bank", "--out", str(run), "--bank", str(store)])
-    assert (store / "cutting" / "T-1" / "seed-1" / "cut.h5").read_bytes() == b"series\x01"
+    assert (store / "cutting" / "T-1" / "seed-1" / "summary.json").read_text() == banked
 
 
 def test_full_paper_bank_moves_the_checkpoint_of_a_cut_in_progress(tmp_path, capsys):

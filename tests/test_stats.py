@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import pebbledem as pd
-from pebbledem.paper.claims import cutting_claims
+from pebbledem.cutting.claims import cutting_claims
 from pebbledem.stats import estimate, paired, verdict
 
 

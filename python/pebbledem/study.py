@@ -26,9 +26,9 @@ from ._pool import run_jobs
 from .io import atomic_path, write_json
 from .progress import Progress
 from .config import Config
-from .params import param
 from .materials import preferred
-from .ucs.config import DEFAULT_PLATEN_VELOCITY, UcsConfig
+from .params import param
+from .ucs.config import DEFAULT_PLATEN_VELOCITY
 
 __all__ = ["StudyConfig", "run_study", "PAPER_TRENDS"]
 

@@ -18,8 +18,10 @@ and reported in every result.
 
 The package: ``config`` (inputs, cases, the quick size), ``run`` (one cut),
 ``metrics`` (what a cut measures), ``output`` (files), ``figures``, ``cases``
-(T-1 … T-4 on several rocks). The paper's claims live with the paper
-(:mod:`pebbledem.paper.claims`).
+(T-1 … T-4 on several rocks), ``claims`` (the paper's section-4 claims judged
+on those ensembles; the report's verdicts build on them in
+:mod:`pebbledem.paper.claims`), ``scratch`` (the scratch study), ``base``
+(what holds the rock).
 """
 
 from .._lazy import lazy_exports

@@ -1,6 +1,6 @@
 """The paper's case set T-1 … T-4 on one or several rocks: each finished run
 reused, seed means, the cross-case table and figures, and the paper's claims
-checked (:mod:`pebbledem.paper.claims`)."""
+checked (:mod:`pebbledem.cutting.claims`)."""
 
 from __future__ import annotations
 
@@ -16,8 +16,8 @@ from .._core import InputError
 from .._pool import check_workers, run_jobs
 from ..checkpoint import Interrupted, check_belongs, read_meta
 from ..io import write_json
-from ..paper.claims import cutting_claims
 from ..stats import estimate
+from .claims import cutting_claims
 from .config import CutConfig, load_case
 from .figures import plot_cases
 from .run import run_cut
@@ -45,7 +45,7 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
     With several ``seeds`` every case runs on each seed's rock, into
     ``out/<case>/seed-<s>/``; the table holds the seed means (with their
     standard deviations beside them) and the claims are judged on paired
-    differences with intervals (:mod:`pebbledem.paper.claims`): one cut of a
+    differences with intervals (:mod:`pebbledem.cutting.claims`): one cut of a
     bouncing cutter is chaotic, and a single rock cannot tell two cases apart
     (docs/cutting.md). ``workers`` > 1 runs the missing cuts in that many
     processes, one thread each (results do not depend on it); ``executor``
