@@ -16,7 +16,7 @@ $(VENV)/.ready: pyproject.toml
 	$(VENV)/bin/pip install -q "maturin>=1.5,<2"
 	touch $@
 
-$(VENV)/.installed: $(VENV)/.ready $(shell find crates python -type f \( -name '*.rs' -o -name '*.py' -o -name '*.toml' -o -name '*.pyi' \)) Cargo.toml pyproject.toml
+$(VENV)/.installed: $(VENV)/.ready $(shell find crates python -type f \( -name '*.rs' -o -name '*.py' -o -name '*.toml' \)) Cargo.toml pyproject.toml
 	$(VENV)/bin/pip install -q .
 	touch $@
 

@@ -36,8 +36,8 @@ def study(out: str, interface: str | None = None) -> dict:
 
 def dt_match(interface: str | None = None) -> dict:
     from pebbledem.sample import GRAVEL, MATRIX, SampleConfig, make_sample
-    from pebbledem.scaling import dt_matching_density_scale
-    from pebbledem.ucs import UcsConfig, run_ucs
+    from pebbledem.density_scaling import dt_matching_density_scale
+    from pebbledem.lab import UcsConfig, run_ucs
 
     iface = interface or preferred("interface")
     rows = []

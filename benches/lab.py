@@ -19,7 +19,7 @@ from pebbledem.lab.brazilian import run_brazilian
 from pebbledem.lab.config import BiaxialConfig, BrazilianConfig, TensionConfig
 from pebbledem.lab.tension import run_tension
 from pebbledem.sample import SampleConfig, make_sample
-from pebbledem.ucs import UcsConfig, run_ucs
+from pebbledem.lab import UcsConfig, run_ucs
 
 MATERIAL = "sandstone-calibrated"
 #: Confinements of a material's envelope as fractions of its UCS (1, 4, 8 MPa for the sandstone).

@@ -65,7 +65,7 @@ def _one(args: tuple) -> dict:
     from pebbledem.lab.brazilian import run_brazilian
     from pebbledem.lab.config import BrazilianConfig
     from pebbledem.sample import GRAVEL, MATRIX, make_sample
-    from pebbledem.ucs import UcsConfig, dt_matching_density_scale, run_ucs
+    from pebbledem.lab import UcsConfig, dt_matching_density_scale, run_ucs
 
     kw = dict(spec["cfg"], critical_step=critical_step, dt=dt)
     if spec["test"] == "ucs":

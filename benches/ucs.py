@@ -13,7 +13,7 @@ import sys
 import time
 
 from pebbledem.sample import SampleConfig, make_sample
-from pebbledem.ucs import UcsConfig, quasi_static_ratio, run_ucs
+from pebbledem.lab import UcsConfig, quasi_static_ratio, run_ucs
 
 TABLE1 = {"sandstone": (33.10e6, 8.25e9, 0.33), "gravel": (203.45e6, 70.47e9, 0.177)}
 
@@ -47,7 +47,7 @@ def table2() -> dict:
 def gravel_dt() -> dict:
     """What matching the gravel's time step to the matrix's (the study default) changes."""
     from pebbledem.sample import GRAVEL, MATRIX
-    from pebbledem.ucs import dt_matching_density_scale
+    from pebbledem.lab import dt_matching_density_scale
 
     rows = []
     for seed in (1, 2):

@@ -14,7 +14,7 @@ import pebbledem as pd
 from pebbledem.checkpoint import read_checkpoint, write_checkpoint
 from pebbledem.cutting import CHECKPOINT as CHECKPOINT_NAME
 from pebbledem.sample import SampleConfig, make_sample
-from pebbledem.ucs import UcsConfig, run_ucs
+from pebbledem.lab import UcsConfig, run_ucs
 
 SMALL = dict(width=0.015, height=0.03, seed=4, threads=2)
 

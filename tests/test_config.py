@@ -12,7 +12,7 @@ from pebbledem.cli import _parser
 from pebbledem.cutting import QUICK, CutConfig
 from pebbledem.sample import SampleConfig
 from pebbledem.study import StudyConfig
-from pebbledem.ucs import UcsConfig
+from pebbledem.lab import UcsConfig
 
 
 @pytest.mark.parametrize("cls", [CutConfig, UcsConfig, SampleConfig, StudyConfig])

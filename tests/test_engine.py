@@ -282,12 +282,12 @@ def test_quickbench_ab_sizes_are_parsed_or_refused_with_the_form():
             mod.parse_size(bad)
 
 
-def test_scaling_bench_summarises_ratios_within_rounds():
-    # benches/scaling.py: medians of the ratios taken within each round
+def test_thread_scaling_bench_summarises_ratios_within_rounds():
+    # benches/thread_scaling.py: medians of the ratios taken within each round
     # (not ratios of medians), the cost ratio as small rate / large rate,
     # a size whose runs ended on two states flagged, the median context
     # switches per thread count; steal from /proc/stat.
-    mod = _bench_module("scaling")
+    mod = _bench_module("thread_scaling")
     # Round 0 a fast machine, round 1 one at half speed, round 2 at a
     # quarter: within each round two threads are 1.8x one thread and the
     # large size costs 1.25x the small one, whatever the machine's speed.

@@ -31,7 +31,7 @@ def test_an_interface_tougher_than_both_neighbours_needs_the_flag(tmp_path):
 
 
 def test_the_interface_is_recorded_in_the_ucs_summary():
-    from pebbledem.ucs import UcsConfig, run_ucs
+    from pebbledem.lab import UcsConfig, run_ucs
 
     s = run_ucs(UcsConfig(width=0.01, height=0.02, gravel=0.2, interface="gravel"), progress=False).summary
     assert s["interface"]["name"] == "gravel" and s["interface"]["emod"] == resolve("gravel").emod

@@ -18,7 +18,7 @@ from pebbledem.lab.brazilian import arc_load_stress, centre_average, cut_disc, d
 from pebbledem.lab.config import BiaxialConfig, BrazilianConfig, TensionConfig
 from pebbledem.lab.tension import run_tension
 from pebbledem.sample import SampleConfig, make_sample
-from pebbledem.ucs import UcsConfig, run_ucs
+from pebbledem.lab import UcsConfig, run_ucs
 
 W = 0.025  # the small sample of these tests: 25 x 50 mm, 25 mm disc
 

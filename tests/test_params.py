@@ -133,7 +133,7 @@ def test_every_flag_of_a_run_parameter_is_built_from_the_schema():
 
 def test_a_job_default_differs_from_the_engines_only_where_a_config_says_so():
     from pebbledem.cutting import CutConfig
-    from pebbledem.ucs import UcsConfig
+    from pebbledem.lab import UcsConfig
 
     assert UcsConfig().local_damping == SCHEMA["local_damping"].default == 0.7
     assert CutConfig().local_damping == 0.05  # cutting is dynamic: the cut's own default

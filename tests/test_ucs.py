@@ -10,8 +10,8 @@ import pytest
 
 import pebbledem as pd
 from pebbledem.sample import SampleConfig, make_sample
-from pebbledem.ucs import UcsConfig, fragments, run_ucs
-from pebbledem.ucs.metrics import secant as _secant
+from pebbledem.lab import UcsConfig, fragments, run_ucs
+from pebbledem.lab.metrics import secant as _secant
 
 SMALL = dict(width=0.02, height=0.04, seed=2, threads=2)
 
@@ -72,7 +72,7 @@ def test_bad_ucs_inputs():
 
 
 def test_the_system_step_is_the_assemblys_and_known_before_the_first_step():
-    from pebbledem.ucs.run import _ucs_simulation
+    from pebbledem.lab.ucs import _ucs_simulation
 
     s = make_sample(SampleConfig(**SMALL))
     old = _ucs_simulation(s, UcsConfig(**SMALL, critical_step="per-disk"))
@@ -174,8 +174,8 @@ def test_study_refuses_an_unknown_material_before_any_case(tmp_path):
 
 def test_gravel_density_scale_gives_the_matrix_time_step():
     from pebbledem.sample import GRAVEL, MATRIX
-    from pebbledem.ucs import dt_matching_density_scale
-    from pebbledem.ucs.run import _ucs_simulation
+    from pebbledem.lab import dt_matching_density_scale
+    from pebbledem.lab.ucs import _ucs_simulation
 
     plain = make_sample(SampleConfig(**SMALL))
     pebbled = make_sample(SampleConfig(gravel=0.4, **SMALL))

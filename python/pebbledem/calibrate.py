@@ -51,7 +51,7 @@ from .config import read_toml
 from .io import write_json
 from .materials import Material, dump_toml, resolve
 from .sample import SampleConfig, make_sample
-from .ucs import DEFAULT_PLATEN_VELOCITY, UcsConfig, run_ucs
+from .lab import DEFAULT_PLATEN_VELOCITY, UcsConfig, run_ucs
 
 __all__ = ["Targets", "TARGETS", "load_targets", "calibrate"]
 

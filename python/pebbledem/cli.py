@@ -19,7 +19,7 @@ from .lab.config import BiaxialConfig, BrazilianConfig, TensionConfig
 from .sample import SampleConfig
 from .study import StudyConfig
 from .params import JOB_DEFAULTS, EngineParams, add_option
-from .ucs.config import UcsConfig
+from .lab.config import UcsConfig
 
 __all__ = ["main"]
 
@@ -62,7 +62,7 @@ def _cmd_panel(a: argparse.Namespace) -> dict:
 
 
 def _cmd_ucs(a: argparse.Namespace) -> dict:
-    from .ucs import run_ucs
+    from .lab import run_ucs
 
     cfg = UcsConfig(
         material=a.material, gravel=a.gravel, sample=a.sample, width=a.width, height=a.height, seed=a.seed,

@@ -7,8 +7,11 @@ arrays and int64 ids. This module checks shapes and dtypes first and raises
 numbers, known material ids, stable time step) are checked by the core before
 anything is built.
 
-Every method of the core has its wrapper here, with keyword arguments and a
-docstring; the constructor's defaults are the core's own (its schema,
+A verb that converts its arguments (arrays, points, materials) has its
+wrapper here, with keyword arguments and a docstring; a verb that only reads
+the core back is one row of ``_FORWARDED`` (name, return type, doc). The
+compiled module ``_core`` is private: this module is the typed face of the
+engine. The constructor's defaults are the core's own (its schema,
 :data:`pebbledem.params.SCHEMA`), defined once.
 """
 
@@ -174,10 +177,6 @@ class Simulation:
         steps averaged; integral term, m/s) of wall ``wall``'s servo; resets the mean."""
         return self._sim.take_wall_servo_mean(int(wall))
 
-    def clear_walls(self) -> None:
-        """Removes every wall and body (e.g. the packing vessel)."""
-        self._sim.clear_walls()
-
     def add_body(self, vertices, mass: float, *, velocity=(0.0, 0.0), friction: float = 0.0, dynamic: bool = True) -> int:
         """Adds a translation-only rigid body whose faces are the closed polygon
         ``vertices`` ((K, 2) m, counter-clockwise); ``dynamic=False`` holds its
@@ -246,11 +245,6 @@ class Simulation:
         self._sim.set_anchors(idx, as_vec2(np.reshape(x0, (-1, 2)), "x0", n), as_vec2(np.reshape(k, (-1, 2)), "k", n),
                               as_vec2(np.reshape(c, (-1, 2)), "c", n))
 
-    def anchors(self) -> dict:
-        """The anchors, sorted by particle: ``indices`` (A,), ``x0``, ``k``,
-        ``c`` (A, 2) in m, N/m, N·s/m."""
-        return self._sim.anchors()
-
     def set_velocities(self, velocities, angular_velocities=None) -> None:
         """Sets velocities (N, 2) m/s and angular velocities (N,) rad/s."""
         n = self.particles
@@ -296,20 +290,6 @@ class Simulation:
         else:
             self._sim.set_sleep(float(speed), None if time is None else float(time))
 
-    @property
-    def sleep(self) -> tuple[float, float] | None:
-        """The sleeping thresholds ``(speed, time)`` (m/s, s), None when off."""
-        return self._sim.sleep
-
-    def pair_chunks(self) -> tuple[int, int]:
-        """``(chunks, skipped)``: pair chunks (1,024 pairs) of the steps so far,
-        chunks × steps, and how many of them sleeping skipped."""
-        return self._sim.pair_chunks()
-
-    def resting(self) -> int:
-        """Free disks at rest (zero velocity and spin): with sleeping on, the disks asleep."""
-        return self._sim.resting()
-
     def set_threads(self, threads: int) -> None:
         """Changes the number of worker threads (results do not depend on it)."""
         self._sim.set_threads(int(threads))
@@ -340,14 +320,6 @@ class Simulation:
             raise InputError(f"`pairs` must be an integer array of shape (M, 2); got dtype {p.dtype}, shape {p.shape}")
         return self._sim.bond_pairs(np.ascontiguousarray(p.reshape(-1, 2), dtype=np.int64))
 
-    def reset_contact_forces(self) -> None:
-        """Makes the current overlaps carry no force (a packing's genesis state)."""
-        self._sim.reset_contact_forces()
-
-    def zero_velocities(self) -> None:
-        """Zeroes every velocity and angular velocity."""
-        self._sim.zero_velocities()
-
     # -- stepping -------------------------------------------------------
     def run(self, steps: int, *, callback: Callable[[int], None] | None = None, chunk: int | None = None) -> None:
         """Advances ``steps`` steps with the GIL released.
@@ -361,9 +333,6 @@ class Simulation:
         self._sim.run(steps, chunk, callback)
 
     # -- checkpoints ----------------------------------------------------
-    def to_state_bytes(self) -> bytes:
-        """The full engine state (see :mod:`pebbledem.checkpoint`)."""
-        return self._sim.to_state_bytes()
 
     @classmethod
     def from_state_bytes(cls, data: bytes, materials: Sequence[Material]) -> "Simulation":
@@ -383,117 +352,10 @@ class Simulation:
         return {k: getattr(self, k)() for k in ("positions", "velocities", "rotations", "angular_velocities", "forces",
                                                  "moments", "radii", "material_ids")}
 
-    def positions(self) -> np.ndarray:
-        """(N, 2) centres (m)."""
-        return self._sim.positions()
-
-    def velocities(self) -> np.ndarray:
-        """(N, 2) velocities at the last half step (m/s)."""
-        return self._sim.velocities()
-
-    def rotations(self) -> np.ndarray:
-        """(N,) rotations (rad)."""
-        return self._sim.rotations()
-
-    def angular_velocities(self) -> np.ndarray:
-        """(N,) angular velocities (rad/s)."""
-        return self._sim.angular_velocities()
-
-    def forces(self) -> np.ndarray:
-        """(N, 2) resultant forces of the last step (N)."""
-        return self._sim.forces()
-
-    def moments(self) -> np.ndarray:
-        """(N,) resultant moments of the last step (N·m)."""
-        return self._sim.moments()
-
-    def radii(self) -> np.ndarray:
-        """(N,) radii (m)."""
-        return self._sim.radii()
-
-    def masses(self) -> np.ndarray:
-        """(N,) masses (kg, unscaled)."""
-        return self._sim.masses()
-
-    def material_ids(self) -> np.ndarray:
-        """(N,) material ids."""
-        return self._sim.material_ids()
-
-    def fixed(self) -> np.ndarray:
-        """(N,) fixed flags."""
-        return self._sim.fixed()
-
-    def coordination(self) -> np.ndarray:
-        """(N,) contacts per particle (active pairs and wall contacts)."""
-        return self._sim.coordination()
-
-    def escaped(self) -> np.ndarray:
-        """Indices of the disks taken out for leaving the domain, in order."""
-        return self._sim.escaped()
-
-    def wall_forces(self) -> np.ndarray:
-        """(W, 2) force on each wall in the last step (N)."""
-        return self._sim.wall_forces()
-
-    def wall_segments(self) -> np.ndarray:
-        """(W, 4) wall end points ax, ay, bx, by (m)."""
-        return self._sim.wall_segments()
-
-    def contacts(self) -> dict[str, np.ndarray]:
-        """Pairs carrying force: i, j, normal_force (N), force_x, force_y (on j, N), gap (m), bonded."""
-        return self._sim.contacts()
-
-    def bonds(self) -> dict[str, np.ndarray]:
-        """Bonds: i, j, state (1 intact, 2 broken), normal_force (N, tension +), shear_force (N), moment (N·m)."""
-        return self._sim.bonds()
-
-    def breaks(self) -> dict[str, np.ndarray]:
-        """The break log: step, time (s), x, y (m), mode (0 tension, 1 shear), i, j, mat_i, mat_j."""
-        return self._sim.breaks()
-
     # -- read-back: scalars ---------------------------------------------
     def average_stress(self, area: float) -> tuple[float, float, float]:
         """(σxx, σxy, σyy) of the contact forces over ``area`` m² (Pa, tension +)."""
         return self._sim.average_stress(float(area))
-
-    def kinetic_energy(self) -> float:
-        """Translational plus rotational kinetic energy (J, unscaled masses)."""
-        return self._sim.kinetic_energy()
-
-    def state_checksum(self) -> int:
-        """FNV-1a hash of every position and rotation: equal means bit-identical."""
-        return self._sim.state_checksum()
-
-    def bytes_per_particle(self) -> float:
-        """State bytes per particle, contacts included."""
-        return self._sim.bytes_per_particle()
-
-    def active_contacts(self) -> int:
-        """Pairs carrying force now."""
-        return self._sim.active_contacts()
-
-    def intact_bonds(self) -> int:
-        """Intact bonds."""
-        return self._sim.intact_bonds()
-
-    def break_count(self) -> int:
-        """Bond breaks so far."""
-        return self._sim.break_count()
-
-    @property
-    def particles(self) -> int:
-        """Number of disks."""
-        return self._sim.particles
-
-    @property
-    def step_count(self) -> int:
-        """Steps done."""
-        return self._sim.step_count
-
-    @property
-    def time(self) -> float:
-        """Simulated time (s)."""
-        return self._sim.time
 
     @property
     def dt(self) -> float:
@@ -503,12 +365,6 @@ class Simulation:
         true before the first step too."""
         self._sim.settle()
         return self._sim.dt
-
-    def settle(self) -> None:
-        """Settles a set-up change now rather than at the next step (the step
-        chosen, a stale neighbour list rebuilt): what :meth:`run` does first,
-        so it changes no result. Raises when a user step exceeds the stable step."""
-        self._sim.settle()
 
     def system_critical_dt(self, iterations: int = 80) -> dict[str, float]:
         """The critical step of the whole linearised assembly (Lanczos, no
@@ -525,48 +381,77 @@ class Simulation:
         cutting rocks) instead of the per-disk bound (the default)."""
         self._sim.set_system_step(bool(on))
 
-    @property
-    def system_step(self) -> bool:
-        """Whether the automatic step follows the whole assembly's critical step."""
-        return self._sim.system_step
-
-    @property
-    def dt_changes(self) -> int:
-        """Times a rebuild lowered the held step (it exceeded the critical step)."""
-        return self._sim.dt_changes
-
-    @property
-    def stable_dt(self) -> float:
-        """Stable time step, safety factor included (s)."""
-        return self._sim.stable_dt
-
-    @property
-    def thickness(self) -> float:
-        """Out-of-plane thickness (m)."""
-        return self._sim.thickness
-
-    @property
-    def density_scale(self) -> float:
-        """Mass scaling factor."""
-        return self._sim.density_scale
-
-    @property
-    def local_damping(self) -> float:
-        """Local damping α."""
-        return self._sim.local_damping
-
-    @property
-    def threads(self) -> int:
-        """Worker threads."""
-        return self._sim.threads
-
-    @property
-    def rebuild_count(self) -> int:
-        """Neighbour-list rebuilds so far (a diagnostic of the Verlet skin)."""
-        return self._sim.rebuild_count
-
     def __repr__(self) -> str:
         return f"Simulation(particles={self.particles}, step={self.step_count}, dt={self.dt:.3e} s)"
+
+
+#: The verbs that only read the core back (or act without arguments): each is
+#: written once, here, as (name, a property?, return type, doc), and becomes a
+#: method or property of :class:`Simulation` that calls the core's own.
+_FORWARDED = [
+    ("pair_chunks", False, "tuple[int, int]", "``(chunks, skipped)``: pair chunks (1,024 pairs) of the steps so far, chunks × steps, and "
+                                              "how many of them sleeping skipped."),
+    ("resting", False, "int", "Free disks at rest (zero velocity and spin): with sleeping on, the disks asleep."),
+    ("reset_contact_forces", False, "None", "Makes the current overlaps carry no force (a packing's genesis state)."),
+    ("zero_velocities", False, "None", "Zeroes every velocity and angular velocity."),
+    ("clear_walls", False, "None", "Removes every wall and body (e.g. the packing vessel)."),
+    ("to_state_bytes", False, "bytes", "The full engine state (see :mod:`pebbledem.checkpoint`)."),
+    ("positions", False, "np.ndarray", "(N, 2) centres (m)."),
+    ("velocities", False, "np.ndarray", "(N, 2) velocities at the last half step (m/s)."),
+    ("rotations", False, "np.ndarray", "(N,) rotations (rad)."),
+    ("angular_velocities", False, "np.ndarray", "(N,) angular velocities (rad/s)."),
+    ("forces", False, "np.ndarray", "(N, 2) resultant forces of the last step (N)."),
+    ("moments", False, "np.ndarray", "(N,) resultant moments of the last step (N·m)."),
+    ("radii", False, "np.ndarray", "(N,) radii (m)."),
+    ("masses", False, "np.ndarray", "(N,) masses (kg, unscaled)."),
+    ("material_ids", False, "np.ndarray", "(N,) material ids."),
+    ("fixed", False, "np.ndarray", "(N,) fixed flags."),
+    ("coordination", False, "np.ndarray", "(N,) contacts per particle (active pairs and wall contacts)."),
+    ("escaped", False, "np.ndarray", "Indices of the disks taken out for leaving the domain, in order."),
+    ("wall_forces", False, "np.ndarray", "(W, 2) force on each wall in the last step (N)."),
+    ("wall_segments", False, "np.ndarray", "(W, 4) wall end points ax, ay, bx, by (m)."),
+    ("contacts", False, "dict[str, np.ndarray]", "Pairs carrying force: i, j, normal_force (N), force_x, force_y (on j, N), gap (m), "
+                                                 "bonded."),
+    ("bonds", False, "dict[str, np.ndarray]", "Bonds: i, j, state (1 intact, 2 broken), normal_force (N, tension +), shear_force (N), "
+                                              "moment (N·m)."),
+    ("breaks", False, "dict[str, np.ndarray]", "The break log: step, time (s), x, y (m), mode (0 tension, 1 shear), i, j, mat_i, mat_j."),
+    ("kinetic_energy", False, "float", "Translational plus rotational kinetic energy (J, unscaled masses)."),
+    ("state_checksum", False, "int", "FNV-1a hash of every position and rotation: equal means bit-identical."),
+    ("bytes_per_particle", False, "float", "State bytes per particle, contacts included."),
+    ("active_contacts", False, "int", "Pairs carrying force now."),
+    ("intact_bonds", False, "int", "Intact bonds."),
+    ("break_count", False, "int", "Bond breaks so far."),
+    ("settle", False, "None", "Settles a set-up change now rather than at the next step (the step chosen, a stale neighbour list "
+                              "rebuilt): what :meth:`run` does first, so it changes no result. Raises when a user step exceeds the "
+                              "stable step."),
+    ("anchors", False, "dict", "The anchors, sorted by particle: ``indices`` (A,), ``x0``, ``k``, ``c`` (A, 2) in m, N/m, N·s/m."),
+    ("sleep", True, "tuple[float, float] | None", "The sleeping thresholds ``(speed, time)`` (m/s, s), None when off."),
+    ("particles", True, "int", "Number of disks."),
+    ("step_count", True, "int", "Steps done."),
+    ("time", True, "float", "Simulated time (s)."),
+    ("system_step", True, "bool", "Whether the automatic step follows the whole assembly's critical step."),
+    ("dt_changes", True, "int", "Times a rebuild lowered the held step (it exceeded the critical step)."),
+    ("stable_dt", True, "float", "Stable time step, safety factor included (s)."),
+    ("thickness", True, "float", "Out-of-plane thickness (m)."),
+    ("density_scale", True, "float", "Mass scaling factor."),
+    ("local_damping", True, "float", "Local damping α."),
+    ("threads", True, "int", "Worker threads."),
+    ("rebuild_count", True, "int", "Neighbour-list rebuilds so far (a diagnostic of the Verlet skin)."),
+]
+
+
+def _forwarder(name: str, is_property: bool, returns: str, doc: str):
+    def verb(self):
+        return getattr(self._sim, name) if is_property else getattr(self._sim, name)()
+
+    verb.__name__, verb.__qualname__, verb.__doc__ = name, f"Simulation.{name}", doc
+    verb.__annotations__ = {"return": returns}
+    return property(verb) if is_property else verb
+
+
+for _row in _FORWARDED:
+    setattr(Simulation, _row[0], _forwarder(*_row))
+del _row
 
 
 def _pt(v) -> tuple[float, float]:

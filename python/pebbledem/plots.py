@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
 from .io import atomic_path
 
-__all__ = ["MATRIX_COLOUR", "GRAVEL_COLOUR", "material_colours", "draw_disks", "draw_cracks", "plot_fragments", "save"]
+__all__ = ["MATRIX_COLOUR", "GRAVEL_COLOUR", "material_colours", "draw_disks", "draw_cracks", "plot_fragments", "save",
+           "pyplot", "figure"]
 
 MATRIX_COLOUR = np.array([0.93, 0.85, 0.68])
 GRAVEL_COLOUR = np.array([0.33, 0.31, 0.30])
@@ -38,6 +41,32 @@ def draw_cracks(ax, x: np.ndarray, y: np.ndarray, mode: np.ndarray, size: float 
         ax.plot(x[m], y[m], ".", color=colour, markersize=size, label=f"{label} ({int(m.sum())})" if legend else None)
 
 
+def pyplot():
+    """matplotlib's pyplot on the Agg backend (files only, no display)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+@contextmanager
+def figure(path: str | Path, nrows: int = 1, ncols: int = 1, figsize: tuple[float, float] = (5, 3.6),
+           dpi: int = 150) -> Iterator[tuple]:
+    """``with figure(path) as (fig, ax): ...`` draws a figure of ``nrows x
+    ncols`` axes and, on leaving, lays it out and saves it to ``path`` as PNG
+    (atomically, then closed); an error while drawing writes nothing."""
+    fig, axes = pyplot().subplots(nrows, ncols, figsize=figsize, dpi=dpi)
+    try:
+        yield fig, axes
+        fig.tight_layout()
+        save(fig, path)
+    except BaseException:
+        pyplot().close(fig)
+        raise
+
+
 def save(fig, path: str | Path) -> None:
     """Saves a figure as PNG atomically and closes it."""
     import matplotlib.pyplot as plt
@@ -51,11 +80,7 @@ def plot_fragments(path: str | Path, final: dict, fragment_ids: np.ndarray, brea
     """A failed sample (paper Fig. 9): fragments of >= 10 disks in colours,
     the rest grey, gravel darker, cracks by mode. ``final`` holds the
     particle state (positions, radii, material_ids)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     pos, rad = final["positions"], final["radii"]
     sizes = np.bincount(fragment_ids)
     big = sizes[fragment_ids] >= 10

@@ -28,7 +28,7 @@ from .progress import Progress
 from .config import Config
 from .materials import preferred
 from .params import param
-from .ucs.config import DEFAULT_PLATEN_VELOCITY
+from .lab.config import DEFAULT_PLATEN_VELOCITY
 
 __all__ = ["StudyConfig", "run_study", "PAPER_TRENDS"]
 
@@ -54,7 +54,7 @@ class StudyConfig(Config):
     platen_velocity: float = DEFAULT_PLATEN_VELOCITY
     #: Raise the gravel's density so its disks have the matrix's stable time
     #: step (explicit mass scaling of the stiff inclusions; see
-    #: :func:`pebbledem.ucs.dt_matching_density_scale` and docs/ucs.md).
+    #: :func:`pebbledem.density_scaling.dt_matching_density_scale` and docs/ucs.md).
     match_gravel_dt: bool = True
     #: The critical step the UCS tests' automatic step follows.
     critical_step: str = param("critical_step")
@@ -79,8 +79,8 @@ class StudyConfig(Config):
 def _case(args: tuple) -> dict:
     """One UCS test, in a worker process (1 thread each)."""
     from .sample import GRAVEL, MATRIX, SampleConfig, make_sample
-    from .scaling import dt_matching_density_scale
-    from .ucs import UcsConfig, run_ucs
+    from .density_scaling import dt_matching_density_scale
+    from .lab import UcsConfig, run_ucs
 
     cfg_d, content, seed, out = args
     cfg = StudyConfig(**cfg_d)

@@ -51,7 +51,7 @@ def _fields(kind: str) -> set[str]:
 
         return set(CutConfig.keys())
     if kind == "ucs":
-        from .ucs.config import UcsConfig
+        from .lab.config import UcsConfig
 
         return set(UcsConfig.keys())
     raise InputError(f"sweep `kind` = {kind!r}: \"cut\" or \"ucs\"")
@@ -119,7 +119,7 @@ def _config(kind: str, params: dict):
         from .cutting.config import CutConfig
 
         return CutConfig.from_dict({"threads": 1} | params, "sweep case")
-    from .ucs.config import UcsConfig
+    from .lab.config import UcsConfig
 
     return UcsConfig.from_dict({"threads": 1} | params, "sweep case")
 
@@ -135,7 +135,7 @@ def run_case(case: dict) -> dict:
 
             s = run_cut(cfg, progress=False)
         else:
-            from .ucs import run_ucs
+            from .lab import run_ucs
 
             s = run_ucs(cfg, progress=False).summary
     except Interrupted:  # a stop, not a failure: the sweep stops, a rerun runs the case

@@ -4,7 +4,6 @@
 //! wrong, never a panic.
 
 use crate::error::{Error, Result};
-use crate::material::ContactProps;
 
 /// A growing byte buffer.
 pub(crate) struct W(pub Vec<u8>);
@@ -29,11 +28,6 @@ impl W {
     /// A length or count (u64).
     pub fn len(&mut self, n: usize) {
         self.u64(n as u64);
-    }
-    pub fn props(&mut self, p: &ContactProps) {
-        for x in p.to_array() {
-            self.f64(x);
-        }
     }
 }
 
@@ -88,9 +82,6 @@ impl<'a> R<'a> {
             return Err(corrupt(&format!("impossible length {n} of {what}"), self.at));
         }
         Ok(n as usize)
-    }
-    pub fn props(&mut self) -> Result<ContactProps> {
-        Ok(ContactProps::from_array(self.f64s::<12>("contact parameters")?))
     }
 }
 

@@ -17,7 +17,9 @@
 //! - [`schema`]: every run parameter's key, default, unit and range;
 //! - [`sim`]: the simulation's state groups, set-up, rebuild and the step;
 //! - [`measure`]: diagnostics (stress, energy, tables, checksums);
-//! - [`state`]: the checkpoint format;
+//! - [`state`]: the checkpoint format; `codec` (crate-private) its byte
+//!   reader and writer; `thread_team` (crate-private) the worker threads of a
+//!   segment of steps and the tickets they claim;
 //! - [`bench`]: the engine benchmark behind `pebbledem bench`.
 
 // Checks such as `!(x > 0.0)` are meant: NaN fails them, where `x <= 0.0`
@@ -39,7 +41,7 @@ pub mod sample;
 pub mod schema;
 pub mod sim;
 pub mod state;
-pub(crate) mod team;
+pub(crate) mod thread_team;
 pub mod wall;
 
 pub use body::{Body, BodyMotion};

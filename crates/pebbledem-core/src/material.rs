@@ -92,6 +92,18 @@ impl ContactProps {
         }
     }
 
+    /// Writes the parameters to the state bytes (the order of [`ContactProps::to_array`]).
+    pub(crate) fn encode(&self, w: &mut crate::codec::W) {
+        for x in self.to_array() {
+            w.f64(x);
+        }
+    }
+
+    /// Reads what [`ContactProps::encode`] wrote.
+    pub(crate) fn decode(r: &mut crate::codec::R<'_>) -> Result<Self> {
+        Ok(ContactProps::from_array(r.f64s::<12>("contact parameters")?))
+    }
+
     /// Validates every field, naming it as `prefix.field` in the error.
     pub fn validate(&self, prefix: &str) -> Result<()> {
         check_positive(format!("{prefix}.emod"), self.emod)?;
@@ -312,11 +324,11 @@ impl MaterialTable {
             w.len(mat.name.len());
             w.0.extend_from_slice(mat.name.as_bytes());
             w.f64(mat.density);
-            w.props(&mat.props);
+            mat.props.encode(w);
         }
         for a in 0..m.len() {
             for b in 0..m.len() {
-                w.props(self.pair(a as u8, b as u8));
+                self.pair(a as u8, b as u8).encode(w);
             }
         }
     }
@@ -330,13 +342,13 @@ impl MaterialTable {
             let name = String::from_utf8(r.take(l, "material name")?.to_vec())
                 .map_err(|_| crate::codec::corrupt("material name not UTF-8", r.at))?;
             let density = r.f64("material")?;
-            let props = r.props()?;
+            let props = ContactProps::decode(r)?;
             mats.push(Material { name, density, props });
         }
         let mut table = MaterialTable::new(mats)?;
         for a in 0..nm {
             for b in 0..nm {
-                let p = r.props()?;
+                let p = ContactProps::decode(r)?;
                 table.set_pair(a, b, p)?;
             }
         }

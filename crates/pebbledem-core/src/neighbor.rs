@@ -119,7 +119,7 @@ pub fn candidate_pairs_threads(pos: &[[f64; 2]], radius: &[f64], skin: f64, thre
     let parts: Vec<Vec<u64>> = std::thread::scope(|s| {
         let handles: Vec<_> = (0..threads)
             .map(|t| {
-                let r = crate::team::chunk(n, threads, t);
+                let r = crate::thread_team::chunk(n, threads, t);
                 let scan = &scan;
                 s.spawn(move || scan(r))
             })

@@ -178,6 +178,7 @@ impl Spec {
     }
 }
 
+#[allow(clippy::too_many_arguments)] // one argument per column of the declaration
 const fn spec(
     key: &'static str,
     group: &'static str,

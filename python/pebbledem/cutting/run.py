@@ -63,7 +63,7 @@ def run_cut(
     resume: bool = False,
 ) -> dict:
     """Runs one cutting case; writes results into ``out`` when given; returns
-    the summary. Checkpoints and ``resume`` work as in :func:`pebbledem.ucs.run_ucs`."""
+    the summary. Checkpoints and ``resume`` work as in :func:`pebbledem.lab.run_ucs`."""
     cfg.validate()
     for w in cfg.warnings():
         print(f"pebbledem cut: warning: {w}", file=sys.stderr)

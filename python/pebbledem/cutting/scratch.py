@@ -86,7 +86,7 @@ def _ucs_at(size: str, cfg: ScratchConfig) -> dict:
     """UCS of the matrix at one particle size, on a sample of the calibration's
     particle count (about 8,800 disks)."""
     from ..sample import SampleConfig, make_sample
-    from ..ucs import UcsConfig, run_ucs
+    from ..lab import UcsConfig, run_ucs
 
     rmin, rmax = SIZES[size]
     scale = rmax / SIZES["coarse"][1]

@@ -1,17 +1,26 @@
-"""Lab tests beyond UCS (docs/ucs.md): the Brazilian disc, direct tension and
-the biaxial (confined) compression series with its Mohr–Coulomb envelope.
+"""Every laboratory test of a bonded sample (docs/ucs.md): uniaxial
+compression (UCS, SPEC 6, paper section 3.2), the Brazilian disc, direct
+tension and the biaxial (confined) compression series with its Mohr–Coulomb
+envelope.
 
-The package: ``config`` (inputs), ``common`` (sample, stress averaging,
-files), ``brazilian``, ``tension``, ``biaxial``.
+The package: ``config`` (every test's inputs, the specimen and loading fields
+they share), ``common`` (the specimen, the loading ramp, stress averaging, the
+summary and the files every test writes), ``metrics`` (secant modulus, cracks,
+fragments), ``figures`` (every test's curve figure and the failed specimen),
+``ucs``, ``brazilian``, ``tension``, ``biaxial``.
 """
 
 from .._lazy import lazy_exports
 
 #: Public names and the submodule that defines each (imported on first use).
 _EXPORTS = {
-    "BrazilianConfig": ".config", "TensionConfig": ".config", "BiaxialConfig": ".config", "LabResult": ".common",
+    "SpecimenConfig": ".config", "UcsConfig": ".config", "BrazilianConfig": ".config", "TensionConfig": ".config",
+    "BiaxialConfig": ".config", "DEFAULT_PLATEN_VELOCITY": ".config", "QUASI_STATIC_VELOCITY": ".config",
+    "LabResult": ".common", "UcsResult": ".ucs", "run_ucs": ".ucs", "quasi_static_ratio": ".ucs",
     "run_brazilian": ".brazilian", "run_tension": ".tension", "run_biaxial": ".biaxial", "run_biaxial_series": ".biaxial",
     "mohr_coulomb": ".biaxial", "disc_stress": ".brazilian", "centre_average": ".brazilian",
+    "plot_curve": ".figures", "plot_failure": ".figures", "fragments": "..fragments",
+    "dt_matching_density_scale": "..density_scaling",
 }
 
 __all__ = sorted(_EXPORTS)

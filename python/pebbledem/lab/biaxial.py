@@ -51,6 +51,7 @@ from ..progress import Progress
 from ..sample import Sample
 from .common import LabResult, end_summary, ramp_speed, secant_modulus, specimen, write_lab
 from .config import CONFINEMENT_LIMIT_FACTOR, BiaxialConfig
+from .figures import plot_biaxial, plot_envelope
 
 __all__ = ["run_biaxial", "run_biaxial_series", "mohr_coulomb", "confinement_limit"]
 
@@ -289,70 +290,3 @@ def run_biaxial_series(cfg: BiaxialConfig | None = None, out: str | Path | None 
         write_json(Path(out) / "summary.json", report)
         plot_envelope(report, results, Path(out) / "envelope.png")
     return report
-
-
-def plot_biaxial(res: LabResult, path: Path) -> None:
-    """Axial stress and area strain against axial strain of one biaxial test."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..plots import save
-
-    c, s = res.curve, res.summary
-    fig, ax = plt.subplots(figsize=(5, 3.6), dpi=150)
-    ax.plot(100 * c["axial_strain"], c["axial_stress"] / 1e6, label="σ1")
-    ax.plot(100 * c["axial_strain"], c["lateral_stress"] / 1e6, label="σ3 (servo)")
-    ax.set_xlabel("axial strain (%)")
-    ax.set_ylabel("stress (MPa)")
-    bx = ax.twinx()
-    bx.plot(100 * c["axial_strain"], 100 * c["area_strain"], color="0.5", linestyle=":", label="area strain")
-    bx.set_ylabel("area strain, compaction + (%)")
-    ax.set_title(f"σ3 {s['confinement_pa'] / 1e6:g} MPa: peak {s['peak_strength_pa'] / 1e6:.1f}, "
-                 f"residual {s['residual_strength_pa'] / 1e6:.1f} MPa", fontsize=9)
-    ax.legend(fontsize=8, loc="lower right")
-    fig.tight_layout()
-    save(fig, path)
-
-
-def plot_envelope(report: dict, results: list[LabResult], path: Path) -> None:
-    """Mohr circles at the peaks with the fitted envelope, and the curves."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..plots import save
-
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4), dpi=150)
-    th = np.linspace(0, np.pi, 200)
-    top = 0.0
-    for s3, s1 in zip(report["confinements_pa"], report["peak_strengths_pa"]):
-        c, r = (s1 + s3) / 2e6, (s1 - s3) / 2e6
-        ax.plot(c + r * np.cos(th), r * np.sin(th), color="C0", linewidth=0.9)
-        top = max(top, c + r)
-    fit = report["peak_fit"]
-    if fit and math.isfinite(fit["cohesion_pa"]):
-        sig = np.linspace(0, top, 50)
-        ax.plot(sig, fit["cohesion_pa"] / 1e6 + sig * math.tan(math.radians(fit["friction_angle_deg"])), "k--",
-                label=f"peak: c = {fit['cohesion_pa'] / 1e6:.2f} MPa, φ = {fit['friction_angle_deg']:.1f}°")
-    rfit = report["residual_fit"]
-    if rfit and math.isfinite(rfit["cohesion_pa"]):
-        sig = np.linspace(0, top, 50)
-        ax.plot(sig, rfit["cohesion_pa"] / 1e6 + sig * math.tan(math.radians(rfit["friction_angle_deg"])), ":", color="0.4",
-                label=f"residual: c = {rfit['cohesion_pa'] / 1e6:.2f} MPa, φ = {rfit['friction_angle_deg']:.1f}°")
-    ax.set_xlabel("normal stress σ (MPa)")
-    ax.set_ylabel("shear stress τ (MPa)")
-    ax.set_aspect("equal")
-    ax.set_xlim(0, top * 1.02)
-    ax.legend(fontsize=7, loc="upper left")
-    for r in results:
-        c = r.curve
-        bx.plot(100 * c["axial_strain"], (c["axial_stress"] - c["lateral_stress"]) / 1e6,
-                label=f"σ3 = {r.summary['confinement_pa'] / 1e6:g} MPa")
-    bx.set_xlabel("axial strain (%)")
-    bx.set_ylabel("deviator σ1 − σ3 (MPa)")
-    bx.legend(fontsize=7)
-    fig.tight_layout()
-    save(fig, path)

@@ -34,6 +34,7 @@ from .._core import InputError
 from ..sample import Sample
 from .common import LabResult, check_sample_size, end_summary, lab_sample, load_to_failure, region_stress, subset, write_lab
 from .config import BrazilianConfig
+from .figures import plot_brazilian
 
 #: Fewer disks across the diameter than this and the BTS is unreliable (warned).
 MIN_DISKS_ACROSS = 60
@@ -210,33 +211,3 @@ def run_brazilian(cfg: BrazilianConfig | None = None, out: str | Path | None = N
     if out is not None:
         write_lab(res, cfg, Path(out), plot_brazilian)
     return res
-
-
-def plot_brazilian(res: LabResult, path: Path) -> None:
-    """Load–strain curve of a Brazilian test with the BTS, and the centre
-    stresses against the elastic solution."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..plots import save
-
-    c, s = res.curve, res.summary
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(9, 3.6), dpi=150)
-    ax.plot(100 * c["diametral_strain"], c["tensile_stress"] / 1e6)
-    ax.axhline(s["bts_pa"] / 1e6, color="0.7", linewidth=0.8)
-    ax.set_xlabel("diametral strain (%)")
-    ax.set_ylabel("2F/(πDt) (MPa)")
-    ax.set_title(f"BTS {s['bts_pa'] / 1e6:.2f} MPa, {s['pattern']}", fontsize=9)
-    th_x, th_y = s["centre_sxx_elastic_factor"], s["centre_syy_elastic_factor"]
-    unit = c["tensile_stress"] / 1e6
-    bx.plot(unit, c["centre_sxx"] / 1e6, label="σ_x centre (DEM)")
-    bx.plot(unit, c["centre_syy"] / 1e6, label="σ_y centre (DEM)")
-    bx.plot(unit, th_x * unit, "k--", linewidth=0.8, label="elastic disc")
-    bx.plot(unit, -3 * th_y * unit, "k--", linewidth=0.8)
-    bx.set_xlabel("2F/(πDt) (MPa)")
-    bx.set_ylabel("centre stress, tension + (MPa)")
-    bx.legend(fontsize=7)
-    fig.tight_layout()
-    save(fig, path)

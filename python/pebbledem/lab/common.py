@@ -18,17 +18,18 @@ from .._core import InputError
 from ..io import atomic_path, write_h5, write_json
 from ..materials import describe
 from ..sample import Sample, load_sample, make_sample
-from ..ucs.metrics import crack_counts, fragment_stats
-from .config import LabConfig
+from .config import LabConfig, SpecimenConfig
+from .metrics import crack_counts, fragment_stats
 
-__all__ = ["LabResult", "lab_sample", "subset", "specimen", "ramp_speed", "load_to_failure", "end_summary", "write_lab", "region_stress", "secant_modulus"]
+__all__ = ["LabResult", "lab_sample", "subset", "specimen", "ramp_speed", "load_to_failure", "common_summary", "end_summary",
+           "write_lab", "region_stress", "secant_modulus"]
 
 
 @dataclass
 class LabResult:
     """What a lab test measured (SI)."""
 
-    kind: str  #: "brazilian", "tension" or "biaxial"
+    kind: str  #: "ucs", "brazilian", "tension" or "biaxial"
     summary: dict
     curve: dict[str, np.ndarray]  #: the recorded columns (names with their units in ``units``)
     units: dict[str, str]
@@ -153,8 +154,10 @@ def region_stress(sim, centre, radius: float) -> np.ndarray:
     return np.array([s[0, 0], 0.5 * (s[0, 1] + s[1, 0]), s[1, 1]])
 
 
-def end_summary(sim, sample: Sample, cfg: LabConfig, t_start: float) -> tuple[dict, dict, np.ndarray]:
-    """(summary keys every test reports, break log, fragment ids) at the end of a run."""
+def common_summary(sim, sample: Sample, cfg: SpecimenConfig, t_start: float) -> tuple[dict, dict, np.ndarray]:
+    """(summary keys every lab test, UCS included, reports; break log;
+    fragment ids) at the end of a run: cracks and fragments, the specimen,
+    the engine parameters and the run's cost."""
     brk = sim.breaks()
     frag, sizes = fragment_stats(sim)
     keys = {
@@ -170,7 +173,6 @@ def end_summary(sim, sample: Sample, cfg: LabConfig, t_start: float) -> tuple[di
         "materials": [m.name for m in sample.materials],
         "interface": describe(sample.interface),
         "seed": int(sample.config.seed),
-        "loading_velocity_m_per_s": cfg.loading_velocity,
         "local_damping": cfg.local_damping,
         "thickness_m": sim.thickness,
         "dt_s": sim.dt,
@@ -186,17 +188,25 @@ def end_summary(sim, sample: Sample, cfg: LabConfig, t_start: float) -> tuple[di
     return keys, brk, frag
 
 
-def write_lab(res: LabResult, cfg: LabConfig, out: Path, plot_curve, extra_groups: dict | None = None) -> None:
-    """Writes a finished test into ``out``: curve.csv, ``<kind>.h5`` (units,
-    inputs, seed, version), summary.json, curve.png (``plot_curve(res, path)``)
-    and failure.png."""
-    from ..plots import plot_fragments
+def end_summary(sim, sample: Sample, cfg: LabConfig, t_start: float) -> tuple[dict, dict, np.ndarray]:
+    """:func:`common_summary` with the loading speed of a platen or grip test."""
+    keys, brk, frag = common_summary(sim, sample, cfg, t_start)
+    return keys | {"loading_velocity_m_per_s": cfg.loading_velocity}, brk, frag
+
+
+def write_lab(res: LabResult, cfg: SpecimenConfig, out: Path, plot_curve, extra_groups: dict | None = None,
+              csv_header: list[str] | None = None) -> None:
+    """Writes a finished test into ``out``: curve.csv (columns named
+    ``<name>_<unit>``, or ``csv_header``), ``<kind>.h5`` (units, inputs, seed,
+    version), summary.json, curve.png (``plot_curve(res, path)``) and
+    failure.png."""
+    from .figures import plot_failure
 
     out.mkdir(parents=True, exist_ok=True)
     cols = list(res.curve)
     with atomic_path(out / "curve.csv") as tmp, tmp.open("w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow([f"{k}_{res.units[k]}".replace("/", "_per_") if res.units[k] != "1" else k for k in cols])
+        w.writerow(csv_header or [f"{k}_{res.units[k]}".replace("/", "_per_") if res.units[k] != "1" else k for k in cols])
         for row in zip(*(res.curve[k] for k in cols)):
             w.writerow([repr(float(x)) for x in row])
     units = dict(res.units) | {
@@ -214,8 +224,7 @@ def write_lab(res: LabResult, cfg: LabConfig, out: Path, plot_curve, extra_group
         attrs={"summary": json.dumps(res.summary)},
     )
     plot_curve(res, out / "curve.png")
-    plot_fragments(out / "failure.png", res.final, res.fragment_ids, res.breaks,
-                   f"{res.kind}: {res.summary['fragments']} fragments (≥ 10 disks)")
+    plot_failure(res, out / "failure.png")
     write_json(out / "summary.json", res.summary)
 
 

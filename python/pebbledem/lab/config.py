@@ -1,6 +1,7 @@
-"""Inputs of the lab tests beyond UCS: :class:`BrazilianConfig`,
-:class:`TensionConfig`, :class:`BiaxialConfig` (light: the command line builds
-its help from these defaults)."""
+"""Inputs of every laboratory test: the specimen and loading fields they share
+(:class:`SpecimenConfig`), :class:`UcsConfig`, :class:`BrazilianConfig`,
+:class:`TensionConfig`, :class:`BiaxialConfig` and the platen-velocity
+constants (light: the command line builds its help from these defaults)."""
 
 from __future__ import annotations
 
@@ -8,10 +9,21 @@ import math
 from dataclasses import dataclass, field
 
 from .._core import InputError
+from ..config import Config
 from ..params import param
-from ..ucs.config import SpecimenConfig
 
-__all__ = ["LabConfig", "BrazilianConfig", "TensionConfig", "BiaxialConfig", "CONFINEMENT_LIMIT_FACTOR"]
+__all__ = ["SpecimenConfig", "UcsConfig", "LabConfig", "BrazilianConfig", "TensionConfig", "BiaxialConfig",
+           "DEFAULT_PLATEN_VELOCITY", "QUASI_STATIC_VELOCITY", "CONFINEMENT_LIMIT_FACTOR"]
+
+
+#: Largest platen velocity (each, m/s) we call quasi-static for a 0.3–0.5 mm
+#: sandstone core; above it `run_ucs` warns with the ratio (see docs/ucs.md).
+QUASI_STATIC_VELOCITY = 0.1
+
+
+#: Default platen velocity (each, m/s): halving it changes the peak of the
+#: 50 × 100 mm sandstone core by 1.2% (docs/ucs.md, benches/ucs.py quasistatic).
+DEFAULT_PLATEN_VELOCITY = 0.025
 
 #: A confinement above this many times the matrix's larger bond strength
 #: (max(σ̄_c, c̄), which sets the order of the UCS of a parallel-bonded rock:
@@ -22,28 +34,86 @@ CONFINEMENT_LIMIT_FACTOR = 3.0
 
 
 @dataclass
-class LabConfig(SpecimenConfig):
-    """Fields every lab test shares (SI): the specimen's source
-    (:class:`~pebbledem.ucs.config.SpecimenConfig`) and the loading: platens
-    (or grips) that ramp up to ``loading_velocity`` over ``ramp_steps``."""
+class SpecimenConfig(Config):
+    """What every lab test shares: where its sample comes from (a saved one,
+    or one generated from the materials, the gravel content and the seed), the
+    engine parameters, and the loading ramp, records and stop rule."""
 
-    loading_velocity: float = 0.025  #: m/s, each platen or grip (the UCS default)
-    ramp_steps: int = 8000  #: steps over which the loading speed ramps up from 0
+    material: str = "sandstone"  #: matrix material: preset or FILE.toml[:NAME]
+    gravel: float = 0.0  #: gravel content of a generated sample
+    sample: str | None = None  #: a saved sample (HDF5) instead of a generated one
+    gravel_material: str = "gravel"  #: gravel material of a generated sample
+    interface: str = "interface"  #: matrix–gravel contacts of a generated sample: preset or FILE.toml[:NAME]
+    allow_strong_interface: bool = False  #: allow an interface stiffer or stronger than both neighbours
+    seed: int = 1
+    threads: int = param("threads")
+    #: The critical step the automatic time step follows (the jobs' default
+    #: ``system``, :data:`pebbledem.params.JOB_DEFAULTS`).
+    critical_step: str = param("critical_step")
+    #: A user time step (s) instead of the automatic one; refused above the
+    #: critical step times the safety factor (0.8). None: automatic.
+    dt: float | None = param("dt")
     local_damping: float = param("local_damping")
+    ramp_steps: int = 8000  #: steps over which the loading speed ramps up from 0
     stop_fraction: float = 0.8  #: stop when the load < stop_fraction · peak after the peak
     record_every: int = 100  #: steps between curve rows
     vtk_every: int = 0  #: steps between VTK frames (0: initial and final frames only)
 
     def _check_common(self, what: str) -> None:
+        """Types, the engine parameters (the schema) and the shared ranges."""
         self.check_types(what)
-        if not (self.loading_velocity > 0 and math.isfinite(self.loading_velocity)):
-            raise InputError(f"invalid input `loading_velocity` = {self.loading_velocity}: a finite number > 0 (m/s)")
         if not (0 < self.stop_fraction < 1):
             raise InputError(f"invalid input `stop_fraction` = {self.stop_fraction}: a number in (0, 1)")
         if not (0 <= self.gravel < 0.7):
             raise InputError(f"invalid input `gravel` = {self.gravel}: a fraction in [0, 0.7)")
         if self.ramp_steps < 0 or self.record_every < 1 or self.vtk_every < 0:
             raise InputError("invalid input: `ramp_steps` >= 0, `record_every` >= 1, `vtk_every` >= 0")
+
+    def sample_config(self, width: float, height: float, thickness: float = 1.0):
+        """The :class:`~pebbledem.sample.SampleConfig` of a generated
+        ``width × height`` sample from these fields."""
+        from ..sample import SampleConfig
+
+        return SampleConfig(width=width, height=height, gravel=self.gravel, matrix=self.material,
+                            gravel_material=self.gravel_material, interface=self.interface,
+                            allow_strong_interface=self.allow_strong_interface, thickness=thickness, seed=self.seed,
+                            threads=self.threads)
+
+
+@dataclass
+class UcsConfig(SpecimenConfig):
+    """Inputs of a UCS test (SI)."""
+
+    width: float = 0.05
+    height: float = 0.10
+    platen_velocity: float = DEFAULT_PLATEN_VELOCITY  #: m/s, each platen
+    max_strain: float = 0.05
+    #: Density factor of the gravel material only (explicit mass scaling for
+    #: quasi-static work, SPEC 3; reported). See :func:`pebbledem.density_scaling.dt_matching_density_scale`.
+    gravel_density_scale: float = 1.0
+
+    def validate(self) -> None:
+        """Types (the config layer) and ranges, before any work."""
+        self._check_common("ucs config")
+        if not (math.isfinite(self.gravel_density_scale) and 1 <= self.gravel_density_scale <= 100):
+            raise InputError(f"invalid input `gravel_density_scale` = {self.gravel_density_scale}: a number in [1, 100]")
+        if not (self.platen_velocity > 0 and math.isfinite(self.platen_velocity)):
+            raise InputError(f"invalid input `platen_velocity` = {self.platen_velocity}: a finite number > 0 (m/s)")
+        if not (0 < self.max_strain < 0.5):
+            raise InputError(f"invalid input `max_strain` = {self.max_strain}: a number in (0, 0.5)")
+
+
+@dataclass
+class LabConfig(SpecimenConfig):
+    """Fields the Brazilian, tension and biaxial tests share (SI): platens
+    (or grips) that ramp up to ``loading_velocity`` over ``ramp_steps``."""
+
+    loading_velocity: float = 0.025  #: m/s, each platen or grip (the UCS default)
+
+    def _check_common(self, what: str) -> None:
+        super()._check_common(what)
+        if not (self.loading_velocity > 0 and math.isfinite(self.loading_velocity)):
+            raise InputError(f"invalid input `loading_velocity` = {self.loading_velocity}: a finite number > 0 (m/s)")
 
 
 @dataclass

@@ -23,6 +23,7 @@ from .._core import InputError
 from ..sample import Sample
 from .common import LabResult, end_summary, load_to_failure, secant_modulus, specimen, write_lab
 from .config import TensionConfig
+from .figures import plot_tension
 
 __all__ = ["run_tension"]
 
@@ -96,25 +97,3 @@ def run_tension(cfg: TensionConfig | None = None, out: str | Path | None = None,
     if out is not None:
         write_lab(res, cfg, Path(out), plot_tension)
     return res
-
-
-def plot_tension(res: LabResult, path: Path) -> None:
-    """Stress–strain curve of a direct tension test (gauge and grip strains)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..plots import save
-
-    c, s = res.curve, res.summary
-    fig, ax = plt.subplots(figsize=(5, 3.6), dpi=150)
-    ax.plot(100 * c["gauge_strain"], c["tensile_stress"] / 1e6, label="gauge strain")
-    ax.plot(100 * c["grip_strain"], c["tensile_stress"] / 1e6, "--", label="grip strain")
-    ax.axhline(s["tensile_strength_pa"] / 1e6, color="0.7", linewidth=0.8)
-    ax.set_xlabel("tensile strain (%)")
-    ax.set_ylabel("tensile stress (MPa)")
-    ax.set_title(f"σ_t {s['tensile_strength_pa'] / 1e6:.2f} MPa, E_t {s['tensile_modulus_pa'] / 1e9:.2f} GPa", fontsize=9)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    save(fig, path)

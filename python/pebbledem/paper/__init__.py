@@ -47,7 +47,7 @@ def _stage_ucs(d: Path, quick: bool, progress: bool = False) -> dict:
     from ..calibrate import TARGETS
     from ..materials import PRESETS
     from ..sample import SampleConfig, make_sample
-    from ..ucs import UcsConfig, run_ucs
+    from ..lab import UcsConfig, run_ucs
 
     rows = []
     for mat in ("sandstone", "gravel", "sandstone-calibrated", "gravel-calibrated"):

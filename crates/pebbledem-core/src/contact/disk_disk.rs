@@ -19,7 +19,7 @@ use super::law::{bond, bond_const, linear, linear_kn, LinearConst};
 use super::{BreakEvent, BreakMode, Kin, Pair, PairGeom, PairOut, BOND_BROKEN, BOND_INTACT};
 use crate::error::{Error, Result};
 use crate::material::MaterialTable;
-use crate::team::at;
+use crate::thread_team::at;
 
 /// What every kernel reads of the disks and the run: the particle arrays of
 /// this step (read-only while the pair pass runs), the material table, the

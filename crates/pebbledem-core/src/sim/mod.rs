@@ -25,7 +25,7 @@
 //! Passes 1–3 run on `threads` threads as tickets: fixed chunks of pairs
 //! (1,024) and of particles (512), each thread working through its own lane
 //! of them and taking the others' when its lane is empty, the serial work one
-//! more ticket (`team::Tickets`; no thread waits for another at a barrier, so
+//! more ticket (`thread_team::Tickets`; no thread waits for another at a barrier, so
 //! a thread the scheduler takes away only delays the chunk it holds). Every number is computed by exactly one ticket and every sum
 //! runs in a fixed order, so the result is bit-identical for any thread
 //! count and any timing.

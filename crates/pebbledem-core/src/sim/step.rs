@@ -1,6 +1,6 @@
 //! The time-stepping loop: a segment of steps between two neighbour-list
 //! rebuilds runs inside one `std::thread::scope`, its passes phases of work
-//! tickets (see the module doc of [`crate::sim`] and `team::Tickets`).
+//! tickets (see the module doc of [`crate::sim`] and `thread_team::Tickets`).
 
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -13,7 +13,7 @@ use crate::contact::disk_disk::{group_keys, pair_pass, KernelCtx, GROUP};
 use crate::contact::disk_wall::wall_kernel;
 use crate::contact::{BreakEvent, PairKernel};
 use crate::error::{Error, Result};
-use crate::team::{Shared, Tickets, STOP};
+use crate::thread_team::{Shared, Tickets, STOP};
 use crate::wall::{Anchor, Servo, Wall};
 
 /// Particle count below which extra threads are not worth their hand-offs.

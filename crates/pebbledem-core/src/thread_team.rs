@@ -1,4 +1,5 @@
-//! The two-thread machinery: work tickets and a raw shared slice.
+//! The thread team: the worker threads of a segment of steps, the work
+//! tickets they claim and the raw shared slice they write through.
 //!
 //! The stepping loop keeps its worker threads alive for a whole segment of
 //! steps (between two neighbour-list rebuilds) inside one

@@ -1,31 +1,14 @@
-"""What a UCS curve and its final state measure: the secant modulus and
+"""What a lab test's curve and final state measure: the secant modulus and
 Poisson's ratio at half the peak, cracks by mode and material, fragments."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from ..fragments import fragments
-from ..sample import GRAVEL, MATRIX, Sample
+from ..sample import GRAVEL, MATRIX
 
-__all__ = ["UcsResult", "secant", "crack_counts", "fragment_stats"]
-
-
-@dataclass
-class UcsResult:
-    """What a UCS test measured (SI)."""
-
-    summary: dict
-    strain: np.ndarray  #: axial strain
-    stress: np.ndarray  #: axial stress (Pa, compression positive)
-    lateral: np.ndarray  #: lateral strain
-    time: np.ndarray  #: s
-    breaks: dict  #: the break log (arrays)
-    fragment_ids: np.ndarray  #: cluster id of each particle at the end
-    final: dict  #: final particle state
-    sample: Sample
+__all__ = ["secant", "crack_counts", "fragment_stats"]
 
 
 def secant(strain: np.ndarray, stress: np.ndarray, lateral: np.ndarray, peak: float) -> tuple[float, float, float]:

@@ -6,8 +6,8 @@ cost of a particle-step at a large size against a small one (issue 16's
 the order reversed every other round, and the figures are medians of the
 ratios within rounds, never ratios of medians taken at different times.
 
-    python benches/scaling.py                                          # 9,000 disks, 1 and 2 threads
-    python benches/scaling.py --size 9000:2000 --size 1000000:60:/tmp/s1m.bin --rounds 8
+    python benches/thread_scaling.py                                          # 9,000 disks, 1 and 2 threads
+    python benches/thread_scaling.py --size 9000:2000 --size 1000000:60:/tmp/s1m.bin --rounds 8
 
 Builds `examples/quickbench` of the working tree (`target-cpu=native`, as
 `benches/quickbench_ab.py` does). `--size N:STEPS[:STATE]` as there: STATE
@@ -45,7 +45,7 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=12)
     a = ap.parse_args()
     if a.rounds < 1 or any(t < 1 for t in a.threads):
-        sys.exit(f"scaling.py: --rounds {a.rounds} and --threads {a.threads} must be at least 1")
+        sys.exit(f"thread_scaling.py: --rounds {a.rounds} and --threads {a.threads} must be at least 1")
     sizes = a.size or [(9000, 2000, None)]
     binary = build(ROOT)
     rows = []

@@ -1,26 +1,77 @@
-"""Running a UCS test: platens, gauges, the loading loop (through the shared
-:class:`~pebbledem.checkpoint.RunLoop`), and the quasi-static check."""
+"""Uniaxial compression (UCS) tests of bonded samples (SPEC 6, paper section 3.2).
+
+Two frictionless platens, wider than the sample, close on it: their speed ramps
+linearly from 0 to ``platen_velocity`` (each) over ``ramp_steps`` steps, then
+stays constant. Measured every ``record_every`` steps:
+
+- axial stress ``σ = (F_top − F_bottom)/2 / (W·t)`` (compression positive),
+  W the initial sample width;
+- axial strain ``ε_a = (H₀ − gap)/H₀`` from the platen gap;
+- lateral strain ``ε_l = (w − w₀)/w₀`` from *gauge* disks: the disks within
+  2·R_max of the left and right faces in the middle third of the height, ``w``
+  the distance between the mean x of the two groups.
+
+The run stops once the stress has fallen below ``stop_fraction`` of its peak
+after the peak, or at ``max_strain``. From the curve: UCS = peak stress;
+Young's modulus **E = secant at 50% of the peak** (σ₅₀/ε_a at the first record
+where σ ≥ 0.5·UCS, interpolated); Poisson's ratio ν = ε_l/ε_a at that same
+point. Cracks are the broken bonds, by mode and by material pair; fragments are
+the connected clusters of intact bonds. The loading loop runs through the
+shared :class:`~pebbledem.checkpoint.RunLoop`; the summary and the files are
+the lab tests' (:func:`~pebbledem.lab.common.common_summary`,
+:func:`~pebbledem.lab.common.write_lab`).
+"""
 
 from __future__ import annotations
 
 import dataclasses
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .. import _core
 from .._core import InputError
 from ..checkpoint import RunLoop
 from ..engine import Simulation
 from ..progress import Progress
-from ..materials import describe
 from ..sample import GRAVEL, Sample, load_sample, make_sample
+from .common import LabResult, common_summary, write_lab
 from .config import QUASI_STATIC_VELOCITY, UcsConfig
-from .metrics import UcsResult, crack_counts, fragment_stats, secant
-from .output import write_ucs
+from .figures import plot_curve
+from .metrics import secant
 
-__all__ = ["run_ucs", "quasi_static_ratio"]
+__all__ = ["UcsResult", "run_ucs", "quasi_static_ratio", "CSV_HEADER"]
+
+#: The columns of a UCS test's curve.csv.
+CSV_HEADER = ["time_s", "axial_strain", "axial_stress_pa", "lateral_strain"]
+
+
+@dataclass
+class UcsResult(LabResult):
+    """What a UCS test measured (SI): a :class:`~pebbledem.lab.common.LabResult`
+    of kind ``ucs`` whose curve holds ``time`` (s), ``axial_strain``,
+    ``axial_stress`` (Pa, compression positive) and ``lateral_strain``."""
+
+    @property
+    def strain(self) -> np.ndarray:
+        """Axial strain."""
+        return self.curve["axial_strain"]
+
+    @property
+    def stress(self) -> np.ndarray:
+        """Axial stress (Pa, compression positive)."""
+        return self.curve["axial_stress"]
+
+    @property
+    def lateral(self) -> np.ndarray:
+        """Lateral strain (extension positive)."""
+        return self.curve["lateral_strain"]
+
+    @property
+    def time(self) -> np.ndarray:
+        """Time of each record (s)."""
+        return self.curve["time"]
 
 
 def _ucs_materials(sample: Sample, cfg: UcsConfig) -> list:
@@ -161,9 +212,7 @@ def run_ucs(
     strain_a, stress_a, lateral_a = np.array(strain), np.array(stress), np.array(lateral)
     stopped_post_peak = bool(peak > 0 and stress_a[-1] < cfg.stop_fraction * peak)
     e50, nu, e_at = secant(strain_a, stress_a, lateral_a, peak)
-    brk = sim.breaks()
-    frag, sizes = fragment_stats(sim)
-    cracks_by = crack_counts(brk)
+    common, brk, frag = common_summary(sim, sample, cfg, t_start)
     summary = {
         "ucs_pa": float(peak),
         "youngs_modulus_pa": float(e50),
@@ -171,43 +220,24 @@ def run_ucs(
         "modulus_definition": "secant at 50% of peak",
         "strain_at_peak": float(strain_a[peak_k]),
         "strain_at_half_peak": float(e_at),
-        "cracks_tensile": int(np.sum(brk["mode"] == 0)),
-        "cracks_shear": int(np.sum(brk["mode"] == 1)),
-        "cracks_by_material": cracks_by,
-        "fragments": int(np.sum(sizes >= 10)),
-        "clusters_all": int(len(sizes)),
-        "largest_fragment_particles": int(sizes.max()),
-        "particles": int(sim.particles),
-        "bonds_installed": int(len(sample.bonds)),
-        "gravel_fraction_polygons": float(sample.report.get("gravel_fraction_polygons", 0.0)),
-        "materials": [m.name for m in sample.materials],
-        "interface": describe(sample.interface),
-        "seed": int(sample.config.seed),
+        "clusters_all": int(frag.max()) + 1 if len(frag) else 0,
         "platen_velocity_m_per_s": cfg.platen_velocity,
-        "local_damping": cfg.local_damping,
         "density_scale": sim.density_scale,
         "gravel_density_scale": cfg.gravel_density_scale,
-        "thickness_m": t,
-        "dt_s": sim.dt,
-        "critical_step": cfg.critical_step,
-        "user_dt_s": cfg.dt,
-        "dt_changes": int(sim.dt_changes),
-        "steps": int(sim.step_count),
-        "simulated_time_s": float(sim.time),
         "stopped_post_peak": stopped_post_peak,
-        "wall_seconds": time.perf_counter() - t_start,
+    } | common | {
         "checkpoints_written": loop.written,
         "checkpoint_seconds": loop.seconds,
         "resumed": resume,
-        "threads": cfg.threads,
         "warnings": warnings,
-        "pebbledem_version": _core.__version__,
     }
-    res = UcsResult(summary, strain_a, stress_a, lateral_a, np.array(times), brk, frag, sim.state(), sample)
+    curve = {"time": np.array(times), "axial_strain": strain_a, "axial_stress": stress_a, "lateral_strain": lateral_a}
+    units = {"time": "s", "axial_strain": "1", "axial_stress": "Pa", "lateral_strain": "1"}
+    res = UcsResult("ucs", summary, curve, units, brk, frag, sim.state(), sample)
     if out is not None:
         if vtk is not None:
             vtk.write(sim, installed)
-        write_ucs(res, cfg, Path(out))
+        write_lab(res, cfg, Path(out), plot_curve, csv_header=CSV_HEADER)
     return res
 
 
