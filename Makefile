@@ -68,7 +68,7 @@ presets: $(VENV)/.installed
 	cp out/cal-interface/calibration.json python/pebbledem/data/interface-calibrated.calibration.json
 
 bench: $(VENV)/.installed
-	$(VENV)/bin/python benches/engine.py
+	$(VENV)/bin/python benches/jobs/engine.py
 
 clean:
 	rm -rf target dist $(VENV) $(TESTVENV) out

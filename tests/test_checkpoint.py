@@ -193,7 +193,7 @@ def test_cases_refuse_a_bad_checkpoint_interval(tmp_path, bad):
 
 
 # Long enough that both cuts are still running when the signal comes: at 8 mm
-# and mass scaling 100 the cuts of an idle fast machine (session 13's AMD)
+# and mass scaling 100 the cuts of an idle fast machine (an AMD EPYC)
 # ended first and the signal came between runs.
 TINY_CASE = ('name = "tiny"\nrock_width = 0.03\nrock_height = 0.012\ncut_length = 0.016\ngravel = 0.3\n'
              'mass_scaling = 25.0\nq_h = 0.4\nq_v = 0.4\n')
@@ -262,7 +262,7 @@ def test_ctrl_c_on_a_cases_run_with_workers_keeps_every_cut_in_progress(tmp_path
 @pytest.mark.slow
 def test_sigterm_to_the_parent_alone_stops_its_workers(tmp_path):
     # `kill PID` of the parent only: it passes the signal on to its workers
-    # (before session 12 it died at once and left them cutting).
+    # (it used to die at once and leave them cutting).
     _stop_cases_with_workers(tmp_path, to_group=False, signum=signal.SIGTERM)
 
 

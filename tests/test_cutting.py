@@ -10,7 +10,7 @@ import pytest
 import pebbledem as pd
 from pebbledem.cutting import CASES, CutConfig, flight_stats, load_case, run_cut, stick_stats
 
-# Mechanics tests: mass scaling 100 keeps them fast (the physics check of scaling is benches/cutting.py).
+# Mechanics tests: mass scaling 100 keeps them fast (the physics check of scaling is benches/jobs/cutting.py).
 TINY = dict(rock_width=0.03, rock_height=0.012, cut_length=0.012, gravel=0.3, seed=2, threads=2, mass_scaling=100.0)
 
 
@@ -160,7 +160,7 @@ def test_quiet_base_anchors_the_base_layer_with_the_rocks_impedance():
     assert a["c"][q, 1] == pytest.approx(np.sqrt(rho * e / (1 - nu * nu)) * share[q], rel=1e-12)
     assert a["c"][q, 0] == pytest.approx(np.sqrt(rho * g) * share[q], rel=1e-12)
     assert a["k"][q, 0] == a["k"][q, 1] == pytest.approx(g / (2 * cfg.rock_height) * share[q], rel=1e-12)
-    # With the ends (benches/ringdown.py): their disks' normal is x, so the
+    # With the ends (benches/studies/ringdown.py): their disks' normal is x, so the
     # P-wave dashpot acts along x; none of them in the base layer or the top quarter.
     sim2 = sample.to_simulation("system", threads=1)
     ends = end_layers(pos, rad, cfg.rmax, cfg.rock_height / 4, layer)
@@ -328,7 +328,7 @@ def test_shallow_cut_warns_with_the_resolution():
 
 def test_sleeping_warns_that_it_moves_the_cut():
     # At full size sleeping at 1 µm/s moved the stick-slip figures by about
-    # one rock sd (docs/performance.md, session 23): a run with it says so.
+    # one rock sd (docs/validation.md, "Sleeping of quiet rock"): a run with it says so.
     w = CutConfig(sleep_speed=1e-6).warnings()
     assert len(w) == 1 and "sleep_speed 1e-06 m/s" in w[0] and "changes the cut" in w[0]
 

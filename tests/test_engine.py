@@ -235,26 +235,20 @@ def test_one_and_two_threads_bit_identical():
 
 
 def _bench_module(name: str):
-    """The module benches/NAME.py, loaded from its file (benches/ is not a
-    package; it is on sys.path while loading, for the benches that import
-    each other)."""
+    """The module benches/*/NAME.py (jobs, studies or instruments), loaded
+    from its file (benches/ is not a package)."""
     import importlib.util
-    import sys
     from pathlib import Path
 
-    bench_dir = Path(__file__).resolve().parent.parent / "benches"
-    sys.path.insert(0, str(bench_dir))
-    try:
-        spec = importlib.util.spec_from_file_location(f"{name}_bench", bench_dir / f"{name}.py")
-        mod = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(mod)
-    finally:
-        sys.path.remove(str(bench_dir))
+    (path,) = (Path(__file__).resolve().parent.parent / "benches").glob(f"*/{name}.py")
+    spec = importlib.util.spec_from_file_location(f"{name}_bench", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
     return mod
 
 
 def test_instruction_bench_reads_callgrind_annotate_tables():
-    # benches/instructions.py's parser on callgrind_annotate's function table
+    # benches/instruments/instructions.py's parser on callgrind_annotate's function table
     # (the layout of valgrind 3.19): the total, the pair pass, and the step
     # closure (whose name has spaces in it; its nested closures not counted).
     mod = _bench_module("instructions")
@@ -270,7 +264,7 @@ def test_instruction_bench_reads_callgrind_annotate_tables():
 
 
 def test_quickbench_ab_sizes_are_parsed_or_refused_with_the_form():
-    # benches/quickbench_ab.py's --size N:STEPS[:STATE]: parsed, or refused
+    # benches/instruments/quickbench_ab.py's --size N:STEPS[:STATE]: parsed, or refused
     # naming the value and the form before anything is built.
     import argparse
 
@@ -283,7 +277,7 @@ def test_quickbench_ab_sizes_are_parsed_or_refused_with_the_form():
 
 
 def test_thread_scaling_bench_summarises_ratios_within_rounds():
-    # benches/thread_scaling.py: medians of the ratios taken within each round
+    # benches/jobs/thread_scaling.py: medians of the ratios taken within each round
     # (not ratios of medians), the cost ratio as small rate / large rate,
     # a size whose runs ended on two states flagged, the median context
     # switches per thread count; steal from /proc/stat.
@@ -309,7 +303,7 @@ def test_thread_scaling_bench_summarises_ratios_within_rounds():
 
 
 def test_machine_bench_helper_reads_shares_and_names_the_cpu():
-    # benches/machine.py: steal and idle (+ iowait) as shares of the CPU
+    # benches/instruments/machine.py: steal and idle (+ iowait) as shares of the CPU
     # time between two /proc/stat readings; a window that saw no ticks
     # gives 0, not a division by zero; the CPU named for every timed bench.
     mod = _bench_module("machine")

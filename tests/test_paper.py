@@ -64,11 +64,11 @@ def test_simulated_field_comparison_is_judged_on_its_interval():
 
 
 def _bank_module():
-    """benches/paper_full.py, the cross-session bank of `paper --full`."""
+    """benches/instruments/paper_full.py, the bank that carries `paper --full` across machines."""
     import importlib.util
     from pathlib import Path
 
-    path = Path(__file__).resolve().parent.parent / "benches" / "paper_full.py"
+    path = Path(__file__).resolve().parent.parent / "benches" / "instruments" / "paper_full.py"
     spec = importlib.util.spec_from_file_location("paper_full", path)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)

@@ -203,7 +203,7 @@ def test_gravel_density_scale_out_of_range_is_refused():
 
 @pytest.mark.slow
 def test_an_elastic_transient_does_not_end_the_test():
-    # Regression: these gravel parameters (a calibration trial of session 2) made
+    # Regression: these gravel parameters (a trial of the gravel calibration) made
     # the 25 x 50 mm core's stress dip early in the loading, before any bond had
     # broken; the test stopped there and reported a UCS of 0.21 MPa. A drop now
     # counts as failure only once bonds have broken.

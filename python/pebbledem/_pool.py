@@ -8,8 +8,7 @@ runs in progress write their checkpoints and stop; no job that had not
 started starts any more (jobs already handed to a worker see a shared stop
 flag and return at once), and the parent raises the first run's
 :class:`~pebbledem.checkpoint.Interrupted` once every worker has stopped.
-Until session 12 the parent died at once on SIGTERM and left its workers
-cutting, and on Ctrl-C it waited for every queued job to run to its end.
+A SIGTERM to the parent alone stops its workers too.
 """
 
 from __future__ import annotations

@@ -2,8 +2,8 @@
 (`quiet`, a viscous-spring boundary).
 
 A clamped base reflects every wave the cutter sends down, so the 40 mm rock
-rings for milliseconds after each hit (docs/performance.md, "Sleeping quiet
-rock"); below a real bit the formation goes on and the waves leave. The
+rings for milliseconds after each hit (docs/validation.md, "The absorbing
+base"); below a real bit the formation goes on and the waves leave. The
 `quiet` base frees the same bottom layer (the disks with ``y − r`` within
 ``2 r_max`` of the bottom) and anchors each of its disks
 (:meth:`pebbledem.engine.Simulation.set_anchors`) by

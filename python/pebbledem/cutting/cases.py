@@ -47,7 +47,7 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
     standard deviations beside them) and the claims are judged on paired
     differences with intervals (:mod:`pebbledem.cutting.claims`): one cut of a
     bouncing cutter is chaotic, and a single rock cannot tell two cases apart
-    (docs/cutting.md). ``workers`` > 1 runs the missing cuts in that many
+    (docs/validation.md). ``workers`` > 1 runs the missing cuts in that many
     processes, one thread each (results do not depend on it); ``executor``
     (e.g. :func:`pebbledem.sweep.executor_for` with a Dask scheduler) runs them
     there instead: the run folders must then be on a disk the workers share.
@@ -154,7 +154,7 @@ def impact_vs_static(by_rock: dict[str, list[dict]]) -> dict:
 def in_progress(d: Path) -> dict | None:
     """How far the cut of folder ``d`` is, from its checkpoint (None: no
     checkpoint, or the cut has finished): ``steps``, ``wall_seconds`` and,
-    where the checkpoint has it (since session 12), ``cut_so_far_m``."""
+    where the checkpoint has it (not those of earlier versions), ``cut_so_far_m``."""
     ck = d / CHECKPOINT
     if not ck.exists() or (d / "summary.json").exists():
         return None

@@ -24,7 +24,7 @@ MSE_CLAIM = "horizontal impact lowers MSE more than vertical impact (T-3 < T-2)"
 #: barely touching the rock: its MSE (the work over the swept volume)
 #: divides by a sliver of rock, and one such cut can carry a case's mean
 #: (the full run's T-4 on rock 5: 0.6% of the records on the rock, 488 MPa
-#: against a median of 4.2; docs/cutting.md). Such cuts are named beside
+#: against a median of 4.2; docs/validation.md, "The study at full size"). Such cuts are named beside
 #: the MSE claim; the claim itself is judged on every rock.
 LOW_CONTACT_FRACTION = 0.05
 

@@ -19,7 +19,7 @@ __all__ = ["CutConfig", "CASES", "QUICK", "load_case", "DRIVE_READINGS", "DRIVE_
 #: at v_t with the mass unit and the cutter at rest and every spring
 #: unstretched (a step in velocity: the barely damped drill-string stage then
 #: rings at v_t amplitude for the whole cut); `steady`, the whole chain already
-#: moving at v_t, as a bit rotated off bottom meets the rock (docs/cutting.md,
+#: moving at v_t, as a bit rotated off bottom meets the rock (docs/validation.md,
 #: "The start of the drive").
 DRIVE_STARTS = ("rest", "steady")
 
@@ -71,8 +71,8 @@ class CutConfig(Config):
     back_rake_deg: float = 15.0  #: θ: the face's normal points forward and down by θ, the body rises behind the edge
     #: Vertical inertia of the cutter (kg, on the slice of thickness t); None:
     #: ``m_pdc + M_eq``, the cutter moving vertically with the drive's mass unit
-    #: (the paper has no vertical spring or damper between them; docs/cutting.md,
-    #: "Vertical inertia").
+    #: (the paper has no vertical spring or damper between them; docs/validation.md,
+    #: "Vertical inertia and a contact dashpot").
     vertical_mass: float | None = None
     #: Normal dashpot of the cutter's contacts (critical-damping ratio, 0-1);
     #: 0: the rock's own contact law (undamped).
@@ -88,8 +88,8 @@ class CutConfig(Config):
     #: paper's t = 1 m; the run uses it × t): the mass stage's c_hp under the
     #: `literal` reading, the bit stage's c_hb under `table-b` (see `drive`).
     c_hp: float = dataclasses.field(default=5e4, metadata={"per_metre": "c_hp"})
-    #: Reading of Table 3's damper (SPEC 7): `table-b` (the default since the
-    #: session-5 study, docs/cutting.md), the absolute value is the second
+    #: Reading of Table 3's damper (SPEC 7): `table-b` (the default;
+    #: docs/validation.md, "The two readings of Table 3's damper"), the absolute value is the second
     #: stage's, c_hb = 5e4 and c_hp = γ·c_hb; `literal`, c_hp = 5e4 and
     #: c_hb = c_hp/γ (mass stage ζ ≈ 0.87, cutter stage welded).
     drive: str = "table-b"
@@ -101,7 +101,7 @@ class CutConfig(Config):
     thickness: float = param("thickness")  #: out-of-plane thickness t (m), paper Eq. 10; see :meth:`slice_params`
     local_damping: float = param("local_damping", 0.05)  #: small: cutting is dynamic
     #: rock density factor, the engine's ``density_scale`` (1 = none: a scaled
-    #: rock changes the cutter's bounce, docs/cutting.md)
+    #: rock changes the cutter's bounce, docs/validation.md, "Mass scaling")
     mass_scaling: float = param("density_scale")
     kinematic: bool = False  #: scratch test: constant v_t and depth
     matrix: str = dataclasses.field(default_factory=lambda: preferred("sandstone"))  #: calibrated preset when shipped
@@ -255,7 +255,7 @@ class CutConfig(Config):
             out.append(f"sleep_speed {self.sleep_speed:.3g} m/s: sleeping changes the cut, not only its cost; at full size "
                        "(T-4, five rocks, 1e-6 m/s) it raised the stick-slip severity by 0.35 (about one rock-to-rock "
                        "spread) and the tensile cracks by about 290; do not compare runs with and without it "
-                       "(docs/performance.md, session 23)")
+                       "(docs/validation.md, \"Sleeping of quiet rock\")")
         return out
 
 

@@ -22,7 +22,7 @@ QUASI_STATIC_VELOCITY = 0.1
 
 
 #: Default platen velocity (each, m/s): halving it changes the peak of the
-#: 50 × 100 mm sandstone core by 1.2% (docs/ucs.md, benches/ucs.py quasistatic).
+#: 50 × 100 mm sandstone core by 1.2% (docs/ucs.md, benches/jobs/ucs.py quasistatic).
 DEFAULT_PLATEN_VELOCITY = 0.025
 
 #: A confinement above this many times the matrix's larger bond strength

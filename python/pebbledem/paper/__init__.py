@@ -70,23 +70,22 @@ def _stage_study(d: Path, quick: bool, progress: bool = False) -> dict:
             "figures": ["fig8_gravel_study.png", "fig9_failure.png", "fig9_break_modes.png"]}
 
 
-#: Rocks every cutting case runs on: a verdict never rests on one rock.
-#: Rocks per cutting case. Five in both modes: with three, a percentile
-#: bootstrap interval of a paired difference excludes zero whenever the three
-#: differences share a sign (a 1-in-4 chance with no effect at all), and the
-#: three-rock verdicts of session 7 flipped against five (docs/cutting.md).
+#: Rocks every cutting case runs on: a verdict never rests on one rock. Five
+#: in both modes: with three, a percentile bootstrap interval of a paired
+#: difference excludes zero whenever the three differences share a sign (a
+#: 1-in-4 chance with no effect at all), and three-rock verdicts flipped
+#: against five (docs/validation.md, "The ensemble study at quick size").
 CUT_SEEDS = {"quick": [1, 2, 3, 4, 5], "full": [1, 2, 3, 4, 5]}
 
 #: Cuts at a time. Several: worker processes of one thread each; one: each cut
 #: on the case's two threads. Two processes on this two-core machine: at quick
 #: size clearly the faster (two threads scale worse on 2,101 disks), at full
-#: size within a few percent of one cut on two threads (docs/performance.md,
-#: "Paper reproduction").
+#: size within a few percent of one cut on two threads (docs/paper.md).
 CUT_WORKERS = {"quick": 2, "full": 2}
 
 #: Wall seconds between checkpoints of a cut in progress (None: none). A
 #: full-size cut takes 20-80 minutes: with a checkpoint, a stopped run (Ctrl-C,
-#: SIGTERM, the end of a working session) resumes the cut it was in.
+#: SIGTERM, a machine's time running out) resumes the cut it was in.
 CUT_CHECKPOINT_EVERY = {"quick": None, "full": 300.0}
 
 

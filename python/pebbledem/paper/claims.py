@@ -59,7 +59,7 @@ def verdicts(res: dict) -> list[dict]:
         v.append({"claim": c["claim"], "paper": f"holds (section 4): {c['direction']}", "ours": describe(c),
                   "verdict": c["verdict"],
                   "reason": "paired by rock; reproduced when the interval excludes 0 in the paper's direction, "
-                            "contradicted when it excludes 0 the other way, else inconclusive (docs/cutting.md)"
+                            "contradicted when it excludes 0 the other way, else inconclusive (docs/paper.md)"
                             + _low_contact_note(c.get("low_contact", []))})
     fl = res.get("field", {})
     if fl.get("reductions"):

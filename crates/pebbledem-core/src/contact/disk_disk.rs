@@ -59,7 +59,7 @@ pub enum PairKernel {
 
 impl PairKernel {
     /// The fastest build this CPU runs. (Eight AVX-512 lanes were tried:
-    /// the same bits and no faster, docs/performance.md.)
+    /// the same bits and no faster; CHANGELOG.md.)
     pub fn best() -> PairKernel {
         if PairKernel::Avx2.available() {
             PairKernel::Avx2

@@ -17,7 +17,7 @@
 //! the thread count. With dashpots a second Lanczos run on the damping matrix
 //! `M^-1/2 C M^-1/2` (the same links, `c = 2β·sqrt(m_c k)` for normal and
 //! shear) gives its top rate μ_max, and [`SystemStep::bound`] shortens the
-//! step to the damped central-difference limit. `benches/timestep.py` assembles the touching links and
+//! step to the damped central-difference limit. `benches/studies/timestep.py` assembles the touching links and
 //! bonds for ARPACK; on the cutting rocks the two agree to 1e-6.
 
 use nalgebra::{DMatrix, SymmetricEigen};

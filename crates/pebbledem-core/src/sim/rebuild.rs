@@ -40,7 +40,7 @@ pub(crate) const REESTIMATE: f64 = 0.98;
 /// ... and every this many rebuilds.
 pub(crate) const REESTIMATE_EVERY: u64 = 64;
 /// Lanczos iterations of an estimate (the top eigenvalue converges to 1e-6
-/// in 40 on the cutting rocks, `benches/timestep.py`).
+/// in 40 on the cutting rocks, `benches/studies/timestep.py`).
 pub(crate) const LANCZOS_ITERATIONS: usize = 80;
 
 impl Simulation {

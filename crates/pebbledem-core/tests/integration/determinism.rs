@@ -61,7 +61,7 @@ fn avx2_and_scalar_pair_kernels_are_bit_identical() {
 
 /// The benchmark's final state, pinned: the same bits on every build
 /// measured (AVX2 or scalar pair kernel, native or generic x86-64, 1 or 2
-/// threads, this code and session 7's), and expected on any x86-64 CPU (the
+/// threads, this code and the scalar kernel's), and expected on any x86-64 CPU (the
 /// engine's checksums agreed between the AMD and Intel machines before). A
 /// change to the physics or to the order of its operations changes this
 /// number: that change must then say so and update it on purpose.

@@ -224,7 +224,7 @@ fn an_undamped_rock_stays_bounded_at_the_system_step() {
     // At the engine's step (0.8 of the system's critical step, 1.5 x the
     // per-disk bound) the kinetic energy never exceeds the initial energy by
     // more than 5% over 20,000 steps (leapfrog's half-step velocities carry a
-    // bounded O((ω dt)²) error; the 10^6-step run is benches/timestep.py
+    // bounded O((ω dt)²) error; the 10^6-step run is benches/studies/timestep.py
     // --energy). At 0.99 of it nothing blows up either: a critical step
     // overestimated by more than 1% would put the top mode beyond 2/ω and
     // grow it exponentially (a factor of at least e every few steps), so this
