@@ -176,14 +176,13 @@ def run_scratch_study(cfg: ScratchConfig | None = None, out: str | Path | None =
 def plot_scratch(result: dict, path: str | Path) -> None:
     """ε/UCS and F_n/F_s against the depth of cut, one line per particle size
     and local damping, error bars the seed spread."""
-    import matplotlib
+    from ..plots import figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    with figure(path, 1, 2, figsize=(10, 4), dpi=100) as (fig, (a, b)):
+        _draw_scratch(result, a, b)
 
-    from ..plots import save
 
-    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+def _draw_scratch(result: dict, a, b) -> None:
     keys = sorted({(r["size"], r["local_damping"]) for r in result["rows"]})
     for size, alpha in keys:
         rs = [r for r in result["rows"] if r["size"] == size and r["local_damping"] == alpha]
@@ -211,6 +210,4 @@ def plot_scratch(result: dict, path: str | Path) -> None:
         ax.minorticks_off()
     b.set_ylabel("F_n / F_s")
     b.legend(fontsize=7)
-    fig.suptitle("Scratch tests in calibrated sandstone (no gravel), 1 m/s, θ = 15°")
-    fig.tight_layout()
-    save(fig, path)
+    a.figure.suptitle("Scratch tests in calibrated sandstone (no gravel), 1 m/s, θ = 15°")
