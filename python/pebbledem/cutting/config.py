@@ -101,7 +101,7 @@ class CutConfig(Config):
     thickness: float = param("thickness")  #: out-of-plane thickness t (m), paper Eq. 10; see :meth:`slice_params`
     local_damping: float = param("local_damping", 0.05)  #: small: cutting is dynamic
     #: rock density factor, the engine's ``density_scale`` (1 = none: a scaled
-    #: rock changes the cutter's bounce, docs/validation.md, "Mass scaling")
+    #: rock changes the cut, docs/validation.md, "Mass scaling")
     mass_scaling: float = param("density_scale")
     kinematic: bool = False  #: scratch test: constant v_t and depth
     matrix: str = dataclasses.field(default_factory=lambda: preferred("sandstone"))  #: calibrated preset when shipped
