@@ -7,7 +7,7 @@ fresh machine starts without the last one's ``out/``. The paper command already
 reuses every finished stage (``DIR/<stage>/stage.json``) and every finished
 cut (``DIR/cutting/<case>/seed-<s>/summary.json``, refused if its inputs
 differ). This script moves those finished pieces between a run folder and a
-bank committed under ``benches/results/`` so that the next session resumes
+bank committed under ``benches/results/`` so that the next machine resumes
 where the last stopped, and reports what is banked as JSON:
 
     python benches/instruments/paper_full.py status  [--out out/paper-full]

@@ -15,11 +15,10 @@ from ._core import InputError, PebbledemError, __version__
 from .calibrate import calibrate
 from .cutting.config import BASES, DRIVE_READINGS, DRIVE_STARTS, QUICK, CutConfig
 from .demo import DemoConfig
-from .lab.config import BiaxialConfig, BrazilianConfig, TensionConfig
+from .lab.config import BiaxialConfig, BrazilianConfig, TensionConfig, UcsConfig
+from .params import JOB_DEFAULTS, EngineParams, add_option
 from .sample import SampleConfig
 from .study import StudyConfig
-from .params import JOB_DEFAULTS, EngineParams, add_option
-from .lab.config import UcsConfig
 
 __all__ = ["main"]
 
