@@ -315,15 +315,6 @@ def _h(cfg, key: str, unit: str = "", what: str = "") -> str:
     return f"{head} (default {v})" if head else f"default {v}"
 
 
-def _critical_step_option(p, cfg, default=...) -> None:
-    """The `--critical-step` option of a command whose config is ``cfg``
-    (``default``: the config's own unless given, e.g. None to leave it to the config)."""
-    if default is ...:
-        add_option(p, cfg, "critical_step")
-    else:
-        add_option(p, cfg, "critical_step", default=default)
-
-
 def _arg_default(func, name: str):
     """The default of keyword ``name`` of ``func`` (its one definition)."""
     import inspect
@@ -403,7 +394,7 @@ def _parser() -> argparse.ArgumentParser:
     u.add_argument("--gravel-material", default=UcsConfig.default("gravel_material"), help=_h(UcsConfig, "gravel_material", "", "preset or FILE.toml[:NAME]"))
     u.add_argument("--interface", default=UcsConfig.default("interface"), help=_h(UcsConfig, "interface", "", "matrix-gravel contacts: preset or FILE.toml[:NAME]"))
     u.add_argument("--allow-strong-interface", action="store_true", help="allow an interface stiffer or stronger than both matrix and gravel")
-    _critical_step_option(u, UcsConfig)
+    add_option(u, UcsConfig, "critical_step")
     u.add_argument("--width", type=float, default=UcsConfig.default("width"), help=_h(UcsConfig, "width", "m"))
     u.add_argument("--height", type=float, default=UcsConfig.default("height"), help=_h(UcsConfig, "height", "m"))
     u.add_argument("--seed", type=int, default=UcsConfig.default("seed"))
@@ -428,7 +419,7 @@ def _parser() -> argparse.ArgumentParser:
         q.add_argument("--gravel-material", default=cfg.default("gravel_material"), help=_h(cfg, "gravel_material", "", "preset or FILE.toml[:NAME]"))
         q.add_argument("--interface", default=cfg.default("interface"), help=_h(cfg, "interface", "", "matrix-gravel contacts: preset or FILE.toml[:NAME]"))
         q.add_argument("--allow-strong-interface", action="store_true", help="allow an interface stiffer or stronger than both matrix and gravel")
-        _critical_step_option(q, cfg)
+        add_option(q, cfg, "critical_step")
         q.add_argument("--seed", type=int, default=cfg.default("seed"))
         add_option(q, cfg, "threads")
         q.add_argument("--loading-velocity", type=float, default=cfg.default("loading_velocity"),
@@ -518,7 +509,7 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument("--gravel-material", default=StudyConfig.default("gravel_material"), help=_h(StudyConfig, "gravel_material", "", "preset or FILE.toml[:NAME]"))
     st.add_argument("--interface", default=StudyConfig.default("interface"), help=_h(StudyConfig, "interface", "", "matrix-gravel contacts: preset or FILE.toml[:NAME]"))
     st.add_argument("--allow-strong-interface", action="store_true", help="allow an interface stiffer or stronger than both matrix and gravel")
-    _critical_step_option(st, StudyConfig)
+    add_option(st, StudyConfig, "critical_step")
     st.add_argument("--no-gravel-dt-match", action="store_true",
                     help="keep the gravel's density (default: raise it so gravel disks have the matrix's time step)")
     st.add_argument("--out", required=True)
@@ -542,7 +533,7 @@ def _parser() -> argparse.ArgumentParser:
     ct.add_argument("--drive", choices=DRIVE_READINGS, default=None,
                     help=f"reading of Table 3's damper (default {CutConfig.default('drive')}; docs/cutting.md)")
     ct.add_argument("--start", choices=DRIVE_STARTS, default=None, help=_start_help())
-    _critical_step_option(ct, CutConfig, None)
+    add_option(ct, CutConfig, "critical_step", default=None)
     add_option(ct, CutConfig, "sleep_speed", default=None, help="e.g. 1e-6; it moves the full-size results (docs/theory.md)")
     ct.add_argument("--base", choices=BASES, default=None,
                     help="the rock's base: fixed (clamped, the paper's; default) or quiet (absorbing springs and dashpots; docs/theory.md)")
@@ -576,7 +567,7 @@ def _parser() -> argparse.ArgumentParser:
     cs.add_argument("--drive", choices=DRIVE_READINGS, default=None, help="reading of Table 3's damper")
     cs.add_argument("--start", choices=DRIVE_STARTS, default=None, help=_start_help())
     cs.add_argument("--interface", default=None, help=_h(CutConfig, "interface", "", "matrix-gravel contacts of the rocks: preset or FILE.toml[:NAME]"))
-    _critical_step_option(cs, CutConfig, None)
+    add_option(cs, CutConfig, "critical_step", default=None)
     cs.add_argument("--base", choices=BASES, default=None,
                     help="the rocks' base: fixed (clamped, the paper's; default) or quiet (absorbing; docs/theory.md)")
     add_option(cs, CutConfig, "sleep_speed", default=None, help="it moves the full-size results (docs/theory.md)")

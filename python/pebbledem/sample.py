@@ -107,26 +107,20 @@ class Sample:
         forces reset (stress-free); its automatic step follows
         ``critical_step`` (``system`` or ``per-disk``; the engine's default),
         a user step ``dt`` (s) is refused above that critical step times the
-        safety factor. ``kwargs`` (engine parameters, e.g. a config's
-        :meth:`~pebbledem.config.Config.engine_params`) go to :class:`Simulation`;
-        sleeping (``sleep_speed``, ``sleep_time``) is turned on last."""
-        SCHEMA["critical_step"].check(critical_step)
-        SCHEMA["dt"].check(dt)
-        sleep_speed = kwargs.pop("sleep_speed", None)
-        sleep_time = kwargs.pop("sleep_time", SCHEMA["sleep_time"].default)
+        safety factor. ``kwargs`` (the other engine parameters, e.g. from a
+        config's :meth:`~pebbledem.config.Config.engine_params`) go to
+        :class:`Simulation`."""
         kwargs.setdefault("thickness", self.config.thickness)
         kwargs.setdefault("threads", self.config.threads)
-        sim = Simulation(self.positions, self.radii, self.material_ids, self.materials, **kwargs)
+        sim = Simulation(self.positions, self.radii, self.material_ids, self.materials, critical_step=critical_step,
+                         **kwargs)
         sim.set_pair(MATRIX, GRAVEL, self.interface)
         if len(self.bonds):
             sim.bond_pairs(self.bonds)
         sim.reset_contact_forces()
-        sim.set_system_step(critical_step == "system")
         if dt is not None:
             sim.set_dt(dt)
             sim.settle()
-        if sleep_speed is not None:
-            sim.set_sleep(sleep_speed, sleep_time)
         return sim
 
     def summary(self) -> dict:

@@ -1,7 +1,7 @@
 //! Run parameters of a simulation and their place in the state format.
 
 use crate::codec::{R, W};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::schema;
 
 /// Run parameters. Every default is the one a quasi-static lab test wants;
@@ -84,11 +84,7 @@ impl Default for Params {
 
 /// Checks a thread count ([`schema::THREADS`]).
 pub(crate) fn check_threads(threads: usize) -> Result<()> {
-    let r = schema::THREADS.range;
-    if !(threads as f64 >= r.lo && threads as f64 <= r.hi) {
-        return Err(Error::input("threads", threads, schema::THREADS.allowed()));
-    }
-    Ok(())
+    schema::THREADS.check(threads as f64)
 }
 
 impl Params {

@@ -505,7 +505,7 @@ impl Simulation {
     /// Sets or clears the user time step (s); refused when above the stable one.
     pub fn set_dt(&mut self, dt: Option<f64>) -> Result<()> {
         if let Some(d) = dt {
-            check_positive("dt", d)?;
+            schema::DT.check(d)?;
         }
         let old = self.params.dt;
         self.params.dt = dt;
