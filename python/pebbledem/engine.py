@@ -309,6 +309,14 @@ class Simulation:
         """Sets a user time step (s), refused above the stable one; None: automatic."""
         self._sim.set_dt(None if dt is None else float(dt))
 
+    def set_bond_seed(self, seed: int) -> None:
+        """Sets the seed of the bonds' strength draws (materials with a
+        spread, ``pb_ten_cv``/``pb_coh_cv``): bonds made from now on get
+        their pair's factors under it (an integer in [0, 2**64))."""
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= int(seed) < 2**64:
+            raise InputError(f"invalid `bond_seed` = {seed!r}: an integer in [0, 2**64)")
+        self._sim.set_bond_seed(int(seed))
+
     def install_bonds(self, gap: float) -> int:
         """Bonds every pair with a gap of at most ``gap`` (m); returns the count."""
         return self._sim.install_bonds(float(gap))
@@ -392,6 +400,7 @@ _FORWARDED = [
     ("pair_chunks", False, "tuple[int, int]", "``(chunks, skipped)``: pair chunks (1,024 pairs) of the steps so far, chunks × steps, and "
                                               "how many of them sleeping skipped."),
     ("resting", False, "int", "Free disks at rest (zero velocity and spin): with sleeping on, the disks asleep."),
+    ("bond_seed", False, "int", "The seed of the bonds' strength draws (:meth:`set_bond_seed`)."),
     ("reset_contact_forces", False, "None", "Makes the current overlaps carry no force (a packing's genesis state)."),
     ("zero_velocities", False, "None", "Zeroes every velocity and angular velocity."),
     ("clear_walls", False, "None", "Removes every wall and body (e.g. the packing vessel)."),

@@ -56,6 +56,10 @@ class Material:
     pb_rmul: float = 1.0  #: bond radius multiplier λ̄
     pb_mcf: float = 1.0  #: moment-contribution factor β̄
     pb_gf: float = 0.0  #: bond fracture energy G_f per unit bond area (J/m²); 0: brittle bonds
+    #: coefficient of variation of the bonds' tensile strengths (each bond's σ̄_c drawn from a
+    #: normal of mean σ̄_c truncated to (0, 4σ̄_c) when it is made); 0: every bond has σ̄_c
+    pb_ten_cv: float = 0.0
+    pb_coh_cv: float = 0.0  #: coefficient of variation of the bonds' cohesions (drawn as ``pb_ten_cv``)
     source: str = field(default="", compare=False)  #: where it came from
 
     def to_core(self) -> dict:
@@ -114,6 +118,8 @@ _TOML_KEYS = {
     "pb_rmul": ("pb_rmul", 1.0),
     "pb_mcf": ("pb_mcf", 1.0),
     "pb_gf": ("pb_gf", 1.0),
+    "pb_ten_cv": ("pb_ten_cv", 1.0),
+    "pb_coh_cv": ("pb_coh_cv", 1.0),
 }
 
 
@@ -185,15 +191,17 @@ def _from_table(name: str, table: dict, source: str) -> Material:
 
 def _check(f: dict, ctx: str) -> None:
     def need(key: str, ok: bool, allowed: str) -> None:
-        if not ok or not math.isfinite(f[key]):
-            raise InputError(f"{ctx}.{key}` = {f[key]}: {allowed}")
+        v = f.get(key, 0.0)
+        if not ok or not math.isfinite(v):
+            raise InputError(f"{ctx}.{key}` = {v}: {allowed}")
 
     for k in ("density", "emod", "kratio", "pb_kratio", "pb_rmul"):
         need(k, f[k] > 0, "must be > 0")
     for k in ("fric", "pb_emod", "pb_ten", "pb_coh"):
         need(k, f[k] >= 0, "must be >= 0")
-    for k in ("damp_n", "damp_s", "pb_mcf"):
-        need(k, 0 <= f.get(k, 0.0) <= 1, "must be in [0, 1]")
+    for k in ("damp_n", "damp_s", "pb_ten_cv", "pb_coh_cv"):
+        need(k, 0 <= f.get(k, 0.0) < 1, "must be in [0, 1)")
+    need("pb_mcf", 0 <= f.get("pb_mcf", 1.0) <= 1, "must be in [0, 1]")
     need("pb_fa", 0 <= f["pb_fa"] < math.pi / 2, "must be in [0, 90) degrees")
     if "pb_gf" in f:
         need("pb_gf", f["pb_gf"] >= 0, "must be a fracture energy >= 0 J/m²")

@@ -116,6 +116,8 @@ class Sample:
                          **kwargs)
         sim.set_pair(MATRIX, GRAVEL, self.interface)
         if len(self.bonds):
+            # the bonds' strength draws (materials with a spread) follow the seed
+            sim.set_bond_seed(self.config.seed)
             sim.bond_pairs(self.bonds)
         sim.reset_contact_forces()
         if dt is not None:
@@ -225,6 +227,7 @@ def make_sample(cfg: SampleConfig | None = None, progress: bool = False) -> Samp
     ids = np.where(inside >= 0, GRAVEL, MATRIX).astype(np.int64)
     sim = Simulation(pos, rad, ids, [matrix, gravel], thickness=cfg.thickness, threads=cfg.threads)
     sim.set_pair(MATRIX, GRAVEL, interface)
+    sim.set_bond_seed(cfg.seed)
     nb = sim.install_bonds(cfg.bond_gap_factor * cfg.rmin)
     sim.reset_contact_forces()
     b = sim.bonds()

@@ -277,15 +277,15 @@ impl Simulation {
                     props.pb_rmul,
                     props.pb_emod,
                     der.inv_pb_kratio,
-                    props.pb_ten,
-                    props.pb_coh,
+                    props.pb_ten * p.ten_factor(),
+                    props.pb_coh * p.coh_factor(),
                     props.pb_mcf,
                     der.tan_fa,
                     &g,
                     0.0,
                 );
                 let w = bond_strain::<f64>(&c, p.bond_fn, p.bond_fs, p.bond_m);
-                let rf = soft_ratio(props.pb_gf, c.kbn, props.pb_ten);
+                let rf = soft_ratio(props.pb_gf, c.kbn, c.ten);
                 bonds += if rf > 1.0 { (1.0 - damage(f64::from(p.kappa), rf)) * w } else { w };
             }
         }

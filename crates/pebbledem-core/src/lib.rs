@@ -48,7 +48,10 @@ pub mod wall;
 
 pub use body::{Body, BodyMotion};
 pub use contact::friction::Stribeck;
-pub use contact::{BreakEvent, BreakMode, Pair, PairKernel, PairOut, BOND_BROKEN, BOND_INTACT, BOND_NONE};
+pub use contact::{
+    draw_strength, strength_code, strength_codes, BreakEvent, BreakMode, Pair, PairKernel, PairOut, BOND_BROKEN,
+    BOND_INTACT, BOND_NONE, STRENGTH_UNIT,
+};
 pub use energy::{Budget, Ledger};
 pub use error::{Error, Result};
 pub use material::{ContactProps, Material, MaterialTable};

@@ -10,6 +10,20 @@
 
 use crate::error::{check_non_negative, check_positive, check_range, Error, Result};
 
+/// Checks a coefficient of variation (or a critical-damping ratio): a
+/// finite number in [0, 1).
+fn check_unit(field: String, v: f64) -> Result<()> {
+    if v.is_finite() && (0.0..1.0).contains(&v) {
+        Ok(())
+    } else {
+        Err(Error::input(field, v, "a finite number in [0, 1)"))
+    }
+}
+
+fn check_spread(field: String, v: f64) -> Result<()> {
+    check_unit(field, v)
+}
+
 /// Micro-parameters of one contact type. All SI; angles in radians.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactProps {
@@ -43,11 +57,19 @@ pub struct ContactProps {
     /// energy at the peak, `σ̄_c²/(2k̄_n)`, it breaks at once (today's
     /// brittle bond, bit for bit). Default 0.
     pub pb_gf: f64,
+    /// Coefficient of variation of the bonds' tensile strength, in [0, 1):
+    /// each bond's σ̄_c is the material's times a factor `1 + cv·z` drawn
+    /// when it is made (`contact::draw_strength`: a normal truncated to
+    /// (0, 4)). Default 0: every bond has σ̄_c.
+    pub pb_ten_cv: f64,
+    /// Coefficient of variation of the bonds' cohesion c̄, in [0, 1), drawn
+    /// independently of the tensile factor. Default 0.
+    pub pb_coh_cv: f64,
 }
 
 impl ContactProps {
-    /// Names of the twelve parameters, in the order of [`ContactProps::to_array`].
-    pub const KEYS: [&'static str; 13] = [
+    /// Names of the fifteen parameters, in the order of [`ContactProps::to_array`].
+    pub const KEYS: [&'static str; 15] = [
         "emod",
         "kratio",
         "fric",
@@ -61,10 +83,12 @@ impl ContactProps {
         "pb_rmul",
         "pb_mcf",
         "pb_gf",
+        "pb_ten_cv",
+        "pb_coh_cv",
     ];
 
     /// The parameters as an array, in the order of [`ContactProps::KEYS`].
-    pub fn to_array(&self) -> [f64; 13] {
+    pub fn to_array(&self) -> [f64; 15] {
         [
             self.emod,
             self.kratio,
@@ -79,11 +103,13 @@ impl ContactProps {
             self.pb_rmul,
             self.pb_mcf,
             self.pb_gf,
+            self.pb_ten_cv,
+            self.pb_coh_cv,
         ]
     }
 
     /// The inverse of [`ContactProps::to_array`].
-    pub fn from_array(x: [f64; 13]) -> Self {
+    pub fn from_array(x: [f64; 15]) -> Self {
         ContactProps {
             emod: x[0],
             kratio: x[1],
@@ -98,6 +124,8 @@ impl ContactProps {
             pb_rmul: x[10],
             pb_mcf: x[11],
             pb_gf: x[12],
+            pb_ten_cv: x[13],
+            pb_coh_cv: x[14],
         }
     }
 
@@ -110,7 +138,7 @@ impl ContactProps {
 
     /// Reads what [`ContactProps::encode`] wrote.
     pub(crate) fn decode(r: &mut crate::codec::R<'_>) -> Result<Self> {
-        Ok(ContactProps::from_array(r.f64s::<13>("contact parameters")?))
+        Ok(ContactProps::from_array(r.f64s::<15>("contact parameters")?))
     }
 
     /// Validates every field, naming it as `prefix.field` in the error.
@@ -118,8 +146,8 @@ impl ContactProps {
         check_positive(format!("{prefix}.emod"), self.emod)?;
         check_positive(format!("{prefix}.kratio"), self.kratio)?;
         check_non_negative(format!("{prefix}.fric"), self.fric)?;
-        check_range(format!("{prefix}.damp_n"), self.damp_n, 0.0, 1.0)?;
-        check_range(format!("{prefix}.damp_s"), self.damp_s, 0.0, 1.0)?;
+        check_unit(format!("{prefix}.damp_n"), self.damp_n)?;
+        check_unit(format!("{prefix}.damp_s"), self.damp_s)?;
         check_non_negative(format!("{prefix}.pb_emod"), self.pb_emod)?;
         check_positive(format!("{prefix}.pb_kratio"), self.pb_kratio)?;
         check_non_negative(format!("{prefix}.pb_ten"), self.pb_ten)?;
@@ -128,7 +156,14 @@ impl ContactProps {
         check_positive(format!("{prefix}.pb_rmul"), self.pb_rmul)?;
         check_range(format!("{prefix}.pb_mcf"), self.pb_mcf, 0.0, 1.0)?;
         check_non_negative(format!("{prefix}.pb_gf"), self.pb_gf)?;
+        check_spread(format!("{prefix}.pb_ten_cv"), self.pb_ten_cv)?;
+        check_spread(format!("{prefix}.pb_coh_cv"), self.pb_coh_cv)?;
         Ok(())
+    }
+
+    /// Whether bonds of this pair draw their strengths (a spread above 0).
+    pub fn has_spread(&self) -> bool {
+        self.pb_ten_cv > 0.0 || self.pb_coh_cv > 0.0
     }
 }
 
@@ -164,6 +199,8 @@ impl Material {
                 pb_rmul: 1.0,
                 pb_mcf: 1.0,
                 pb_gf: 0.0,
+                pb_ten_cv: 0.0,
+                pb_coh_cv: 0.0,
             },
         }
     }
@@ -187,6 +224,8 @@ impl Material {
                 pb_rmul: 1.0,
                 pb_mcf: 1.0,
                 pb_gf: 0.0,
+                pb_ten_cv: 0.0,
+                pb_coh_cv: 0.0,
             },
         }
     }
@@ -316,12 +355,12 @@ impl MaterialTable {
         &self.kernel[index]
     }
 
-    /// True when some pair of materials has a dashpot.
     /// True when some pair's bond softens (a fracture energy above zero).
     pub fn has_softening(&self) -> bool {
         self.pairs.iter().any(|p| p.pb_gf > 0.0)
     }
 
+    /// True when some pair of materials has a dashpot.
     pub fn has_dashpots(&self) -> bool {
         self.pairs.iter().any(|p| p.damp_n > 0.0 || p.damp_s > 0.0)
     }

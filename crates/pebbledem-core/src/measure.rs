@@ -41,6 +41,10 @@ pub struct BondTable {
     pub shear_force: Vec<f64>,
     /// Bond moment (N·m).
     pub moment: Vec<f64>,
+    /// The bond's factor on its material's tensile strength σ̄_c (1 without a spread).
+    pub ten_factor: Vec<f64>,
+    /// The bond's factor on its material's cohesion c̄ (1 without a spread).
+    pub coh_factor: Vec<f64>,
 }
 
 /// Mode of a break, as a small integer for arrays (0 tension, 1 shear).
@@ -122,6 +126,8 @@ impl Simulation {
     pub fn bond_table(&self) -> BondTable {
         let mut t = BondTable::default();
         for p in self.contacts.pairs.iter().filter(|p| p.bond != BOND_NONE) {
+            t.ten_factor.push(p.ten_factor());
+            t.coh_factor.push(p.coh_factor());
             t.i.push(p.i);
             t.j.push(p.j);
             t.state.push(p.bond);

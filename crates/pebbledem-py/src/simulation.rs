@@ -378,6 +378,14 @@ impl Simulation {
         self.inner.set_dt(dt).map_err(to_py)
     }
 
+    fn set_bond_seed(&mut self, seed: u64) {
+        self.inner.set_bond_seed(seed);
+    }
+
+    fn bond_seed(&self) -> u64 {
+        self.inner.bond_seed()
+    }
+
     fn install_bonds(&mut self, gap: f64) -> PyResult<usize> {
         self.inner.install_bonds(gap).map_err(to_py)
     }
@@ -506,6 +514,8 @@ impl Simulation {
         d.set_item("normal_force", arr1(py, t.normal_force))?;
         d.set_item("shear_force", arr1(py, t.shear_force))?;
         d.set_item("moment", arr1(py, t.moment))?;
+        d.set_item("ten_factor", arr1(py, t.ten_factor))?;
+        d.set_item("coh_factor", arr1(py, t.coh_factor))?;
         Ok(d)
     }
 

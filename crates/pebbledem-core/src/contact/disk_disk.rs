@@ -361,14 +361,18 @@ unsafe fn group<V: Lane, const DAMP: bool, const FULL: bool, const ENERGY: bool,
     let (gref0, fs0) = two(h_gref);
     let lin = linear::<V, DAMP>(&lc, gref0, fs0, &kin, bonded);
     let geom = PairGeom { ri, rj, t: thick, inv_l };
-    let bc = bond_const(c.pb_rmul, c.pb_emod, c.inv_pb_kratio, c.pb_ten, c.pb_coh, c.pb_mcf, c.tan_fa, &geom, dt);
+    // Each bond's strengths: the material's times its own factors (1 and 1
+    // without a spread, which leaves the product's bits as they were).
+    let ten = c.pb_ten * V::from_fn(|k| pairs[k.min(last)].ten_factor());
+    let coh = c.pb_coh * V::from_fn(|k| pairs[k.min(last)].coh_factor());
+    let bc = bond_const(c.pb_rmul, c.pb_emod, c.inv_pb_kratio, ten, coh, c.pb_mcf, c.tan_fa, &geom, dt);
     let ((fb_n, fb_s), (mb, _)) = (two(h_bond), two(h_m));
     let b = bond(&bc, fb_n, fb_s, mb, &kin, wj - wi);
     // A softening bond (`SOFT`: some pair's G_f > 0; lanes with r_f = 1 stay
     // brittle) breaks when its damage driver reaches r_f and carries
     // (1 − D) of its stored forces.
     let (broke, tension, soft, sf) = if SOFT {
-        let rf = soft_ratio(c.pb_gf, bc.kbn, c.pb_ten);
+        let rf = soft_ratio(c.pb_gf, bc.kbn, ten);
         let soft = rf.gt(one);
         let kappa0 = V::from_fn(|k| f64::from(pairs[k.min(last)].kappa));
         let sf = soften(&bc, rf, &b, kappa0);
@@ -691,7 +695,7 @@ mod tests {
 
     /// Random pairs in every state the kernel meets: apart, touching,
     /// bonded and loaded up to and past strength, two materials, a dashpot
-    /// on the mixed pair, a fixed disk; the block kernel (both builds)
+    /// on the mixed pair, a fixed disk, bonds of their own strengths; the block kernel (both builds)
     /// against the one-pair reference, bit for bit.
     #[test]
     fn block_kernel_matches_the_one_pair_reference_bit_for_bit() {
@@ -730,6 +734,10 @@ mod tests {
                     // Some bonds already softened.
                     if rng.uniform() < 0.3 {
                         p.kappa = rng.range(1.0, 12.0) as f32;
+                    }
+                    // Some bonds with strengths of their own.
+                    if rng.uniform() < 0.5 {
+                        p.strength = crate::contact::draw_strength(3, p.key(), 0.4, 0.3);
                     }
                     // From far below to past the strength (~1e4 N here).
                     let scale = rng.range(0.0, 4e4);

@@ -325,12 +325,13 @@ pub(crate) fn bond_const<V: Lane>(
 #[cfg(test)]
 pub(crate) fn bond_law(p: &mut Pair, k: &Kin, wrel: f64, law: &Law<'_>, geom: &PairGeom) -> Option<BreakMode> {
     let props: &ContactProps = law.props;
+    let ten = props.pb_ten * p.ten_factor();
     let c = bond_const(
         props.pb_rmul,
         props.pb_emod,
         law.der.inv_pb_kratio,
-        props.pb_ten,
-        props.pb_coh,
+        ten,
+        props.pb_coh * p.coh_factor(),
         props.pb_mcf,
         law.der.tan_fa,
         geom,
@@ -338,7 +339,7 @@ pub(crate) fn bond_law(p: &mut Pair, k: &Kin, wrel: f64, law: &Law<'_>, geom: &P
     );
     let o = bond::<f64>(&c, p.bond_fn, p.bond_fs, p.bond_m, k, wrel);
     (p.bond_fn, p.bond_fs, p.bond_m) = (o.fb_n, o.fb_s, o.mb);
-    let rf = soft_ratio(props.pb_gf, c.kbn, props.pb_ten);
+    let rf = soft_ratio(props.pb_gf, c.kbn, ten);
     let mode = if rf > 1.0 {
         let sf = soften(&c, rf, &o, f64::from(p.kappa));
         if sf.broke {
@@ -367,7 +368,7 @@ pub(crate) fn bond_law(p: &mut Pair, k: &Kin, wrel: f64, law: &Law<'_>, geom: &P
 /// carries: 1 for a bond that does not soften. The reference kernel's form.
 #[cfg(test)]
 pub(crate) fn bond_scale(p: &Pair, law: &Law<'_>, geom: &PairGeom) -> f64 {
-    let rf = soft_ratio(law.props.pb_gf, law.props.pb_emod * geom.inv_l, law.props.pb_ten);
+    let rf = soft_ratio(law.props.pb_gf, law.props.pb_emod * geom.inv_l, law.props.pb_ten * p.ten_factor());
     if rf > 1.0 {
         1.0 - damage(f64::from(p.kappa), rf)
     } else {

@@ -46,6 +46,47 @@ pub const BOND_INTACT: u8 = 1;
 /// The pair carried a bond that broke.
 pub const BOND_BROKEN: u8 = 2;
 
+/// The unit of a bond's strength factors: a factor is kept as a 12-bit
+/// integer code `q`, the factor `q/1024` (so in [1/1024, 4095/1024]).
+pub const STRENGTH_UNIT: u32 = 1024;
+
+/// The three bytes of [`Pair::strength`] for the codes `ten` and `coh`
+/// (each below 4096).
+pub const fn strength_codes(ten: u32, coh: u32) -> [u8; 3] {
+    [(ten & 0xff) as u8, ((ten >> 8) & 0x0f) as u8 | ((coh & 0x0f) << 4) as u8, ((coh >> 4) & 0xff) as u8]
+}
+
+/// The code of a strength factor `f` (rounded to 1/[`STRENGTH_UNIT`], kept in [1, 4095]).
+pub fn strength_code(f: f64) -> u32 {
+    ((f * STRENGTH_UNIT as f64).round() as i64).clamp(1, 4095) as u32
+}
+
+/// A bond's strength factors (tensile, shear) drawn for the pair `key`
+/// (`(i << 32) | j`) under the seed `seed`: each `1 + cv·z` with `z` a
+/// standard normal (Box–Muller on the pair's own stream, so the draw does
+/// not depend on the order bonds are made in, nor on threads), redrawn
+/// until it lies in (0, 4) (a normal truncated there), then rounded to its
+/// code. A coefficient of variation of 0 gives the factor 1 exactly.
+pub fn draw_strength(seed: u64, key: u64, ten_cv: f64, coh_cv: f64) -> [u8; 3] {
+    let mut rng = crate::rng::Rng::new(seed ^ key.wrapping_mul(0x9e37_79b9_7f4a_7c15));
+    let mut one = |cv: f64| {
+        if cv <= 0.0 {
+            return STRENGTH_UNIT;
+        }
+        loop {
+            let (u1, u2) = (1.0 - rng.uniform(), rng.uniform());
+            let z = (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
+            let f = 1.0 + cv * z;
+            if f > 0.5 / STRENGTH_UNIT as f64 && f < 4095.5 / STRENGTH_UNIT as f64 {
+                return strength_code(f);
+            }
+        }
+    };
+    let t = one(ten_cv);
+    let c = one(coh_cv);
+    strength_codes(t, c)
+}
+
 /// How a bond broke.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BreakMode {
@@ -88,6 +129,11 @@ pub struct Pair {
     pub j: u32,
     /// Bond state (`BOND_*`).
     pub bond: u8,
+    /// The bond's strength factors (tensile, shear), two 12-bit codes in
+    /// units of 1/[`STRENGTH_UNIT`] ([`Pair::ten_factor`], [`Pair::coh_factor`]):
+    /// its σ̄_c and c̄ are the material's times these; 1 and 1 without a
+    /// strength spread. In the struct's padding, beside `bond`.
+    pub strength: [u8; 3],
     /// Damage driver κ of a softening bond: the largest ratio of stress to
     /// strength it has seen (1 until its strength is first reached;
     /// `law::soften`). In the struct's padding, so a pair stays 64 bytes.
@@ -160,6 +206,7 @@ impl Pair {
             i,
             j,
             bond: BOND_NONE,
+            strength: Pair::UNIT_STRENGTH,
             kappa: 1.0,
             gref: 0.0,
             fs: 0.0,
@@ -168,6 +215,23 @@ impl Pair {
             bond_m: 0.0,
             lin_fn: 0.0,
         }
+    }
+
+    /// The codes of strength factors 1 and 1.
+    pub const UNIT_STRENGTH: [u8; 3] = strength_codes(STRENGTH_UNIT, STRENGTH_UNIT);
+
+    /// Factor on the material's tensile strength σ̄_c of this pair's bond.
+    #[inline(always)]
+    pub fn ten_factor(&self) -> f64 {
+        let c = u32::from(self.strength[0]) | (u32::from(self.strength[1] & 0x0f) << 8);
+        f64::from(c) * (1.0 / STRENGTH_UNIT as f64)
+    }
+
+    /// Factor on the material's cohesion c̄ of this pair's bond.
+    #[inline(always)]
+    pub fn coh_factor(&self) -> f64 {
+        let c = u32::from(self.strength[1] >> 4) | (u32::from(self.strength[2]) << 4);
+        f64::from(c) * (1.0 / STRENGTH_UNIT as f64)
     }
 
     /// Sort key (i, j).
@@ -209,4 +273,62 @@ pub(crate) struct PairGeom<V = f64> {
     pub t: V,
     /// `1/(R_i + R_j)` (1/m).
     pub inv_l: V,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn moments(cv: f64, coh: bool) -> (f64, f64, f64, f64) {
+        let n = 40_000u64;
+        let f: Vec<f64> = (0..n)
+            .map(|k| {
+                let p = Pair { strength: draw_strength(5, (k << 32) | (k + 1), cv, 0.5 * cv), ..Pair::new(0, 1) };
+                if coh {
+                    p.coh_factor()
+                } else {
+                    p.ten_factor()
+                }
+            })
+            .collect();
+        let mean = f.iter().sum::<f64>() / n as f64;
+        let sd = (f.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt();
+        (mean, sd, f.iter().cloned().fold(f64::INFINITY, f64::min), f.iter().cloned().fold(0.0, f64::max))
+    }
+
+    /// The strength factors follow the stated normal: mean 1 and standard
+    /// deviation cv to within 3 standard errors of 40,000 draws (and the
+    /// 1/2048 rounding), the shear one with its own cv; inside (0, 4).
+    #[test]
+    fn strength_factors_follow_the_stated_normal() {
+        for cv in [0.1, 0.3] {
+            for (coh, want) in [(false, cv), (true, 0.5 * cv)] {
+                let (mean, sd, lo, hi) = moments(cv, coh);
+                let se = want / 200.0;
+                assert!((mean - 1.0).abs() < 3.0 * se + 1e-3, "cv {cv}: mean {mean}");
+                assert!((sd / want - 1.0).abs() < 0.03, "cv {cv}: sd {sd} against {want}");
+                assert!(lo > 0.0 && hi < 4.0);
+            }
+        }
+        // A wide spread is truncated, never zero or negative.
+        let (_, _, lo, hi) = moments(0.95, false);
+        assert!(lo >= 1.0 / STRENGTH_UNIT as f64 && hi <= 4095.0 / STRENGTH_UNIT as f64);
+    }
+
+    /// No spread gives the factors 1 exactly; the codes round-trip; the draw
+    /// is the pair's own (the same key, the same factors; another seed,
+    /// others).
+    #[test]
+    fn strength_codes_round_trip_and_draws_are_per_pair() {
+        let p = Pair { strength: draw_strength(9, 77, 0.0, 0.0), ..Pair::new(0, 1) };
+        assert_eq!((p.ten_factor(), p.coh_factor()), (1.0, 1.0));
+        assert_eq!(p.strength, Pair::UNIT_STRENGTH);
+        for (t, c) in [(1, 4095), (4095, 1), (1024, 2047), (3000, 17)] {
+            let q = Pair { strength: strength_codes(t, c), ..Pair::new(0, 1) };
+            assert_eq!((q.ten_factor(), q.coh_factor()), (t as f64 / 1024.0, c as f64 / 1024.0));
+        }
+        assert_eq!(draw_strength(9, 77, 0.3, 0.2), draw_strength(9, 77, 0.3, 0.2));
+        assert_ne!(draw_strength(9, 77, 0.3, 0.2), draw_strength(10, 77, 0.3, 0.2));
+        assert_eq!(strength_code(1.0), STRENGTH_UNIT);
+    }
 }

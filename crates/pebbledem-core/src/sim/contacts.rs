@@ -78,6 +78,9 @@ pub(crate) struct Contacts {
     /// refreshed at the start of every segment (the materials of the disks
     /// may change between runs).
     pub gkeys: Vec<u32>,
+    /// The seed of the bonds' strength draws (`contact::draw_strength`):
+    /// a bond made now gets the factors of its pair under this seed.
+    pub bond_seed: u64,
 }
 
 impl Contacts {
@@ -90,6 +93,7 @@ impl Contacts {
             rows: Vec::new(),
             breaks: Vec::new(),
             gkeys: Vec::new(),
+            bond_seed: 0,
         }
     }
 
@@ -165,13 +169,18 @@ impl Contacts {
         self.out.len() == np + 2 && at == self.adj.len()
     }
 
-    /// Writes the pair section: each pair's ids, bond state, history and output.
+    /// Writes the pair section: the bond seed, then each pair's ids, bond
+    /// state, strength factors, history and output.
     pub fn encode_pairs(&self, w: &mut W) {
+        w.u64(self.bond_seed);
         w.len(self.pairs.len());
         for (q, o) in self.pairs.iter().zip(&self.out) {
             w.u32(q.i);
             w.u32(q.j);
             w.u8(q.bond);
+            for b in q.strength {
+                w.u8(b);
+            }
             w.f64(f64::from(q.kappa));
             for x in [q.gref, q.fs, q.bond_fn, q.bond_fs, q.bond_m, q.lin_fn, o.f[0], o.f[1], o.ti, o.tj] {
                 w.f64(x);
@@ -184,20 +193,27 @@ impl Contacts {
     pub fn decode_pairs(r: &mut R<'_>, n: usize) -> Result<Contacts> {
         let mut c = Contacts::new();
         c.out.clear();
-        let np = r.len("pairs", 97)?;
+        c.bond_seed = r.u64("bond seed")?;
+        let np = r.len("pairs", 100)?;
         for _ in 0..np {
             let i = r.u32("pair")?;
             let j = r.u32("pair")?;
             let bond = r.u8("pair")?;
+            let strength = [r.u8("pair")?, r.u8("pair")?, r.u8("pair")?];
             let kappa = r.f64("pair")? as f32;
             if i >= j || j as usize >= n || bond > 2 {
                 return Err(corrupt(&format!("pair ({i}, {j}) bond {bond} invalid for {n} particles"), r.at));
+            }
+            let probe = Pair { strength, ..Pair::new(i, j) };
+            if probe.ten_factor() <= 0.0 || probe.coh_factor() <= 0.0 {
+                return Err(corrupt(&format!("pair ({i}, {j}) has a zero strength factor"), r.at));
             }
             let x = r.f64s::<10>("pair")?;
             c.pairs.push(Pair {
                 i,
                 j,
                 bond,
+                strength,
                 kappa,
                 gref: x[0],
                 fs: x[1],

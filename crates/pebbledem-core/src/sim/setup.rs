@@ -520,6 +520,19 @@ impl Simulation {
         Ok(())
     }
 
+    /// Sets the seed of the bonds' strength draws: the bonds made from now
+    /// on (by [`Simulation::install_bonds`], [`Simulation::bond_pairs`]) get
+    /// their pair's factors under it, when their materials have a spread
+    /// (`pb_ten_cv`, `pb_coh_cv`). Default 0.
+    pub fn set_bond_seed(&mut self, seed: u64) {
+        self.contacts.bond_seed = seed;
+    }
+
+    /// The seed of the bonds' strength draws ([`Simulation::set_bond_seed`]).
+    pub fn bond_seed(&self) -> u64 {
+        self.contacts.bond_seed
+    }
+
     /// Installs parallel bonds on every pair whose gap is at most `gap` (m)
     /// and that is not bonded yet; returns how many were installed.
     pub fn install_bonds(&mut self, gap: f64) -> Result<usize> {
@@ -536,12 +549,11 @@ impl Simulation {
             let g = dist(self.particles.pos[i], self.particles.pos[j])
                 - self.particles.radius[i]
                 - self.particles.radius[j];
-            if g <= gap
-                && p.bond != BOND_INTACT
-                && self.mats.pair(self.particles.mat[i], self.particles.mat[j]).pb_emod > 0.0
-            {
+            let props = self.mats.pair(self.particles.mat[i], self.particles.mat[j]);
+            if g <= gap && p.bond != BOND_INTACT && props.pb_emod > 0.0 {
                 *p = Pair { gref: p.gref, fs: p.fs, ..Pair::new(p.i, p.j) };
                 p.bond = BOND_INTACT;
+                p.strength = bond_strength(props, self.contacts.bond_seed, p.key());
                 count += 1;
             }
         }
@@ -576,8 +588,10 @@ impl Simulation {
             };
             let p = &mut self.contacts.pairs[k];
             if p.bond != BOND_INTACT {
+                let props = self.mats.pair(self.particles.mat[p.i as usize], self.particles.mat[p.j as usize]);
                 *p = Pair { gref: p.gref, fs: p.fs, ..Pair::new(p.i, p.j) };
                 p.bond = BOND_INTACT;
+                p.strength = bond_strength(props, self.contacts.bond_seed, p.key());
                 count += 1;
             }
         }
@@ -653,4 +667,15 @@ pub(crate) fn check_anchors(anchors: &[Anchor], inv_mass: &[f64], dt: f64) -> Re
         }
     }
     Ok(())
+}
+
+/// The strength codes of a bond made now on the pair `key` with the pair
+/// parameters `props`: drawn under `seed` when they have a spread, 1 and 1
+/// otherwise.
+fn bond_strength(props: &crate::material::ContactProps, seed: u64, key: u64) -> [u8; 3] {
+    if props.has_spread() {
+        crate::contact::draw_strength(seed, key, props.pb_ten_cv, props.pb_coh_cv)
+    } else {
+        Pair::UNIT_STRENGTH
+    }
 }

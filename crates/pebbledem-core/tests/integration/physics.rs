@@ -1,7 +1,7 @@
 //! Physics tests against analytic solutions and conservation laws. Each test
 //! states its tolerance.
 
-use pebbledem_core::{BreakMode, Error, Material, MaterialTable, Params, Simulation, BOND_INTACT};
+use pebbledem_core::{BreakMode, Error, Material, MaterialTable, Pair, Params, Simulation, BOND_INTACT};
 
 const R: f64 = 0.5e-3;
 
@@ -132,6 +132,45 @@ fn tension_break_at_strength_times_area() {
     assert_eq!((b.i, b.j, b.mat_i, b.mat_j), (0, 1, 0, 0));
     assert!((b.pos[0] - R).abs() < 0.01 * R && b.pos[1].abs() < 1e-12);
     assert!((fmax / (ten * area) - 1.0).abs() < 0.005, "{fmax} vs {}", ten * area);
+}
+
+#[test]
+fn a_bond_with_a_strength_of_its_own_breaks_there() {
+    // Tolerance 0.5%: with a spread, the pulled bond breaks at its own
+    // σ̄_c·f·Ā, f the tensile factor drawn for the pair under the seed.
+    let mut m = Material::sandstone();
+    m.props.pb_ten_cv = 0.3;
+    m.props.pb_coh_cv = 0.2;
+    let ten = m.props.pb_ten;
+    let mut sim =
+        Simulation::new(vec![[0.0, 0.0], [2.0 * R, 0.0]], vec![R, R], vec![0, 0], mats(m), no_damping()).unwrap();
+    // The first seed whose draw for this pair is well away from 1.
+    let seed = (0..)
+        .find(|&s| {
+            let p = Pair { strength: pebbledem_core::draw_strength(s, 1, 0.3, 0.2), ..Pair::new(0, 1) };
+            (p.ten_factor() - 1.0).abs() > 0.15
+        })
+        .unwrap();
+    sim.set_bond_seed(seed);
+    sim.install_bonds(0.0).unwrap();
+    sim.reset_contact_forces();
+    sim.set_fixed(0, true).unwrap();
+    sim.set_fixed(1, true).unwrap();
+    sim.set_velocities(&[[0.0; 2], [1e-3, 0.0]], &[0.0; 2]).unwrap();
+    let p = sim.pairs()[0];
+    let f = p.ten_factor();
+    assert_eq!(p.strength, pebbledem_core::draw_strength(seed, 1, 0.3, 0.2));
+    let mut fmax = 0.0f64;
+    for _ in 0..4_000_000 {
+        sim.run(1).unwrap();
+        let p = &sim.pairs()[0];
+        if p.bond != BOND_INTACT {
+            break;
+        }
+        fmax = fmax.max(p.bond_fn);
+    }
+    assert_eq!(sim.breaks().len(), 1);
+    assert!((fmax / (f * ten * 2.0 * R) - 1.0).abs() < 0.005, "{fmax} vs {}", f * ten * 2.0 * R);
 }
 
 #[test]
