@@ -422,7 +422,8 @@ _FORWARDED = [
     ("contacts", False, "dict[str, np.ndarray]", "Pairs carrying force: i, j, normal_force (N), force_x, force_y (on j, N), gap (m), "
                                                  "bonded."),
     ("bonds", False, "dict[str, np.ndarray]", "Bonds: i, j, state (1 intact, 2 broken), normal_force (N, tension +), shear_force (N), "
-                                              "moment (N·m)."),
+                                              "moment (N·m; 0 for a broken bond), ten_factor and coh_factor (the bond's "
+                                              "factors on its material's σ̄_c and c̄: 1 without a spread)."),
     ("breaks", False, "dict[str, np.ndarray]", "The break log: step, time (s), x, y (m), mode (0 tension, 1 shear), i, j, mat_i, mat_j."),
     ("kinetic_energy", False, "float", "Translational plus rotational kinetic energy (J, unscaled masses)."),
     ("start_energy", False, "None", "Starts (or restarts) the energy budget from the state now: every later step adds up the work "

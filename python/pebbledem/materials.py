@@ -60,6 +60,9 @@ class Material:
     #: normal of mean σ̄_c truncated to (0, 4σ̄_c) when it is made); 0: every bond has σ̄_c
     pb_ten_cv: float = 0.0
     pb_coh_cv: float = 0.0  #: coefficient of variation of the bonds' cohesions (drawn as ``pb_ten_cv``)
+    #: rolling-resistance coefficient μ_r of contacts without an intact bond (moment capped at
+    #: μ_r·R̄·F_n, stiffness k_s·R̄², R̄ = R_i R_j/(R_i + R_j)); 0: none
+    rr_fric: float = 0.0
     source: str = field(default="", compare=False)  #: where it came from
 
     def to_core(self) -> dict:
@@ -120,6 +123,7 @@ _TOML_KEYS = {
     "pb_gf": ("pb_gf", 1.0),
     "pb_ten_cv": ("pb_ten_cv", 1.0),
     "pb_coh_cv": ("pb_coh_cv", 1.0),
+    "rr_fric": ("rr_fric", 1.0),
 }
 
 
@@ -203,6 +207,7 @@ def _check(f: dict, ctx: str) -> None:
         need(k, 0 <= f.get(k, 0.0) < 1, "must be in [0, 1)")
     need("pb_mcf", 0 <= f.get("pb_mcf", 1.0) <= 1, "must be in [0, 1]")
     need("pb_fa", 0 <= f["pb_fa"] < math.pi / 2, "must be in [0, 90) degrees")
+    need("rr_fric", f.get("rr_fric", 0.0) >= 0, "must be a rolling-resistance coefficient >= 0")
     if "pb_gf" in f:
         need("pb_gf", f["pb_gf"] >= 0, "must be a fracture energy >= 0 J/m²")
 

@@ -35,7 +35,7 @@
 //! leaving the domain): no work, so it is booked on its own.
 
 use crate::codec::{R, W};
-use crate::contact::law::{bond_const, bond_strain, damage, linear_kn, linear_strain, soft_ratio};
+use crate::contact::law::{bond_const, bond_strain, damage, linear_kn, linear_strain, rolling_stiffness, soft_ratio};
 use crate::contact::{PairGeom, BOND_INTACT};
 use crate::error::Result;
 use crate::sim::Simulation;
@@ -271,6 +271,12 @@ impl Simulation {
                 let kn = linear_kn::<f64>(props.emod, ri, rj, t, inv_l);
                 lin += linear_strain(p.lin_fn, p.fs, kn, der.inv_kratio);
             }
+            // (a pair without an intact bond keeps its rolling moment in `bond_m`)
+            if p.bond != BOND_INTACT && p.bond_m != 0.0 {
+                let kn = linear_kn::<f64>(props.emod, ri, rj, t, inv_l);
+                let (kr, _) = rolling_stiffness::<f64>(kn * der.inv_kratio, ri, rj, inv_l);
+                lin += p.bond_m * p.bond_m / (2.0 * kr);
+            }
             if p.bond == BOND_INTACT {
                 let g = PairGeom { ri, rj, t, inv_l };
                 let c = bond_const(
@@ -294,6 +300,12 @@ impl Simulation {
                 let m = ps.mat[c.p as usize];
                 let kn = 2.0 * t * self.mats.pair(m, m).emod;
                 lin += linear_strain(c.lin_fn, c.fs, kn, self.mats.pair_derived(m, m).inv_kratio);
+            }
+            if c.mr != 0.0 {
+                let m = ps.mat[c.p as usize];
+                let r = ps.radius[c.p as usize];
+                let kr = 2.0 * t * self.mats.pair(m, m).emod * self.mats.pair_derived(m, m).inv_kratio * r * r;
+                lin += c.mr * c.mr / (2.0 * kr);
             }
         }
         [lin, bonds]

@@ -65,11 +65,16 @@ pub struct ContactProps {
     /// Coefficient of variation of the bonds' cohesion c̄, in [0, 1), drawn
     /// independently of the tensile factor. Default 0.
     pub pb_coh_cv: f64,
+    /// Rolling-resistance coefficient μ_r (≥ 0) of a contact without an
+    /// intact bond: a rolling moment with stiffness `k_r = k_s·R̄²` capped
+    /// at `μ_r·R̄·F_n`, `R̄ = R_i·R_j/(R_i + R_j)` (`contact::law::rolling`;
+    /// a bonded pair's bond carries its moment). Default 0: none.
+    pub rr_fric: f64,
 }
 
 impl ContactProps {
-    /// Names of the fifteen parameters, in the order of [`ContactProps::to_array`].
-    pub const KEYS: [&'static str; 15] = [
+    /// Names of the sixteen parameters, in the order of [`ContactProps::to_array`].
+    pub const KEYS: [&'static str; 16] = [
         "emod",
         "kratio",
         "fric",
@@ -85,10 +90,11 @@ impl ContactProps {
         "pb_gf",
         "pb_ten_cv",
         "pb_coh_cv",
+        "rr_fric",
     ];
 
     /// The parameters as an array, in the order of [`ContactProps::KEYS`].
-    pub fn to_array(&self) -> [f64; 15] {
+    pub fn to_array(&self) -> [f64; 16] {
         [
             self.emod,
             self.kratio,
@@ -105,11 +111,12 @@ impl ContactProps {
             self.pb_gf,
             self.pb_ten_cv,
             self.pb_coh_cv,
+            self.rr_fric,
         ]
     }
 
     /// The inverse of [`ContactProps::to_array`].
-    pub fn from_array(x: [f64; 15]) -> Self {
+    pub fn from_array(x: [f64; 16]) -> Self {
         ContactProps {
             emod: x[0],
             kratio: x[1],
@@ -126,6 +133,7 @@ impl ContactProps {
             pb_gf: x[12],
             pb_ten_cv: x[13],
             pb_coh_cv: x[14],
+            rr_fric: x[15],
         }
     }
 
@@ -138,7 +146,7 @@ impl ContactProps {
 
     /// Reads what [`ContactProps::encode`] wrote.
     pub(crate) fn decode(r: &mut crate::codec::R<'_>) -> Result<Self> {
-        Ok(ContactProps::from_array(r.f64s::<15>("contact parameters")?))
+        Ok(ContactProps::from_array(r.f64s::<16>("contact parameters")?))
     }
 
     /// Validates every field, naming it as `prefix.field` in the error.
@@ -158,6 +166,7 @@ impl ContactProps {
         check_non_negative(format!("{prefix}.pb_gf"), self.pb_gf)?;
         check_spread(format!("{prefix}.pb_ten_cv"), self.pb_ten_cv)?;
         check_spread(format!("{prefix}.pb_coh_cv"), self.pb_coh_cv)?;
+        check_non_negative(format!("{prefix}.rr_fric"), self.rr_fric)?;
         Ok(())
     }
 
@@ -201,6 +210,7 @@ impl Material {
                 pb_gf: 0.0,
                 pb_ten_cv: 0.0,
                 pb_coh_cv: 0.0,
+                rr_fric: 0.0,
             },
         }
     }
@@ -226,6 +236,7 @@ impl Material {
                 pb_gf: 0.0,
                 pb_ten_cv: 0.0,
                 pb_coh_cv: 0.0,
+                rr_fric: 0.0,
             },
         }
     }
@@ -249,10 +260,10 @@ pub struct MaterialTable {
     kernel: Vec<KernelRow>,
 }
 
-/// The twelve constants of a pair the pair kernel reads, as three rows of
+/// The fourteen constants of a pair the pair kernel reads, as four rows of
 /// four (a group of mixed pairs loads each lane's rows and transposes
 /// them): E*, 1/κ*, μ, β_n | β_s, Ē*, 1/κ̄*, σ̄_c | c̄, the moment
-/// contribution factor, λ̄, tan φ̄.
+/// contribution factor, λ̄, tan φ̄ | G_f, μ_r and two unused.
 pub(crate) type KernelRow = [[f64; 4]; 4];
 
 fn kernel_row(p: &ContactProps, d: &Derived) -> KernelRow {
@@ -260,7 +271,7 @@ fn kernel_row(p: &ContactProps, d: &Derived) -> KernelRow {
         [p.emod, d.inv_kratio, p.fric, p.damp_n],
         [p.damp_s, p.pb_emod, d.inv_pb_kratio, p.pb_ten],
         [p.pb_coh, p.pb_mcf, p.pb_rmul, d.tan_fa],
-        [p.pb_gf, 0.0, 0.0, 0.0],
+        [p.pb_gf, p.rr_fric, 0.0, 0.0],
     ]
 }
 
@@ -358,6 +369,11 @@ impl MaterialTable {
     /// True when some pair's bond softens (a fracture energy above zero).
     pub fn has_softening(&self) -> bool {
         self.pairs.iter().any(|p| p.pb_gf > 0.0)
+    }
+
+    /// True when some pair of materials has rolling resistance.
+    pub fn has_rolling(&self) -> bool {
+        self.pairs.iter().any(|p| p.rr_fric > 0.0)
     }
 
     /// True when some pair of materials has a dashpot.

@@ -133,7 +133,8 @@ impl Simulation {
             t.state.push(p.bond);
             t.normal_force.push(p.bond_fn);
             t.shear_force.push(p.bond_fs);
-            t.moment.push(p.bond_m);
+            // (a broken bond's slot holds the contact's rolling moment, not the bond's)
+            t.moment.push(if p.bond == BOND_INTACT { p.bond_m } else { 0.0 });
         }
         t
     }

@@ -143,11 +143,14 @@ pub struct WallContact {
     pub f: [f64; 2],
     /// Output: moment on the disk (N·m).
     pub t: f64,
+    /// Rolling-resistance moment on the disk (N·m; history, zero without
+    /// rolling resistance: `contact::law::rolling`).
+    pub mr: f64,
 }
 
 impl WallContact {
     pub(crate) fn new(p: u32, w: u32) -> Self {
-        WallContact { p, w, gref: 0.0, fs: 0.0, lin_fn: 0.0, f: [0.0; 2], t: 0.0 }
+        WallContact { p, w, gref: 0.0, fs: 0.0, lin_fn: 0.0, f: [0.0; 2], t: 0.0, mr: 0.0 }
     }
 
     /// Sort key (particle, wall).

@@ -84,7 +84,7 @@ pub fn pairs_i64(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<(usize, usi
 }
 
 /// The keys of a contact-parameter dict, SI units, angles in radians.
-pub const PROPS_KEYS: [&str; 15] = ContactProps::KEYS;
+pub const PROPS_KEYS: [&str; 16] = ContactProps::KEYS;
 
 fn get_f64(d: &Bound<'_, PyDict>, key: &str, ctx: &str) -> PyResult<f64> {
     match d.get_item(key)? {
@@ -95,7 +95,7 @@ fn get_f64(d: &Bound<'_, PyDict>, key: &str, ctx: &str) -> PyResult<f64> {
 
 /// A dict with [`PROPS_KEYS`] → ContactProps.
 pub fn props(d: &Bound<'_, PyDict>, ctx: &str) -> PyResult<ContactProps> {
-    let mut x = [0.0; 15];
+    let mut x = [0.0; 16];
     for (v, k) in x.iter_mut().zip(PROPS_KEYS) {
         *v = get_f64(d, k, ctx)?;
     }

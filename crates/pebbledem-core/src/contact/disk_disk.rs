@@ -16,7 +16,8 @@
 use super::lanes::F64x4;
 use super::lanes::Lane;
 use super::law::{
-    bond, bond_const, bond_strain, linear, linear_dissipation, linear_kn, soft_ratio, soften, LinearConst,
+    bond, bond_const, bond_strain, linear, linear_dissipation, linear_kn, rolling, rolling_stiffness, soft_ratio,
+    soften, LinearConst,
 };
 use super::{BreakEvent, BreakMode, Kin, Pair, PairGeom, PairOut, BOND_BROKEN, BOND_INTACT};
 use crate::error::{Error, Result};
@@ -218,6 +219,7 @@ struct Consts<V> {
     pb_rmul: V,
     tan_fa: V,
     pb_gf: V,
+    rr_fric: V,
 }
 
 impl<V: Lane> Consts<V> {
@@ -245,13 +247,14 @@ impl<V: Lane> Consts<V> {
                 pb_rmul: s(2, 2),
                 tan_fa: s(2, 3),
                 pb_gf: s(3, 0),
+                rr_fric: s(3, 1),
             }
         } else {
             let r = |k: usize| mats.kernel_row(keys[k]);
             let [emod, inv_kratio, fric, damp_n] = V::from_rows(|k| &r(k)[0]);
             let [damp_s, pb_emod, inv_pb_kratio, pb_ten] = V::from_rows(|k| &r(k)[1]);
             let [pb_coh, pb_mcf, pb_rmul, tan_fa] = V::from_rows(|k| &r(k)[2]);
-            let [pb_gf, _, _, _] = V::from_rows(|k| &r(k)[3]);
+            let [pb_gf, rr_fric, _, _] = V::from_rows(|k| &r(k)[3]);
             Consts {
                 emod,
                 inv_kratio,
@@ -266,6 +269,7 @@ impl<V: Lane> Consts<V> {
                 pb_rmul,
                 tan_fa,
                 pb_gf,
+                rr_fric,
             }
         }
     }
@@ -386,9 +390,20 @@ unsafe fn group<V: Lane, const DAMP: bool, const FULL: bool, const ENERGY: bool,
         None => x,
     };
     let holds = bonded & !broke;
+    let live = |x: V| V::select(apart, zero, x);
+    // Rolling resistance on the pairs without an intact bond (their bond
+    // moment slot holds the rolling moment), where the material has it.
+    let rolls = !bonded & c.rr_fric.gt(zero);
+    let (mr, roll_slip) = if V::any(rolls) {
+        let (kr, rbar) = rolling_stiffness(lc.kn * c.inv_kratio, ri, rj, inv_l);
+        let (mr, slip) = rolling(mb, kr, wj - wi, dt, c.rr_fric * rbar * lin.fn_lin);
+        (V::select(rolls, live(mr), zero), V::keep(rolls, slip))
+    } else {
+        (zero, zero)
+    };
     let fnt = V::select(holds, lin.fn_tot - carried(b.fb_n), lin.fn_tot);
     let fst = V::select(holds, lin.fs_tot + carried(b.fb_s), lin.fs_tot);
-    let m = V::select(holds, carried(b.mb), zero);
+    let m = V::select(holds, carried(b.mb), mr);
     let fx = fnt * n[0] + fst * t[0];
     let fy = fnt * n[1] + fst * t[1];
     let ti = -ai * fst - m;
@@ -396,7 +411,6 @@ unsafe fn group<V: Lane, const DAMP: bool, const FULL: bool, const ENERGY: bool,
 
     // A broken bond's forces are zeroed; an unbonded pair's stay (zero).
     let bond_new = |new: V, old: V| V::select(holds, new, V::select(broke, zero, old));
-    let live = |x: V| V::select(apart, zero, x);
     let base = pairs.as_mut_ptr() as *mut f64;
     let np = if FULL { V::WIDTH } else { pairs.len() };
     // SAFETY: `np` pairs from `base`, each `Pair::STRIDE` f64 apart, with two
@@ -404,7 +418,7 @@ unsafe fn group<V: Lane, const DAMP: bool, const FULL: bool, const ENERGY: bool,
     unsafe {
         V::write_pairs(live(lin.gref), live(lin.fs), base.add(h_gref), Pair::STRIDE, np);
         V::write_pairs(bond_new(b.fb_n, fb_n), bond_new(b.fb_s, fb_s), base.add(h_bond), Pair::STRIDE, np);
-        V::write_pairs(bond_new(b.mb, mb), live(lin.fn_lin), base.add(h_m), Pair::STRIDE, np);
+        V::write_pairs(V::select(rolls, mr, bond_new(b.mb, mb)), live(lin.fn_lin), base.add(h_m), Pair::STRIDE, np);
     }
     if let Some(sf) = &sf {
         let on = V::bits(soft & holds);
@@ -423,6 +437,7 @@ unsafe fn group<V: Lane, const DAMP: bool, const FULL: bool, const ENERGY: bool,
     // energy, and when it breaks what it still held.
     let lost = if ENERGY {
         let (slip, dash) = linear_dissipation::<V, DAMP>(&lc, fs0, &kin, &lin, bonded);
+        let slip = slip + roll_slip;
         let softened = match &sf {
             Some(sf) => {
                 let w = bond_strain(&bc, b.fb_n, b.fb_s, b.mb);
@@ -635,6 +650,9 @@ pub(crate) fn pair_kernel(p: &mut Pair, o: &mut PairOut, cx: &KernelCtx<'_>) -> 
         p.gref = 0.0;
         p.fs = 0.0;
         p.lin_fn = 0.0;
+        if cx.mats.pair(cx.mat[i], cx.mat[j]).rr_fric > 0.0 {
+            p.bond_m = 0.0;
+        }
         *o = PairOut::default();
         return None;
     }
@@ -659,6 +677,11 @@ pub(crate) fn pair_kernel(p: &mut Pair, o: &mut PairOut, cx: &KernelCtx<'_>) -> 
     p.lin_fn = lin_fn;
     let mut m = 0.0;
     let mut event = None;
+    if !bonded && props.rr_fric > 0.0 {
+        let (kr, rbar) = super::law::rolling_stiffness(kn * law.der.inv_kratio, ri, rj, inv_l);
+        (p.bond_m, _) = super::law::rolling(p.bond_m, kr, omega[j] - omega[i], cx.dt, props.rr_fric * rbar * lin_fn);
+        m = p.bond_m;
+    }
     if bonded {
         let geom = PairGeom { ri, rj, t: cx.thick, inv_l };
         if let Some(mode) = bond_law(p, &kin, omega[j] - omega[i], &law, &geom) {
@@ -711,6 +734,13 @@ mod tests {
         let mut ss: ContactProps = *soft.pair(0, 0);
         ss.pb_gf = 10.0 * ss.pb_ten * ss.pb_ten / (2.0 * ss.pb_emod / 0.8e-3);
         soft.set_pair(0, 0, ss).unwrap();
+        // Rolling resistance on the sandstone and the mixed pair.
+        let mut rolling = mats.clone();
+        for (a, b) in [(0, 0), (0, 1)] {
+            let mut rr: ContactProps = *rolling.pair(a, b);
+            rr.rr_fric = 0.3;
+            rolling.set_pair(a as usize, b as usize, rr).unwrap();
+        }
         let mut rng = Rng::new(11);
         let n = 400;
         let radius: Vec<f64> = (0..n).map(|_| rng.range(0.3e-3, 0.5e-3)).collect();
@@ -744,13 +774,16 @@ mod tests {
                     p.bond_fn = rng.range(-1.0, 1.0) * scale;
                     p.bond_fs = rng.range(-1.0, 1.0) * scale;
                     p.bond_m = rng.range(-1.0, 1.0) * scale * 1e-4;
+                } else if rng.uniform() < 0.5 {
+                    // a rolling moment carried over, some above a cap
+                    p.bond_m = rng.range(-1.0, 1.0) * 0.5;
                 }
                 pairs.push(p);
             }
         }
         // Spacing 1 mm against radius sums of 0.6–1 mm: i, i+1 overlap or
         // not; i, i+2 are always apart (bonded ones are stretched).
-        for table in [&mats, &undamped, &soft] {
+        for table in [&mats, &undamped, &soft, &rolling] {
             let cx = KernelCtx {
                 pos: &pos,
                 vel: &vel,

@@ -2,7 +2,8 @@
 //! rotation, no bond) and the disk is `j`: the normal points from the closest
 //! point to the disk centre. Stiffness `k_n = 2·t·E*` (SPEC: A = 2Rt, L = R)
 //! with the disk's material; friction is the wall's own law
-//! ([`crate::wall::Wall::friction`]).
+//! ([`crate::wall::Wall::friction`]); rolling resistance, where the disk's
+//! material has it, with `R̄ = R` (the wall does not turn).
 //!
 //! A rigid body's faces make *one* contact per disk, at the nearest feature of
 //! the polygon ([`crate::wall::nearest_feature`]): a disk at a convex vertex
@@ -12,7 +13,7 @@
 //! shear force with it.
 
 use super::disk_disk::KernelCtx;
-use super::law::linear_law;
+use super::law::{linear_law, rolling};
 use super::{Kin, Law};
 use crate::wall::{nearest_feature, WallContact};
 
@@ -34,7 +35,11 @@ pub(crate) fn wall_kernel(c: &mut WallContact, faces: &[crate::wall::Wall], cx: 
         // reached zero): what it held is lost to slip.
         let m = cx.mat[k];
         let ks = 2.0 * cx.thick * cx.mats.pair(m, m).emod * cx.mats.pair_derived(m, m).inv_kratio;
-        let lost = if c.fs != 0.0 { c.fs * c.fs / (2.0 * ks) } else { 0.0 };
+        let mut lost = if c.fs != 0.0 { c.fs * c.fs / (2.0 * ks) } else { 0.0 };
+        if c.mr != 0.0 {
+            lost += c.mr * c.mr / (2.0 * ks * r * r);
+            c.mr = 0.0;
+        }
         c.gref = 0.0;
         c.fs = 0.0;
         c.lin_fn = 0.0;
@@ -57,9 +62,16 @@ pub(crate) fn wall_kernel(c: &mut WallContact, faces: &[crate::wall::Wall], cx: 
     let mc = if cx.inv_mass[k] > 0.0 { 1.0 / cx.inv_mass[k] } else { 0.0 };
     let der = *cx.mats.pair_derived(m, m);
     let law = Law { props: &props, der: &der, dt: cx.dt };
-    let (lin_fn, fnt, fst, lost) = linear_law(&law, &mut c.gref, &mut c.fs, &kin, kn, mc, false);
+    let (lin_fn, fnt, fst, mut lost) = linear_law(&law, &mut c.gref, &mut c.fs, &kin, kn, mc, false);
     c.lin_fn = lin_fn;
     c.f = [fnt * n[0] + fst * t[0], fnt * n[1] + fst * t[1]];
     c.t = -aj * fst;
+    if props.rr_fric > 0.0 {
+        // Rolling resistance against the wall (it does not turn): R̄ = R.
+        let (mr, slip) = rolling(c.mr, kn * der.inv_kratio * r * r, omega[k], cx.dt, props.rr_fric * r * lin_fn);
+        c.mr = mr;
+        c.t += mr;
+        lost[0] += slip;
+    }
     lost
 }

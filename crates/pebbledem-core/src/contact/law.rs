@@ -127,6 +127,31 @@ pub(crate) fn linear_dissipation<V: Lane, const DAMP: bool>(
     (slip, V::keep(on, (cn * k.vn * k.vn + cs * k.vs * k.vs) * c.dt))
 }
 
+/// Rolling resistance on values (Iwashita & Oda 1998; the elastic–plastic
+/// spring of Ai, Chen, Rotter & Ooi 2011, without its dashpot): the rolling
+/// moment `M_r` on j grows as `−k_r·(ω_j − ω_i)·Δt` and is capped at
+/// `μ_r·R̄·F_n`. `wrel` is ω_j − ω_i, `limit` the cap (zero once the contact
+/// carries no normal force). Returns the new moment and the energy the step
+/// dissipated by rolling slip, `(M_r0 + M_r)·(M* − M_r)/(2k_r)` with `M*`
+/// the trial moment: the form of [`linear_dissipation`]'s slip, zero while
+/// the cap is not reached and the whole spring's `M_r0²/(2k_r)` when the
+/// cap falls to zero.
+#[inline(always)]
+pub(crate) fn rolling<V: Lane>(mr0: V, kr: V, wrel: V, dt: V, limit: V) -> (V, V) {
+    let trial = mr0 - kr * wrel * dt;
+    let mr = trial.max(-limit).min(limit);
+    (mr, (mr0 + mr) * (trial - mr) / (V::splat(2.0) * kr))
+}
+
+/// The rolling stiffness `k_r = k_s·R̄²` and the rolling radius
+/// `R̄ = R_i·R_j/(R_i + R_j)` of a contact with linear shear stiffness `ks`
+/// (`inv_l` = 1/(R_i + R_j)); a disk on a wall has `R̄ = R`.
+#[inline(always)]
+pub(crate) fn rolling_stiffness<V: Lane>(ks: V, ri: V, rj: V, inv_l: V) -> (V, V) {
+    let rbar = ri * rj * inv_l;
+    (ks * rbar * rbar, rbar)
+}
+
 /// Strain energy of a linear contact with normal force `fn_lin`, shear
 /// force `fs` and normal stiffness `kn`: `F_n²/(2k_n) + F_s²/(2k_s)` (J).
 #[inline]

@@ -92,7 +92,7 @@ impl Boundary {
         for c in &self.wcs {
             w.u32(c.p);
             w.u32(c.w);
-            for x in [c.gref, c.fs, c.lin_fn, c.f[0], c.f[1], c.t] {
+            for x in [c.gref, c.fs, c.lin_fn, c.f[0], c.f[1], c.t, c.mr] {
                 w.f64(x);
             }
         }
@@ -169,15 +169,24 @@ impl Boundary {
             });
             bd.wall_ref.push(r.v2("wall reference")?);
         }
-        let nc = r.len("wall contacts", 56)?;
+        let nc = r.len("wall contacts", 64)?;
         for _ in 0..nc {
             let p = r.u32("wall contact")?;
             let wi = r.u32("wall contact")?;
             if p as usize >= n || wi as usize >= nw {
                 return Err(corrupt(&format!("wall contact ({p}, {wi}) out of range"), r.at));
             }
-            let x = r.f64s::<6>("wall contact")?;
-            bd.wcs.push(WallContact { p, w: wi, gref: x[0], fs: x[1], lin_fn: x[2], f: [x[3], x[4]], t: x[5] });
+            let x = r.f64s::<7>("wall contact")?;
+            bd.wcs.push(WallContact {
+                p,
+                w: wi,
+                gref: x[0],
+                fs: x[1],
+                lin_fn: x[2],
+                f: [x[3], x[4]],
+                t: x[5],
+                mr: x[6],
+            });
         }
         if bd.wcs.windows(2).any(|w| w[0].key() >= w[1].key()) {
             return Err(Error::input("checkpoint.wall_contacts", "not sorted", "sorted by (particle, wall)"));

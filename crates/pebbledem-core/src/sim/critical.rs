@@ -23,7 +23,7 @@
 use nalgebra::{DMatrix, SymmetricEigen};
 
 use super::Simulation;
-use crate::contact::law::{bond_section, linear_kn};
+use crate::contact::law::{bond_section, linear_kn, rolling_stiffness};
 use crate::contact::BOND_INTACT;
 use crate::error::{Error, Result};
 use crate::rng::Rng;
@@ -164,6 +164,10 @@ impl Simulation {
             if candidate {
                 kn = kn_lin;
                 ks = kn / props.kratio;
+                if !bonded && props.rr_fric > 0.0 {
+                    // rolling resistance: a spring on the relative rotation
+                    kb = rolling_stiffness::<f64>(ks, ri, rj, 1.0 / (ri + rj)).0;
+                }
             }
             if !bonded && !candidate {
                 continue;
@@ -225,7 +229,7 @@ impl Simulation {
                 aj: 0.0,
                 kn,
                 ks,
-                kb: 0.0,
+                kb: if props.rr_fric > 0.0 { ks * ps.radius[k] * ps.radius[k] } else { 0.0 },
                 cn: 2.0 * damp_n * (mk * kn).sqrt(),
                 cs: 2.0 * props.damp_s * (mk * ks).sqrt(),
             });

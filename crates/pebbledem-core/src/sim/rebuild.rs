@@ -23,7 +23,7 @@
 
 use super::step::PARTICLE_CHUNK;
 use super::Simulation;
-use crate::contact::law::{bond_section, linear_kn};
+use crate::contact::law::{bond_section, linear_kn, rolling_stiffness};
 use crate::contact::{Pair, BOND_INTACT};
 use crate::error::{Error, Result};
 use crate::neighbor::candidate_pairs_threads;
@@ -240,6 +240,8 @@ impl Simulation {
                 ktr += kbn * area;
                 ksh += kbn / props.pb_kratio * area;
                 krot += kbn * inertia;
+            } else if props.rr_fric > 0.0 {
+                krot += rolling_stiffness::<f64>(ks, ri, rj, 1.0 / (ri + rj)).0;
             }
             let ktran = ktr.max(ksh);
             kt[i] += ktran;
@@ -252,7 +254,8 @@ impl Simulation {
             let props = self.mats.pair(self.particles.mat[k], self.particles.mat[k]);
             let kn = 2.0 * t * props.emod;
             kt[k] += kn;
-            kr[k] += kn / props.kratio * self.particles.radius[k] * self.particles.radius[k];
+            let rot = kn / props.kratio * self.particles.radius[k] * self.particles.radius[k];
+            kr[k] += if props.rr_fric > 0.0 { 2.0 * rot } else { rot };
         }
         let bound = |k: usize| {
             let (mut a, mut b) = (kt[k], kr[k]);

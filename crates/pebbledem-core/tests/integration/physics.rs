@@ -545,3 +545,80 @@ fn wall_servo_holds_its_target_force() {
     sim.clear_wall_servo(w);
     assert!(sim.take_wall_servo_mean(w).is_err());
 }
+
+/// A disk of radius R resting on a flat wall under gravity, with rolling
+/// resistance μ_r and no local damping.
+fn disk_on_a_flat(mu_r: f64) -> Simulation {
+    let mut m = Material::sandstone();
+    m.props.rr_fric = mu_r;
+    let params = Params { gravity: [0.0, -9.81], ..no_damping() };
+    let mut sim = Simulation::new(vec![[0.0, R]], vec![R], vec![0], mats(m), params).unwrap();
+    sim.add_wall([-1.0, 0.0], [1.0, 0.0], [0.0, 0.0], 0.65).unwrap();
+    sim.run(2000).unwrap();
+    sim.zero_velocities();
+    sim
+}
+
+#[test]
+fn a_rolling_disk_stops_where_the_moment_limit_says() {
+    // Tolerance 1%: rolling without slip against the moment μ_r·R·m·g, a disk
+    // (I = m R²/2) decelerates at (2/3)·μ_r·g and stops after
+    // s = 3·v0²/(4·μ_r·g); the moment never exceeds its limit; without
+    // rolling resistance it keeps rolling.
+    let (v0, g) = (0.05, 9.81);
+    for mu_r in [0.05, 0.2] {
+        let mut sim = disk_on_a_flat(mu_r);
+        let x0 = sim.positions()[0][0];
+        sim.set_velocities(&[[v0, 0.0]], &[-v0 / R]).unwrap();
+        let mut steps = 0;
+        while sim.velocities()[0][0] > 0.0 && steps < 5_000_000 {
+            sim.run(20).unwrap();
+            steps += 20;
+            let c = sim.wall_contacts()[0];
+            assert!(c.mr.abs() <= mu_r * R * c.lin_fn * (1.0 + 1e-12), "moment {} above its limit", c.mr);
+        }
+        let s = sim.positions()[0][0] - x0;
+        let want = 3.0 * v0 * v0 / (4.0 * mu_r * g);
+        assert!((s / want - 1.0).abs() < 0.01, "mu_r {mu_r}: stopped after {s} m against {want} m");
+        // Rolled, did not slide: ω·R ≈ −v all the way (checked at the end).
+        let w = sim.angular_velocities()[0];
+        assert!((w * R).abs() < 1e-3 * v0, "still spinning at {w} rad/s");
+    }
+    let mut free = disk_on_a_flat(0.0);
+    free.set_velocities(&[[v0, 0.0]], &[-v0 / R]).unwrap();
+    free.run(100_000).unwrap();
+    assert!((free.velocities()[0][0] / v0 - 1.0).abs() < 1e-3, "no rolling resistance: it keeps rolling");
+}
+
+#[test]
+fn a_spun_pair_carries_a_rolling_moment_up_to_its_limit_and_books_it() {
+    // Two unbonded disks pressed together, one turned against the other:
+    // the rolling moment M_r (in the pair's `bond_m`) grows elastically with
+    // k_r = k_s R̄² and stops at μ_r·R̄·F_n; the energy budget closes to
+    // 1e-5 of the work with the rolling slip booked as friction.
+    let mu_r = 0.1;
+    let mut m = Material::sandstone();
+    m.props.rr_fric = mu_r;
+    let mut sim =
+        Simulation::new(vec![[0.0, 0.0], [2.0 * R - 1e-6, 0.0]], vec![R, R], vec![0, 0], mats(m), no_damping())
+            .unwrap();
+    sim.set_fixed(0, true).unwrap();
+    sim.set_fixed(1, true).unwrap();
+    // (one step first, so that the contact's force, and its strain energy, exist when the budget starts)
+    sim.run(1).unwrap();
+    sim.start_energy();
+    sim.set_velocities(&[[0.0; 2], [0.0; 2]], &[0.0, 0.5]).unwrap();
+    let rbar = R / 2.0;
+    let mut peak = 0.0f64;
+    for _ in 0..2000 {
+        sim.run(50).unwrap();
+        let p = sim.pairs()[0];
+        assert!(p.bond_m.abs() <= mu_r * rbar * p.lin_fn * (1.0 + 1e-12));
+        peak = peak.max(p.bond_m.abs());
+    }
+    let p = sim.pairs()[0];
+    assert!((peak / (mu_r * rbar * p.lin_fn) - 1.0).abs() < 1e-9, "the moment reaches its cap");
+    let b = sim.energy().unwrap();
+    assert!(b.ledger.friction > 0.0);
+    assert!(b.closure_error() < 1e-5, "closure {}", b.closure_error());
+}
