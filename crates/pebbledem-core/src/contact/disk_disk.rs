@@ -16,8 +16,8 @@
 use super::lanes::F64x4;
 use super::lanes::Lane;
 use super::law::{
-    bond, bond_const, bond_strain, linear, linear_dissipation, linear_kn, rolling, rolling_stiffness, soft_ratio,
-    soften, LinearConst,
+    bond, bond_const, bond_strain, damage, damped_ratio, linear, linear_dissipation, linear_kn, rolling,
+    rolling_stiffness, soft_ratio, soften, LinearConst,
 };
 use super::{BreakEvent, BreakMode, Kin, Pair, PairGeom, PairOut, BOND_BROKEN, BOND_INTACT};
 use crate::error::{Error, Result};
@@ -363,13 +363,23 @@ unsafe fn group<V: Lane, const DAMP: bool, const FULL: bool, const ENERGY: bool,
     let [h_gref, h_bond, h_m] = Pair::HISTORY;
     let two = |at: usize| V::from_pairs(|k| pairs[k.min(last)].history(at));
     let (gref0, fs0) = two(h_gref);
-    let lin = linear::<V, DAMP>(&lc, gref0, fs0, &kin, bonded);
     let geom = PairGeom { ri, rj, t: thick, inv_l };
     // Each bond's strengths: the material's times its own factors (1 and 1
     // without a spread, which leaves the product's bits as they were).
     let ten = c.pb_ten * V::from_fn(|k| pairs[k.min(last)].ten_factor());
     let coh = c.pb_coh * V::from_fn(|k| pairs[k.min(last)].coh_factor());
     let bc = bond_const(c.pb_rmul, c.pb_emod, c.inv_pb_kratio, ten, coh, c.pb_mcf, c.tan_fa, &geom, dt);
+    // A damaged bond out of touch keeps dashpots that fall with the
+    // stiffness it has left: ratios times √(1 − D) (law::damped_ratio).
+    let lc = if SOFT && DAMP {
+        let rf = soft_ratio(c.pb_gf, bc.kbn, ten);
+        let d0 = damage(V::from_fn(|k| f64::from(pairs[k.min(last)].kappa)), rf);
+        let s = damped_ratio(bonded & rf.gt(one), d0, gref0, kin.g);
+        LinearConst { damp_n: lc.damp_n * s, damp_s: lc.damp_s * s, ..lc }
+    } else {
+        lc
+    };
+    let lin = linear::<V, DAMP>(&lc, gref0, fs0, &kin, bonded);
     let ((fb_n, fb_s), (mb, _)) = (two(h_bond), two(h_m));
     let b = bond(&bc, fb_n, fb_s, mb, &kin, wj - wi);
     // A softening bond (`SOFT`: some pair's G_f > 0; lanes with r_f = 1 stay
@@ -673,7 +683,12 @@ pub(crate) fn pair_kernel(p: &mut Pair, o: &mut PairOut, cx: &KernelCtx<'_>) -> 
     let kn = linear_kn::<f64>(props.emod, ri, rj, cx.thick, inv_l);
     let imsum = cx.inv_mass[i] + cx.inv_mass[j];
     let mc = if imsum > 0.0 && (props.damp_n > 0.0 || props.damp_s > 0.0) { 1.0 / imsum } else { 0.0 };
-    let (lin_fn, mut fnt, mut fst, _) = linear_law(&law, &mut p.gref, &mut p.fs, &kin, kn, mc, bonded);
+    let rf = super::law::soft_ratio(props.pb_gf, props.pb_emod * inv_l, props.pb_ten * p.ten_factor());
+    let d0 = super::law::damage(f64::from(p.kappa), rf);
+    let s = super::law::damped_ratio(bonded && rf > 1.0, d0, p.gref, g);
+    let damped = crate::material::ContactProps { damp_n: props.damp_n * s, damp_s: props.damp_s * s, ..*props };
+    let law_d = Law { props: &damped, ..law };
+    let (lin_fn, mut fnt, mut fst, _) = linear_law(&law_d, &mut p.gref, &mut p.fs, &kin, kn, mc, bonded);
     p.lin_fn = lin_fn;
     let mut m = 0.0;
     let mut event = None;
@@ -734,6 +749,11 @@ mod tests {
         let mut ss: ContactProps = *soft.pair(0, 0);
         ss.pb_gf = 10.0 * ss.pb_ten * ss.pb_ten / (2.0 * ss.pb_emod / 0.8e-3);
         soft.set_pair(0, 0, ss).unwrap();
+        // Softening bonds with dashpots (damaged ones out of touch damp less).
+        let mut soft_damped = soft.clone();
+        ss.damp_n = 0.3;
+        ss.damp_s = 0.2;
+        soft_damped.set_pair(0, 0, ss).unwrap();
         // Rolling resistance on the sandstone and the mixed pair.
         let mut rolling = mats.clone();
         for (a, b) in [(0, 0), (0, 1)] {
@@ -783,7 +803,7 @@ mod tests {
         }
         // Spacing 1 mm against radius sums of 0.6–1 mm: i, i+1 overlap or
         // not; i, i+2 are always apart (bonded ones are stretched).
-        for table in [&mats, &undamped, &soft, &rolling] {
+        for table in [&mats, &undamped, &soft, &soft_damped, &rolling] {
             let cx = KernelCtx {
                 pos: &pos,
                 vel: &vel,

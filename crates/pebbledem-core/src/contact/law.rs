@@ -287,6 +287,22 @@ pub(crate) fn damage<V: Lane>(kappa: V, rf: V) -> V {
     V::select(kappa.gt(one), d.max(V::splat(0.0)).min(one), V::splat(0.0))
 }
 
+/// The factor on a pair's dashpot ratios: `√(1 − D)` for a damaged bond
+/// (`soft`: a softening bond, D its damage at the step's start) whose disks
+/// are out of touch (no penetration, `gref − g ≤ 0` with `gref` as the
+/// linear part reads it), so that the dashpot `2β√(m_c k)` follows the
+/// stiffness `(1 − D)k` the bond has left and vanishes with it; 1
+/// otherwise (touching: the linear part's stiffness is there). Without it
+/// a bond stretched far past its peak kept the full dashpot acting through
+/// the long lever arm `R + g/2` of the open pair, and explicit integration
+/// blew up.
+#[inline(always)]
+pub(crate) fn damped_ratio<V: Lane>(soft: V::Mask, d: V, gref: V, g: V) -> V {
+    let zero = V::splat(0.0);
+    let pen = V::select(g.ge(zero), zero, gref) - g;
+    V::select(soft & !pen.gt(zero), (V::splat(1.0) - d).sqrt(), V::splat(1.0))
+}
+
 /// A softening bond's step, after [`bond`] has incremented its undamaged
 /// forces: the damage driver after the step, the damage before and after,
 /// whether it broke (κ reached `r_f`) and whether in tension.
