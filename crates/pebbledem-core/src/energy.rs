@@ -35,7 +35,9 @@
 //! leaving the domain): no work, so it is booked on its own.
 
 use crate::codec::{R, W};
-use crate::contact::law::{bond_const, bond_strain, damage, linear_kn, linear_strain, rolling_stiffness, soft_ratio};
+use crate::contact::law::{
+    bond_const, bond_strain, coh_factor, damage, linear_kn, linear_strain, rolling_stiffness, soft_ratio, ten_factor,
+};
 use crate::contact::{PairGeom, BOND_INTACT};
 use crate::error::Result;
 use crate::sim::Simulation;
@@ -283,8 +285,8 @@ impl Simulation {
                     props.pb_rmul,
                     props.pb_emod,
                     der.inv_pb_kratio,
-                    props.pb_ten * p.ten_factor(),
-                    props.pb_coh * p.coh_factor(),
+                    props.pb_ten * ten_factor(p, props),
+                    props.pb_coh * coh_factor(p, props),
                     props.pb_mcf,
                     der.tan_fa,
                     &g,

@@ -170,7 +170,8 @@ impl ContactProps {
         Ok(())
     }
 
-    /// Whether bonds of this pair draw their strengths (a spread above 0).
+    /// Whether bonds of this pair draw their strengths (a spread above 0);
+    /// a bond's factors apply while its pair has one.
     pub fn has_spread(&self) -> bool {
         self.pb_ten_cv > 0.0 || self.pb_coh_cv > 0.0
     }
@@ -263,7 +264,8 @@ pub struct MaterialTable {
 /// The fourteen constants of a pair the pair kernel reads, as four rows of
 /// four (a group of mixed pairs loads each lane's rows and transposes
 /// them): E*, 1/κ*, μ, β_n | β_s, Ē*, 1/κ̄*, σ̄_c | c̄, the moment
-/// contribution factor, λ̄, tan φ̄ | G_f, μ_r and two unused.
+/// contribution factor, λ̄, tan φ̄ | G_f, μ_r, 1 where the bonds' strengths
+/// have a spread (else 0), one unused.
 pub(crate) type KernelRow = [[f64; 4]; 4];
 
 fn kernel_row(p: &ContactProps, d: &Derived) -> KernelRow {
@@ -271,7 +273,7 @@ fn kernel_row(p: &ContactProps, d: &Derived) -> KernelRow {
         [p.emod, d.inv_kratio, p.fric, p.damp_n],
         [p.damp_s, p.pb_emod, d.inv_pb_kratio, p.pb_ten],
         [p.pb_coh, p.pb_mcf, p.pb_rmul, d.tan_fa],
-        [p.pb_gf, p.rr_fric, 0.0, 0.0],
+        [p.pb_gf, p.rr_fric, if p.has_spread() { 1.0 } else { 0.0 }, 0.0],
     ]
 }
 

@@ -220,6 +220,7 @@ struct Consts<V> {
     tan_fa: V,
     pb_gf: V,
     rr_fric: V,
+    spread: V,
 }
 
 impl<V: Lane> Consts<V> {
@@ -248,13 +249,14 @@ impl<V: Lane> Consts<V> {
                 tan_fa: s(2, 3),
                 pb_gf: s(3, 0),
                 rr_fric: s(3, 1),
+                spread: s(3, 2),
             }
         } else {
             let r = |k: usize| mats.kernel_row(keys[k]);
             let [emod, inv_kratio, fric, damp_n] = V::from_rows(|k| &r(k)[0]);
             let [damp_s, pb_emod, inv_pb_kratio, pb_ten] = V::from_rows(|k| &r(k)[1]);
             let [pb_coh, pb_mcf, pb_rmul, tan_fa] = V::from_rows(|k| &r(k)[2]);
-            let [pb_gf, rr_fric, _, _] = V::from_rows(|k| &r(k)[3]);
+            let [pb_gf, rr_fric, spread, _] = V::from_rows(|k| &r(k)[3]);
             Consts {
                 emod,
                 inv_kratio,
@@ -270,6 +272,7 @@ impl<V: Lane> Consts<V> {
                 tan_fa,
                 pb_gf,
                 rr_fric,
+                spread,
             }
         }
     }
@@ -364,10 +367,17 @@ unsafe fn group<V: Lane, const DAMP: bool, const FULL: bool, const ENERGY: bool,
     let two = |at: usize| V::from_pairs(|k| pairs[k.min(last)].history(at));
     let (gref0, fs0) = two(h_gref);
     let geom = PairGeom { ri, rj, t: thick, inv_l };
-    // Each bond's strengths: the material's times its own factors (1 and 1
-    // without a spread, which leaves the product's bits as they were).
-    let ten = c.pb_ten * V::from_fn(|k| pairs[k.min(last)].ten_factor());
-    let coh = c.pb_coh * V::from_fn(|k| pairs[k.min(last)].coh_factor());
+    // Each bond's strengths: where its pair has a spread, the material's
+    // times the bond's own factors (read only then: groups without a spread
+    // run as before, bit for bit and at the same speed).
+    let spread = c.spread.gt(zero);
+    let (ten, coh) = if V::any(spread) {
+        let ft = V::from_fn(|k| pairs[k.min(last)].ten_factor());
+        let fc = V::from_fn(|k| pairs[k.min(last)].coh_factor());
+        (V::select(spread, c.pb_ten * ft, c.pb_ten), V::select(spread, c.pb_coh * fc, c.pb_coh))
+    } else {
+        (c.pb_ten, c.pb_coh)
+    };
     let bc = bond_const(c.pb_rmul, c.pb_emod, c.inv_pb_kratio, ten, coh, c.pb_mcf, c.tan_fa, &geom, dt);
     // A damaged bond out of touch keeps dashpots that fall with the
     // stiffness it has left: ratios times √(1 − D) (law::damped_ratio).
@@ -683,7 +693,8 @@ pub(crate) fn pair_kernel(p: &mut Pair, o: &mut PairOut, cx: &KernelCtx<'_>) -> 
     let kn = linear_kn::<f64>(props.emod, ri, rj, cx.thick, inv_l);
     let imsum = cx.inv_mass[i] + cx.inv_mass[j];
     let mc = if imsum > 0.0 && (props.damp_n > 0.0 || props.damp_s > 0.0) { 1.0 / imsum } else { 0.0 };
-    let rf = super::law::soft_ratio(props.pb_gf, props.pb_emod * inv_l, props.pb_ten * p.ten_factor());
+    let rf =
+        super::law::soft_ratio(props.pb_gf, props.pb_emod * inv_l, props.pb_ten * super::law::ten_factor(p, props));
     let d0 = super::law::damage(f64::from(p.kappa), rf);
     let s = super::law::damped_ratio(bonded && rf > 1.0, d0, p.gref, g);
     let damped = crate::material::ContactProps { damp_n: props.damp_n * s, damp_s: props.damp_s * s, ..*props };

@@ -50,6 +50,16 @@ pub const BOND_BROKEN: u8 = 2;
 /// integer code `q`, the factor `q/1024` (so in [1/1024, 4095/1024]).
 pub const STRENGTH_UNIT: u32 = 1024;
 
+/// The factor `q/1024` of a strength code `q` (< 2^52), exactly, by the
+/// bits of 2^52 + q less 2^52: no integer-to-float conversion, whose
+/// instruction's false dependency on its destination register stalled the
+/// pair kernel behind its divisions (a 7× slower step).
+#[inline(always)]
+fn code_factor(q: u32) -> f64 {
+    const TWO52: f64 = 4_503_599_627_370_496.0;
+    (f64::from_bits(TWO52.to_bits() | u64::from(q)) - TWO52) * (1.0 / STRENGTH_UNIT as f64)
+}
+
 /// The three bytes of [`Pair::strength`] for the codes `ten` and `coh`
 /// (each below 4096).
 pub const fn strength_codes(ten: u32, coh: u32) -> [u8; 3] {
@@ -223,15 +233,30 @@ impl Pair {
     /// Factor on the material's tensile strength σ̄_c of this pair's bond.
     #[inline(always)]
     pub fn ten_factor(&self) -> f64 {
-        let c = u32::from(self.strength[0]) | (u32::from(self.strength[1] & 0x0f) << 8);
-        f64::from(c) * (1.0 / STRENGTH_UNIT as f64)
+        code_factor(self.strength_word() >> 8 & 0x0fff)
+    }
+
+    /// Bytes 8..12 of the pair (`bond` and the three strength bytes) as one
+    /// little-endian word, read by one 32-bit load. (Assembled from the bytes,
+    /// the pair kernel's build put the word together with SSE4a's `insertq`,
+    /// a legacy-SSE instruction that stalls on the AVX registers around it:
+    /// the step ran 3.5× slower.)
+    #[inline(always)]
+    fn strength_word(&self) -> u32 {
+        const {
+            use std::mem::offset_of;
+            assert!(offset_of!(Pair, bond) == 8 && offset_of!(Pair, strength) == 9);
+        }
+        // SAFETY: bytes 8..12 of this `repr(C)` struct are `bond` and
+        // `strength` (asserted above), plain bytes; the read is unaligned-safe.
+        let w = unsafe { std::ptr::read_unaligned((self as *const Pair as *const u8).add(8) as *const u32) };
+        u32::from_le(w)
     }
 
     /// Factor on the material's cohesion c̄ of this pair's bond.
     #[inline(always)]
     pub fn coh_factor(&self) -> f64 {
-        let c = u32::from(self.strength[1] >> 4) | (u32::from(self.strength[2]) << 4);
-        f64::from(c) * (1.0 / STRENGTH_UNIT as f64)
+        code_factor(self.strength_word() >> 20)
     }
 
     /// Sort key (i, j).
