@@ -50,3 +50,15 @@ def test_toughness_targets_are_read_and_checked(tmp_path):
         p.write_text(base + extra)
         with pytest.raises(pd.InputError, match=says):
             load_targets(str(p))
+
+
+def test_calibration_takes_the_spread_and_rolling_resistance_of_its_start(tmp_path):
+    """The spread and the rolling coefficient are inputs of a calibration:
+    they come with the start material, stay through every trial and are
+    written into the calibrated material."""
+    start = tmp_path / "start.toml"
+    start.write_text('[spread]\nbase = "sandstone"\npb_ten_cv = 0.25\npb_coh_cv = 0.15\nrr_fric = 0.2\n')
+    t = Targets("spread-calibrated", 9e6, 4e9, 0.2, f"{start}:spread")
+    calibrate(t, tmp_path / "out", trial_width=0.008, full_width=0.008, max_trials=1, full_iterations=0, progress=False)
+    m = pd.resolve(str(tmp_path / "out" / "spread-calibrated.toml"))
+    assert (m.pb_ten_cv, m.pb_coh_cv, m.rr_fric) == (0.25, 0.15, 0.2)

@@ -110,15 +110,11 @@ fn driven_bonded_pair(m: Material, v: [[f64; 2]; 2], w: [f64; 2], pre: f64) -> S
     sim
 }
 
-#[test]
-fn tension_break_at_strength_times_area() {
-    // Tolerance 0.5%: the largest bond force before the break equals σ̄_c·Ā.
-    let m = Material::sandstone();
-    let (ten, t) = (m.props.pb_ten, 1.0);
-    let mut sim = driven_bonded_pair(m, [[0.0; 2], [1e-3, 0.0]], [0.0; 2], 0.0);
-    let area = 2.0 * R * t;
+/// Steps the pulled pair one step at a time until its bond breaks; the
+/// largest bond tension it carried (N).
+fn peak_tension_until_break(sim: &mut Simulation) -> f64 {
     let mut fmax = 0.0f64;
-    for _ in 0..2_000_000 {
+    for _ in 0..4_000_000 {
         sim.run(1).unwrap();
         let p = &sim.pairs()[0];
         if p.bond != BOND_INTACT {
@@ -126,6 +122,17 @@ fn tension_break_at_strength_times_area() {
         }
         fmax = fmax.max(p.bond_fn);
     }
+    fmax
+}
+
+#[test]
+fn tension_break_at_strength_times_area() {
+    // Tolerance 0.5%: the largest bond force before the break equals σ̄_c·Ā.
+    let m = Material::sandstone();
+    let (ten, t) = (m.props.pb_ten, 1.0);
+    let mut sim = driven_bonded_pair(m, [[0.0; 2], [1e-3, 0.0]], [0.0; 2], 0.0);
+    let area = 2.0 * R * t;
+    let fmax = peak_tension_until_break(&mut sim);
     assert_eq!(sim.breaks().len(), 1);
     let b = sim.breaks()[0];
     assert_eq!(b.mode, BreakMode::Tension);
@@ -160,15 +167,7 @@ fn a_bond_with_a_strength_of_its_own_breaks_there() {
     let p = sim.pairs()[0];
     let f = p.ten_factor();
     assert_eq!(p.strength, pebbledem_core::draw_strength(seed, 1, 0.3, 0.2));
-    let mut fmax = 0.0f64;
-    for _ in 0..4_000_000 {
-        sim.run(1).unwrap();
-        let p = &sim.pairs()[0];
-        if p.bond != BOND_INTACT {
-            break;
-        }
-        fmax = fmax.max(p.bond_fn);
-    }
+    let fmax = peak_tension_until_break(&mut sim);
     assert_eq!(sim.breaks().len(), 1);
     assert!((fmax / (f * ten * 2.0 * R) - 1.0).abs() < 0.005, "{fmax} vs {}", f * ten * 2.0 * R);
 }
