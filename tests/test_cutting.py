@@ -77,6 +77,8 @@ def test_named_cases_and_case_files(tmp_path):
         (dict(vertical_mass=0.0), "vertical_mass"),
         (dict(vertical_mass=-1.0), "vertical_mass"),
         (dict(contact_damping=1.5), "contact_damping"),
+        (dict(contact_damping=1.0), "contact_damping"),
+        (dict(contact_damping=float("nan")), "contact_damping"),
         (dict(sleep_speed=0.0), "sleep_speed"),
         (dict(sleep_speed=float("nan")), "sleep_speed"),
         (dict(sleep_time=-1e-4), "sleep_time"),

@@ -476,7 +476,7 @@ pub const CONTACT_DAMPING: Spec = spec(
     Kind::Float,
     Value::Float(0.0),
     "",
-    Range::closed(0.0, 1.0),
+    Range::closed_open(0.0, 1.0),
     "normal dashpot of a body's contacts, a critical-damping ratio (0: the rock's own law)",
 );
 

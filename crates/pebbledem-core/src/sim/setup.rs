@@ -131,7 +131,7 @@ impl Simulation {
     }
 
     /// Sets the normal dashpot of body `b`'s contacts: critical-damping ratio
-    /// β_n in [0, 1] (`F^d = −2β_n·sqrt(m·k_n)·δ̇_n`, m the disk's mass),
+    /// β_n in [0, 1) (`F^d = −2β_n·sqrt(m·k_n)·δ̇_n`, m the disk's mass),
     /// in place of the disk material's.
     pub fn set_body_contact_damping(&mut self, b: usize, damp_n: f64) -> Result<()> {
         self.check_body(b)?;
