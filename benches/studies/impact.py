@@ -35,7 +35,7 @@ def _material(beta: float):
     return preset("sandstone-calibrated").replace(damp_n=beta, damp_s=beta)
 
 
-def _settle_dt(sim, critical: str, div: float) -> float:
+def _settle_dt(sim, div: float) -> float:
     """The run's automatic step over ``div`` (one step first: the contact
     is then in the neighbour list and in the step's bound)."""
     sim.run(1)
@@ -50,7 +50,7 @@ def disk_disk(beta: float, alpha: float, critical: str, div: float) -> dict:
     v0 = 0.5
     sim = pd.Simulation([(0.0, 0.0), (2 * R + 1e-7, 0.0)], [R, R], [0, 0], [_material(beta)], local_damping=alpha,
                         critical_step=critical)
-    dt = _settle_dt(sim, critical, div)
+    dt = _settle_dt(sim, div)
     sim.run(1)
     sim.start_energy()
     sim.set_velocities(np.array([[v0, 0.0], [-v0, 0.0]]), np.zeros(2))
@@ -72,7 +72,7 @@ def disk_cutter(beta: float, alpha: float, critical: str, div: float) -> dict:
     sim = pd.Simulation([(0.0, R + 1e-7)], [R], [0], [_material(beta)], local_damping=alpha, critical_step=critical)
     # the cutter: a fixed rigid wedge whose flat face is the plane y = 0
     sim.add_body([(-0.01, 0.0), (0.01, 0.0), (0.0, -0.01)], 1.0, dynamic=False)
-    dt = _settle_dt(sim, critical, div)
+    dt = _settle_dt(sim, div)
     sim.run(1)
     sim.start_energy()
     sim.set_velocities(np.array([[0.0, -v0]]), np.zeros(1))

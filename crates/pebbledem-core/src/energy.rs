@@ -36,7 +36,7 @@
 
 use crate::codec::{R, W};
 use crate::contact::law::{
-    bond_const, bond_strain, coh_factor, damage, linear_kn, linear_strain, rolling_stiffness, soft_ratio, ten_factor,
+    bond_const, bond_strain, bond_strengths, damage, linear_kn, linear_strain, rolling_stiffness, soft_ratio,
 };
 use crate::contact::{PairGeom, BOND_INTACT};
 use crate::error::Result;
@@ -281,12 +281,13 @@ impl Simulation {
             }
             if p.bond == BOND_INTACT {
                 let g = PairGeom { ri, rj, t, inv_l };
+                let (ten, coh) = bond_strengths(p, props);
                 let c = bond_const(
                     props.pb_rmul,
                     props.pb_emod,
                     der.inv_pb_kratio,
-                    props.pb_ten * ten_factor(p, props),
-                    props.pb_coh * coh_factor(p, props),
+                    ten,
+                    coh,
                     props.pb_mcf,
                     der.tan_fa,
                     &g,

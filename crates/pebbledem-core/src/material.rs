@@ -20,10 +20,6 @@ fn check_unit(field: String, v: f64) -> Result<()> {
     }
 }
 
-fn check_spread(field: String, v: f64) -> Result<()> {
-    check_unit(field, v)
-}
-
 /// Micro-parameters of one contact type. All SI; angles in radians.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactProps {
@@ -164,8 +160,8 @@ impl ContactProps {
         check_positive(format!("{prefix}.pb_rmul"), self.pb_rmul)?;
         check_range(format!("{prefix}.pb_mcf"), self.pb_mcf, 0.0, 1.0)?;
         check_non_negative(format!("{prefix}.pb_gf"), self.pb_gf)?;
-        check_spread(format!("{prefix}.pb_ten_cv"), self.pb_ten_cv)?;
-        check_spread(format!("{prefix}.pb_coh_cv"), self.pb_coh_cv)?;
+        check_unit(format!("{prefix}.pb_ten_cv"), self.pb_ten_cv)?;
+        check_unit(format!("{prefix}.pb_coh_cv"), self.pb_coh_cv)?;
         check_non_negative(format!("{prefix}.rr_fric"), self.rr_fric)?;
         Ok(())
     }

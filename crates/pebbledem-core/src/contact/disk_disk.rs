@@ -693,8 +693,7 @@ pub(crate) fn pair_kernel(p: &mut Pair, o: &mut PairOut, cx: &KernelCtx<'_>) -> 
     let kn = linear_kn::<f64>(props.emod, ri, rj, cx.thick, inv_l);
     let imsum = cx.inv_mass[i] + cx.inv_mass[j];
     let mc = if imsum > 0.0 && (props.damp_n > 0.0 || props.damp_s > 0.0) { 1.0 / imsum } else { 0.0 };
-    let rf =
-        super::law::soft_ratio(props.pb_gf, props.pb_emod * inv_l, props.pb_ten * super::law::ten_factor(p, props));
+    let rf = super::law::soft_ratio(props.pb_gf, props.pb_emod * inv_l, super::law::bond_strengths(p, props).0);
     let d0 = super::law::damage(f64::from(p.kappa), rf);
     let s = super::law::damped_ratio(bonded && rf > 1.0, d0, p.gref, g);
     let damped = crate::material::ContactProps { damp_n: props.damp_n * s, damp_s: props.damp_s * s, ..*props };

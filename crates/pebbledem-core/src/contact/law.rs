@@ -339,24 +339,15 @@ pub(crate) fn soften<V: Lane>(c: &BondConst<V>, rf: V, b: &BondOut<V>, kappa0: V
     SoftOut { kappa, d_old: damage(kappa0, rf), d_new: damage(kappa, rf), broke: kappa.ge(rf), tension: rt.ge(rs) }
 }
 
-/// The factor on σ̄_c of the bond of `p` with pair parameters `props`: its
-/// own where the pair has a spread, else 1.
+/// The strengths (σ̄_c, c̄) of the bond of `p` with pair parameters
+/// `props`: the material's times the bond's own factors where the pair has a
+/// spread, the material's otherwise.
 #[inline]
-pub(crate) fn ten_factor(p: &super::Pair, props: &crate::material::ContactProps) -> f64 {
+pub(crate) fn bond_strengths(p: &super::Pair, props: &crate::material::ContactProps) -> (f64, f64) {
     if props.has_spread() {
-        p.ten_factor()
+        (props.pb_ten * p.ten_factor(), props.pb_coh * p.coh_factor())
     } else {
-        1.0
-    }
-}
-
-/// The factor on c̄ of the bond of `p` ([`ten_factor`]'s rule).
-#[inline]
-pub(crate) fn coh_factor(p: &super::Pair, props: &crate::material::ContactProps) -> f64 {
-    if props.has_spread() {
-        p.coh_factor()
-    } else {
-        1.0
+        (props.pb_ten, props.pb_coh)
     }
 }
 
@@ -387,13 +378,13 @@ pub(crate) fn bond_const<V: Lane>(
 #[cfg(test)]
 pub(crate) fn bond_law(p: &mut Pair, k: &Kin, wrel: f64, law: &Law<'_>, geom: &PairGeom) -> Option<BreakMode> {
     let props: &ContactProps = law.props;
-    let ten = props.pb_ten * ten_factor(p, props);
+    let (ten, coh) = bond_strengths(p, props);
     let c = bond_const(
         props.pb_rmul,
         props.pb_emod,
         law.der.inv_pb_kratio,
         ten,
-        props.pb_coh * coh_factor(p, props),
+        coh,
         props.pb_mcf,
         law.der.tan_fa,
         geom,
@@ -430,7 +421,7 @@ pub(crate) fn bond_law(p: &mut Pair, k: &Kin, wrel: f64, law: &Law<'_>, geom: &P
 /// carries: 1 for a bond that does not soften. The reference kernel's form.
 #[cfg(test)]
 pub(crate) fn bond_scale(p: &Pair, law: &Law<'_>, geom: &PairGeom) -> f64 {
-    let rf = soft_ratio(law.props.pb_gf, law.props.pb_emod * geom.inv_l, law.props.pb_ten * ten_factor(p, law.props));
+    let rf = soft_ratio(law.props.pb_gf, law.props.pb_emod * geom.inv_l, bond_strengths(p, law.props).0);
     if rf > 1.0 {
         1.0 - damage(f64::from(p.kappa), rf)
     } else {

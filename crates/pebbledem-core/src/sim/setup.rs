@@ -553,7 +553,7 @@ impl Simulation {
             if g <= gap && p.bond != BOND_INTACT && props.pb_emod > 0.0 {
                 *p = Pair { gref: p.gref, fs: p.fs, ..Pair::new(p.i, p.j) };
                 p.bond = BOND_INTACT;
-                p.strength = bond_strength(props, self.contacts.bond_seed, p.key());
+                p.strength = drawn_codes(props, self.contacts.bond_seed, p.key());
                 count += 1;
             }
         }
@@ -591,7 +591,7 @@ impl Simulation {
                 let props = self.mats.pair(self.particles.mat[p.i as usize], self.particles.mat[p.j as usize]);
                 *p = Pair { gref: p.gref, fs: p.fs, ..Pair::new(p.i, p.j) };
                 p.bond = BOND_INTACT;
-                p.strength = bond_strength(props, self.contacts.bond_seed, p.key());
+                p.strength = drawn_codes(props, self.contacts.bond_seed, p.key());
                 count += 1;
             }
         }
@@ -672,7 +672,7 @@ pub(crate) fn check_anchors(anchors: &[Anchor], inv_mass: &[f64], dt: f64) -> Re
 /// The strength codes of a bond made now on the pair `key` with the pair
 /// parameters `props`: drawn under `seed` when they have a spread, 1 and 1
 /// otherwise.
-fn bond_strength(props: &crate::material::ContactProps, seed: u64, key: u64) -> [u8; 3] {
+fn drawn_codes(props: &crate::material::ContactProps, seed: u64, key: u64) -> [u8; 3] {
     if props.has_spread() {
         crate::contact::draw_strength(seed, key, props.pb_ten_cv, props.pb_coh_cv)
     } else {
