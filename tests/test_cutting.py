@@ -79,6 +79,10 @@ def test_named_cases_and_case_files(tmp_path):
         (dict(contact_damping=1.5), "contact_damping"),
         (dict(contact_damping=1.0), "contact_damping"),
         (dict(contact_damping=float("nan")), "contact_damping"),
+        (dict(rock_damping=1.0), "rock_damping"),
+        (dict(rock_damping=-0.1), "rock_damping"),
+        (dict(rock_damping=float("nan")), "rock_damping"),
+        (dict(local_damping=1.0), "local_damping"),
         (dict(sleep_speed=0.0), "sleep_speed"),
         (dict(sleep_speed=float("nan")), "sleep_speed"),
         (dict(sleep_time=-1e-4), "sleep_time"),
@@ -183,7 +187,7 @@ def test_a_cut_on_the_quiet_base_runs_the_same_on_both_thread_counts_and_says_so
     for k in ("vcx_mean", "thrust_std", "mean_depth_m", "cracks_tensile"):
         assert a[k] == b[k], k
     assert a["config"]["base"] == "quiet" and a["base"]["anchored"] > 0
-    assert {m["material"] for m in a["base"]["materials"]} <= {"sandstone-calibrated", "gravel-calibrated"}
+    assert {m["material"] for m in a["base"]["materials"]} <= {a["config"]["matrix"], "gravel-calibrated"}
     assert 0.2 < a["vcx_mean"] < 3.0  # pulled along at about v_t: the freed base holds the rock
 
 
@@ -354,7 +358,9 @@ def test_scratch_on_homogeneous_rock_pushes_the_cutter_back_and_up():
     # The edge cuts at the nominal depth below the original surface (within a particle radius).
     assert abs(s["mean_depth_m"] - 1e-3) < 0.5 * (cfg.rmin + cfg.rmax)
     assert s["work_j"] > 0 and s["mse_pa"] > 0 and s["warnings"] == []
-    assert s["vertical_mass_kg"] is None and s["contact_damping"] == 0.0  # a kinematic cutter has no dynamics
+    assert s["vertical_mass_kg"] is None  # a kinematic cutter has no vertical dynamics
+    # the dissipation the summary names is the cut's default (dashpots, no local damping)
+    assert (s["contact_damping"], s["rock_damping"], s["local_damping"]) == (0.1, 0.1, 0.0)
 
 
 @pytest.mark.slow

@@ -81,11 +81,25 @@ def test_the_budget_closes_over_a_ucs_test_within_one_percent():
 
 
 def test_the_budget_closes_over_a_small_cut_within_one_percent():
-    s = run_cut(CutConfig(**TINY_CUT), progress=False)
+    # local damping and no dashpots (the cut's dissipation before the
+    # dashpots): every term is booked to second order in the step
+    s = run_cut(CutConfig(**TINY_CUT, local_damping=0.05, rock_damping=None, contact_damping=0.0), progress=False)
     e = s["energy"]
     assert e["work_bodies"] > 0 and e["work_walls"] == 0
     assert e["closure_error"] <= 0.01, e
-    assert e["released"] > 0 and e["friction"] > 0 and e["damping"] > 0
+    assert e["released"] > 0 and e["friction"] > 0 and e["damping"] > 0 and e["dashpots"] == 0
+
+
+def test_the_budget_names_the_dashpots_of_a_cut_on_the_defaults():
+    # The cut's own dissipation (dashpots on the rock and the cutter, no local
+    # damping): the dashpots' share is booked with the force of the half-step-
+    # old velocity, a first-order error in the step (docs/theory.md, the
+    # energy budget), so this mass-scaled cut, whose rock is slow beside the
+    # cutter, closes to 1.6%: within 2.5%.
+    s = run_cut(CutConfig(**TINY_CUT), progress=False)
+    e = s["energy"]
+    assert e["dashpots"] > 0 and e["damping"] == 0 and e["softening"] > 0
+    assert e["closure_error"] <= 0.025, e
 
 
 def test_keeping_the_budget_changes_no_bit_and_its_sums_do_not_depend_on_threads_or_kernel(squeeze):

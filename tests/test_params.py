@@ -136,9 +136,9 @@ def test_a_job_default_differs_from_the_engines_only_where_a_config_says_so():
     from pebbledem.lab import UcsConfig
 
     assert UcsConfig().local_damping == SCHEMA["local_damping"].default == 0.7
-    assert CutConfig().local_damping == 0.05  # cutting is dynamic: the cut's own default
+    assert CutConfig().local_damping == 0.0  # cutting is dynamic: the cut's own default (its dashpots dissipate)
     for cls in (UcsConfig, CutConfig):
         assert cls().critical_step == JOB_DEFAULTS["critical_step"] and cls().threads == JOB_DEFAULTS["threads"]
     assert CutConfig().engine_params() == {
-        "thickness": 1.0, "local_damping": 0.05, "density_scale": 1.0, "threads": 2, "critical_step": "system",
+        "thickness": 1.0, "local_damping": 0.0, "density_scale": 1.0, "threads": 2, "critical_step": "system",
         "sleep_speed": None, "sleep_time": SCHEMA["sleep_time"].default}

@@ -53,6 +53,7 @@ def _scratch(args) -> dict:
 
     name, material, alpha, v, cut_length = args
     c = CutConfig(kinematic=True, gravel=0.0, depth_of_cut=1e-3, rmin=RMIN, rmax=RMAX, local_damping=alpha, seed=1,
+                  rock_damping=None, contact_damping=0.0,  # the setting's dashpots are the material's own
                   rock_width=0.03, rock_height=0.012, cut_length=cut_length, v_t=v, matrix=material, threads=1, name=name)
     s = run_cut(c, progress=False)
     fs, fn, dm = s["mean_force_x_n"], s["mean_force_y_n"], s["mean_depth_m"]

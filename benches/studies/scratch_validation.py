@@ -51,18 +51,18 @@ def _material_props(args) -> dict:
 def _scratch(args) -> dict:
     from pebbledem.cutting import CutConfig, run_cut
 
-    material, gravel_material, rmin, rmax, ratio, v, gravel, seed, alpha = args
+    material, gravel_material, rmin, rmax, ratio, v, gravel, seed, alpha, beta, beta_cutter = args
     rbar = 0.5 * (rmin + rmax)
     d = ratio * rbar
     cut = 6 * d + 0.004
     c = CutConfig(kinematic=True, gravel=gravel, depth_of_cut=d, rmin=rmin, rmax=rmax, local_damping=alpha, seed=seed,
-                  rock_width=cut + 6 * d + 0.016, rock_height=4 * d + 0.004, cut_length=cut, v_t=v,
+                  rock_damping=beta, contact_damping=beta_cutter, rock_width=cut + 6 * d + 0.016, rock_height=4 * d + 0.004, cut_length=cut, v_t=v,
                   matrix=material, gravel_material=gravel_material, threads=1, name=f"scratch-{ratio:g}")
     t0 = time.perf_counter()
     s = run_cut(c, progress=False)
     fs, fn, dm = s["mean_force_x_n"], s["mean_force_y_n"], s["mean_depth_m"]
     return {"rmin_m": rmin, "rmax_m": rmax, "depth_over_radius": ratio, "depth_m": d, "v_t": v, "gravel": gravel,
-            "seed": seed, "local_damping": alpha, "force_s_n": fs, "force_n_n": fn, "mean_depth_m": dm,
+            "seed": seed, "local_damping": alpha, "rock_damping": beta, "contact_damping": beta_cutter, "force_s_n": fs, "force_n_n": fn, "mean_depth_m": dm,
             "specific_energy_pa": fs / (dm * c.thickness) if dm > 0 else float("nan"),
             "force_ratio": fn / fs if fs > 0 else float("nan"), "contact_fraction": s["contact_fraction"],
             "energy_closure_error": s["energy"]["closure_error"], "energy_shares": s["energy"].get("shares"),
@@ -114,9 +114,10 @@ def _figure(table: list[dict], path: Path) -> None:
 
 def main() -> None:
     from pebbledem._pool import run_jobs
+    from pebbledem.cutting import CutConfig
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--material", default="sandstone-calibrated")
+    ap.add_argument("--material", default=CutConfig.default("matrix"), help="the matrix (default: the cut's, %(default)s)")
     ap.add_argument("--gravel-material", default="gravel-calibrated")
     ap.add_argument("--sizes", nargs="+", default=["0.3,0.5", "0.15,0.25", "0.075,0.125"],
                     help="disk radius ranges rmin,rmax in mm (default %(default)s)")
@@ -125,7 +126,13 @@ def main() -> None:
     ap.add_argument("--speeds", type=float, nargs="+", default=[1.0, 0.2], help="cutting speeds, m/s")
     ap.add_argument("--gravel", type=float, nargs="+", default=[0.0, 0.4], help="gravel contents")
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
-    ap.add_argument("--local-damping", type=float, default=0.05, help="local damping of the cuts")
+    ap.add_argument("--local-damping", type=float, default=CutConfig.default("local_damping"),
+                    help="local damping of the cuts (default: the cut's, %(default)s)")
+    ap.add_argument("--rock-damping", type=lambda x: None if x == "none" else float(x),
+                    default=CutConfig.default("rock_damping"),
+                    help="contact dashpots of the rock, or none (default: the cut's, %(default)s)")
+    ap.add_argument("--contact-damping", type=float, default=CutConfig.default("contact_damping"),
+                    help="the cutter's contact dashpot (default: the cut's, %(default)s)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", required=True, help="folder for rows.jsonl, scratch-validation.json, fig_validation.png")
     a = ap.parse_args()
@@ -153,7 +160,8 @@ def main() -> None:
             for v in a.speeds:
                 for g in a.gravel:
                     for s in a.seeds:
-                        args = (a.material, a.gravel_material, lo, hi, ratio, v, g, s, a.local_damping)
+                        args = (a.material, a.gravel_material, lo, hi, ratio, v, g, s, a.local_damping, a.rock_damping,
+                                a.contact_damping)
                         key = _key({"rmin_m": lo, "rmax_m": hi, "depth_over_radius": ratio, "v_t": v, "gravel": g,
                                     "seed": s})
                         if key not in have:
@@ -169,7 +177,8 @@ def main() -> None:
                   flush=True)
     table = _table([r for r in done if f"{r['rmin_m']:.6g},{r['rmax_m']:.6g}" in props], props)
     result = {"study": "scratch-validation", "material": a.material, "gravel_material": a.gravel_material,
-              "local_damping": a.local_damping, "materials_by_size": props, "table": table, "rows": done,
+              "local_damping": a.local_damping, "rock_damping": a.rock_damping,
+              "contact_damping": a.contact_damping, "materials_by_size": props, "table": table, "rows": done,
               "wall_seconds_this_run": time.perf_counter() - t0, "pebbledem_version": pebbledem.__version__,
               "targets": {"specific_energy_over_ucs": [0.8, 1.25], "force_ratio": [0.5, 0.8]}}
     tmp = out / "scratch-validation.json.tmp"

@@ -207,6 +207,26 @@ def _cmd_study(a: argparse.Namespace) -> dict:
     return {"out": a.out, "table": s["table"], "trends": s["trends"], "failed": s["failed"], "wall_seconds": s["wall_seconds"]}
 
 
+def _ratio_or_none(text: str) -> list:
+    """``--rock-damping``'s value: a number, or ``none`` (kept in a list so
+    that "not given" and "none" differ)."""
+    if text.strip().lower() == "none":
+        return [None]
+    try:
+        return [float(text)]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid value {text!r}: a critical-damping ratio in [0, 1) or none") from None
+
+
+def _add_rock_options(p: argparse.ArgumentParser) -> None:
+    """The flags of a cut's rock and its dissipation (`cut`, `cases`)."""
+    p.add_argument("--matrix", default=None, help=_h(CutConfig, "matrix", "", "the rock's matrix: preset or FILE.toml[:NAME]"))
+    add_option(p, CutConfig, "local_damping", default=None, help="of the cut (genesis and lab tests keep 0.7)")
+    p.add_argument("--rock-damping", type=_ratio_or_none, default=None, metavar="BETA|none",
+                   help=f"contact dashpots of the rock during the cut, critical ratio in [0, 1), or none: the materials' "
+                        f"own (default {CutConfig.default('rock_damping')})")
+
+
 def _cmd_cut(a: argparse.Namespace) -> dict:
     from .cutting import load_case, run_cut
 
@@ -217,10 +237,12 @@ def _cmd_cut(a: argparse.Namespace) -> dict:
         fields |= QUICK
     for key in ("q_h", "q_v", "freq", "f_wob", "cut_length", "thickness", "mass_scaling", "gravel", "seed", "threads",
                 "depth_of_cut", "vertical_mass", "contact_damping", "drive", "start", "critical_step", "interface",
-                "sleep_speed", "base"):
+                "sleep_speed", "base", "matrix", "local_damping"):
         v = getattr(a, key)  # each option's dest is its config key
         if v is not None:
             fields[key] = v
+    if a.rock_damping is not None:
+        fields["rock_damping"] = a.rock_damping[0]
     if a.kinematic:
         fields["kinematic"] = True
     if "name" not in fields:
@@ -265,9 +287,11 @@ def _cmd_cases(a: argparse.Namespace) -> dict:
         base["interface"] = a.interface
     if a.critical_step is not None:
         base["critical_step"] = a.critical_step
-    for flag in ("base", "sleep_speed"):
+    for flag in ("base", "sleep_speed", "matrix", "local_damping", "contact_damping"):
         if getattr(a, flag) is not None:
             base[flag] = getattr(a, flag)
+    if a.rock_damping is not None:
+        base["rock_damping"] = a.rock_damping[0]
     if a.scheduler is None:
         return run_cases(a.cases, a.out, base, progress=not a.quiet, seeds=a.seeds, workers=a.workers,
                          checkpoint_every=a.checkpoint_every) | {"out": a.out}
@@ -555,6 +579,7 @@ def _parser() -> argparse.ArgumentParser:
     ct.add_argument("--kinematic", action="store_true", help="scratch test: constant speed v_t and depth")
     ct.add_argument("--vertical-mass", type=float, default=None, help="the cutter's vertical inertia on the slice, kg (default: m_pdc + M_eq, it moves vertically with the drive's mass unit)")
     add_option(ct, CutConfig, "contact_damping", default=None, help="the cutter's")
+    _add_rock_options(ct)
     ct.add_argument("--drive", choices=DRIVE_READINGS, default=None,
                     help=f"reading of Table 3's damper (default {CutConfig.default('drive')}; docs/cutting.md)")
     ct.add_argument("--start", choices=DRIVE_STARTS, default=None, help=_start_help())
@@ -575,7 +600,7 @@ def _parser() -> argparse.ArgumentParser:
     sc = sub.add_parser("scratch", help="scratch study: specific energy and F_n/F_s against depth at two particle sizes")
     sc.add_argument("--depths", type=float, nargs="+", default=None, help="depths of cut, m (default 0.25-3 mm)")
     sc.add_argument("--sizes", nargs="+", default=None, help="particle sizes: coarse (0.3-0.5 mm), fine (0.15-0.25 mm)")
-    sc.add_argument("--local-dampings", type=float, nargs="+", default=None, help="local damping values (default 0.05 0.7)")
+    sc.add_argument("--local-dampings", type=float, nargs="+", default=None, help="local damping values (default 0 0.7: the cut's and the quasi-static; the cut's contact dashpots act in both)")
     sc.add_argument("--seeds", type=int, nargs="+", default=None, help="rocks (default 1 2)")
     sc.add_argument("--jobs", type=int, default=None, help="parallel processes (default 2)")
     sc.add_argument("--no-ucs", action="store_true", help="use the target UCS 33.1 MPa instead of measuring it per size")
@@ -592,6 +617,8 @@ def _parser() -> argparse.ArgumentParser:
     cs.add_argument("--drive", choices=DRIVE_READINGS, default=None, help="reading of Table 3's damper")
     cs.add_argument("--start", choices=DRIVE_STARTS, default=None, help=_start_help())
     cs.add_argument("--interface", default=None, help=_h(CutConfig, "interface", "", "matrix-gravel contacts of the rocks: preset or FILE.toml[:NAME]"))
+    add_option(cs, CutConfig, "contact_damping", default=None, help="the cutter's")
+    _add_rock_options(cs)
     add_option(cs, CutConfig, "critical_step", default=None)
     cs.add_argument("--base", choices=BASES, default=None,
                     help="the rocks' base: fixed (clamped, the paper's; default) or quiet (absorbing; docs/theory.md)")

@@ -127,10 +127,14 @@ _TOML_KEYS = {
 }
 
 
-def preferred(name: str) -> str:
-    """``NAME-calibrated`` when that preset ships with the package, else
-    ``NAME``: the default material of the cutting and gravel studies."""
-    return f"{name}-calibrated" if f"{name}-calibrated" in PRESETS else name
+def preferred(name: str, kind: str = "calibrated") -> str:
+    """``NAME-KIND`` (``NAME-calibrated`` by default) when that preset ships
+    with the package, else ``NAME-calibrated`` when that one does, else
+    ``NAME``: the default materials of the cutting and gravel studies."""
+    for n in (f"{name}-{kind}", f"{name}-calibrated"):
+        if n in PRESETS:
+            return n
+    return name
 
 
 #: The interface's fields checked against its two neighbours.

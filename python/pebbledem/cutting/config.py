@@ -75,8 +75,17 @@ class CutConfig(Config):
     #: "Vertical inertia and a contact dashpot").
     vertical_mass: float | None = None
     #: Normal dashpot of the cutter's contacts (critical-damping ratio, 0-1);
-    #: 0: the rock's own contact law (undamped).
-    contact_damping: float = param("contact_damping")
+    #: 0: the rock's own contact law (undamped). The default is the rock's
+    #: (`rock_damping`): a fragment's impact on the cutter loses what one on
+    #: the rock does (docs/validation.md, "The dissipation of a dynamic cut").
+    contact_damping: float = param("contact_damping", 0.1)
+    #: Contact dashpots of the rock during the cut: the critical-damping
+    #: ratio β of every rock–rock contact, normal and shear, in [0, 1) (the
+    #: restitution of a disk–disk impact is e = exp(−πβ/√(1−β²)), 0.73 at
+    #: 0.1); None: the materials' own ``damp_n``/``damp_s`` (0 in the presets,
+    #: which the quasi-static lab tests calibrate with). The sample's genesis
+    #: and the lab tests never see it.
+    rock_damping: float | None = 0.1
     cutter_density: float = 3200.0
     mu_s: float = param("mu_s", 0.82)  #: Stribeck static coefficient
     mu_d_ratio: float = 0.7  #: μ_d = ratio · μ_s
@@ -99,12 +108,20 @@ class CutConfig(Config):
     beta: float = 0.01  #: k_hp / k_hb
     gamma: float = 0.001  #: c_hp / c_hb
     thickness: float = param("thickness")  #: out-of-plane thickness t (m), paper Eq. 10; see :meth:`slice_params`
-    local_damping: float = param("local_damping", 0.05)  #: small: cutting is dynamic
+    #: Cundall's local damping of the cut: 0, the cut is dynamic and its
+    #: dissipation is physical (the contacts' dashpots, friction, the bonds'
+    #: softening and breaking); 0.05 was the default before the dashpots
+    #: (docs/validation.md, "The dissipation of a dynamic cut").
+    local_damping: float = param("local_damping", 0.0)
     #: rock density factor, the engine's ``density_scale`` (1 = none: a scaled
     #: rock changes the cut, docs/validation.md, "Mass scaling")
     mass_scaling: float = param("density_scale")
     kinematic: bool = False  #: scratch test: constant v_t and depth
-    matrix: str = dataclasses.field(default_factory=lambda: preferred("sandstone"))  #: calibrated preset when shipped
+    #: The rock's matrix: `sandstone-tough` (softening bonds calibrated to
+    #: Table 1 and a sandstone's K_Ic, the material whose scratch reaches the
+    #: ductile regime; docs/validation.md, "The scratch against depth") when
+    #: shipped; `sandstone-calibrated` is the brittle one.
+    matrix: str = dataclasses.field(default_factory=lambda: preferred("sandstone", "tough"))
     gravel_material: str = dataclasses.field(default_factory=lambda: preferred("gravel"))
     #: matrix–gravel contacts: the calibrated interface when shipped (docs/ucs.md)
     interface: str = dataclasses.field(default_factory=lambda: preferred("interface"))
@@ -240,6 +257,10 @@ class CutConfig(Config):
             raise InputError(f"invalid input `drive` = {self.drive!r}: one of {', '.join(DRIVE_READINGS)}")
         if self.start not in DRIVE_STARTS:
             raise InputError(f"invalid input `start` = {self.start!r}: one of {', '.join(DRIVE_STARTS)}")
+        if self.rock_damping is not None and not (
+                isinstance(self.rock_damping, (int, float)) and 0 <= self.rock_damping < 1):
+            raise InputError(f"invalid input `rock_damping` = {self.rock_damping}: a critical-damping ratio in [0, 1) "
+                             "(or none: the materials' own damp_n and damp_s)")
         if not (0 < self.back_rake_deg < 45):
             raise InputError(f"invalid input `back_rake_deg` = {self.back_rake_deg}: a back-rake angle in (0, 45) degrees")
 

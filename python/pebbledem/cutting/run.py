@@ -4,6 +4,7 @@ Stribeck friction, the domain, and the recording loop (through the shared
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import time
@@ -21,7 +22,7 @@ from .config import CutConfig
 from .metrics import SERIES, SurfaceProfile, summarise
 from .output import write_cut
 
-__all__ = ["run_cut", "cutter_vertices"]
+__all__ = ["run_cut", "cutter_vertices", "with_dashpots"]
 
 
 def cutter_vertices(cfg: CutConfig, x_edge: float, y_edge: float) -> np.ndarray:
@@ -40,6 +41,17 @@ def cutter_vertices(cfg: CutConfig, x_edge: float, y_edge: float) -> np.ndarray:
     back = np.array([-math.cos(a), math.sin(a)])
     edge = np.array([x_edge, y_edge])
     return np.array([edge, edge + up * h, edge + up * h + back * w, edge + back * w])
+
+
+def with_dashpots(sample, beta: float | None):
+    """``sample`` with contact dashpots of ratio ``beta`` (normal and shear)
+    on every material and the interface; None: unchanged (the materials' own
+    ``damp_n``/``damp_s``). Only the cut's simulation sees them: the sample
+    was made and bonded without them."""
+    if beta is None:
+        return sample
+    return dataclasses.replace(sample, materials=[m.replace(damp_n=beta, damp_s=beta) for m in sample.materials],
+                               interface=sample.interface.replace(damp_n=beta, damp_s=beta))
 
 
 def _domain(cfg: CutConfig, pos: np.ndarray, rad: np.ndarray) -> tuple[float, float, float, float]:
@@ -69,7 +81,7 @@ def run_cut(
     for w in cfg.warnings():
         print(f"pebbledem cut: warning: {w}", file=sys.stderr)
     t0 = time.perf_counter()
-    sample = make_sample(cfg.sample_config())
+    sample = with_dashpots(make_sample(cfg.sample_config()), cfg.rock_damping)
     sim = sample.to_simulation(**cfg.engine_params())
     base_info = hold_base(sim, sample, cfg)
     pos, rad = sim.positions(), sim.radii()

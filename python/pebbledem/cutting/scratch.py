@@ -29,7 +29,6 @@ from .._pool import run_jobs
 from ..config import Config
 from ..params import SCHEMA, param
 from ..io import atomic_path
-from ..materials import preferred
 from .config import CutConfig
 from .run import run_cut
 
@@ -48,13 +47,14 @@ class ScratchConfig(Config):
 
     depths: list = field(default_factory=lambda: [0.25e-3, 0.5e-3, 1e-3, 2e-3, 3e-3])  #: depths of cut (m)
     sizes: list = field(default_factory=lambda: ["coarse", "fine"])  #: names in :data:`SIZES`
-    local_dampings: list = field(default_factory=lambda: [0.05, 0.7])  #: the cutting default and the quasi-static value
+    #: the cutting default (0: the cut's dashpots dissipate, `CutConfig.rock_damping`) and the quasi-static value
+    local_dampings: list = field(default_factory=lambda: [CutConfig.default("local_damping"), 0.7])
     seeds: list = field(default_factory=lambda: [1, 2])  #: one rock per seed
     rock_width: float = 0.03
     rock_height: float = 0.012  #: 4 × the deepest cut
     cut_length: float = 0.015
     v_t: float = param("v_t", 1.0)  #: the cutter's constant speed (m/s)
-    matrix: str = field(default_factory=lambda: preferred("sandstone"))
+    matrix: str = field(default_factory=lambda: CutConfig.default("matrix"))  #: the cut's matrix
     measure_ucs: bool = True  #: measure the UCS at each particle size (else use `ucs_pa` for all)
     ucs_pa: float = 33.10e6  #: paper Table 1, used when `measure_ucs` is off
     threads: int = param("threads")  #: threads of each UCS run (the scratch runs use one thread each, `jobs` at a time)
