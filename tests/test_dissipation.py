@@ -67,7 +67,7 @@ def test_the_cut_rock_gets_dashpots_and_the_sample_keeps_its_materials():
     sim = damped.to_simulation()
     for a, b in ((0, 0), (1, 1), (0, 1)):  # matrix, gravel, the interface
         p = sim.pair_params(a, b)
-        assert p["damp_n"] == p["damp_s"] == cfg.rock_damping, (a, b, p)
+        assert p["damp_n"] == cfg.rock_damping and p["damp_s"] == 0.0, (a, b, p)
     assert all(m.damp_n == 0.0 and m.damp_s == 0.0 for m in sample.materials + [sample.interface])
     # none: the materials' own
     assert with_dashpots(sample, None) is sample

@@ -21,10 +21,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "instruments"))
 
-#: name -> the CutConfig fields it sets over today's defaults
+#: name -> the CutConfig fields it sets over today's defaults ("previous":
+#: pebbledem.cutting.BRITTLE_CUT, filled in by main)
 SETTINGS = {
     "current": {},
-    "previous": {"matrix": "sandstone-calibrated", "local_damping": 0.05, "rock_damping": None, "contact_damping": 0.0},
+    "previous": None,
     "tough-old-dissipation": {"local_damping": 0.05, "rock_damping": None, "contact_damping": 0.0},
 }
 
@@ -48,6 +49,9 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--out", default=None)
     a = ap.parse_args()
+    from pebbledem.cutting import BRITTLE_CUT
+
+    SETTINGS["previous"] = dict(BRITTLE_CUT)
     names = list(SETTINGS)
     rows, ratios = [], {k: [] for k in names if k != "previous"}
     for rep in range(a.repeats):

@@ -28,7 +28,8 @@ from .._lazy import lazy_exports
 
 #: Public names and the submodule that defines each (imported on first use).
 _EXPORTS = {
-    "CutConfig": ".config", "CASES": ".config", "QUICK": ".config", "load_case": ".config", "run_cut": ".run",
+    "CutConfig": ".config", "CASES": ".config", "QUICK": ".config", "BRITTLE_CUT": ".config", "load_case": ".config",
+    "run_cut": ".run", "with_dashpots": ".run",
     "cutter_vertices": ".run", "SurfaceProfile": ".metrics",
     "stick_stats": ".metrics", "flight_stats": ".metrics", "SERIES": ".metrics", "summarise": ".metrics", "run_cases": ".cases",
     "TABLE_KEYS": ".cases", "CHECKPOINT": ".cases", "in_progress": ".cases",

@@ -13,7 +13,7 @@ from ..config import Config, read_toml
 from ..materials import macro_moduli, preferred, resolve
 from ..params import param
 
-__all__ = ["CutConfig", "CASES", "QUICK", "load_case", "DRIVE_READINGS", "DRIVE_STARTS", "BASES"]
+__all__ = ["CutConfig", "CASES", "QUICK", "BRITTLE_CUT", "load_case", "DRIVE_READINGS", "DRIVE_STARTS", "BASES"]
 
 #: How the drive chain starts (`--start`): `rest`, the driving point set off
 #: at v_t with the mass unit and the cutter at rest and every spring
@@ -28,6 +28,11 @@ DRIVE_STARTS = ("rest", "steady")
 #: of the rock's impedance, an absorbing boundary
 #: (:mod:`pebbledem.cutting.base`).
 BASES = ("fixed", "quiet")
+
+#: The cut as it ran before its dissipation was chosen: the brittle matrix,
+#: local damping 0.05, no dashpots (docs/validation.md, "The dissipation of a
+#: dynamic cut"); the CutConfig fields that rerun those studies bit for bit.
+BRITTLE_CUT = {"matrix": "sandstone-calibrated", "local_damping": 0.05, "rock_damping": None, "contact_damping": 0.0}
 
 #: The two readings of Table 3's damper (SPEC 7), `--drive`.
 DRIVE_READINGS = ("literal", "table-b")
@@ -79,12 +84,14 @@ class CutConfig(Config):
     #: (`rock_damping`): a fragment's impact on the cutter loses what one on
     #: the rock does (docs/validation.md, "The dissipation of a dynamic cut").
     contact_damping: float = param("contact_damping", 0.1)
-    #: Contact dashpots of the rock during the cut: the critical-damping
-    #: ratio β of every rock–rock contact, normal and shear, in [0, 1) (the
-    #: restitution of a disk–disk impact is e = exp(−πβ/√(1−β²)), 0.73 at
-    #: 0.1); None: the materials' own ``damp_n``/``damp_s`` (0 in the presets,
-    #: which the quasi-static lab tests calibrate with). The sample's genesis
-    #: and the lab tests never see it.
+    #: Contact dashpots of the rock during the cut: the normal critical-
+    #: damping ratio β of every rock–rock contact, in [0, 1), and no shear
+    #: dashpot (the tangential loss is the friction's, as on the cutter's
+    #: contacts); the restitution of a disk–disk impact is
+    #: e = exp(−πβ/√(1−β²)), 0.73 at 0.1. None: the materials' own
+    #: ``damp_n``/``damp_s`` (0 in the presets, which the quasi-static lab
+    #: tests calibrate with). The sample's genesis and the lab tests never
+    #: see it.
     rock_damping: float | None = 0.1
     cutter_density: float = 3200.0
     mu_s: float = param("mu_s", 0.82)  #: Stribeck static coefficient

@@ -44,14 +44,15 @@ def cutter_vertices(cfg: CutConfig, x_edge: float, y_edge: float) -> np.ndarray:
 
 
 def with_dashpots(sample, beta: float | None):
-    """``sample`` with contact dashpots of ratio ``beta`` (normal and shear)
-    on every material and the interface; None: unchanged (the materials' own
-    ``damp_n``/``damp_s``). Only the cut's simulation sees them: the sample
-    was made and bonded without them."""
+    """``sample`` with normal contact dashpots of ratio ``beta`` and no shear
+    dashpot on every material and the interface (the tangential loss is the
+    friction's, as on the cutter's contacts); None: unchanged (the
+    materials' own ``damp_n``/``damp_s``). Only the cut's simulation sees
+    them: the sample was made and bonded without them."""
     if beta is None:
         return sample
-    return dataclasses.replace(sample, materials=[m.replace(damp_n=beta, damp_s=beta) for m in sample.materials],
-                               interface=sample.interface.replace(damp_n=beta, damp_s=beta))
+    return dataclasses.replace(sample, materials=[m.replace(damp_n=beta, damp_s=0.0) for m in sample.materials],
+                               interface=sample.interface.replace(damp_n=beta, damp_s=0.0))
 
 
 def _domain(cfg: CutConfig, pos: np.ndarray, rad: np.ndarray) -> tuple[float, float, float, float]:

@@ -381,10 +381,14 @@ unsafe fn group<V: Lane, const DAMP: bool, const FULL: bool, const ENERGY: bool,
     let bc = bond_const(c.pb_rmul, c.pb_emod, c.inv_pb_kratio, ten, coh, c.pb_mcf, c.tan_fa, &geom, dt);
     // A damaged bond out of touch keeps dashpots that fall with the
     // stiffness it has left: ratios times √(1 − D) (law::damped_ratio).
-    let lc = if SOFT && DAMP {
-        let rf = soft_ratio(c.pb_gf, bc.kbn, ten);
+    // (Groups with no softening bond, e.g. gravel's, skip the softening
+    // work: its results are selected away on such lanes.)
+    let rf = if SOFT { soft_ratio(c.pb_gf, bc.kbn, ten) } else { one };
+    let soft = rf.gt(one);
+    let softening = SOFT && V::any(soft & bonded);
+    let lc = if softening && DAMP {
         let d0 = damage(V::from_fn(|k| f64::from(pairs[k.min(last)].kappa)), rf);
-        let s = damped_ratio(bonded & rf.gt(one), d0, gref0, kin.g);
+        let s = damped_ratio(bonded & soft, d0, gref0, kin.g);
         LinearConst { damp_n: lc.damp_n * s, damp_s: lc.damp_s * s, ..lc }
     } else {
         lc
@@ -395,9 +399,7 @@ unsafe fn group<V: Lane, const DAMP: bool, const FULL: bool, const ENERGY: bool,
     // A softening bond (`SOFT`: some pair's G_f > 0; lanes with r_f = 1 stay
     // brittle) breaks when its damage driver reaches r_f and carries
     // (1 − D) of its stored forces.
-    let (broke, tension, soft, sf) = if SOFT {
-        let rf = soft_ratio(c.pb_gf, bc.kbn, ten);
-        let soft = rf.gt(one);
+    let (broke, tension, soft, sf) = if softening {
         let kappa0 = V::from_fn(|k| f64::from(pairs[k.min(last)].kappa));
         let sf = soften(&bc, rf, &b, kappa0);
         let broke = bonded & ((soft & sf.broke) | (!soft & (b.tension | b.shear)));
