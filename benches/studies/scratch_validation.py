@@ -87,6 +87,32 @@ def _table(rows: list[dict], props: dict) -> list[dict]:
     return out
 
 
+def _trends(table: list[dict]) -> list[dict]:
+    """Per series (size, speed, gravel): the slope of log ε against log d
+    over its depths beyond ℓ (the brittle regime; linear elastic fracture
+    mechanics gives −1/2, ε ∝ K_Ic/√d) and over its depths below ℓ (the
+    ductile plateau: 0), by least squares on the means over rocks."""
+    import math
+
+    series: dict = {}
+    for t in table:
+        series.setdefault((t["rmin_m"], t["rmax_m"], t["v_t"], t["gravel"]), []).append(t)
+    out = []
+    for (rmin, rmax, v, g), ts in sorted(series.items()):
+        for regime, keep in (("brittle", lambda x: x > 1.0), ("ductile", lambda x: x <= 1.0)):
+            pts = [(math.log(t["depth_over_intrinsic_length"]), math.log(t["specific_energy_over_ucs"]))
+                   for t in ts if keep(t["depth_over_intrinsic_length"]) and t["specific_energy_over_ucs"] > 0]
+            if len(pts) < 2:
+                continue
+            mx = statistics.fmean(x for x, _ in pts)
+            my = statistics.fmean(y for _, y in pts)
+            sxx = sum((x - mx) ** 2 for x, _ in pts)
+            slope = sum((x - mx) * (y - my) for x, y in pts) / sxx if sxx > 0 else float("nan")
+            out.append({"rmin_m": rmin, "rmax_m": rmax, "v_t": v, "gravel": g, "regime": regime, "depths": len(pts),
+                        "slope_log_eps_log_d": slope, "fracture_mechanics_slope": -0.5 if regime == "brittle" else 0.0})
+    return out
+
+
 def _figure(table: list[dict], path: Path) -> None:
     import matplotlib
 
@@ -178,7 +204,7 @@ def main() -> None:
     table = _table([r for r in done if f"{r['rmin_m']:.6g},{r['rmax_m']:.6g}" in props], props)
     result = {"study": "scratch-validation", "material": a.material, "gravel_material": a.gravel_material,
               "local_damping": a.local_damping, "rock_damping": a.rock_damping,
-              "contact_damping": a.contact_damping, "materials_by_size": props, "table": table, "rows": done,
+              "contact_damping": a.contact_damping, "materials_by_size": props, "table": table, "trends": _trends(table), "rows": done,
               "wall_seconds_this_run": time.perf_counter() - t0, "pebbledem_version": pebbledem.__version__,
               "targets": {"specific_energy_over_ucs": [0.8, 1.25], "force_ratio": [0.5, 0.8]}}
     tmp = out / "scratch-validation.json.tmp"
