@@ -386,9 +386,13 @@ unsafe fn group<V: Lane, const DAMP: bool, const FULL: bool, const ENERGY: bool,
     let rf = if SOFT { soft_ratio(c.pb_gf, bc.kbn, ten) } else { one };
     let soft = rf.gt(one);
     let softening = SOFT && V::any(soft & bonded);
-    let lc = if softening && DAMP {
-        let d0 = damage(V::from_fn(|k| f64::from(pairs[k.min(last)].kappa)), rf);
-        let s = damped_ratio(bonded & soft, d0, gref0, kin.g);
+    // The damage driver at the step's start (read once), and whether any
+    // softening bond of the group is damaged: where none is, D = 0 on every
+    // lane, so √(1 − D) = 1 and both damages below are 0 (skipped).
+    let kappa0 = if softening { V::from_fn(|k| f64::from(pairs[k.min(last)].kappa)) } else { zero };
+    let damaged = softening && V::any(bonded & soft & kappa0.gt(one));
+    let lc = if damaged && DAMP {
+        let s = damped_ratio(bonded & soft, damage(kappa0, rf), gref0, kin.g);
         LinearConst { damp_n: lc.damp_n * s, damp_s: lc.damp_s * s, ..lc }
     } else {
         lc
@@ -400,8 +404,7 @@ unsafe fn group<V: Lane, const DAMP: bool, const FULL: bool, const ENERGY: bool,
     // brittle) breaks when its damage driver reaches r_f and carries
     // (1 − D) of its stored forces.
     let (broke, tension, soft, sf) = if softening {
-        let kappa0 = V::from_fn(|k| f64::from(pairs[k.min(last)].kappa));
-        let sf = soften(&bc, rf, &b, kappa0);
+        let sf = soften(&bc, rf, &b, kappa0, damaged);
         let broke = bonded & ((soft & sf.broke) | (!soft & (b.tension | b.shear)));
         (broke, (soft & sf.tension) | (!soft & b.tension), soft, Some(sf))
     } else {
@@ -460,13 +463,15 @@ unsafe fn group<V: Lane, const DAMP: bool, const FULL: bool, const ENERGY: bool,
     let lost = if ENERGY {
         let (slip, dash) = linear_dissipation::<V, DAMP>(&lc, fs0, &kin, &lin, bonded);
         let slip = slip + roll_slip;
+        // (zero where D did not grow and no bond broke: the strain energy
+        // is then not needed)
         let softened = match &sf {
-            Some(sf) => {
+            Some(sf) if V::any(soft & bonded & (broke | sf.d_new.gt(sf.d_old))) => {
                 let w = bond_strain(&bc, b.fb_n, b.fb_s, b.mb);
                 let e = V::select(broke, (one - sf.d_old) * w, (sf.d_new - sf.d_old) * w);
                 V::keep(soft & bonded, e)
             }
-            None => zero,
+            _ => zero,
         };
         if FULL {
             [slip, dash, softened]

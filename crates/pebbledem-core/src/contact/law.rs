@@ -123,8 +123,16 @@ pub(crate) fn linear_dissipation<V: Lane, const DAMP: bool>(
     let on = (c.damp_n.gt(zero) | c.damp_s.gt(zero)) & (pen.gt(zero) | bonded);
     let two = V::splat(2.0);
     let cn = two * c.damp_n * (c.mc * c.kn).sqrt();
-    let cs = two * c.damp_s * (c.mc * ks).sqrt();
-    (slip, V::keep(on, (cn * k.vn * k.vn + cs * k.vs * k.vs) * c.dt))
+    // (no shear dashpot on any lane: its term is +0 and is left out, the
+    // same sum, as cn·δ̇_n² ≥ 0)
+    let normal = cn * k.vn * k.vn;
+    let sum = if V::any(c.damp_s.gt(zero)) {
+        let cs = two * c.damp_s * (c.mc * ks).sqrt();
+        normal + cs * k.vs * k.vs
+    } else {
+        normal
+    };
+    (slip, V::keep(on, sum * c.dt))
 }
 
 /// Rolling resistance on values (Iwashita & Oda 1998; the elastic–plastic
@@ -324,9 +332,11 @@ pub(crate) struct SoftOut<V: Lane> {
 /// driver is the largest ratio of stress to strength so far, in tension
 /// `σ̄/σ̄_c` with `σ̄ = F̄_n/Ā + β̄·|M̄|·R̄/Ī` and in shear `τ̄/(c̄ − min(σ_n, σ̄_c)·tan φ̄)`
 /// (infinite when that strength is gone), both of the undamaged forces
-/// `b`; `kappa0` the driver before the step.
+/// `b`; `kappa0` the driver before the step; `damaged`: whether some lane's
+/// `kappa0` exceeds 1 (false: D before the step is 0 on every lane, and is
+/// not computed).
 #[inline(always)]
-pub(crate) fn soften<V: Lane>(c: &BondConst<V>, rf: V, b: &BondOut<V>, kappa0: V) -> SoftOut<V> {
+pub(crate) fn soften<V: Lane>(c: &BondConst<V>, rf: V, b: &BondOut<V>, kappa0: V, damaged: bool) -> SoftOut<V> {
     let zero = V::splat(0.0);
     let ten_a = c.ten * c.area;
     let rt = (b.fb_n * c.rb + V::splat(3.0) * c.mcf * b.mb.abs()) / (ten_a * c.rb);
@@ -336,7 +346,10 @@ pub(crate) fn soften<V: Lane>(c: &BondConst<V>, rf: V, b: &BondOut<V>, kappa0: V
     // damage the next one starts from)
     let k = kappa0.max(rt.max(rs)).to_array();
     let kappa = V::from_fn(|q| f64::from(k[q] as f32));
-    SoftOut { kappa, d_old: damage(kappa0, rf), d_new: damage(kappa, rf), broke: kappa.ge(rf), tension: rt.ge(rs) }
+    let one = V::splat(1.0);
+    let d_old = if damaged { damage(kappa0, rf) } else { zero };
+    let d_new = if damaged || V::any(kappa.gt(one)) { damage(kappa, rf) } else { zero };
+    SoftOut { kappa, d_old, d_new, broke: kappa.ge(rf), tension: rt.ge(rs) }
 }
 
 /// The strengths (σ̄_c, c̄) of the bond of `p` with pair parameters
@@ -394,7 +407,7 @@ pub(crate) fn bond_law(p: &mut Pair, k: &Kin, wrel: f64, law: &Law<'_>, geom: &P
     (p.bond_fn, p.bond_fs, p.bond_m) = (o.fb_n, o.fb_s, o.mb);
     let rf = soft_ratio(props.pb_gf, c.kbn, ten);
     let mode = if rf > 1.0 {
-        let sf = soften(&c, rf, &o, f64::from(p.kappa));
+        let sf = soften(&c, rf, &o, f64::from(p.kappa), true);
         if sf.broke {
             Some(if sf.tension { BreakMode::Tension } else { BreakMode::Shear })
         } else {
