@@ -71,3 +71,18 @@ def test_the_cut_rock_gets_dashpots_and_the_sample_keeps_its_materials():
     assert all(m.damp_n == 0.0 and m.damp_s == 0.0 for m in sample.materials + [sample.interface])
     # none: the materials' own
     assert with_dashpots(sample, None) is sample
+
+
+def test_a_stored_cut_from_before_the_dashpots_is_reused_only_by_the_brittle_cut(tmp_path):
+    import json
+
+    from pebbledem.cutting import BRITTLE_CUT
+    from pebbledem.cutting.cases import _reuse, _stored
+
+    old = CutConfig(**BRITTLE_CUT, seed=2)
+    stored = _stored(old)
+    del stored["rock_damping"]  # a run stored before the field existed
+    (tmp_path / "summary.json").write_text(json.dumps({"config": stored}))
+    assert _reuse(tmp_path, old)["config"] == stored
+    with pytest.raises(pd.InputError, match="other inputs"):
+        _reuse(tmp_path, CutConfig(seed=2))

@@ -18,7 +18,7 @@ from ..checkpoint import Interrupted, check_belongs, read_meta
 from ..io import write_json
 from ..stats import estimate
 from .claims import cutting_claims
-from .config import CutConfig, load_case
+from .config import EARLIER, CutConfig, load_case
 from .figures import plot_cases
 from .run import run_cut
 
@@ -211,8 +211,9 @@ def _reuse(d: Path, cfg: CutConfig) -> dict:
         raise InputError(f"{d} holds a run without its inputs recorded (an older pebbledem): use another --out or remove it")
     # Threads do not change a result (bit-identical on 1 and 2); a field the
     # stored run predates counts at its default (fields are added with the
-    # default that keeps the earlier behaviour).
-    was = {k: old["config"].get(k, CutConfig.default(k)) for k in new} | old["config"]
+    # default that keeps the earlier behaviour, or with what it meant then in
+    # EARLIER).
+    was = {k: old["config"].get(k, EARLIER.get(k, CutConfig.default(k))) for k in new} | old["config"]
     diff = sorted(k for k in set(was) | set(new) if k != "threads" and was.get(k) != new.get(k))
     if diff:
         k = diff[0]

@@ -13,7 +13,7 @@ from ..config import Config, read_toml
 from ..materials import macro_moduli, preferred, resolve
 from ..params import param
 
-__all__ = ["CutConfig", "CASES", "QUICK", "BRITTLE_CUT", "load_case", "DRIVE_READINGS", "DRIVE_STARTS", "BASES"]
+__all__ = ["CutConfig", "CASES", "QUICK", "BRITTLE_CUT", "EARLIER", "load_case", "DRIVE_READINGS", "DRIVE_STARTS", "BASES"]
 
 #: How the drive chain starts (`--start`): `rest`, the driving point set off
 #: at v_t with the mass unit and the cutter at rest and every spring
@@ -33,6 +33,11 @@ BASES = ("fixed", "quiet")
 #: local damping 0.05, no dashpots (docs/validation.md, "The dissipation of a
 #: dynamic cut"); the CutConfig fields that rerun those studies bit for bit.
 BRITTLE_CUT = {"matrix": "sandstone-calibrated", "local_damping": 0.05, "rock_damping": None, "contact_damping": 0.0}
+
+#: What a field added later meant in the runs stored before it, where that
+#: is not its default: a stored cut without `rock_damping` ran on its
+#: materials' own dashpots (`None`), whatever the default is now.
+EARLIER = {"rock_damping": None}
 
 #: The two readings of Table 3's damper (SPEC 7), `--drive`.
 DRIVE_READINGS = ("literal", "table-b")
