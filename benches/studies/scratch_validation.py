@@ -14,7 +14,10 @@ SCB) on its disks (seed 1), hence ℓ. A scratch row is one kinematic cut
 (constant speed and depth, the cutter's default geometry) of a rock sized to
 its depth d: 6d + 4 mm of cut on a rock 6d + 16 mm longer than the cut
 (the cutter's room) and 4d + 4 mm high (the cases' "rock height ≥ 4 ×
-depth" rule); the depths are given as multiples of the
+depth" rule), with gravel at least the quick cut's 60 × 20 mm (room for its
+polygons, circumradii up to 5 mm; ε is set beside the matrix's UCS at that
+size); a rock the sample cannot make is printed as an error, not kept as a
+row; the depths are given as multiples of the
 mean disk radius R̄. Rows are appended to ``rows.jsonl`` in the output folder
 as they finish, and a rerun skips the rows already there (so the study can be
 stopped and resumed); ``scratch-validation.json`` gathers them with the
@@ -49,24 +52,33 @@ def _material_props(args) -> dict:
 
 
 def _scratch(args) -> dict:
-    from pebbledem.cutting import CutConfig, run_cut
+    from pebbledem.cutting import QUICK, CutConfig, run_cut
 
     material, gravel_material, rmin, rmax, ratio, v, gravel, seed, alpha, beta, beta_cutter = args
+    from pebbledem import InputError
+
     rbar = 0.5 * (rmin + rmax)
     d = ratio * rbar
     cut = 6 * d + 0.004
+    width, height = cut + 6 * d + 0.016, 4 * d + 0.004
+    if gravel > 0:  # room for the gravel (circumradii up to 5 mm): at least the quick cut's rock
+        width, height = max(width, QUICK["rock_width"]), max(height, QUICK["rock_height"])
     c = CutConfig(kinematic=True, gravel=gravel, depth_of_cut=d, rmin=rmin, rmax=rmax, local_damping=alpha, seed=seed,
-                  rock_damping=beta, contact_damping=beta_cutter, rock_width=cut + 6 * d + 0.016, rock_height=4 * d + 0.004, cut_length=cut, v_t=v,
-                  matrix=material, gravel_material=gravel_material, threads=1, name=f"scratch-{ratio:g}")
+                  rock_damping=beta, contact_damping=beta_cutter, rock_width=width, rock_height=height, cut_length=cut,
+                  v_t=v, matrix=material, gravel_material=gravel_material, threads=1, name=f"scratch-{ratio:g}")
     t0 = time.perf_counter()
-    s = run_cut(c, progress=False)
+    try:
+        s = run_cut(c, progress=False)
+    except InputError as e:  # a rock the sample cannot make: said, not a row
+        return {"error": str(e), "rmin_m": rmin, "depth_over_radius": ratio, "v_t": v, "gravel": gravel, "seed": seed}
     fs, fn, dm = s["mean_force_x_n"], s["mean_force_y_n"], s["mean_depth_m"]
     return {"rmin_m": rmin, "rmax_m": rmax, "depth_over_radius": ratio, "depth_m": d, "v_t": v, "gravel": gravel,
             "seed": seed, "local_damping": alpha, "rock_damping": beta, "contact_damping": beta_cutter, "force_s_n": fs, "force_n_n": fn, "mean_depth_m": dm,
             "specific_energy_pa": fs / (dm * c.thickness) if dm > 0 else float("nan"),
             "force_ratio": fn / fs if fs > 0 else float("nan"), "contact_fraction": s["contact_fraction"],
             "energy_closure_error": s["energy"]["closure_error"], "energy_shares": s["energy"].get("shares"),
-            "particles": s["particles"], "steps": s["steps"], "wall_seconds": time.perf_counter() - t0}
+            "particles": s["particles"], "steps": s["steps"], "rock_width_m": width, "rock_height_m": height,
+            "wall_seconds": time.perf_counter() - t0}
 
 
 def _table(rows: list[dict], props: dict) -> list[dict]:
@@ -195,6 +207,9 @@ def main() -> None:
     print(json.dumps({"rows_done": len(done), "rows_to_run": len(jobs)}), flush=True)
     with rows_file.open("a") as fh:
         for _, r in run_jobs(_scratch, jobs, a.jobs):
+            if "error" in r:
+                print(json.dumps(r), flush=True)
+                continue
             fh.write(json.dumps(r) + "\n")
             fh.flush()
             done.append(r)
