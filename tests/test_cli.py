@@ -51,3 +51,20 @@ def test_cases_options_for_the_rock_and_the_step_are_checked_before_any_cut(tmp_
     r = run("cases", "--quick", "--critical-step", "fast", "--out", str(tmp_path / "b"), "--quiet")
     assert r.returncode == 2 and "--critical-step" in r.stderr
     assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
+
+
+def test_the_cut_rock_and_dissipation_flags_reach_the_config_and_are_checked():
+    from pebbledem.cli import _parser
+
+    a = _parser().parse_args(["cut", "--quick", "--out", "x", "--matrix", "sandstone-calibrated", "--local-damping", "0.05",
+                              "--rock-damping", "none", "--contact-damping", "0"])
+    assert (a.matrix, a.local_damping, a.rock_damping, a.contact_damping) == ("sandstone-calibrated", 0.05, [None], 0.0)
+    a = _parser().parse_args(["cases", "--out", "x", "--rock-damping", "0.3"])
+    assert a.rock_damping == [0.3] and a.matrix is None
+    # a bad ratio or matrix: refused by name before any work
+    r = run("cut", "--quick", "--rock-damping", "1.5", "--out", "unused", "--quiet")
+    assert r.returncode == 2 and "rock_damping" in r.stderr, r.stderr
+    r = run("cut", "--quick", "--rock-damping", "strong", "--out", "unused", "--quiet")
+    assert r.returncode == 2 and "--rock-damping" in r.stderr, r.stderr
+    r = run("cases", "--quick", "--matrix", "granite", "--out", "unused", "--quiet")
+    assert r.returncode == 2 and "unknown material `granite`" in r.stderr, r.stderr
