@@ -42,13 +42,15 @@ def _material_props(args) -> dict:
     from pebbledem.lab import ScbConfig, UcsConfig, run_scb, run_ucs
 
     material, rmin, rmax = args
+    t0 = time.perf_counter()
     u = run_ucs(UcsConfig(material=material, width=0.025, height=0.05, rmin=rmin, rmax=rmax, seed=1, threads=1),
                 progress=False).summary
     s = run_scb(ScbConfig(material=material, rmin=rmin, rmax=rmax, seed=1, threads=1, ucs=u["ucs_pa"]),
                 progress=False).summary
     k = s["k_ic_mpa_sqrt_m"] * 1e6
     return {"rmin_m": rmin, "rmax_m": rmax, "ucs_pa": u["ucs_pa"], "k_ic_pa_sqrt_m": k,
-            "intrinsic_length_m": (k / u["ucs_pa"]) ** 2, "mean_radius_m": s["mean_radius_m"]}
+            "intrinsic_length_m": (k / u["ucs_pa"]) ** 2, "mean_radius_m": s["mean_radius_m"],
+            "wall_seconds": time.perf_counter() - t0}
 
 
 def _scratch(args) -> dict:
@@ -220,7 +222,10 @@ def main() -> None:
     result = {"study": "scratch-validation", "material": a.material, "gravel_material": a.gravel_material,
               "local_damping": a.local_damping, "rock_damping": a.rock_damping,
               "contact_damping": a.contact_damping, "materials_by_size": props, "table": table, "trends": _trends(table), "rows": done,
-              "wall_seconds_this_run": time.perf_counter() - t0, "pebbledem_version": pebbledem.__version__,
+              "wall_seconds_this_run": time.perf_counter() - t0,
+              # the study's compute over every run that added to the folder (one core each)
+              "compute_seconds": {"scratches": sum(r["wall_seconds"] for r in done),
+                                  "materials": sum(p.get("wall_seconds", 0.0) for p in props.values())}, "pebbledem_version": pebbledem.__version__,
               "targets": {"specific_energy_over_ucs": [0.8, 1.25], "force_ratio": [0.5, 0.8]}}
     tmp = out / "scratch-validation.json.tmp"
     tmp.write_text(json.dumps(result, indent=1) + "\n")
