@@ -62,3 +62,20 @@ def test_calibration_takes_the_spread_and_rolling_resistance_of_its_start(tmp_pa
     calibrate(t, tmp_path / "out", trial_width=0.008, full_width=0.008, max_trials=1, full_iterations=0, progress=False)
     m = pd.resolve(str(tmp_path / "out" / "spread-calibrated.toml"))
     assert (m.pb_ten_cv, m.pb_coh_cv, m.rr_fric) == (0.25, 0.15, 0.2)
+
+
+def test_the_verification_meets_the_mean_over_its_rocks(tmp_path):
+    """With `verify_seeds` the full-size verification is the mean over those
+    rocks: the report's verified UCS and E are the means of its rocks' own."""
+    import statistics
+
+    t = Targets("mean-calibrated", 9e6, 4e9, 0.2, "sandstone")
+    r = calibrate(t, tmp_path / "out", trial_width=0.008, full_width=0.008, max_trials=1, full_iterations=0,
+                  progress=False, verify_seeds=[1, 2])
+    assert r["verify_seeds"] == [1, 2] and [x["seed"] for x in r["verified_by_seed"]] == [1, 2]
+    for k in ("ucs_pa", "youngs_modulus_pa"):
+        vals = [x[k] for x in r["verified_by_seed"]]
+        assert vals[0] != vals[1]  # two rocks, two results
+        assert r["verified"][k] == statistics.fmean(vals)
+    with pytest.raises(pd.InputError, match="verify_seeds"):
+        calibrate(t, tmp_path / "bad", verify_seeds=[1, 1], progress=False)

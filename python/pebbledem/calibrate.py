@@ -51,6 +51,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import sys
+import statistics
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -207,6 +208,21 @@ def _trial(mat: Material, width: float, seed: int, threads: int, velocity: float
     return res.summary
 
 
+def _mean_trial(mat: Material, width: float, seeds: list[int], threads: int, velocity: float) -> dict:
+    """The UCS test of ``mat`` on each rock of ``seeds``: with one seed its
+    summary, with several the first one's with the UCS, E and ν replaced by
+    their means over the rocks (``by_seed`` keeps each; ``wall_seconds``
+    is the sum)."""
+    runs = [_trial(mat, width, s, threads, velocity) for s in seeds]
+    if len(runs) == 1:
+        return runs[0]
+    keys = ("ucs_pa", "youngs_modulus_pa", "poisson_ratio")
+    out = dict(runs[0]) | {k: statistics.fmean(r[k] for r in runs) for k in keys}
+    out["wall_seconds"] = sum(r["wall_seconds"] for r in runs)
+    out["by_seed"] = [{"seed": s} | {k: r[k] for k in keys} for s, r in zip(seeds, runs)]
+    return out
+
+
 def _tensile_trial(mat: Material, width: float, seed: int, threads: int, velocity: float, key: str) -> dict:
     """The tensile test of a target key on a trial sample of ``width``: a
     Brazilian disc of diameter ``width`` or a ``width × 2·width`` direct tension."""
@@ -299,10 +315,18 @@ def calibrate(
     threads: int = 2,
     platen_velocity: float = DEFAULT_PLATEN_VELOCITY,
     progress: bool = True,
+    verify_seeds: list[int] | None = None,
 ) -> dict:
     """Calibrates ``target.start`` to ``target``; writes ``out/history.json``,
-    ``out/<name>.toml`` and ``out/calibration.json``; returns the report."""
+    ``out/<name>.toml`` and ``out/calibration.json``; returns the report.
+    The trials run on the rock of ``seed``; the full-size verification (and
+    its refinement) on the mean over the rocks of ``verify_seeds`` (default:
+    ``seed`` alone), so that the material meets its target as a mean over
+    rocks rather than on one."""
     target.validate()
+    vseeds = list(verify_seeds) if verify_seeds else [seed]
+    if len(set(vseeds)) != len(vseeds) or any(not isinstance(s, int) or s < 0 for s in vseeds):
+        raise InputError(f"invalid input `verify_seeds` = {vseeds}: distinct whole numbers >= 0")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     mat = resolve(target.start).replace(name=target.name, source=f"calibrated to {target}")
@@ -404,7 +428,7 @@ def calibrate(
         nu_reachable = True
         best = None  # (score, material, summary, row): the closest full-size run wins
         for it in range(full_iterations + 1):
-            verify = _trial(mat, full_width, seed, threads, platen_velocity)
+            verify = _mean_trial(mat, full_width, vseeds, threads, platen_velocity)
             vrow = record("verify" + kind, mat, verify)
             e = vrow["errors"]
             score = max(abs(e["ucs"]), abs(e["youngs_modulus"])) + max(0.0, abs(e["poisson_ratio"]) - nu_tolerance)
@@ -427,7 +451,7 @@ def calibrate(
         # at its flats: 3.2 against 5.7 MPa at 50 mm, docs/ucs.md).
         mat, tensile_report = _ratio_stage(mat, target, tkey, full_width, seed, threads, platen_velocity, tensile_trials,
                                            tolerance, tensile_tolerance, record)
-        verify = _trial(mat, full_width, seed, threads, platen_velocity)
+        verify = _mean_trial(mat, full_width, vseeds, threads, platen_velocity)
         tv = _tensile_trial(mat, full_width, seed, threads, platen_velocity, tkey[0])
         vrow = record("verify-tensile", mat, verify, tv)
         tensile_report["full_size"] = {tkey[0]: tv[tkey[0]], "ucs_over_tensile": verify["ucs_pa"] / tv[tkey[0]],
@@ -459,6 +483,8 @@ def calibrate(
         "nu_tolerance": nu_tolerance,
         "poisson_ratio_within_tolerance": nu_ok,
         "verified": {k: verify[k] for k in ("ucs_pa", "youngs_modulus_pa", "poisson_ratio", "particles")},
+        "verify_seeds": vseeds,
+        "verified_by_seed": verify.get("by_seed"),
         "verified_errors": ve,
         "trials": len(history),
         "material_toml": str(toml_path),

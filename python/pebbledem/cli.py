@@ -131,7 +131,7 @@ def _cmd_calibrate(a: argparse.Namespace) -> dict:
     t = load_targets(a.target)
     return calibrate(
         t, a.out, trial_width=a.trial_width, full_width=a.full_width, max_trials=a.max_trials, seed=a.seed,
-        threads=a.threads, progress=not a.quiet,
+        threads=a.threads, progress=not a.quiet, verify_seeds=a.verify_seeds,
     )
 
 
@@ -514,7 +514,9 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--full-width", type=float, default=_arg_default(calibrate, "full_width"),
                    help="width of the verification sample, m (height 2x; default %(default)s)")
     c.add_argument("--max-trials", type=int, default=_arg_default(calibrate, "max_trials"), help="default %(default)s")
-    c.add_argument("--seed", type=int, default=1)
+    c.add_argument("--seed", type=int, default=1, help="the trials' rock (default %(default)s)")
+    c.add_argument("--verify-seeds", type=int, nargs="+", default=None,
+                   help="rocks whose mean the full-size verification meets (default: --seed alone)")
     add_option(c, EngineParams, "threads", default=JOB_DEFAULTS["threads"])
     c.add_argument("--quiet", action="store_true")
     c.set_defaults(func=_cmd_calibrate)
