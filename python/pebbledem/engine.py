@@ -196,6 +196,21 @@ class Simulation:
         self._sim.set_body_drive(int(body), v_t=float(v_t), k_hp=float(k_hp), c_hp=float(c_hp), m_eq=float(m_eq),
                                  k_hb=float(k_hb), c_hb=float(c_hb))
 
+    def set_body_axial(self, body: int, *, feed_rate: float, hook_force: float, k_axial: float, c_axial: float,
+                       m_axial: float, k_bit_axial: float, c_bit_axial: float) -> None:
+        """Puts dynamic body ``body`` on an axial drill-string stage (SI,
+        downward positive): a hook feeding down at ``feed_rate`` or holding
+        ``hook_force`` on the axial mass ``m_axial``, the string's spring and
+        damper (``k_axial``, ``c_axial``) between them, the bit stage's
+        (``k_bit_axial``, ``c_bit_axial``) from that mass to the body; the
+        body's vertical motion then follows the stage, integrated exactly,
+        with its own mass, and the impact's weight on bit is carried by the
+        hook (its extra vertical force still acts on the body). Checked
+        against :data:`pebbledem.params.SCHEMA`."""
+        self._sim.set_body_axial(int(body), feed_rate=float(feed_rate), hook_force=float(hook_force),
+                                 k_axial=float(k_axial), c_axial=float(c_axial), m_axial=float(m_axial),
+                                 k_bit_axial=float(k_bit_axial), c_bit_axial=float(c_bit_axial))
+
     def set_body_stribeck(self, body: int, *, mu_s: float, mu_d: float, v_r: float) -> None:
         """Stribeck friction (Eq. 12) on the faces of body ``body``: ``mu_s`` at
         rest falling to ``mu_d`` past a few ``v_r`` (m/s) of sliding."""

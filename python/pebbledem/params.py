@@ -40,7 +40,7 @@ class Spec:
     """One run parameter as the core declares it."""
 
     key: str  #: the key a user types (configs, TOML, sweeps)
-    group: str  #: engine, impact, drive, friction or body
+    group: str  #: engine, impact, drive, axial, friction or body
     field: str  #: the name the core's errors use
     flag: str  #: the command-line flag without its dashes
     kind: str  #: float, int, choice or vec2

@@ -1,9 +1,10 @@
 //! Rigid bodies: translation-only polygons (the PDC cutter of SPEC 4 and 7)
 //! whose faces are walls, moved kinematically or by Newton's law under the
 //! rock's contact forces, the weight on bit, the composite impact and, in x,
-//! the drive chain ([`crate::drive`]).
+//! the drive chain ([`crate::drive`]); in y, optionally, the axial
+//! drill-string stage ([`crate::drive::Axial`]).
 
-use crate::drive::{Drive, Impact};
+use crate::drive::{Axial, Drive, Impact};
 use crate::wall::Wall;
 
 /// How a rigid body moves.
@@ -44,6 +45,9 @@ pub struct Body {
     pub impact: Impact,
     /// Horizontal drive chain (dynamic bodies); `None`: free in x.
     pub drive: Option<Drive>,
+    /// Axial drill-string stage (dynamic bodies); `None`: the weight on bit
+    /// presses the body directly and it answers with `mass_v`.
+    pub axial: Option<Axial>,
 }
 
 impl Body {
@@ -61,6 +65,7 @@ impl Body {
             motion,
             impact: Impact { q_h: 0.0, q_v: 0.0, freq: 0.0, f_wob: 0.0 },
             drive: None,
+            axial: None,
         }
     }
 
@@ -81,8 +86,22 @@ impl Body {
         let mut d = [self.vel[0] * dt, self.vel[1] * dt];
         if self.motion == BodyMotion::Dynamic {
             let (fx_imp, f_down) = self.impact.at(time);
-            self.vel[1] += (f[1] - f_down) / self.mass_v * dtv;
-            d[1] = self.vel[1] * dt;
+            match &mut self.axial {
+                // Through the string: the hook holds its load on the axial
+                // mass; the impactor, between that mass and the bit, pushes
+                // the cutter down by its extra force and the mass up by it.
+                Some(ax) => {
+                    let extra = f_down - self.impact.f_wob;
+                    let y0 = ax.chain.x_c();
+                    ax.step(extra - f[1], ax.params.hook_force - extra);
+                    d[1] = -(ax.chain.x_c() - y0);
+                    self.vel[1] = -ax.chain.v_c();
+                }
+                None => {
+                    self.vel[1] += (f[1] - f_down) / self.mass_v * dtv;
+                    d[1] = self.vel[1] * dt;
+                }
+            }
             match &mut self.drive {
                 Some(dr) => {
                     let x0 = dr.x_c();

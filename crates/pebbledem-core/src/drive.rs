@@ -178,6 +178,123 @@ impl Drive {
     }
 }
 
+/// Parameters of the axial (vertical) drill-string stage of a cutter (SI),
+/// in downward coordinates: a hook that feeds down at `feed_rate` or holds
+/// the hookload `hook_force`; the string's spring `k_axial` and damper
+/// `c_axial` from the hook to the axial mass `m_axial` (the bottom-hole
+/// assembly's share); the bit stage's `k_bit_axial` and `c_bit_axial` from
+/// that mass to the cutter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AxialParams {
+    /// Downward speed of the hook (m/s); 0 when it holds the hookload.
+    pub feed_rate: f64,
+    /// Constant downward force on the axial mass (N): the set weight on bit
+    /// the hook holds (the string's spring then transmits it unchanged, so
+    /// `k_axial` and `c_axial` are 0 in that mode); 0 when the hook feeds.
+    pub hook_force: f64,
+    /// Spring hook – axial mass (N/m).
+    pub k_axial: f64,
+    /// Damper hook – axial mass (N·s/m).
+    pub c_axial: f64,
+    /// Axial mass (kg).
+    pub m_axial: f64,
+    /// Spring axial mass – cutter (N/m).
+    pub k_bit_axial: f64,
+    /// Damper axial mass – cutter (N·s/m).
+    pub c_bit_axial: f64,
+}
+
+impl AxialParams {
+    /// Validates every field (ranges of [`crate::schema`]).
+    pub fn validate(&self) -> Result<()> {
+        use crate::schema::{C_AXIAL, C_BIT_AXIAL, FEED_RATE, HOOK_FORCE, K_AXIAL, K_BIT_AXIAL, M_AXIAL};
+        FEED_RATE.check(self.feed_rate)?;
+        HOOK_FORCE.check(self.hook_force)?;
+        K_AXIAL.check(self.k_axial)?;
+        C_AXIAL.check(self.c_axial)?;
+        M_AXIAL.check(self.m_axial)?;
+        K_BIT_AXIAL.check(self.k_bit_axial)?;
+        C_BIT_AXIAL.check(self.c_bit_axial)?;
+        if self.hook_force > 0.0 && (self.feed_rate > 0.0 || self.k_axial > 0.0 || self.c_axial > 0.0) {
+            return Err(crate::error::Error::input(
+                "axial.hook_force",
+                self.hook_force,
+                "0 while the hook feeds or the string has a spring or damper (a hook that holds its load transmits \
+                 it unchanged: feed_rate, k_axial and c_axial are then 0)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The same two-stage chain as the horizontal drive, its driving point
+    /// the hook.
+    fn chain(&self) -> DriveParams {
+        DriveParams {
+            v_t: self.feed_rate,
+            k_hp: self.k_axial,
+            c_hp: self.c_axial,
+            m_eq: self.m_axial,
+            k_hb: self.k_bit_axial,
+            c_hb: self.c_bit_axial,
+        }
+    }
+}
+
+/// The axial stage's exact one-step propagator: the horizontal chain's
+/// ([`Drive`], with the hook as its driving point and downward positive)
+/// plus a third input, the force `f_m` on the axial mass held constant over
+/// the step (the hookload, less the impactor's reaction):
+/// `z(t+Δt) = Φ z + Γ_v v_feed + Γ_F F + Γ_m f_m`. The state is
+/// `[u_1, v_m, u_2, v_c, x_c]` as the drive's (stretches, the mass's and the
+/// cutter's downward velocities, the cutter's downward displacement).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axial {
+    /// Parameters.
+    pub params: AxialParams,
+    /// The chain (its `z`, `t` and propagator).
+    pub chain: Drive,
+    gam_m: SVector<f64, 5>,
+}
+
+impl Axial {
+    /// Builds the stage of a cutter of mass `m` (kg, its own vertical
+    /// inertia) for step `dt`, at rest with every spring unstretched.
+    pub fn new(params: AxialParams, m: f64, dt: f64) -> Result<Self> {
+        params.validate()?;
+        let chain = Drive::new(params.chain(), m, dt)?;
+        let mut a = Axial { params, chain, gam_m: SVector::zeros() };
+        a.rebuild(dt);
+        Ok(a)
+    }
+
+    /// Recomputes the propagator for a new time step (state kept).
+    pub fn rebuild(&mut self, dt: f64) {
+        self.chain.rebuild(dt);
+        let a = self.params.chain().a(self.chain.m_pdc);
+        let mut aug = SMatrix::<f64, 6, 6>::zeros();
+        for r in 0..5 {
+            for c in 0..5 {
+                aug[(r, c)] = a[(r, c)] * dt;
+            }
+        }
+        aug[(1, 5)] = dt / self.params.m_axial; // a force on the mass
+        self.gam_m = aug.exp().fixed_view::<5, 1>(0, 5).into_owned();
+    }
+
+    /// Advances one step with the downward force `f` on the cutter (the
+    /// rock's and the impactor's) and `f_m` on the axial mass, both held
+    /// constant over it.
+    pub fn step(&mut self, f: f64, f_m: f64) {
+        self.chain.step(f);
+        self.chain.z += self.gam_m * f_m;
+    }
+
+    /// The bit stage's force on the cutter, downward (N): the weight on bit.
+    pub fn wob(&self) -> f64 {
+        self.chain.thrust()
+    }
+}
+
 /// The composite impact load (Eq. 13): extra horizontal and vertical forces
 /// `(q·F_wob/2)(1 + sin 2πft)` with the same frequency and phase.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -314,6 +431,77 @@ mod tests {
             assert!((d.v_c() - p.v_t).abs() < 1e-9 && (d.v_m() - p.v_t).abs() < 1e-9, "{} {}", d.v_m(), d.v_c());
         }
         assert!(((d.x_p() - d.x_c()) - (d.z[0] + d.z[2])).abs() < 1e-9);
+    }
+
+    /// An axial stage after Table 3's proportions: a 0.41 kg cutter, an
+    /// axial mass 200 times it, a stiff bit stage.
+    fn axial(feed_rate: f64, hook_force: f64, k_axial: f64, c_axial: f64) -> AxialParams {
+        AxialParams { feed_rate, hook_force, k_axial, c_axial, m_axial: 82.0, k_bit_axial: 1e9, c_bit_axial: 5e4 }
+    }
+
+    #[test]
+    fn axial_static_settlement_under_the_hookload() {
+        // The hook holds 2 kN; the rock pushes the cutter back with the same
+        // force: the chain settles at rest with the bit stage compressed by
+        // F/k_bit and carrying the hookload to the cutter.
+        let f = 2000.0;
+        let p = axial(0.0, f, 0.0, 0.0);
+        let dt = 5e-8;
+        let mut a = Axial::new(p, M_PDC, dt).unwrap();
+        // (the bit stage's ζ = c/(2√(k m_pdc)) ≈ 1.2: it settles in microseconds)
+        for _ in 0..(2e-3 / dt) as usize {
+            a.step(-f, f);
+        }
+        let z = a.chain.z;
+        assert!((z[2] * p.k_bit_axial / f - 1.0).abs() < 1e-6, "settlement {} m", z[2]);
+        assert!((a.wob() / f - 1.0).abs() < 1e-6, "{}", a.wob());
+        assert!(z[1].abs() < 1e-9 && z[3].abs() < 1e-9, "{} {}", z[1], z[3]);
+    }
+
+    #[test]
+    fn axial_free_frequency_and_damping_ratio() {
+        // The hook held still (feed 0, no hookload), the cutter off the rock,
+        // the mass struck down at 1 m/s: with the bit stage stiff the mass and
+        // the cutter move together on the string, an oscillator of
+        // ω = √(k/(M + m)) and ζ = c/(2√(k (M + m))); its velocity is
+        // e^{−ζωt} (cos ω_d t − (ζω/ω_d) sin ω_d t).
+        let (k, c) = (1e6, 500.0);
+        let p = axial(0.0, 0.0, k, c);
+        let dt = 1e-6;
+        let mut a = Axial::new(p, M_PDC, dt).unwrap();
+        let m = p.m_axial + M_PDC;
+        let w = (k / m).sqrt();
+        let zeta = c / (2.0 * (k * m).sqrt());
+        let wd = w * (1.0 - zeta * zeta).sqrt();
+        // both at 1 m/s (the bit stage unstretched: no fast mode excited)
+        a.chain.z[1] = 1.0;
+        a.chain.z[3] = 1.0;
+        let steps = (3.0 * std::f64::consts::TAU / w / dt) as usize;
+        for n in 1..=steps {
+            a.step(0.0, 0.0);
+            let t = n as f64 * dt;
+            let v = (-zeta * w * t).exp() * ((wd * t).cos() - zeta * w / wd * (wd * t).sin());
+            assert!((a.chain.v_m() - v).abs() < 1e-3, "t {t}: {} vs {v}", a.chain.v_m());
+        }
+    }
+
+    #[test]
+    fn axial_hook_feed_steady_state() {
+        // The hook feeds at 0.01 m/s against a constant resisting force R on
+        // the cutter: in the steady state everything moves at the feed rate,
+        // the string carries R + nothing viscous (k u_1 + c (v_f − v_m) = R
+        // with v_m = v_f) and the bit stage R.
+        let r = 1500.0;
+        let (k, c) = (1e6, 2e4);
+        let p = axial(0.01, 0.0, k, c);
+        let dt = 1e-6;
+        let mut a = Axial::new(p, M_PDC, dt).unwrap();
+        for _ in 0..(3.0 / dt) as usize {
+            a.step(-r, 0.0);
+        }
+        assert!((a.chain.v_m() - 0.01).abs() < 1e-8 && (a.chain.v_c() - 0.01).abs() < 1e-8);
+        assert!((a.chain.z[0] * k / r - 1.0).abs() < 1e-6, "string {}", a.chain.z[0] * k);
+        assert!((a.wob() / r - 1.0).abs() < 1e-6, "bit {}", a.wob());
     }
 
     #[test]

@@ -107,7 +107,7 @@ pub struct Spec {
     /// The key a user types (configs, TOML, sweeps).
     pub key: &'static str,
     /// What it belongs to: `engine` (the simulation's [`Params`](crate::Params)),
-    /// `impact`, `drive`, `friction` or `body` (a rigid body's set-up).
+    /// `impact`, `drive`, `axial`, `friction` or `body` (a rigid body's set-up).
     pub group: &'static str,
     /// The name the core's errors use (`impact.f_wob`, `sleep.speed`, ...).
     pub field: &'static str,
@@ -435,6 +435,83 @@ pub const C_HB: Spec = spec(
     Range::NON_NEGATIVE,
     "drive-chain damper from the mass unit to the cutter (bit stage)",
 );
+/// Hook feed rate of the axial stage.
+pub const FEED_RATE: Spec = spec(
+    "feed_rate",
+    "axial",
+    "axial.feed_rate",
+    Kind::Float,
+    Value::Unset,
+    "m/s",
+    Range::NON_NEGATIVE,
+    "downward speed of the hook of the axial drill-string stage (0: the hook holds the hookload)",
+);
+/// Hookload of the axial stage.
+pub const HOOK_FORCE: Spec = spec(
+    "hook_force",
+    "axial",
+    "axial.hook_force",
+    Kind::Float,
+    Value::Unset,
+    "N",
+    Range::NON_NEGATIVE,
+    "constant downward force on the axial mass: the set weight on bit the hook holds (0 when it feeds)",
+);
+/// Axial spring of the drill string.
+pub const K_AXIAL: Spec = spec(
+    "k_axial",
+    "axial",
+    "axial.k_axial",
+    Kind::Float,
+    Value::Unset,
+    "N/m",
+    Range::NON_NEGATIVE,
+    "axial spring of the drill string from the hook to the axial mass",
+);
+/// Axial damper of the drill string.
+pub const C_AXIAL: Spec = spec(
+    "c_axial",
+    "axial",
+    "axial.c_axial",
+    Kind::Float,
+    Value::Unset,
+    "N s/m",
+    Range::NON_NEGATIVE,
+    "axial damper of the drill string from the hook to the axial mass",
+);
+/// Axial mass (the bottom-hole assembly's share).
+pub const M_AXIAL: Spec = spec(
+    "m_axial",
+    "axial",
+    "axial.m_axial",
+    Kind::Float,
+    Value::Unset,
+    "kg",
+    Range::POSITIVE,
+    "the axial stage's lumped mass (the bottom-hole assembly's share of the slice)",
+);
+/// Axial spring of the bit stage.
+pub const K_BIT_AXIAL: Spec = spec(
+    "k_bit_axial",
+    "axial",
+    "axial.k_bit_axial",
+    Kind::Float,
+    Value::Unset,
+    "N/m",
+    Range::NON_NEGATIVE,
+    "axial spring of the bit stage from the axial mass to the cutter",
+);
+/// Axial damper of the bit stage.
+pub const C_BIT_AXIAL: Spec = spec(
+    "c_bit_axial",
+    "axial",
+    "axial.c_bit_axial",
+    Kind::Float,
+    Value::Unset,
+    "N s/m",
+    Range::NON_NEGATIVE,
+    "axial damper of the bit stage from the axial mass to the cutter",
+);
 /// Stribeck static coefficient.
 pub const MU_S: Spec = spec(
     "mu_s",
@@ -503,6 +580,13 @@ pub const SPECS: &[Spec] = &[
     M_EQ,
     K_HB,
     C_HB,
+    FEED_RATE,
+    HOOK_FORCE,
+    K_AXIAL,
+    C_AXIAL,
+    M_AXIAL,
+    K_BIT_AXIAL,
+    C_BIT_AXIAL,
     MU_S,
     MU_D,
     V_R,

@@ -28,7 +28,7 @@ use crate::sim::{Boundary, Clock, Contacts, Domain, Params, Particles, Simulatio
 
 const MAGIC: &[u8; 8] = b"PBDMSTAT";
 /// Version of the state format.
-pub const STATE_FORMAT: u32 = 10;
+pub const STATE_FORMAT: u32 = 11;
 
 impl Simulation {
     /// The whole state as bytes (see the module doc).

@@ -143,6 +143,26 @@ impl Simulation {
         self.inner.set_body_drive(body, p).map_err(to_py)
     }
 
+    /// Axial drill-string stage of body `b` (SI, downward positive): the
+    /// hook's feed rate or hookload, the string's spring and damper, the
+    /// axial mass, the bit stage's spring and damper.
+    #[pyo3(signature = (body, *, feed_rate, hook_force, k_axial, c_axial, m_axial, k_bit_axial, c_bit_axial))]
+    #[allow(clippy::too_many_arguments)] // a Python keyword signature, one argument per parameter
+    fn set_body_axial(
+        &mut self,
+        body: usize,
+        feed_rate: f64,
+        hook_force: f64,
+        k_axial: f64,
+        c_axial: f64,
+        m_axial: f64,
+        k_bit_axial: f64,
+        c_bit_axial: f64,
+    ) -> PyResult<()> {
+        let p = core::drive::AxialParams { feed_rate, hook_force, k_axial, c_axial, m_axial, k_bit_axial, c_bit_axial };
+        self.inner.set_body_axial(body, p).map_err(to_py)
+    }
+
     /// Stribeck friction on the faces of body `b`.
     #[pyo3(signature = (body, *, mu_s, mu_d, v_r))]
     fn set_body_stribeck(&mut self, body: usize, mu_s: f64, mu_d: f64, v_r: f64) -> PyResult<()> {
@@ -165,7 +185,9 @@ impl Simulation {
 
     /// State of body `b`: dict with velocity, displacement, contact_force
     /// (force of the rock on the body), mass, work_on_rock (J, integrated
-    /// every step) and, with a drive chain, x_p, x_m, v_m, x_c, v_c, thrust (SI).
+    /// every step), with a drive chain x_p, x_m, v_m, x_c, v_c, thrust, and
+    /// with an axial stage (downward positive) hook, axial_mass_disp,
+    /// axial_mass_vel, wob (the bit stage's force on the body) (SI).
     fn body_state<'py>(&self, py: Python<'py>, body: usize) -> PyResult<Bound<'py, PyDict>> {
         let b = self.inner.bodies().get(body).ok_or_else(|| input(format!("`body` = {body}: no such body")))?;
         let d = PyDict::new(py);
@@ -182,6 +204,12 @@ impl Simulation {
             d.set_item("x_c", dr.x_c())?;
             d.set_item("v_c", dr.v_c())?;
             d.set_item("thrust", dr.thrust())?;
+        }
+        if let Some(a) = &b.axial {
+            d.set_item("hook", a.chain.x_p())?;
+            d.set_item("axial_mass_disp", a.chain.x_m())?;
+            d.set_item("axial_mass_vel", a.chain.v_m())?;
+            d.set_item("wob", a.wob())?;
         }
         Ok(d)
     }

@@ -13,7 +13,7 @@ from ..config import Config, read_toml
 from ..materials import macro_moduli, preferred, resolve
 from ..params import param
 
-__all__ = ["CutConfig", "CASES", "QUICK", "BRITTLE_CUT", "EARLIER", "load_case", "DRIVE_READINGS", "DRIVE_STARTS", "BASES"]
+__all__ = ["CutConfig", "CASES", "QUICK", "BRITTLE_CUT", "EARLIER", "AXIAL_MODES", "load_case", "DRIVE_READINGS", "DRIVE_STARTS", "BASES"]
 
 #: How the drive chain starts (`--start`): `rest`, the driving point set off
 #: at v_t with the mass unit and the cutter at rest and every spring
@@ -38,6 +38,14 @@ BRITTLE_CUT = {"matrix": "sandstone-calibrated", "local_damping": 0.05, "rock_da
 #: is not its default: a stored cut without `rock_damping` ran on its
 #: materials' own dashpots (`None`), whatever the default is now.
 EARLIER = {"rock_damping": None}
+
+#: What holds the cutter down (`--axial`): `constant`, the weight on bit
+#: pressing the cutter directly, which answers with `vertical_mass` (the
+#: paper's model); `hookload`, an axial drill-string stage whose hook holds
+#: the weight on bit on the axial mass, which bears on the cutter through the
+#: bit stage; `feed`, the same stage with the hook fed down at `feed_rate`
+#: (docs/cutting.md, "The axial stage").
+AXIAL_MODES = ("constant", "hookload", "feed")
 
 #: The two readings of Table 3's damper (SPEC 7), `--drive`.
 DRIVE_READINGS = ("literal", "table-b")
@@ -109,6 +117,22 @@ class CutConfig(Config):
     #: paper's t = 1 m; the run uses it × t): the mass stage's c_hp under the
     #: `literal` reading, the bit stage's c_hb under `table-b` (see `drive`).
     c_hp: float = dataclasses.field(default=5e4, metadata={"per_metre": "c_hp"})
+    #: What holds the cutter down, one of :data:`AXIAL_MODES`.
+    axial: str = "constant"
+    #: The axial stage (`hookload`, `feed`; per metre of thickness like
+    #: `k_hb`, the run uses each × t): the string's spring and damper from the
+    #: hook to the axial mass (inert under `hookload`: a hook that holds its
+    #: load transmits it unchanged), the axial mass (the bottom-hole
+    #: assembly's share of one cutter), the bit stage's spring and damper from
+    #: that mass to the cutter. Defaults argued from the paper's Well T1
+    #: (docs/cutting.md, "The axial stage").
+    k_axial: float = dataclasses.field(default=4.65e5, metadata={"per_metre": "k_axial"})
+    c_axial: float = dataclasses.field(default=0.0, metadata={"per_metre": "c_axial"})
+    m_axial: float = dataclasses.field(default=5.69e4, metadata={"per_metre": "m_axial"})
+    k_bit_axial: float = dataclasses.field(default=1e9, metadata={"per_metre": "k_bit_axial"})
+    c_bit_axial: float = dataclasses.field(default=5e4, metadata={"per_metre": "c_bit_axial"})
+    #: The hook's downward speed under `feed` (m/s; absolute).
+    feed_rate: float = param("feed_rate", 0.0)
     #: Reading of Table 3's damper (SPEC 7): `table-b` (the default;
     #: docs/validation.md, "The two readings of Table 3's damper"), the absolute value is the second
     #: stage's, c_hb = 5e4 and c_hp = γ·c_hb; `literal`, c_hp = 5e4 and
@@ -205,7 +229,21 @@ class CutConfig(Config):
         return {"m_pdc": m, "m_eq": m_eq, "k_hb": self.k_hb * t, "k_hp": self.beta * self.k_hb * t,
                 "c_hp": c_hp, "c_hb": c_hb, "f_wob": self.f_wob,
                 "vertical_mass": self.vertical_mass if self.vertical_mass is not None else m + m_eq,
-                "line_load_n_per_m": self.f_wob / t}
+                "line_load_n_per_m": self.f_wob / t,
+                **{k: getattr(self, k) * t for k in ("k_axial", "c_axial", "m_axial", "k_bit_axial", "c_bit_axial")}}
+
+    def axial_params(self) -> dict[str, float] | None:
+        """The axial stage on the slice (the keys
+        :meth:`pebbledem.engine.Simulation.set_body_axial` takes), or None
+        under `constant`: under `hookload` the hook holds F_wob and the
+        string is inert, under `feed` it feeds at `feed_rate` through it."""
+        if self.axial == "constant":
+            return None
+        p = self.slice_params()
+        hold = self.axial == "hookload"
+        return {"feed_rate": 0.0 if hold else self.feed_rate, "hook_force": self.f_wob if hold else 0.0,
+                "k_axial": 0.0 if hold else p["k_axial"], "c_axial": 0.0 if hold else p["c_axial"],
+                "m_axial": p["m_axial"], "k_bit_axial": p["k_bit_axial"], "c_bit_axial": p["c_bit_axial"]}
 
     def drive_params(self) -> dict[str, float]:
         """The drive chain of paper Table 3 from its ratios on the slice
@@ -218,7 +256,10 @@ class CutConfig(Config):
     @property
     def vertical_inertia(self) -> float:
         """The cutter's vertical inertia on the slice (kg): ``vertical_mass``
-        or, by default, ``m_pdc + M_eq``."""
+        or, by default, ``m_pdc + M_eq``; on an axial stage the cutter's own
+        ``m_pdc`` (the stage's mass holds it through the bit stage)."""
+        if self.axial != "constant":
+            return self.cutter_mass
         return self.slice_params()["vertical_mass"]
 
     @property
@@ -265,6 +306,16 @@ class CutConfig(Config):
         if self.base == "quiet":  # the wave speeds of its materials
             for name in (self.matrix,) + ((self.gravel_material,) if self.gravel > 0 else ()):
                 macro_moduli(resolve(name))
+        if self.axial not in AXIAL_MODES:
+            raise InputError(f"invalid input `axial` = {self.axial!r}: one of {', '.join(AXIAL_MODES)}")
+        for k in ("k_axial", "c_axial", "k_bit_axial", "c_bit_axial"):
+            v = getattr(self, k)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise InputError(f"invalid input `{k}` = {v}: a finite number >= 0")
+        pos("m_axial")
+        if self.axial == "feed" and not (self.feed_rate > 0 and self.k_axial > 0):
+            raise InputError(f"invalid input `feed_rate` = {self.feed_rate} m/s with `k_axial` = {self.k_axial}: "
+                             "a hook that feeds needs a feed rate > 0 and a string spring > 0")
         if self.drive not in DRIVE_READINGS:
             raise InputError(f"invalid input `drive` = {self.drive!r}: one of {', '.join(DRIVE_READINGS)}")
         if self.start not in DRIVE_STARTS:

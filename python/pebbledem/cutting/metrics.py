@@ -173,6 +173,8 @@ def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[
         "drive_start": cfg.start,
         "interface": describe(sample.interface),
         "drive_on_slice": cfg.drive_params() if not cfg.kinematic else None,
+        "axial": cfg.axial,
+        "axial_on_slice": cfg.axial_params() if not cfg.kinematic else None,
         "contact_damping": cfg.contact_damping,
         "rock_damping": cfg.rock_damping,
         "local_damping": cfg.local_damping,

@@ -105,6 +105,8 @@ def run_cut(
     sim.set_body_stribeck(body, mu_s=cfg.mu_s, mu_d=mu_d, v_r=cfg.v_r)
     if not cfg.kinematic:
         sim.set_body_vertical_mass(body, cfg.vertical_inertia)
+        if (ax := cfg.axial_params()) is not None:
+            sim.set_body_axial(body, **ax)
     if cfg.contact_damping > 0:
         sim.set_body_contact_damping(body, cfg.contact_damping)
     sim.set_domain(_domain(cfg, pos, rad))

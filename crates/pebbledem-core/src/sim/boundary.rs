@@ -5,7 +5,7 @@
 use crate::body::{Body, BodyMotion};
 use crate::codec::{corrupt, R, W};
 use crate::contact::friction::Stribeck;
-use crate::drive::{Drive, DriveParams, Impact};
+use crate::drive::{Axial, AxialParams, Drive, DriveParams, Impact};
 use crate::error::{Error, Result};
 use crate::wall::{Anchor, Servo, Wall, WallContact};
 
@@ -125,6 +125,24 @@ impl Boundary {
                 }
                 None => w.u8(0),
             }
+            match &b.axial {
+                Some(a) => {
+                    w.u8(1);
+                    let q = a.params;
+                    let d = &a.chain;
+                    for x in [q.feed_rate, q.hook_force, q.k_axial, q.c_axial, q.m_axial, q.k_bit_axial, q.c_bit_axial]
+                    {
+                        w.f64(x);
+                    }
+                    for x in [d.m_pdc, d.dt, d.t] {
+                        w.f64(x);
+                    }
+                    for k in 0..5 {
+                        w.f64(d.z[k]);
+                    }
+                }
+                None => w.u8(0),
+            }
         }
         w.len(self.servos.len());
         for sv in &self.servos {
@@ -223,10 +241,31 @@ impl Boundary {
             } else {
                 None
             };
+            let axial = if r.u8("axial stage")? == 1 {
+                let q = r.f64s::<7>("axial stage")?;
+                let p = AxialParams {
+                    feed_rate: q[0],
+                    hook_force: q[1],
+                    k_axial: q[2],
+                    c_axial: q[3],
+                    m_axial: q[4],
+                    k_bit_axial: q[5],
+                    c_bit_axial: q[6],
+                };
+                let [m, dt, t] = r.f64s::<3>("axial stage")?;
+                let mut a = Axial::new(p, m, dt)?;
+                a.chain.t = t;
+                for k in 0..5 {
+                    a.chain.z[k] = r.f64("axial state")?;
+                }
+                Some(a)
+            } else {
+                None
+            };
             if walls.is_empty() || walls.windows(2).any(|p| p[1] != p[0] + 1) {
                 return Err(corrupt("body walls not consecutive", r.at));
             }
-            bd.bodies.push(Body { walls, mass, mass_v, vel, disp, contact_force, work, motion, impact, drive });
+            bd.bodies.push(Body { walls, mass, mass_v, vel, disp, contact_force, work, motion, impact, drive, axial });
         }
         let ns = r.len("servos", 64)?;
         for _ in 0..ns {

@@ -215,6 +215,11 @@ impl Simulation {
                     d.rebuild(dt);
                 }
             }
+            if let Some(a) = &mut b.axial {
+                if a.chain.dt != dt {
+                    a.rebuild(dt);
+                }
+            }
         }
     }
 

@@ -7,7 +7,7 @@ use super::{dist, Simulation};
 use crate::body::{Body, BodyMotion};
 use crate::contact::friction::Stribeck;
 use crate::contact::{Pair, PairKernel, BOND_INTACT};
-use crate::drive::{Drive, DriveParams, Impact};
+use crate::drive::{Axial, AxialParams, Drive, DriveParams, Impact};
 use crate::error::{check_finite, check_non_negative, check_positive, Error, Result};
 use crate::material::MaterialTable;
 use crate::schema;
@@ -104,6 +104,27 @@ impl Simulation {
         d.z[3] = self.boundary.bodies[b].vel[0];
         d.z[1] = self.boundary.bodies[b].vel[0];
         self.boundary.bodies[b].drive = Some(d);
+        Ok(())
+    }
+
+    /// Puts body `b` (dynamic) on an axial drill-string stage
+    /// ([`crate::drive::Axial`]): its vertical motion then follows the
+    /// stage, integrated exactly, with the body's own mass as the cutter's
+    /// (not `vertical_mass`), and the weight on bit of its impact load is
+    /// no longer applied to it directly (the stage's hook carries the load;
+    /// the impact's extra vertical force still acts, between the stage's mass
+    /// and the body). Starts with the stage at the body's vertical velocity
+    /// and every spring unstretched.
+    pub fn set_body_axial(&mut self, b: usize, params: AxialParams) -> Result<()> {
+        self.check_body(b)?;
+        let body = &self.boundary.bodies[b];
+        if body.motion != BodyMotion::Dynamic {
+            return Err(Error::input("body.axial", "a kinematic body", "a dynamic body"));
+        }
+        let mut a = Axial::new(params, body.mass, self.clock.dt)?;
+        a.chain.z[1] = -body.vel[1];
+        a.chain.z[3] = -body.vel[1];
+        self.boundary.bodies[b].axial = Some(a);
         Ok(())
     }
 
