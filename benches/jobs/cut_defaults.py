@@ -1,8 +1,9 @@
 """What the cut's defaults cost per simulated second: a quick T-4 cut (the
 quick rock, 40% gravel, the drive and both impacts) under today's defaults
 (softening matrix, contact dashpots, no local damping) against the defaults
-they replaced (brittle matrix, local damping 0.05, no dashpots) and against
-the softening matrix under the old dissipation (what each part costs), in
+they replaced (brittle matrix, local damping 0.05, no dashpots), against
+the softening matrix under the old dissipation (what each part costs) and
+on the axial stage (`--axial hookload`), in
 runs whose order rotates; the median ratio of wall seconds per simulated
 second, and each setting's step and particle count.
 
@@ -27,6 +28,7 @@ SETTINGS = {
     "current": {},
     "previous": None,
     "tough-old-dissipation": {"local_damping": 0.05, "rock_damping": None, "contact_damping": 0.0},
+    "hookload": {"axial": "hookload"},  # today's defaults on the axial stage
 }
 
 
