@@ -326,6 +326,30 @@ def test_cutter_geometry_is_a_back_raked_pdc_cutter():
         assert np.degrees(np.arctan2(under[1], -under[0])) == pytest.approx(theta)
 
 
+def test_a_wear_flat_is_a_horizontal_face_of_its_length_at_the_edge_height():
+    from pebbledem.cutting import cutter_vertices
+
+    for theta in (10.0, 15.0, 30.0):
+        sharp = cutter_vertices(CutConfig(back_rake_deg=theta), 0.01, 0.002)
+        assert np.array_equal(cutter_vertices(CutConfig(back_rake_deg=theta, wear_flat=0.0), 0.01, 0.002), sharp)
+        for lw in (0.5e-3, 1e-3):
+            v = cutter_vertices(CutConfig(back_rake_deg=theta, wear_flat=lw), 0.01, 0.002)
+            front, rear = v[0], v[-1]
+            # the flat: horizontal, of length l_w, at the edge's height, the lowest face
+            assert front[1] == pytest.approx(0.002, abs=1e-15) and rear[1] == pytest.approx(0.002, abs=1e-15)
+            assert front[0] - rear[0] == pytest.approx(lw, rel=1e-12)
+            assert np.all(v[1:-1, 1] > 0.002)
+            # the face keeps its rake (parallel to the sharp face), the polygon is convex and CCW
+            f, fs = v[1] - v[0], sharp[1] - sharp[0]
+            assert abs(f[0] * fs[1] - f[1] * fs[0]) < 1e-18
+            e = np.roll(v, -1, axis=0) - v
+            assert np.all(e[:, 0] * np.roll(e, -1, axis=0)[:, 1] - e[:, 1] * np.roll(e, -1, axis=0)[:, 0] > 0)
+    with pytest.raises(pd.InputError, match="wear_flat"):
+        run_cut(CutConfig(**(TINY | {"wear_flat": 0.1})), progress=False)
+    with pytest.raises(pd.InputError, match="wear_flat"):
+        run_cut(CutConfig(**(TINY | {"wear_flat": -1e-3})), progress=False)
+
+
 def test_shallow_cut_warns_with_the_resolution():
     w = CutConfig(depth_of_cut=0.2e-3).warnings()
     assert len(w) == 1 and "0.4 mm" in w[0] and "not resolved" in w[0]
@@ -431,3 +455,16 @@ def test_cases_from_files_run_under_their_names_and_a_name_twice_is_refused(tmp_
     with pytest.raises(pd.InputError, match="named alike"):
         run_cases([str(tmp_path / "a" / "x.toml"), str(tmp_path / "x.toml")], tmp_path / "out", progress=False)
     assert not (tmp_path / "out").exists()
+
+
+def test_a_worn_cutter_cuts_at_its_flat_and_says_so():
+    # A kinematic scratch at 0.5 mm with a 1 mm flat: the depth is measured at
+    # the flat (the cutter's lowest face), at the nominal depth within a disk
+    # radius, and the summary records the flat. (What the flat does to the
+    # forces is the E–S study's question, not this test's.)
+    base = dict(kinematic=True, gravel=0.0, depth_of_cut=0.5e-3, rock_width=0.03, rock_height=0.012,
+                cut_length=0.01, seed=1, threads=2, mass_scaling=100.0)
+    worn = run_cut(CutConfig(**base, wear_flat=1e-3), progress=False)
+    assert worn["wear_flat_m"] == 1e-3
+    assert abs(worn["mean_depth_m"] - 0.5e-3) < 0.4e-3, worn["mean_depth_m"]
+    assert worn["mean_force_x_n"] > 0 and worn["mean_force_y_n"] > 0

@@ -227,13 +227,15 @@ def _add_rock_options(p: argparse.ArgumentParser) -> None:
                         f"own (default {CutConfig.default('rock_damping')})")
 
 
-def _add_axial_options(p: argparse.ArgumentParser) -> None:
-    """The flags of what holds the cutter down (`cut`, `cases`)."""
+def _add_bit_options(p: argparse.ArgumentParser) -> None:
+    """The flags of what holds the cutter down and of its edge (`cut`, `cases`)."""
     p.add_argument("--axial", choices=AXIAL_MODES, default=None,
                    help=f"what holds the cutter down: constant (the paper's F_wob on the cutter; default "
                         f"{CutConfig.default('axial')}), hookload (an axial drill-string stage whose hook holds F_wob) "
                         "or feed (its hook fed down at --feed-rate); docs/cutting.md")
     add_option(p, CutConfig, "feed_rate", default=None, help="the hook's speed under --axial feed")
+    p.add_argument("--wear-flat", type=float, default=None,
+                   help=_h(CutConfig, "wear_flat", "m", "length of the wear flat at the cutting edge (0: sharp)"))
 
 
 def _cmd_cut(a: argparse.Namespace) -> dict:
@@ -246,7 +248,7 @@ def _cmd_cut(a: argparse.Namespace) -> dict:
         fields |= QUICK
     for key in ("q_h", "q_v", "freq", "f_wob", "cut_length", "thickness", "mass_scaling", "gravel", "seed", "threads",
                 "depth_of_cut", "vertical_mass", "contact_damping", "drive", "start", "critical_step", "interface",
-                "sleep_speed", "base", "matrix", "local_damping", "axial", "feed_rate"):
+                "sleep_speed", "base", "matrix", "local_damping", "axial", "feed_rate", "wear_flat"):
         v = getattr(a, key)  # each option's dest is its config key
         if v is not None:
             fields[key] = v
@@ -296,7 +298,7 @@ def _cmd_cases(a: argparse.Namespace) -> dict:
         base["interface"] = a.interface
     if a.critical_step is not None:
         base["critical_step"] = a.critical_step
-    for flag in ("base", "sleep_speed", "matrix", "local_damping", "contact_damping", "axial", "feed_rate"):
+    for flag in ("base", "sleep_speed", "matrix", "local_damping", "contact_damping", "axial", "feed_rate", "wear_flat"):
         if getattr(a, flag) is not None:
             base[flag] = getattr(a, flag)
     if a.rock_damping is not None:
@@ -591,7 +593,7 @@ def _parser() -> argparse.ArgumentParser:
     ct.add_argument("--vertical-mass", type=float, default=None, help="the cutter's vertical inertia on the slice, kg (default: m_pdc + M_eq, it moves vertically with the drive's mass unit)")
     add_option(ct, CutConfig, "contact_damping", default=None, help="the cutter's")
     _add_rock_options(ct)
-    _add_axial_options(ct)
+    _add_bit_options(ct)
     ct.add_argument("--drive", choices=DRIVE_READINGS, default=None,
                     help=f"reading of Table 3's damper (default {CutConfig.default('drive')}; docs/cutting.md)")
     ct.add_argument("--start", choices=DRIVE_STARTS, default=None, help=_start_help())
@@ -631,7 +633,7 @@ def _parser() -> argparse.ArgumentParser:
     cs.add_argument("--interface", default=None, help=_h(CutConfig, "interface", "", "matrix-gravel contacts of the rocks: preset or FILE.toml[:NAME]"))
     add_option(cs, CutConfig, "contact_damping", default=None, help="the cutter's")
     _add_rock_options(cs)
-    _add_axial_options(cs)
+    _add_bit_options(cs)
     add_option(cs, CutConfig, "critical_step", default=None)
     cs.add_argument("--base", choices=BASES, default=None,
                     help="the rocks' base: fixed (clamped, the paper's; default) or quiet (absorbing; docs/theory.md)")

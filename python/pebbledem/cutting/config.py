@@ -87,6 +87,10 @@ class CutConfig(Config):
     cutter_height: float = 0.016
     cutter_thickness: float = 0.008
     back_rake_deg: float = 15.0  #: θ: the face's normal points forward and down by θ, the body rises behind the edge
+    #: Length of the wear flat at the cutting edge (m; 0: sharp): a horizontal
+    #: face at the edge's height whose contact is frictional like the face's
+    #: (Detournay, Richard & Shepherd 2008).
+    wear_flat: float = 0.0
     #: Vertical inertia of the cutter (kg, on the slice of thickness t); None:
     #: ``m_pdc + M_eq``, the cutter moving vertically with the drive's mass unit
     #: (the paper has no vertical spring or damper between them; docs/validation.md,
@@ -326,6 +330,12 @@ class CutConfig(Config):
                              "(or none: the materials' own damp_n and damp_s)")
         if not (0 < self.back_rake_deg < 45):
             raise InputError(f"invalid input `back_rake_deg` = {self.back_rake_deg}: a back-rake angle in (0, 45) degrees")
+        # the flat must leave the face and the underside their ends: δ/cos θ < h and δ/sin θ < w
+        t = math.radians(self.back_rake_deg)
+        lw_max = min(self.cutter_height / math.sin(t), self.cutter_thickness / math.cos(t))
+        if not (isinstance(self.wear_flat, (int, float)) and 0 <= self.wear_flat < lw_max):
+            raise InputError(f"invalid input `wear_flat` = {self.wear_flat} m: a length in [0, {lw_max:.4g}) m "
+                             "(the flat must fit the cutter's face and underside)")
 
     def warnings(self) -> list[str]:
         """What the run can do but may not resolve (said before the run and

@@ -166,6 +166,7 @@ def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[
         "depth_definition": "cutting edge below the original surface at the edge's x, over the measuring window",
         "measuring_window_s": [float(ts["time"][i0]), float(ts["time"][-1])] if n else None,
         "back_rake_deg": cfg.back_rake_deg,
+        "wear_flat_m": cfg.wear_flat,
         "cutter_mass_kg": cfg.cutter_mass,
         "vertical_mass_kg": cfg.vertical_inertia if not cfg.kinematic else None,
         "line_load_n_per_m": cfg.f_wob / cfg.thickness,

@@ -34,13 +34,26 @@ def cutter_vertices(cfg: CutConfig, x_edge: float, y_edge: float) -> np.ndarray:
     pushes the cutter back and up: ``F_n/F_s = tan(θ + ψ)`` for a sharp
     cutter, Detournay & Defourny 1992); the body runs back from the edge along
     ``(−cos θ, sin θ)``, rising behind it with a clearance angle θ, so the
-    cutting edge is the lowest point."""
+    cutting edge is the lowest point.
+
+    A wear flat of length ``l_w = cfg.wear_flat`` (Detournay, Richard &
+    Shepherd 2008) replaces the edge by a horizontal face of that length at
+    the edge's height: the sharp section cut by the horizontal line
+    ``δ = l_w sin θ cos θ`` above its edge (which meets the face ``δ tan θ``
+    ahead of the edge and the underside ``δ/tan θ`` behind it), lowered by
+    δ. The first vertex is then the flat's front end, on the face."""
     a = math.radians(cfg.back_rake_deg)
     h, w = cfg.cutter_height, cfg.cutter_thickness
     up = np.array([math.sin(a), math.cos(a)])
     back = np.array([-math.cos(a), math.sin(a)])
     edge = np.array([x_edge, y_edge])
-    return np.array([edge, edge + up * h, edge + up * h + back * w, edge + back * w])
+    if cfg.wear_flat == 0:
+        return np.array([edge, edge + up * h, edge + up * h + back * w, edge + back * w])
+    d = cfg.wear_flat * math.sin(a) * math.cos(a)
+    down = np.array([0.0, d])
+    front = edge + up * (d / math.cos(a)) - down
+    rear = edge + back * (d / math.sin(a)) - down
+    return np.array([front, edge + up * h - down, edge + up * h + back * w - down, edge + back * w - down, rear])
 
 
 def with_dashpots(sample, beta: float | None):
