@@ -128,8 +128,8 @@ class CutConfig(Config):
     #: hook to the axial mass (inert under `hookload`: a hook that holds its
     #: load transmits it unchanged), the axial mass (the bottom-hole
     #: assembly's share of one cutter), the bit stage's spring and damper from
-    #: that mass to the cutter. Defaults argued from the paper's Well T1
-    #: (docs/cutting.md, "The axial stage").
+    #: that mass to the cutter. Defaults from a string assumed typical of the
+    #: paper's Well T1 (its 8½-inch hole; docs/cutting.md, "The axial stage").
     k_axial: float = dataclasses.field(default=4.65e5, metadata={"per_metre": "k_axial"})
     c_axial: float = dataclasses.field(default=0.0, metadata={"per_metre": "c_axial"})
     m_axial: float = dataclasses.field(default=5.69e4, metadata={"per_metre": "m_axial"})
