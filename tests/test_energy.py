@@ -95,7 +95,7 @@ def test_the_budget_names_the_dashpots_of_a_cut_on_the_defaults():
     # damping): the dashpots' share is booked with the force of the half-step-
     # old velocity, a first-order error in the step (docs/theory.md, the
     # energy budget), so this mass-scaled cut, whose rock is slow beside the
-    # cutter, closes to 1.6%: within 2.5%.
+    # cutter, closes to 1.1%: within 2.5%.
     s = run_cut(CutConfig(**TINY_CUT), progress=False)
     e = s["energy"]
     assert e["dashpots"] > 0 and e["damping"] == 0 and e["softening"] > 0
