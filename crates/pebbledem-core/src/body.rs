@@ -93,7 +93,7 @@ impl Body {
                 Some(ax) => {
                     let extra = f_down - self.impact.f_wob;
                     let y0 = ax.chain.x_c();
-                    ax.step(extra - f[1], ax.params.hook_force - extra);
+                    ax.step(extra - f[1], ax.hook_force - extra);
                     d[1] = -(ax.chain.x_c() - y0);
                     self.vel[1] = -ax.chain.v_c();
                 }

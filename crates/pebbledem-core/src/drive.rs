@@ -249,9 +249,10 @@ impl AxialParams {
 /// cutter's downward velocities, the cutter's downward displacement).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Axial {
-    /// Parameters.
-    pub params: AxialParams,
-    /// The chain (its `z`, `t` and propagator).
+    /// The hookload (N): [`AxialParams::hook_force`].
+    pub hook_force: f64,
+    /// The chain: the other parameters (hook speed, string, mass, bit
+    /// stage) are its [`DriveParams`]; its `z`, `t` and propagator.
     pub chain: Drive,
     gam_m: SVector<f64, 5>,
 }
@@ -261,23 +262,45 @@ impl Axial {
     /// inertia) for step `dt`, at rest with every spring unstretched.
     pub fn new(params: AxialParams, m: f64, dt: f64) -> Result<Self> {
         params.validate()?;
-        let chain = Drive::new(params.chain(), m, dt)?;
-        let mut a = Axial { params, chain, gam_m: SVector::zeros() };
+        Ok(Self::on_chain(params.hook_force, Drive::new(params.chain(), m, dt)?))
+    }
+
+    /// The stage of hookload `hook_force` on the chain `chain` (its state
+    /// kept): how a checkpoint restores it.
+    pub fn on_chain(hook_force: f64, chain: Drive) -> Self {
+        let dt = chain.dt;
+        let mut a = Axial { hook_force, chain, gam_m: SVector::zeros() };
         a.rebuild(dt);
-        Ok(a)
+        a
+    }
+
+    /// The stage's parameters.
+    pub fn params(&self) -> AxialParams {
+        let d = self.chain.params;
+        AxialParams {
+            feed_rate: d.v_t,
+            hook_force: self.hook_force,
+            k_axial: d.k_hp,
+            c_axial: d.c_hp,
+            m_axial: d.m_eq,
+            k_bit_axial: d.k_hb,
+            c_bit_axial: d.c_hb,
+        }
     }
 
     /// Recomputes the propagator for a new time step (state kept).
     pub fn rebuild(&mut self, dt: f64) {
-        self.chain.rebuild(dt);
-        let a = self.params.chain().a(self.chain.m_pdc);
+        if self.chain.dt != dt {
+            self.chain.rebuild(dt);
+        }
+        let a = self.chain.params.a(self.chain.m_pdc);
         let mut aug = SMatrix::<f64, 6, 6>::zeros();
         for r in 0..5 {
             for c in 0..5 {
                 aug[(r, c)] = a[(r, c)] * dt;
             }
         }
-        aug[(1, 5)] = dt / self.params.m_axial; // a force on the mass
+        aug[(1, 5)] = dt / self.chain.params.m_eq; // a force on the mass
         self.gam_m = aug.exp().fixed_view::<5, 1>(0, 5).into_owned();
     }
 

@@ -5,7 +5,7 @@
 use crate::body::{Body, BodyMotion};
 use crate::codec::{corrupt, R, W};
 use crate::contact::friction::Stribeck;
-use crate::drive::{Axial, AxialParams, Drive, DriveParams, Impact};
+use crate::drive::{Axial, Drive, DriveParams, Impact};
 use crate::error::{Error, Result};
 use crate::wall::{Anchor, Servo, Wall, WallContact};
 
@@ -115,31 +115,15 @@ impl Boundary {
             match &b.drive {
                 Some(d) => {
                     w.u8(1);
-                    let q = d.params;
-                    for x in [q.v_t, q.k_hp, q.c_hp, q.m_eq, q.k_hb, q.c_hb, d.m_pdc, d.dt, d.t] {
-                        w.f64(x);
-                    }
-                    for k in 0..5 {
-                        w.f64(d.z[k]);
-                    }
+                    write_chain(w, d);
                 }
                 None => w.u8(0),
             }
             match &b.axial {
                 Some(a) => {
                     w.u8(1);
-                    let q = a.params;
-                    let d = &a.chain;
-                    for x in [q.feed_rate, q.hook_force, q.k_axial, q.c_axial, q.m_axial, q.k_bit_axial, q.c_bit_axial]
-                    {
-                        w.f64(x);
-                    }
-                    for x in [d.m_pdc, d.dt, d.t] {
-                        w.f64(x);
-                    }
-                    for k in 0..5 {
-                        w.f64(d.z[k]);
-                    }
+                    w.f64(a.hook_force);
+                    write_chain(w, &a.chain);
                 }
                 None => w.u8(0),
             }
@@ -229,35 +213,12 @@ impl Boundary {
             let motion = if r.u8("body")? == 1 { BodyMotion::Dynamic } else { BodyMotion::Kinematic };
             let [q_h, q_v, freq, f_wob] = r.f64s::<4>("impact")?;
             let impact = Impact { q_h, q_v, freq, f_wob };
-            let drive = if r.u8("drive")? == 1 {
-                let x = r.f64s::<9>("drive")?;
-                let p = DriveParams { v_t: x[0], k_hp: x[1], c_hp: x[2], m_eq: x[3], k_hb: x[4], c_hb: x[5] };
-                let mut d = Drive::new(p, x[6], x[7])?;
-                d.t = x[8];
-                for k in 0..5 {
-                    d.z[k] = r.f64("drive state")?;
-                }
-                Some(d)
-            } else {
-                None
-            };
+            let drive = if r.u8("drive")? == 1 { Some(read_chain(r, "drive")?) } else { None };
             let axial = if r.u8("axial stage")? == 1 {
-                let q = r.f64s::<7>("axial stage")?;
-                let p = AxialParams {
-                    feed_rate: q[0],
-                    hook_force: q[1],
-                    k_axial: q[2],
-                    c_axial: q[3],
-                    m_axial: q[4],
-                    k_bit_axial: q[5],
-                    c_bit_axial: q[6],
-                };
-                let [m, dt, t] = r.f64s::<3>("axial stage")?;
-                let mut a = Axial::new(p, m, dt)?;
-                a.chain.t = t;
-                for k in 0..5 {
-                    a.chain.z[k] = r.f64("axial state")?;
-                }
+                let hook_force = r.f64("axial stage")?;
+                let chain = read_chain(r, "axial stage")?;
+                let a = Axial::on_chain(hook_force, chain);
+                a.params().validate()?;
                 Some(a)
             } else {
                 None
@@ -293,4 +254,29 @@ impl Boundary {
         bd.build_spans();
         Ok(bd)
     }
+}
+
+/// A drive chain into the state: its parameters, the cutter's mass, the
+/// step, the time and the state vector (the horizontal drive and the axial
+/// stage's chain alike).
+fn write_chain(w: &mut W, d: &Drive) {
+    let q = d.params;
+    for x in [q.v_t, q.k_hp, q.c_hp, q.m_eq, q.k_hb, q.c_hb, d.m_pdc, d.dt, d.t] {
+        w.f64(x);
+    }
+    for k in 0..5 {
+        w.f64(d.z[k]);
+    }
+}
+
+/// A drive chain from the state ([`write_chain`]), its propagator rebuilt.
+fn read_chain(r: &mut R<'_>, what: &str) -> Result<Drive> {
+    let x = r.f64s::<9>(what)?;
+    let p = DriveParams { v_t: x[0], k_hp: x[1], c_hp: x[2], m_eq: x[3], k_hb: x[4], c_hb: x[5] };
+    let mut d = Drive::new(p, x[6], x[7])?;
+    d.t = x[8];
+    for k in 0..5 {
+        d.z[k] = r.f64(what)?;
+    }
+    Ok(d)
 }
