@@ -376,7 +376,7 @@ def _field_default(name: str) -> float:
 
 def _quick_help() -> str:
     mm = {k: round(1e3 * v) for k, v in QUICK.items()}
-    return f"{mm['rock_width']} x {mm['rock_height']} mm rock, {mm['cut_length']} mm of cut (under 2 minutes)"
+    return f"{mm['rock_width']} x {mm['rock_height']} mm rock, {mm['cut_length']} mm of cut (1.5–3 minutes on one thread)"
 
 
 def _start_help() -> str:

@@ -60,7 +60,7 @@ CASES = {
 }
 
 #: The quick size of `cut --quick`, `cases --quick` and `paper --quick`: a
-#: 60 x 20 mm rock and 30 mm of cut (under 2 minutes a case).
+#: 60 x 20 mm rock and 30 mm of cut (about 1.5–3 minutes a case on one thread on the defaults).
 QUICK = {"rock_width": 0.06, "rock_height": 0.02, "cut_length": 0.03}
 
 
