@@ -183,6 +183,17 @@ class Simulation:
         velocity (a kinematic scratch). Returns the body's index."""
         return self._sim.add_body(as_vec2(vertices, "vertices"), float(mass), _pt(velocity), float(friction), bool(dynamic))
 
+    def add_body_parts(self, parts, mass: float, *, velocity=(0.0, 0.0), friction: float = 0.0,
+                       dynamic: bool = True) -> int:
+        """Adds one translation-only rigid body made of several closed
+        polygons (``parts``, each (K, 2) m, counter-clockwise): the cutters of
+        one bit, moved together by one drive and axial stage under the sum of
+        the rock's forces on all of them. The walls of each part follow the
+        previous part's (:meth:`wall_forces` in that order). Returns the
+        body's index."""
+        vs = [as_vec2(p, f"parts[{k}]") for k, p in enumerate(parts)]
+        return self._sim.add_body_parts(vs, float(mass), _pt(velocity), float(friction), bool(dynamic))
+
     def set_body_impact(self, body: int, *, f_wob: float, q_h: float = 0.0, q_v: float = 0.0, freq: float = 0.0) -> None:
         """Weight on bit ``f_wob`` (N, downwards) and the composite impact of
         Eq. 13: ``(q·F_wob/2)(1 + sin 2π·freq·t)`` added on x (``q_h``) and
@@ -232,7 +243,7 @@ class Simulation:
 
     def body_state(self, body: int) -> dict[str, float | tuple[float, float]]:
         """velocity, displacement, contact_force (the rock's force on the body),
-        mass, vertical_mass, work_on_rock (J: −Σ F_contact·Δx over every step, integrated in the
+        part_forces (the rock's force on each of its polygons, N), mass, vertical_mass, work_on_rock (J: −Σ F_contact·Δx over every step, integrated in the
         core) and, with a drive chain, x_p, x_m, v_m, x_c, v_c, thrust (SI)."""
         return self._sim.body_state(int(body))
 
@@ -241,6 +252,14 @@ class Simulation:
         outside which free disks are taken out of the run: fixed at rest, their
         contacts and bonds deleted (not logged as breaks)."""
         self._sim.set_domain(None if domain is None else tuple(float(x) for x in domain))
+
+    def set_domains(self, boxes, starts) -> None:
+        """One domain box per group of particles: ``boxes`` (x_min, y_min,
+        x_max, y_max) in m, ``starts`` the first particle of each group
+        (ascending from 0; the last group runs to the end). A free disk that
+        leaves its own group's box is taken out of the run (several rocks in
+        one simulation, each with its own box)."""
+        self._sim.set_domains([tuple(float(x) for x in b) for b in boxes], [int(s) for s in starts])
 
     # -- set-up: particles -----------------------------------------------
     def set_fixed(self, indices, fixed: bool = True) -> None:
@@ -432,6 +451,7 @@ _FORWARDED = [
     ("fixed", False, "np.ndarray", "(N,) fixed flags."),
     ("coordination", False, "np.ndarray", "(N,) contacts per particle (active pairs and wall contacts)."),
     ("escaped", False, "np.ndarray", "Indices of the disks taken out for leaving the domain, in order."),
+    ("domains", False, "list", "The domain boxes, each as ((x_min, y_min, x_max, y_max), first particle of its group)."),
     ("wall_forces", False, "np.ndarray", "(W, 2) force on each wall in the last step (N)."),
     ("wall_segments", False, "np.ndarray", "(W, 4) wall end points ax, ay, bx, by (m)."),
     ("contacts", False, "dict[str, np.ndarray]", "Pairs carrying force: i, j, normal_force (N), force_x, force_y (on j, N), gap (m), "

@@ -1,4 +1,5 @@
-//! Rigid bodies: translation-only polygons (the PDC cutter of SPEC 4 and 7)
+//! Rigid bodies: translation-only polygons (the PDC cutter of SPEC 4 and 7;
+//! one body of several polygons for the cutters of one bit)
 //! whose faces are walls, moved kinematically or by Newton's law under the
 //! rock's contact forces, the weight on bit, the composite impact and, in x,
 //! the drive chain ([`crate::drive`]); in y, optionally, the axial
@@ -25,6 +26,11 @@ pub enum BodyMotion {
 pub struct Body {
     /// Indices of the walls that make up the body.
     pub walls: Vec<usize>,
+    /// The number of walls of each closed polygon the body is made of, in
+    /// the order of `walls` (one part: `[walls.len()]`). A disk makes one
+    /// contact per (disk, part), at the part's nearest feature, held on the
+    /// part's first wall.
+    pub parts: Vec<usize>,
     /// Mass (kg): the cutter's, pulled by the drive chain.
     pub mass: f64,
     /// Vertical inertia (kg); the body's mass unless set.
@@ -54,8 +60,17 @@ impl Body {
     /// A body at velocity `vel` made of the walls `walls`, with no load and
     /// no drive.
     pub fn new(walls: Vec<usize>, mass: f64, vel: [f64; 2], motion: BodyMotion) -> Self {
+        let parts = vec![walls.len()];
+        Body::of_parts(walls, parts, mass, vel, motion)
+    }
+
+    /// A body made of the polygons whose wall counts are `parts` (summing to
+    /// `walls.len()`), otherwise as [`Body::new`].
+    pub fn of_parts(walls: Vec<usize>, parts: Vec<usize>, mass: f64, vel: [f64; 2], motion: BodyMotion) -> Self {
+        debug_assert_eq!(parts.iter().sum::<usize>(), walls.len());
         Body {
             walls,
+            parts,
             mass,
             mass_v: mass,
             vel,

@@ -19,7 +19,9 @@
 //! last system-step estimate); 7 adds the sleeping parameters
 //! (`Params::sleep`); 8 the anchors (`Boundary::anchors`); 9 the energy
 //! ledger ([`crate::energy::Ledger`], after the domain: a flag, then the
-//! ledger when one is kept).
+//! ledger when one is kept); 10 the bonds' strength factors (a spread of
+//! bond strengths); 11 a body's axial stage; 12 several domain boxes, each
+//! with the first particle of the group it holds.
 
 use crate::codec::{corrupt, fnv, R, W};
 use crate::error::{Error, Result};
@@ -28,7 +30,7 @@ use crate::sim::{Boundary, Clock, Contacts, Domain, Params, Particles, Simulatio
 
 const MAGIC: &[u8; 8] = b"PBDMSTAT";
 /// Version of the state format.
-pub const STATE_FORMAT: u32 = 11;
+pub const STATE_FORMAT: u32 = 12;
 
 impl Simulation {
     /// The whole state as bytes (see the module doc).

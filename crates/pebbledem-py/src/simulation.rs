@@ -120,6 +120,21 @@ impl Simulation {
         self.inner.add_body(&v, mass, [velocity.0, velocity.1], friction, motion).map_err(to_py)
     }
 
+    /// One rigid body made of several closed polygons (a bit's cutters).
+    fn add_body_parts(
+        &mut self,
+        parts: Vec<Bound<'_, PyAny>>,
+        mass: f64,
+        velocity: (f64, f64),
+        friction: f64,
+        dynamic: bool,
+    ) -> PyResult<usize> {
+        let vs = parts.iter().map(|p| vec2(p, "vertices")).collect::<PyResult<Vec<_>>>()?;
+        let refs: Vec<&[[f64; 2]]> = vs.iter().map(|v| v.as_slice()).collect();
+        let motion = if dynamic { core::BodyMotion::Dynamic } else { core::BodyMotion::Kinematic };
+        self.inner.add_body_parts(&refs, mass, [velocity.0, velocity.1], friction, motion).map_err(to_py)
+    }
+
     /// Weight on bit (N, downwards) and composite impact (q_h, q_v, freq Hz) of body `b`.
     #[pyo3(signature = (body, *, f_wob, q_h, q_v, freq))]
     fn set_body_impact(&mut self, body: usize, f_wob: f64, q_h: f64, q_v: f64, freq: f64) -> PyResult<()> {
@@ -197,6 +212,16 @@ impl Simulation {
         d.set_item("mass", b.mass)?;
         d.set_item("vertical_mass", b.mass_v)?;
         d.set_item("work_on_rock", b.work)?;
+        // The rock's force on each part (its contacts are held on the part's first wall).
+        let walls = self.inner.walls();
+        let mut at = 0;
+        let mut parts = Vec::with_capacity(b.parts.len());
+        for &n in &b.parts {
+            let f = walls[b.walls[at]].force;
+            parts.push((f[0], f[1]));
+            at += n;
+        }
+        d.set_item("part_forces", parts)?;
         if let Some(dr) = &b.drive {
             d.set_item("x_p", dr.x_p())?;
             d.set_item("x_m", dr.x_m())?;
@@ -331,6 +356,19 @@ impl Simulation {
     #[pyo3(signature = (domain=None))]
     fn set_domain(&mut self, domain: Option<(f64, f64, f64, f64)>) -> PyResult<()> {
         self.inner.set_domain(domain.map(|b| [b.0, b.1, b.2, b.3])).map_err(to_py)
+    }
+
+    /// One domain box per group of particles: `boxes` (x_min, y_min, x_max,
+    /// y_max) in m, `starts` the first particle of each group (ascending from
+    /// 0); a disk that leaves its own group's box is taken out of the run.
+    fn set_domains(&mut self, boxes: Vec<(f64, f64, f64, f64)>, starts: Vec<usize>) -> PyResult<()> {
+        let b: Vec<[f64; 4]> = boxes.iter().map(|b| [b.0, b.1, b.2, b.3]).collect();
+        self.inner.set_domains(&b, &starts).map_err(to_py)
+    }
+
+    /// The domain boxes, each with the first particle of its group.
+    fn domains(&self) -> Vec<((f64, f64, f64, f64), usize)> {
+        self.inner.domains().into_iter().map(|(b, s)| ((b[0], b[1], b[2], b[3]), s)).collect()
     }
 
     /// Indices of the disks taken out for leaving the domain, in order.

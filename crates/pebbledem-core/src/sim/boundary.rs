@@ -23,8 +23,9 @@ pub(crate) struct Boundary {
     /// Rigid bodies (each a closed polygon of walls).
     pub bodies: Vec<Body>,
     /// For each wall, the faces its contacts act on, as `(first, count)`:
-    /// `(w, 1)` for a plain wall, the whole polygon for a body's first wall,
-    /// `(w, 0)` for a body's other walls (no contact of their own); derived.
+    /// `(w, 1)` for a plain wall, the whole polygon for the first wall of
+    /// each of a body's parts, `(w, 0)` for a body's other walls (no contact
+    /// of their own); derived.
     pub spans: Vec<(u32, u32)>,
     /// Stress servos on plain walls, in the order they were set.
     pub servos: Vec<Servo>,
@@ -43,11 +44,15 @@ impl Boundary {
     pub fn build_spans(&mut self) {
         self.spans = (0..self.walls.len() as u32).map(|w| (w, 1)).collect();
         for b in &self.bodies {
-            let first = b.walls[0];
             for &w in &b.walls {
                 self.spans[w] = (w as u32, 0);
             }
-            self.spans[first] = (first as u32, b.walls.len() as u32);
+            let mut at = 0;
+            for &n in &b.parts {
+                let first = b.walls[at];
+                self.spans[first] = (first as u32, n as u32);
+                at += n;
+            }
         }
     }
 
@@ -100,6 +105,10 @@ impl Boundary {
         for b in &self.bodies {
             w.len(b.walls.len());
             for &x in &b.walls {
+                w.u64(x as u64);
+            }
+            w.len(b.parts.len());
+            for &x in &b.parts {
                 w.u64(x as u64);
             }
             w.f64(b.mass);
@@ -204,6 +213,14 @@ impl Boundary {
                 }
                 walls.push(x);
             }
+            let np = r.len("body parts", 8)?;
+            let mut parts = Vec::with_capacity(np);
+            for _ in 0..np {
+                parts.push(r.u64("body part")? as usize);
+            }
+            if parts.iter().any(|&n| n < 3) || parts.iter().sum::<usize>() != walls.len() {
+                return Err(corrupt("body parts do not add up to its walls", r.at));
+            }
             let mass = r.f64("body")?;
             let mass_v = r.f64("body")?;
             let vel = r.v2("body")?;
@@ -226,7 +243,20 @@ impl Boundary {
             if walls.is_empty() || walls.windows(2).any(|p| p[1] != p[0] + 1) {
                 return Err(corrupt("body walls not consecutive", r.at));
             }
-            bd.bodies.push(Body { walls, mass, mass_v, vel, disp, contact_force, work, motion, impact, drive, axial });
+            bd.bodies.push(Body {
+                walls,
+                parts,
+                mass,
+                mass_v,
+                vel,
+                disp,
+                contact_force,
+                work,
+                motion,
+                impact,
+                drive,
+                axial,
+            });
         }
         let ns = r.len("servos", 64)?;
         for _ in 0..ns {

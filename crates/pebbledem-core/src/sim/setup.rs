@@ -53,24 +53,46 @@ impl Simulation {
         fric: f64,
         motion: BodyMotion,
     ) -> Result<usize> {
-        if vertices.len() < 3 {
-            return Err(Error::input("body.vertices", vertices.len(), "at least 3 vertices (a closed polygon)"));
+        self.add_body_parts(&[vertices], mass, vel, fric, motion)
+    }
+
+    /// Adds one translation-only rigid body made of several closed polygons
+    /// (`parts`, each as in [`Simulation::add_body`]): the cutters of one
+    /// bit, held rigidly together, so that the forces on all of them drive
+    /// one body (its drive chain and axial stage) and the body's motion moves
+    /// all of them. The walls of part `p` follow those of part `p − 1`.
+    pub fn add_body_parts(
+        &mut self,
+        parts: &[&[[f64; 2]]],
+        mass: f64,
+        vel: [f64; 2],
+        fric: f64,
+        motion: BodyMotion,
+    ) -> Result<usize> {
+        if parts.is_empty() {
+            return Err(Error::input("body.parts", 0, "at least one polygon"));
+        }
+        if let Some(v) = parts.iter().find(|v| v.len() < 3) {
+            return Err(Error::input("body.vertices", v.len(), "at least 3 vertices (a closed polygon)"));
         }
         check_positive("body.mass", mass)?;
         let first = self.boundary.walls.len();
-        let n = vertices.len();
         let mut added = Vec::new();
-        for k in 0..n {
-            match self.add_wall(vertices[k], vertices[(k + 1) % n], vel, fric) {
-                Ok(w) => added.push(w),
-                Err(e) => {
-                    self.boundary.walls.truncate(first);
-                    self.boundary.wall_ref.truncate(first);
-                    return Err(e);
+        let counts = parts.iter().map(|v| v.len()).collect();
+        for vertices in parts {
+            let n = vertices.len();
+            for k in 0..n {
+                match self.add_wall(vertices[k], vertices[(k + 1) % n], vel, fric) {
+                    Ok(w) => added.push(w),
+                    Err(e) => {
+                        self.boundary.walls.truncate(first);
+                        self.boundary.wall_ref.truncate(first);
+                        return Err(e);
+                    }
                 }
             }
         }
-        self.boundary.bodies.push(Body::new(added, mass, vel, motion));
+        self.boundary.bodies.push(Body::of_parts(added, counts, mass, vel, motion));
         Ok(self.boundary.bodies.len() - 1)
     }
 

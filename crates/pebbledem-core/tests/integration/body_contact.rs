@@ -163,3 +163,47 @@ fn a_cutter_dashpot_sets_the_restitution_of_a_bounce() {
         assert!((e / expect - 1.0).abs() < 0.02, "beta {beta}: e {e} vs {expect}");
     }
 }
+
+#[test]
+fn a_body_of_two_parts_sums_their_forces_and_moves_them_together() {
+    // Two squares, far apart, one body; a fixed disk pressed into the right
+    // face of each at overlaps δ and 2δ. The body's force is the sum of the
+    // two faces' (3 k_n δ in −x, to 1e-9), each part's walls carry their own,
+    // and under a net force the two squares move by the same displacement.
+    let delta = 2e-6;
+    let off = 10.0 * A;
+    let mats = MaterialTable::new(vec![Material::sandstone()]).unwrap();
+    let centres = vec![[A + R - delta, 0.5 * A], [off + A + R - 2.0 * delta, 0.5 * A]];
+    let mut sim = Simulation::new(centres, vec![R, R], vec![0, 0], mats, Params::default()).unwrap();
+    sim.set_fixed(0, true).unwrap();
+    sim.set_fixed(1, true).unwrap();
+    let sq = |x: f64| [[x, 0.0], [x + A, 0.0], [x + A, A], [x, A]];
+    let (p0, p1) = (sq(0.0), sq(off));
+    let b = sim.add_body_parts(&[&p0, &p1], 1.0, [0.0, 0.0], 0.0, BodyMotion::Dynamic).unwrap();
+    assert_eq!(sim.bodies()[b].walls, (0..8).collect::<Vec<_>>(), "the parts' walls in order");
+    sim.set_dt(Some(1e-8)).unwrap();
+    sim.run(1).unwrap();
+    let f = sim.bodies()[b].contact_force;
+    assert!((f[0] / (-3.0 * kn() * delta) - 1.0).abs() < 1e-9 && f[1].abs() < 1e-9 * kn() * delta, "{f:?}");
+    assert_eq!(sim.bodies()[b].parts, vec![4, 4]);
+    // Each part's contacts are held on its first wall.
+    let part = |k: usize| -> f64 { sim.walls()[4 * k].force[0] };
+    assert!(
+        (part(0) / (-kn() * delta) - 1.0).abs() < 1e-9 && (part(1) / (-2.0 * kn() * delta) - 1.0).abs() < 1e-9,
+        "{} {} {:?}",
+        part(0),
+        part(1),
+        sim.walls().iter().map(|w| w.force).collect::<Vec<_>>()
+    );
+    sim.run(100).unwrap();
+    let segs = sim.walls();
+    let moved = |w: usize, x0: f64| segs[w].a[0] - x0;
+    assert!(moved(0, 0.0) < 0.0, "pushed back");
+    // The same displacement (to the rounding of positions 40 mm apart).
+    assert!((moved(0, 0.0) - moved(4, off)).abs() < 1e-15 * off * 100.0, "the parts move together");
+    assert!(sim
+        .add_body_parts(&[], 1.0, [0.0, 0.0], 0.0, BodyMotion::Dynamic)
+        .unwrap_err()
+        .to_string()
+        .contains("body.parts"));
+}

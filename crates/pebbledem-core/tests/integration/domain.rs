@@ -28,3 +28,51 @@ fn a_disk_that_leaves_the_domain_is_deleted_with_its_bonds() {
     let e = sim.set_fixed(1, false).unwrap_err().to_string();
     assert!(e.contains("left the domain"), "{e}");
 }
+
+#[test]
+fn each_group_of_disks_leaves_only_its_own_box() {
+    // Two groups of one disk each, side by side, each with its own box. Both
+    // disks move into the other's box: each is outside its own box, so both
+    // are taken out, though the union of the boxes holds them.
+    let mats = MaterialTable::new(vec![Material::sandstone()]).unwrap();
+    let mut sim =
+        Simulation::new(vec![[0.0, 0.0], [10.0 * R, 0.0]], vec![R, R], vec![0, 0], mats, Params::default()).unwrap();
+    let boxes = [[-4.0 * R, -4.0 * R, 4.0 * R, 4.0 * R], [6.0 * R, -4.0 * R, 14.0 * R, 4.0 * R]];
+    sim.set_domains(&boxes, &[0, 1]).unwrap();
+    assert_eq!(sim.domains(), vec![(boxes[0], 0), (boxes[1], 1)]);
+    assert_eq!(sim.domain(), None, "two boxes are not one");
+    sim.run(50).unwrap();
+    assert!(sim.escaped().is_empty());
+    sim.set_positions(&[[10.0 * R, 0.0], [0.0, 0.0]]).unwrap();
+    sim.run(50).unwrap();
+    assert_eq!(sim.escaped(), &[0, 1]);
+    // Only disk 1 outside its box: only it goes.
+    let mats = MaterialTable::new(vec![Material::sandstone()]).unwrap();
+    let mut sim =
+        Simulation::new(vec![[0.0, 0.0], [10.0 * R, 0.0]], vec![R, R], vec![0, 0], mats, Params::default()).unwrap();
+    sim.set_domains(&boxes, &[0, 1]).unwrap();
+    sim.set_positions(&[[2.0 * R, 0.0], [5.0 * R, 0.0]]).unwrap();
+    sim.run(50).unwrap();
+    assert_eq!(sim.escaped(), &[1]);
+    // The boxes survive a checkpoint.
+    let back = Simulation::from_state_bytes(&sim.to_state_bytes()).unwrap();
+    assert_eq!(back.domains(), sim.domains());
+    assert_eq!(back.escaped(), sim.escaped());
+}
+
+#[test]
+fn bad_domain_groups_are_refused_by_name() {
+    let mats = MaterialTable::new(vec![Material::sandstone()]).unwrap();
+    let mut sim =
+        Simulation::new(vec![[0.0, 0.0], [10.0 * R, 0.0]], vec![R, R], vec![0, 0], mats, Params::default()).unwrap();
+    let b = [-4.0 * R, -4.0 * R, 14.0 * R, 4.0 * R];
+    for (starts, boxes) in
+        [(vec![1usize], vec![b]), (vec![0, 0], vec![b, b]), (vec![0, 2], vec![b, b]), (vec![0], vec![b, b])]
+    {
+        let e = sim.set_domains(&boxes, &starts).unwrap_err().to_string();
+        assert!(e.contains("domain.starts"), "{e}");
+    }
+    // Disk 1 outside the first box, which is its group's.
+    let e = sim.set_domains(&[[-4.0 * R, -4.0 * R, 4.0 * R, 4.0 * R]], &[0]).unwrap_err().to_string();
+    assert!(e.contains("free particle 1"), "{e}");
+}
