@@ -236,6 +236,9 @@ def _add_bit_options(p: argparse.ArgumentParser) -> None:
     add_option(p, CutConfig, "feed_rate", default=None, help="the hook's speed under --axial feed")
     p.add_argument("--wear-flat", type=float, default=None,
                    help=_h(CutConfig, "wear_flat", "m", "length of the wear flat at the cutting edge (0: sharp)"))
+    p.add_argument("--cutters", type=int, default=None,
+                   help=_h(CutConfig, "cutters", "", "cutters on the bit, each on its own rock, on one drive and axial "
+                           "stage; the bit's loads, masses and springs are that many slices'"))
 
 
 def _cmd_cut(a: argparse.Namespace) -> dict:
@@ -248,7 +251,7 @@ def _cmd_cut(a: argparse.Namespace) -> dict:
         fields |= QUICK
     for key in ("q_h", "q_v", "freq", "f_wob", "cut_length", "thickness", "mass_scaling", "gravel", "seed", "threads",
                 "depth_of_cut", "vertical_mass", "contact_damping", "drive", "start", "critical_step", "interface",
-                "sleep_speed", "base", "matrix", "local_damping", "axial", "feed_rate", "wear_flat"):
+                "sleep_speed", "base", "matrix", "local_damping", "axial", "feed_rate", "wear_flat", "cutters"):
         v = getattr(a, key)  # each option's dest is its config key
         if v is not None:
             fields[key] = v
@@ -298,7 +301,8 @@ def _cmd_cases(a: argparse.Namespace) -> dict:
         base["interface"] = a.interface
     if a.critical_step is not None:
         base["critical_step"] = a.critical_step
-    for flag in ("base", "sleep_speed", "matrix", "local_damping", "contact_damping", "axial", "feed_rate", "wear_flat"):
+    for flag in ("base", "sleep_speed", "matrix", "local_damping", "contact_damping", "axial", "feed_rate", "wear_flat",
+                 "cutters"):
         if getattr(a, flag) is not None:
             base[flag] = getattr(a, flag)
     if a.rock_damping is not None:

@@ -73,10 +73,18 @@ def quiet_base(sim, materials: list[Material], layer: np.ndarray, porosity: floa
     (Pa/m). ``density_scale`` is the run's mass scaling: a rock made
     heavier carries its waves slower, at an impedance ``sqrt(scale)`` times
     higher, and the dashpots follow it."""
+    both, k, c, info = _quiet_rows(sim, materials, layer, porosity, height, thickness, density_scale, ends)
+    pos = sim.positions()
+    sim.set_anchors(both, pos[both], k, c)
+    return info
+
+
+def _quiet_rows(sim, materials, layer, porosity, height, thickness, density_scale, ends):
+    """The anchors :func:`quiet_base` sets, unset: ``(disks, k, c, info)``."""
     pos, rad, ids = sim.positions(), sim.radii(), sim.material_ids()
     ends = np.zeros(0, dtype=int) if ends is None else np.asarray(ends)
     width = _extent(pos, rad, layer, 0)
-    mid = 0.5 * (pos[:, 0].min() + pos[:, 0].max())
+    mid = 0.5 * (pos[layer, 0].min() + pos[layer, 0].max())  # the rock's middle: its ends either side
     left, right = ends[pos[ends, 0] < mid], ends[pos[ends, 0] >= mid]
     both = np.concatenate([layer, left, right])
     per_mat = {}
@@ -99,21 +107,36 @@ def quiet_base(sim, materials: list[Material], layer: np.ndarray, porosity: floa
     parts = [rows(layer, 1), rows(left, 0), rows(right, 0)]
     c = np.concatenate([p[0] for p in parts])
     k = np.concatenate([p[1] for p in parts])
-    sim.set_anchors(both, pos[both], k, c)
-    return {"anchored": int(len(both)), "anchored_ends": int(len(ends)), "fixed": 0, "base_width_m": width,
-            "materials": [per_mat[i] for i in sorted(per_mat) if not math.isnan(per_mat[i]["z_p"])]}
+    return both, k, c, {"anchored": int(len(both)), "anchored_ends": int(len(ends)), "fixed": 0, "base_width_m": width,
+                        "materials": [per_mat[i] for i in sorted(per_mat) if not math.isnan(per_mat[i]["z_p"])]}
 
 
-def hold_base(sim, sample, cfg, ends: bool = False) -> dict:
+def hold_base(sim, sample, cfg, ends: bool = False, rocks: list[range] | None = None) -> dict:
     """Holds the rock of a cut (``cfg``, a CutConfig; ``sample`` its rock) by
     its base layer as ``cfg.base`` says: clamped, or anchored by
     :func:`quiet_base` (with the end layers below the top quarter when
-    ``ends``); returns what held it (the summary's ``base``)."""
+    ``ends``); returns what held it (the summary's ``base``). ``rocks``:
+    the particles of each of several rocks side by side (a bit's cutters),
+    each held by its own base (the anchors' shares are per rock)."""
     pos, rad = sim.positions(), sim.radii()
     layer = base_layer(pos, rad, cfg.rmax)
     if cfg.base == "fixed":
         sim.set_fixed(layer)
         return {"anchored": 0, "fixed": int(len(layer))}
-    end = end_layers(pos, rad, cfg.rmax, cfg.rock_height / 4, layer) if ends else None
-    return quiet_base(sim, sample.materials, layer, float(sample.report["porosity"]), cfg.rock_height, cfg.thickness,
-                      cfg.mass_scaling, ends=end)
+    if rocks is None or len(rocks) == 1:
+        end = end_layers(pos, rad, cfg.rmax, cfg.rock_height / 4, layer) if ends else None
+        return quiet_base(sim, sample.materials, layer, float(sample.report["porosity"]), cfg.rock_height,
+                          cfg.thickness, cfg.mass_scaling, ends=end)
+    rows = []
+    for r in rocks:
+        idx = np.arange(r.start, r.stop)
+        lay = idx[base_layer(pos[idx], rad[idx], cfg.rmax)]
+        end = idx[end_layers(pos[idx], rad[idx], cfg.rmax, cfg.rock_height / 4, lay - r.start)] if ends else None
+        rows.append(_quiet_rows(sim, sample.materials, lay, float(sample.report["porosity"]), cfg.rock_height,
+                                cfg.thickness, cfg.mass_scaling, end))
+    both = np.concatenate([x[0] for x in rows])
+    sim.set_anchors(both, pos[both], np.concatenate([x[1] for x in rows]), np.concatenate([x[2] for x in rows]))
+    info = dict(rows[0][3])
+    info.update(anchored=int(sum(x[3]["anchored"] for x in rows)), anchored_ends=int(sum(x[3]["anchored_ends"] for x in rows)),
+                base_width_m=[x[3]["base_width_m"] for x in rows])
+    return info

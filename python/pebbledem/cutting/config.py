@@ -13,7 +13,7 @@ from ..config import Config, read_toml
 from ..materials import macro_moduli, preferred, resolve
 from ..params import param
 
-__all__ = ["CutConfig", "CASES", "QUICK", "BRITTLE_CUT", "EARLIER", "AXIAL_MODES", "load_case", "DRIVE_READINGS", "DRIVE_STARTS", "BASES"]
+__all__ = ["CutConfig", "CASES", "QUICK", "BRITTLE_CUT", "EARLIER", "AXIAL_MODES", "MAX_CUTTERS", "load_case", "DRIVE_READINGS", "DRIVE_STARTS", "BASES"]
 
 #: How the drive chain starts (`--start`): `rest`, the driving point set off
 #: at v_t with the mass unit and the cutter at rest and every spring
@@ -46,6 +46,10 @@ EARLIER = {"rock_damping": None}
 #: bit stage; `feed`, the same stage with the hook fed down at `feed_rate`
 #: (docs/cutting.md, "The axial stage").
 AXIAL_MODES = ("constant", "hookload", "feed")
+
+#: The most cutters one bit may carry (`--cutters`): an 8½-inch PDC bit
+#: carries about 30 to 60.
+MAX_CUTTERS = 64
 
 #: The two readings of Table 3's damper (SPEC 7), `--drive`.
 DRIVE_READINGS = ("literal", "table-b")
@@ -167,6 +171,14 @@ class CutConfig(Config):
     interface: str = dataclasses.field(default_factory=lambda: preferred("interface"))
     allow_strong_interface: bool = False  #: allow an interface stiffer or stronger than both neighbours
     seed: int = 1
+    #: Cutters on the bit (SPEC's model: 1): each cuts its own rock (rock
+    #: ``k`` from seed ``seed + 1000 k``, so its own pebbles), all held
+    #: rigidly on one body with one drive chain and one axial stage. Each
+    #: cutter is a slice of thickness t; the bit's masses, springs, dampers
+    #: and weight on bit are ``cutters`` slices' (:meth:`slice_params`), so
+    #: the line load per cutter is that of one (docs/cutting.md, "Several
+    #: cutters on one bit").
+    cutters: int = 1
     threads: int = param("threads")
     record_every: float = 2e-5  #: s between time-series rows
     #: The critical step the automatic step follows (the jobs' `system`:
@@ -199,8 +211,13 @@ class CutConfig(Config):
 
     @property
     def cutter_mass(self) -> float:
-        """m_pdc (kg): density × 16 mm × 8 mm × thickness."""
+        """m_pdc (kg) of one cutter: density × 16 mm × 8 mm × thickness."""
         return self.cutter_density * self.cutter_height * self.cutter_thickness * self.thickness
+
+    def rock_seeds(self) -> list[int]:
+        """The seed of each cutter's rock: ``seed``, then ``seed + 1000 k``
+        (distinct from the rocks of an ensemble's seeds below 1000)."""
+        return [self.seed + 1000 * k for k in range(self.cutters)]
 
     def slice_params(self) -> dict[str, float]:
         """Every force, stiffness, damper and mass of the cutter and its drive
@@ -220,9 +237,15 @@ class CutConfig(Config):
 
         So the drive's damping ratios do not move with ``t`` and the whole cut
         depends on ``t`` only through the line load ``F_wob/t`` (a test runs
-        (t, F_wob) and (t/2, F_wob/2) and gets the same motion)."""
-        t = self.thickness
-        m = self.cutter_mass
+        (t, F_wob) and (t/2, F_wob/2) and gets the same motion).
+
+        With several ``cutters`` every one of these is the bit's: ``cutters``
+        slices of thickness ``t`` (the per-metre values times ``cutters · t``,
+        ``m_pdc``, ``f_wob`` and an explicit ``vertical_mass`` times
+        ``cutters``), so the ratios and the line load per cutter stay."""
+        n = self.cutters
+        t = self.thickness * n
+        m = self.cutter_mass * n
         m_eq = m / self.alpha
         if self.drive == "table-b":
             c_hb = self.c_hp * t
@@ -231,9 +254,9 @@ class CutConfig(Config):
             c_hp = self.c_hp * t
             c_hb = c_hp / self.gamma
         return {"m_pdc": m, "m_eq": m_eq, "k_hb": self.k_hb * t, "k_hp": self.beta * self.k_hb * t,
-                "c_hp": c_hp, "c_hb": c_hb, "f_wob": self.f_wob,
-                "vertical_mass": self.vertical_mass if self.vertical_mass is not None else m + m_eq,
-                "line_load_n_per_m": self.f_wob / t,
+                "c_hp": c_hp, "c_hb": c_hb, "f_wob": self.f_wob * n,
+                "vertical_mass": self.vertical_mass * n if self.vertical_mass is not None else m + m_eq,
+                "line_load_n_per_m": self.f_wob / self.thickness,
                 **{k: getattr(self, k) * t for k in ("k_axial", "c_axial", "m_axial", "k_bit_axial", "c_bit_axial")}}
 
     def axial_params(self) -> dict[str, float] | None:
@@ -245,7 +268,7 @@ class CutConfig(Config):
             return None
         p = self.slice_params()
         hold = self.axial == "hookload"
-        return {"feed_rate": 0.0 if hold else self.feed_rate, "hook_force": self.f_wob if hold else 0.0,
+        return {"feed_rate": 0.0 if hold else self.feed_rate, "hook_force": p["f_wob"] if hold else 0.0,
                 "k_axial": 0.0 if hold else p["k_axial"], "c_axial": 0.0 if hold else p["c_axial"],
                 "m_axial": p["m_axial"], "k_bit_axial": p["k_bit_axial"], "c_bit_axial": p["c_bit_axial"]}
 
@@ -259,11 +282,11 @@ class CutConfig(Config):
 
     @property
     def vertical_inertia(self) -> float:
-        """The cutter's vertical inertia on the slice (kg): ``vertical_mass``
-        or, by default, ``m_pdc + M_eq``; on an axial stage the cutter's own
-        ``m_pdc`` (the stage's mass holds it through the bit stage)."""
+        """The bit's vertical inertia (kg): ``vertical_mass`` or, by default,
+        ``m_pdc + M_eq`` (times ``cutters``); on an axial stage the cutters'
+        own ``m_pdc`` (the stage's mass holds them through the bit stage)."""
         if self.axial != "constant":
-            return self.cutter_mass
+            return self.slice_params()["m_pdc"]
         return self.slice_params()["vertical_mass"]
 
     @property
@@ -293,6 +316,11 @@ class CutConfig(Config):
         for k in ("v_t", "cut_length", "rock_width", "rock_height", "rmin", "rmax", "depth_of_cut", "cutter_height",
                   "cutter_thickness", "cutter_density", "k_hb", "c_hp", "alpha", "beta", "gamma", "record_every"):
             pos(k)
+        if not (isinstance(self.cutters, int) and 1 <= self.cutters <= MAX_CUTTERS):
+            raise InputError(f"invalid input `cutters` = {self.cutters}: a whole number of cutters in [1, {MAX_CUTTERS}]")
+        if self.cutters > 1 and self.seed + 1000 * (self.cutters - 1) >= 2**32:
+            raise InputError(f"invalid input `seed` = {self.seed}: with {self.cutters} cutters the rocks' seeds "
+                             f"seed + 1000 k must stay below 2^32")
         if not (0 < self.mu_d_ratio <= 1):
             raise InputError(f"invalid input `mu_d_ratio` = {self.mu_d_ratio}: in (0, 1]")
         if 4 * self.depth_of_cut > self.rock_height:

@@ -90,7 +90,7 @@ def flight_stats(ts: dict, f_down: float, vertical_mass: float) -> dict:
 
 
 def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[float, float] | None = None,
-              surface: SurfaceProfile | None = None) -> dict:
+              surface: SurfaceProfile | None = None, rocks: list[range] | None = None) -> dict:
     """The summary of a finished cut (SI; the keys of summary.json).
 
     The measuring window is the steady part of the cut (the cutter past 10%
@@ -100,7 +100,13 @@ def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[
     the swept volume ``t·∫ max(depth, 0) dx_edge``; MSE = work / swept volume.
     Chips are counted against the bonded clusters at t = 0: a particle is
     detached when it belonged to the main rock then and not to the main rock
-    at the end."""
+    at the end.
+
+    With several cutters (``rocks``: each one's particles; ``ts`` with
+    ``cutter_depth`` and ``cutter_force``), the forces, work and velocities
+    are the bit's; each cutter's depth, swept volume and contact fraction are
+    its own, the swept volume is their sum and the mean depth their mean;
+    the main rock is each rock's own largest cluster."""
     n = len(ts["time"])
     steady = ts["x_c"] >= 0.1 * min(cfg.cut_length, ts["x_c"].max()) if n else np.zeros(0, bool)
     if steady.sum() < 3:
@@ -112,21 +118,39 @@ def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[
     i0 = int(np.argmax(steady)) if n else 0
     w_all = ts["work"]
     work = float(w_all[-1] - (w_all[i0 - 1] if i0 > 0 else 0.0)) if n else 0.0
-    inrock = steady & np.isfinite(ts["depth"])
-    depth = np.clip(ts["depth"][inrock], 0, None)
-    mean_depth = float(depth.mean()) if len(depth) else 0.0
-    xe = ts["x_c"][inrock]
-    swept = float(np.sum(0.5 * (depth[1:] + depth[:-1]) * np.diff(xe)) * cfg.thickness) if len(depth) > 1 else 0.0
+    n_cut = cfg.cutters
+    cut_depths = [ts["depth"]] if n_cut == 1 else [ts["cutter_depth"][:, k] for k in range(n_cut)]
+    depths, swepts = [], []
+    for d_k in cut_depths:
+        inrock = steady & np.isfinite(d_k)
+        depth = np.clip(d_k[inrock], 0, None)
+        depths.append(float(depth.mean()) if len(depth) else 0.0)
+        xe = ts["x_c"][inrock]
+        swepts.append(float(np.sum(0.5 * (depth[1:] + depth[:-1]) * np.diff(xe)) * cfg.thickness) if len(depth) > 1 else 0.0)
+    mean_depth = depths[0] if n_cut == 1 else float(np.mean(depths))
+    swept = swepts[0] if n_cut == 1 else float(np.sum(swepts))
+    if n_cut == 1:
+        on_rock = [float(np.mean(np.hypot(ts["f_x"][steady], ts["f_y"][steady]) > 0)) if n else 0.0]
+    else:
+        fk = ts["cutter_force"][steady]
+        on_rock = [float(np.mean(np.hypot(fk[:, k, 0], fk[:, k, 1]) > 0)) if n else 0.0 for k in range(n_cut)]
     b = sim.bonds()
     ok = b["state"] == 1
     frag = fragments(sim.particles, b["i"][ok], b["j"][ok])
     frag0 = fragments(sim.particles, sample.bonds[:, 0], sample.bonds[:, 1]) if len(sample.bonds) else np.arange(sim.particles)
-    main0 = frag0 == np.argmax(np.bincount(frag0))
-    main = int(np.argmax(np.bincount(frag[main0])))  # the final cluster holding most of the original rock
-    detached = main0 & (frag != main)
+    main0 = np.zeros(sim.particles, bool)
+    detached = np.zeros(sim.particles, bool)
+    mains = []
+    for r in rocks or [range(sim.particles)]:
+        idx = np.arange(r.start, r.stop)
+        m0 = idx[frag0[idx] == np.argmax(np.bincount(frag0[idx]))]
+        main_k = int(np.argmax(np.bincount(frag[m0])))  # the final cluster holding most of the original rock
+        main0[m0] = True
+        detached[m0[frag[m0] != main_k]] = True
+        mains.append(main_k)
     sizes = np.bincount(frag)
     from_rock = np.bincount(frag, weights=main0.astype(float), minlength=len(sizes))
-    chips = (np.arange(len(sizes)) != main) & (sizes >= 2) & (from_rock == sizes)
+    chips = ~np.isin(np.arange(len(sizes)), mains) & (sizes >= 2) & (from_rock == sizes)
     rad = sim.radii()
     detached_volume = float(np.sum(np.pi * rad[detached] ** 2) * cfg.thickness)
     brk = sim.breaks()
@@ -157,6 +181,11 @@ def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[
         "mean_force_x_n": float(-ts["f_x"][steady].mean()),
         "mean_force_y_n": float(ts["f_y"][steady].mean()),
         "contact_fraction": float(np.mean(np.hypot(ts["f_x"][steady], ts["f_y"][steady]) > 0)) if n else 0.0,
+        "cutters": n_cut,
+        "rock_seeds": cfg.rock_seeds(),
+        "contact_fraction_cutters": on_rock,
+        "contact_fraction_least_cutter": min(on_rock),
+        "mean_depth_cutters_m": depths,
         "work_j": work,
         "mse_pa": work / removed if removed == removed and removed > 0 else None,
         "mse_detached_pa": work / detached_volume if detached_volume > 0 else None,
@@ -170,6 +199,7 @@ def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[
         "cutter_mass_kg": cfg.cutter_mass,
         "vertical_mass_kg": cfg.vertical_inertia if not cfg.kinematic else None,
         "line_load_n_per_m": cfg.f_wob / cfg.thickness,
+        "bit_f_wob_n": cfg.slice_params()["f_wob"],
         "drive_reading": cfg.drive,
         "drive_start": cfg.start,
         "interface": describe(sample.interface),
