@@ -8,12 +8,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
 from ._core import InputError, PebbledemError, __version__
 from .calibrate import calibrate
-from .cutting.config import AXIAL_MODES, BASES, DRIVE_READINGS, DRIVE_STARTS, QUICK, CutConfig
+from .cutting.config import AXIAL_MODES, BASES, DRIVE_READINGS, DRIVE_STARTS, LINE_LOADS, QUICK, CutConfig
 from .demo import DemoConfig
 from .lab.config import BiaxialConfig, BrazilianConfig, ScbConfig, TensionConfig, UcsConfig
 from .params import JOB_DEFAULTS, EngineParams, add_option
@@ -218,6 +219,29 @@ def _ratio_or_none(text: str) -> list:
         raise argparse.ArgumentTypeError(f"invalid value {text!r}: a critical-damping ratio in [0, 1) or none") from None
 
 
+def _line_load(text: str) -> float:
+    """`--line-load`: a name of :data:`pebbledem.cutting.LINE_LOADS` or a line load in N/m > 0."""
+    if text in LINE_LOADS:
+        return LINE_LOADS[text]
+    try:
+        v = float(text)
+    except ValueError:
+        v = float("nan")
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"invalid value {text!r}: one of {', '.join(LINE_LOADS)} or a line load in N/m > 0")
+    return v
+
+
+def _apply_line_load(a: argparse.Namespace, fields: dict) -> None:
+    """Sets ``fields["f_wob"]`` from `--line-load` (times the thickness);
+    refuses it beside an explicit `--wob`, which owns the same parameter."""
+    if a.line_load is None:
+        return
+    if getattr(a, "f_wob", None) is not None:
+        raise InputError(f"invalid input `line_load` = {a.line_load} N/m beside `f_wob` = {a.f_wob} N: give one of --line-load and --wob")
+    fields["f_wob"] = a.line_load * fields.get("thickness", CutConfig.default("thickness"))
+
+
 def _add_rock_options(p: argparse.ArgumentParser) -> None:
     """The flags of a cut's rock and its dissipation (`cut`, `cases`)."""
     p.add_argument("--matrix", default=None, help=_h(CutConfig, "matrix", "", "the rock's matrix: preset or FILE.toml[:NAME]"))
@@ -236,6 +260,9 @@ def _add_bit_options(p: argparse.ArgumentParser) -> None:
     add_option(p, CutConfig, "feed_rate", default=None, help="the hook's speed under --axial feed")
     p.add_argument("--wear-flat", type=float, default=None,
                    help=_h(CutConfig, "wear_flat", "m", "length of the wear flat at the cutting edge (0: sharp)"))
+    p.add_argument("--line-load", type=_line_load, default=None, metavar="NAME|N_PER_M",
+                   help="weight on bit per metre of slice: paper (2 kN/m), argued (7.2 kN/m, holds 1 mm on the "
+                        "validated rock; docs/validation.md) or a value in N/m; sets --wob to it times the thickness")
     p.add_argument("--cutters", type=int, default=None,
                    help=_h(CutConfig, "cutters", "", "cutters on the bit, each on its own rock, on one drive and axial "
                            "stage; the bit's loads, masses and springs are that many slices'"))
@@ -257,6 +284,7 @@ def _cmd_cut(a: argparse.Namespace) -> dict:
             fields[key] = v
     if a.rock_damping is not None:
         fields["rock_damping"] = a.rock_damping[0]
+    _apply_line_load(a, fields)
     if a.kinematic:
         fields["kinematic"] = True
     if "name" not in fields:
@@ -307,6 +335,7 @@ def _cmd_cases(a: argparse.Namespace) -> dict:
             base[flag] = getattr(a, flag)
     if a.rock_damping is not None:
         base["rock_damping"] = a.rock_damping[0]
+    _apply_line_load(a, base)
     if a.scheduler is None:
         return run_cases(a.cases, a.out, base, progress=not a.quiet, seeds=a.seeds, workers=a.workers,
                          checkpoint_every=a.checkpoint_every) | {"out": a.out}

@@ -7,7 +7,8 @@ contact the disks with the disks' own linear law and Stribeck friction
 (Eq. 12). Horizontally it is pulled by the two-stage drive chain (driving
 point at v_t, k_hp/c_hp, M_eq, k_hb/c_hb, paper Table 3), integrated exactly
 (see ``pebbledem-core/src/drive.rs``); vertically it is pressed by the weight on
-bit; the composite impact (Eq. 13) adds ``(q·F_wob/2)(1 + sin 2πft)`` on both
+bit, directly or through an axial drill-string stage; several cutters, each
+on its own rock, can ride one bit; the composite impact (Eq. 13) adds ``(q·F_wob/2)(1 + sin 2πft)`` on both
 axes. Stick–slip thus comes from the drive's compliance, not from a prescribed
 cutter speed. A kinematic mode (constant speed and depth, a scratch test) is
 there too.
@@ -29,6 +30,7 @@ from .._lazy import lazy_exports
 #: Public names and the submodule that defines each (imported on first use).
 _EXPORTS = {
     "CutConfig": ".config", "CASES": ".config", "QUICK": ".config", "BRITTLE_CUT": ".config", "load_case": ".config",
+    "LINE_LOADS": ".config", "MAX_CUTTERS": ".config", "bit_rocks": ".run",
     "run_cut": ".run", "with_dashpots": ".run",
     "cutter_vertices": ".run", "SurfaceProfile": ".metrics",
     "stick_stats": ".metrics", "flight_stats": ".metrics", "SERIES": ".metrics", "summarise": ".metrics", "run_cases": ".cases",

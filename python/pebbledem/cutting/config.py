@@ -13,7 +13,7 @@ from ..config import Config, read_toml
 from ..materials import macro_moduli, preferred, resolve
 from ..params import param
 
-__all__ = ["CutConfig", "CASES", "QUICK", "BRITTLE_CUT", "EARLIER", "AXIAL_MODES", "MAX_CUTTERS", "load_case", "DRIVE_READINGS", "DRIVE_STARTS", "BASES"]
+__all__ = ["CutConfig", "CASES", "QUICK", "BRITTLE_CUT", "EARLIER", "AXIAL_MODES", "MAX_CUTTERS", "LINE_LOADS", "load_case", "DRIVE_READINGS", "DRIVE_STARTS", "BASES"]
 
 #: How the drive chain starts (`--start`): `rest`, the driving point set off
 #: at v_t with the mass unit and the cutter at rest and every spring
@@ -46,6 +46,15 @@ EARLIER = {"rock_damping": None}
 #: bit stage; `feed`, the same stage with the hook fed down at `feed_rate`
 #: (docs/cutting.md, "The axial stage").
 AXIAL_MODES = ("constant", "hookload", "feed")
+
+#: Named line loads, the weight on bit per metre of slice (N/m; the run's
+#: ``f_wob`` is W·t, `--line-load NAME`): `paper`, the paper's 2 kN on its
+#: t = 1 m (section 4.3); `argued`, the load that holds the paper's initial
+#: 1 mm in steady cutting on the validated rock, W = F_n/t = ζ ε d from the
+#: scratch validation on the cut's own rock at d = 1 mm (mean of three
+#: rocks, 7.18 ± 2.99 kN/m; ζ 0.78, ε 9.6 MPa; `benches/studies/line_load.py`,
+#: docs/validation.md, "The line load argued from the scratch").
+LINE_LOADS = {"paper": 2000.0, "argued": 7200.0}
 
 #: The most cutters one bit may carry (`--cutters`): an 8½-inch PDC bit
 #: carries about 30 to 60.
@@ -271,6 +280,13 @@ class CutConfig(Config):
         return {"feed_rate": 0.0 if hold else self.feed_rate, "hook_force": p["f_wob"] if hold else 0.0,
                 "k_axial": 0.0 if hold else p["k_axial"], "c_axial": 0.0 if hold else p["c_axial"],
                 "m_axial": p["m_axial"], "k_bit_axial": p["k_bit_axial"], "c_bit_axial": p["c_bit_axial"]}
+
+    @property
+    def line_load_reading(self) -> str:
+        """The name in :data:`LINE_LOADS` of this cut's line load
+        ``f_wob / thickness``, or ``custom``."""
+        w = self.f_wob / self.thickness
+        return next((k for k, v in LINE_LOADS.items() if math.isclose(w, v, rel_tol=1e-9)), "custom")
 
     def drive_params(self) -> dict[str, float]:
         """The drive chain of paper Table 3 from its ratios on the slice

@@ -103,9 +103,9 @@ impl Domain {
 
 /// Checks that box ranges start at particle 0 and ascend strictly below `n`.
 fn check_starts(starts: &[u32], n: usize) -> std::result::Result<(), ()> {
-    let ok = starts.first().is_none_or(|&s| s == 0)
+    let ok = starts.first().map_or(true, |&s| s == 0)
         && starts.windows(2).all(|w| w[0] < w[1])
-        && starts.last().is_none_or(|&s| (s as usize) < n.max(1));
+        && starts.last().map_or(true, |&s| (s as usize) < n.max(1));
     if ok {
         Ok(())
     } else {
