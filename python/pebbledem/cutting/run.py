@@ -83,8 +83,8 @@ def bit_rocks(cfg: CutConfig):
     """The rocks of the cut, one per cutter, in one sample: rock ``k`` made
     from seed ``cfg.rock_seeds()[k]`` and moved ``k`` pitches along x, the
     pitch the rock's width plus its domain box's margins (:func:`_domain`)
-    and twenty largest radii, so that no two boxes overlap. Returns
-    ``(sample, starts)``: the joined sample (with ``rock_dashpots`` applied)
+    and thirty largest radii, so that no two boxes overlap. Returns
+    ``(sample, starts)``: the joined sample (with ``rock_damping`` applied)
     and the first particle of each rock. One cutter: the cut's own rock,
     unchanged."""
     base = cfg.sample_config()
