@@ -106,3 +106,15 @@ def test_the_engine_refuses_an_empty_bit_and_bad_box_groups():
         sim.set_domains([(-1, -1, 1, 1)], [1])
     sim.set_domains([(-0.005, -0.005, 0.005, 0.005), (0.005, -0.005, 0.015, 0.005)], [0, 1])
     assert sim.domains() == [((-0.005, -0.005, 0.005, 0.005), 0), ((0.005, -0.005, 0.015, 0.005), 1)]
+
+
+def test_a_bit_gives_the_same_bits_on_one_and_two_threads(tmp_path):
+    cfg = CutConfig(**(SMALL | {"cut_length": 0.005}), cutters=2, q_v=0.4)
+    one = run_cut(CutConfig(**(cfg.to_dict() | {"threads": 1})), tmp_path / "t1", progress=False)
+    two = run_cut(CutConfig(**(cfg.to_dict() | {"threads": 2})), tmp_path / "t2", progress=False)
+    for k in ("work_j", "mse_pa", "mean_depth_cutters_m", "contact_fraction_cutters", "cracks_tensile", "steps"):
+        assert one[k] == two[k], k
+    with h5py.File(tmp_path / "t1" / "cut.h5") as a, h5py.File(tmp_path / "t2" / "cut.h5") as b:
+        for k in ("positions", "velocities"):
+            assert a["final"][k][()].tobytes() == b["final"][k][()].tobytes(), k
+        assert a["series"]["cutter_force"][()].tobytes() == b["series"]["cutter_force"][()].tobytes()
