@@ -103,17 +103,37 @@ impl Simulation {
         self.boundary.build_spans();
         let old_w = std::mem::take(&mut self.boundary.wcs);
         let mut wk = Vec::new();
+        // Each contact-holding wall with its faces' bounding box: a disk
+        // farther than its reach from the box cannot be a candidate, so the
+        // nearest-feature search is skipped for it (the same candidates; a
+        // bit's many cutters would otherwise cost every disk × every face).
+        let holders: Vec<(usize, [f64; 4])> = (0..self.boundary.walls.len())
+            .filter_map(|w| {
+                let faces = self.boundary.faces(w);
+                (!faces.is_empty()).then(|| {
+                    let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+                    for f in faces {
+                        for q in [f.a, f.b] {
+                            b = [b[0].min(q[0]), b[1].min(q[1]), b[2].max(q[0]), b[3].max(q[1])];
+                        }
+                    }
+                    (w, b)
+                })
+            })
+            .collect();
         for (k, &p) in self.particles.pos.iter().enumerate() {
             if !none_removed && self.domain.removed[k] {
                 continue;
             }
-            for w in 0..self.boundary.walls.len() {
-                let faces = self.boundary.faces(w);
-                if faces.is_empty() {
+            let cut = self.particles.radius[k] + reach.max(self.clock.skin);
+            // (a margin over the reach for the rounding of the closest point)
+            let m = cut * (1.0 + 1e-9) + 1e-12;
+            for &(w, b) in &holders {
+                if p[0] < b[0] - m || p[0] > b[2] + m || p[1] < b[1] - m || p[1] > b[3] + m {
                     continue;
                 }
-                let (_, d) = nearest_feature(faces, p);
-                if d < self.particles.radius[k] + reach.max(self.clock.skin) {
+                let (_, d) = nearest_feature(self.boundary.faces(w), p);
+                if d < cut {
                     wk.push(((k as u64) << 32) | w as u64);
                 }
             }
