@@ -1,7 +1,8 @@
 """What each part of the drill-string issue contributes to a cutter that
 stays on the rock: T-1 at quick size on today's defaults, on several rocks,
 under settings that add one part at a time (the argued line load, the axial
-stage, a wear flat, several cutters); per setting the contact fraction of
+stage, a wear flat, several cutters) and that take each part alone on the
+paper's load; per setting the contact fraction of
 the measuring window (the bit's and the least cutter's), the mean depth,
 the MSE and the stick fraction, each as mean, spread and per rock. Rows are
 appended to ``DIR/rows.jsonl`` as they finish and reused on a rerun.
@@ -25,6 +26,10 @@ SETTINGS = {
     "argued+hookload": {"line_load": "argued", "axial": "hookload"},
     "argued+hookload+flat": {"line_load": "argued", "axial": "hookload", "wear_flat": 0.5e-3},
     "argued+hookload+4-cutters": {"line_load": "argued", "axial": "hookload", "cutters": 4},
+    # each part alone on the paper's load
+    "hookload": {"axial": "hookload"},
+    "flat": {"wear_flat": 0.5e-3},
+    "4-cutters": {"cutters": 4},
 }
 
 
