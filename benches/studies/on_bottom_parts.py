@@ -14,6 +14,7 @@ appended to ``DIR/rows.jsonl`` as they finish and reused on a rerun.
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import statistics
 import time
@@ -45,10 +46,10 @@ def _fields(setting: str) -> dict:
 def _cut(args) -> dict:
     from pebbledem.cutting import CASES, QUICK, CutConfig, run_cut
 
-    setting, seed = args
-    cfg = CutConfig(**(QUICK | CASES["T-1"] | _fields(setting) | {"seed": seed, "threads": 1, "name": "T-1"}))
+    setting, seed, case = args
+    cfg = CutConfig(**(QUICK | CASES[case] | _fields(setting) | {"seed": seed, "threads": 1, "name": case}))
     s = run_cut(cfg, progress=False)
-    return {"setting": setting, "seed": seed, "contact_fraction": s["contact_fraction"],
+    return {"setting": setting, "seed": seed, "case": case, "contact_fraction": s["contact_fraction"],
             "contact_fraction_least_cutter": s["contact_fraction_least_cutter"], "mean_depth_m": s["mean_depth_m"],
             "mse_pa": s["mse_pa"], "stick_fraction_cutter": s["stick_fraction_cutter"],
             "line_load_n_per_m": s["line_load_n_per_m"], "cutters": s["cutters"], "axial": s["axial"],
@@ -66,6 +67,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--settings", nargs="+", default=list(SETTINGS), choices=list(SETTINGS))
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5])
+    ap.add_argument("--cases", nargs="+", default=["T-1"], help="T-1 … T-4 (rows without a case are T-1's)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
@@ -73,8 +75,10 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     rows_path = out / "rows.jsonl"
     done = [json.loads(x) for x in rows_path.read_text().splitlines() if x.strip()] if rows_path.exists() else []
-    have = {(r["setting"], r["seed"]) for r in done}
-    todo = {f"{s}/{k}": ((s, k),) for s in a.settings for k in a.seeds if (s, k) not in have}
+    for r in done:
+        r.setdefault("case", "T-1")
+    have = {(r["setting"], r["seed"], r["case"]) for r in done}
+    todo = {f"{c}/{s}/{k}": ((s, k, c),) for c in a.cases for s in a.settings for k in a.seeds if (s, k, c) not in have}
     t0 = time.perf_counter()
     for _, r in run_jobs(_cut, todo, a.jobs):
         print(json.dumps(r), flush=True)
@@ -82,19 +86,20 @@ def main() -> None:
             f.write(json.dumps(r) + "\n")
         done.append(r)
     table = []
-    for s in SETTINGS:
-        rs = sorted((r for r in done if r["setting"] == s and r["seed"] in a.seeds), key=lambda r: r["seed"])
+    for c, s in itertools.product(("T-1", "T-2", "T-3", "T-4"), SETTINGS):
+        rs = sorted((r for r in done if r["setting"] == s and r["case"] == c and r["seed"] in a.seeds),
+                    key=lambda r: r["seed"])
         if not rs:
             continue
-        table.append({"setting": s, "fields": SETTINGS[s], "seeds": [r["seed"] for r in rs],
+        table.append({"case": c, "setting": s, "fields": SETTINGS[s], "seeds": [r["seed"] for r in rs],
                       **{k: _stats([r[k] for r in rs]) for k in ("contact_fraction", "contact_fraction_least_cutter",
                                                                  "mean_depth_m", "mse_pa", "stick_fraction_cutter")},
                       "compute_seconds": sum(r["wall_seconds"] for r in rs)})
-    res = {"study": "on-bottom-parts", "case": "T-1 quick, today's defaults", "table": table,
+    res = {"study": "on-bottom-parts", "size": "quick, today's defaults", "table": table,
            "wall_seconds_this_run": time.perf_counter() - t0}
     (out / "summary.json").write_text(json.dumps(res, indent=1) + "\n")
     for t in table:
-        print(f"{t['setting']:28s} on rock {t['contact_fraction']['mean']:.2f} ({t['contact_fraction']['min']:.2f}-"
+        print(f"{t['case']} {t['setting']:28s} on rock {t['contact_fraction']['mean']:.2f} ({t['contact_fraction']['min']:.2f}-"
               f"{t['contact_fraction']['max']:.2f})  depth {1e3 * t['mean_depth_m']['mean']:.3f} mm  "
               f"MSE {t['mse_pa']['mean'] / 1e6:.1f} MPa")
 
