@@ -123,12 +123,8 @@ def hold_base(sim, sample, cfg, ends: bool = False, rocks: list[range] | None = 
     if cfg.base == "fixed":
         sim.set_fixed(layer)
         return {"anchored": 0, "fixed": int(len(layer))}
-    if rocks is None or len(rocks) == 1:
-        end = end_layers(pos, rad, cfg.rmax, cfg.rock_height / 4, layer) if ends else None
-        return quiet_base(sim, sample.materials, layer, float(sample.report["porosity"]), cfg.rock_height,
-                          cfg.thickness, cfg.mass_scaling, ends=end)
     rows = []
-    for r in rocks:
+    for r in rocks or [range(len(rad))]:
         idx = np.arange(r.start, r.stop)
         lay = idx[base_layer(pos[idx], rad[idx], cfg.rmax)]
         end = idx[end_layers(pos[idx], rad[idx], cfg.rmax, cfg.rock_height / 4, lay - r.start)] if ends else None
@@ -136,6 +132,8 @@ def hold_base(sim, sample, cfg, ends: bool = False, rocks: list[range] | None = 
                                 cfg.thickness, cfg.mass_scaling, end))
     both = np.concatenate([x[0] for x in rows])
     sim.set_anchors(both, pos[both], np.concatenate([x[1] for x in rows]), np.concatenate([x[2] for x in rows]))
+    if len(rows) == 1:
+        return rows[0][3]
     info = dict(rows[0][3])
     info.update(anchored=int(sum(x[3]["anchored"] for x in rows)), anchored_ends=int(sum(x[3]["anchored_ends"] for x in rows)),
                 base_width_m=[x[3]["base_width_m"] for x in rows])

@@ -127,8 +127,7 @@ def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[
         depths.append(float(depth.mean()) if len(depth) else 0.0)
         xe = ts["x_c"][inrock]
         swepts.append(float(np.sum(0.5 * (depth[1:] + depth[:-1]) * np.diff(xe)) * cfg.thickness) if len(depth) > 1 else 0.0)
-    mean_depth = depths[0] if n_cut == 1 else float(np.mean(depths))
-    swept = swepts[0] if n_cut == 1 else float(np.sum(swepts))
+    mean_depth, swept = float(np.mean(depths)), float(np.sum(swepts))
     if n_cut == 1:
         on_rock = [float(np.mean(np.hypot(ts["f_x"][steady], ts["f_y"][steady]) > 0)) if n else 0.0]
     else:

@@ -83,7 +83,7 @@ def bit_rocks(cfg: CutConfig):
     """The rocks of the cut, one per cutter, in one sample: rock ``k`` made
     from seed ``cfg.rock_seeds()[k]`` and moved ``k`` pitches along x, the
     pitch the rock's width plus its domain box's margins (:func:`_domain`)
-    and thirty largest radii, so that no two boxes overlap. Returns
+    and twenty largest radii between them, so that no two boxes overlap. Returns
     ``(sample, starts)``: the joined sample (with ``rock_damping`` applied)
     and the first particle of each rock. One cutter: the cut's own rock,
     unchanged."""
@@ -164,8 +164,7 @@ def run_cut(
     chunk = max(1, int(round(cfg.record_every / dt)))
     t_end = cfg.cut_length / cfg.v_t * (1.0 if cfg.kinematic else 1.5)
     lp = {"kind": "cut", "config": cfg.to_dict(), "done": 0, "chunk": chunk, "max_steps": int(t_end / dt) + chunk,
-          "edge0": [float(parts[0][0, 0]), float(parts[0][0, 1])], "body": body,
-          "edges0": [[float(v[0, 0]), float(v[0, 1])] for v in parts]}
+          "body": body, "edges0": [[float(v[0, 0]), float(v[0, 1])] for v in parts]}
     rows: list = []
     n_cut = cfg.cutters
     cutter_rows: list = []  # several cutters: each one's depth, then its force (x, y), per record
@@ -181,8 +180,7 @@ def run_cut(
         if n_cut > 1:
             per = np.asarray(series["cutters"]).reshape(-1, 3 * n_cut)
             cutter_rows = per.tolist() if len(series["rows"]) else []
-    chunk, max_steps, (xe0, ye0), body = lp["chunk"], lp["max_steps"], lp["edge0"], lp["body"]
-    edges0 = lp["edges0"]
+    chunk, max_steps, body, edges0 = lp["chunk"], lp["max_steps"], lp["body"], lp["edges0"]
     bar = Progress(cfg.cut_length, f"cut {cfg.name}", enabled=progress, start=lp.get("cut_so_far_m", 0.0))
     with loop:
         while lp["done"] < max_steps:
@@ -190,12 +188,10 @@ def run_cut(
             lp["done"] += chunk
             st = sim.body_state(body)
             x_c, y_c = st["displacement"]
-            if n_cut == 1:
-                depth = surfaces[0].at(xe0 + x_c) - (ye0 + y_c)
-            else:
-                depths = [float(sf.at(x0 + x_c) - (y0 + y_c)) for sf, (x0, y0) in zip(surfaces, edges0)]
-                on = [d for d in depths if d == d]
-                depth = float(np.mean(on)) if on else float("nan")  # the mean over the cutters on their rocks
+            depths = [float(sf.at(x0 + x_c) - (y0 + y_c)) for sf, (x0, y0) in zip(surfaces, edges0)]
+            on = [d for d in depths if d == d]
+            depth = float(np.mean(on)) if on else float("nan")  # the mean over the cutters on their rocks
+            if n_cut > 1:
                 cutter_rows.append(depths + [f for pf in st["part_forces"] for f in pf])
             rows.append([
                 sim.time, st.get("x_p", cfg.v_t * sim.time), st.get("x_m", x_c), st.get("v_m", cfg.v_t), x_c, y_c,
@@ -216,7 +212,7 @@ def run_cut(
         per = np.asarray(cutter_rows, dtype=float).reshape(-1, 3 * n_cut)
         ts["cutter_depth"] = per[:, :n_cut]
         ts["cutter_force"] = per[:, n_cut:].reshape(-1, n_cut, 2)
-    summary = summarise(cfg, sim, sample, ts, body, edge0=(xe0, ye0), surface=surfaces[0], rocks=rocks)
+    summary = summarise(cfg, sim, sample, ts, body, edge0=tuple(edges0[0]), surface=surfaces[0], rocks=rocks)
     summary["base"] = base_info
     summary["warnings"] = cfg.warnings() + energy_warnings(summary["energy"])
     # Of the whole run, across a resume (the part before it as checkpointed).

@@ -57,9 +57,13 @@ impl Domain {
             boxes.push(r.f64s::<4>("domain")?);
             starts.push(r.u32("domain")?);
         }
-        check_starts(&starts, n).map_err(|_| {
-            Error::input("checkpoint.domain", "box ranges out of order", "ascending first particles from 0")
-        })?;
+        if !starts_ok(&starts, n) {
+            return Err(Error::input(
+                "checkpoint.domain",
+                "box ranges out of order",
+                "ascending first particles from 0",
+            ));
+        }
         let ne = r.len("escaped particles", 4)?;
         let mut escaped = Vec::with_capacity(ne);
         for _ in 0..ne {
@@ -101,16 +105,11 @@ impl Domain {
     }
 }
 
-/// Checks that box ranges start at particle 0 and ascend strictly below `n`.
-fn check_starts(starts: &[u32], n: usize) -> std::result::Result<(), ()> {
-    let ok = starts.first().map_or(true, |&s| s == 0)
+/// True when box ranges start at particle 0 and ascend strictly below `n`.
+fn starts_ok(starts: &[u32], n: usize) -> bool {
+    starts.first().map_or(true, |&s| s == 0)
         && starts.windows(2).all(|w| w[0] < w[1])
-        && starts.last().map_or(true, |&s| (s as usize) < n.max(1));
-    if ok {
-        Ok(())
-    } else {
-        Err(())
-    }
+        && starts.last().map_or(true, |&s| (s as usize) < n.max(1))
 }
 
 impl Simulation {
@@ -142,7 +141,7 @@ impl Simulation {
         }
         let n = self.particles.len();
         let st: Vec<u32> = starts.iter().map(|&s| s as u32).collect();
-        if starts.iter().any(|&s| s > u32::MAX as usize) || check_starts(&st, n).is_err() {
+        if starts.iter().any(|&s| s > u32::MAX as usize) || !starts_ok(&st, n) {
             return Err(Error::input(
                 "domain.starts",
                 format!("{starts:?}"),
