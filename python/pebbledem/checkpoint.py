@@ -173,6 +173,9 @@ class RunLoop:
     chunked run of kind ``kind`` with inputs ``config`` (a dict; a checkpoint
     of another kind or with other inputs is refused on resume).
 
+    ``on_write(path, step)``, when given, is called after each checkpoint
+    written (a cluster worker posts it to its client).
+
     Use as a context manager around the stepping loop::
 
         loop = RunLoop("cut", cfg.to_dict(), checkpoint=ck, resume=resume, out=out)
@@ -185,7 +188,8 @@ class RunLoop:
     """
 
     def __init__(self, kind: str, config: dict, *, checkpoint: str | Path | None = None, every_steps: int = 0,
-                 every_seconds: float = 60.0, resume: bool = False, out: str | Path | None = None) -> None:
+                 every_seconds: float = 60.0, resume: bool = False, out: str | Path | None = None,
+                 on_write=None) -> None:
         if resume and checkpoint is None:
             raise InputError("--resume needs a checkpoint path")
         self.kind = kind
@@ -193,6 +197,7 @@ class RunLoop:
         self.resume = bool(resume)
         self.out = Path(out) if out is not None else None
         self.ckpt = Checkpointer(checkpoint, every_steps, every_seconds)
+        self.on_write = on_write
         self._irq = Interrupts()
 
     def load(self) -> tuple[_core.Simulation, dict, dict[str, np.ndarray]]:
@@ -233,6 +238,8 @@ class RunLoop:
         if self.ckpt.path is not None:
             data = series()
             self.ckpt.write(done, sim.to_state_bytes(), meta, data)
+            if self.on_write is not None:
+                self.on_write(self.ckpt.path, done)
         if caught is None:
             return
         if before_stop is not None:

@@ -7,6 +7,7 @@ input exits with status 2 and a message naming the field.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import sys
@@ -306,7 +307,8 @@ def _cmd_scratch(a: argparse.Namespace) -> dict:
     if a.no_ucs:
         fields["measure_ucs"] = False
     cfg = ScratchConfig.from_dict(fields, "scratch options")
-    r = run_scratch_study(cfg, out=a.out, progress=not a.quiet)
+    with _cluster(a) as ex:
+        r = run_scratch_study(cfg, out=a.out, progress=not a.quiet, executor=ex)
     return {"out": a.out, "ucs": r["ucs"], "wall_seconds": r["wall_seconds"],
             "rows": [{k: row[k] for k in ("size", "local_damping", "depth_of_cut_m")}
                      | {k: row[k]["mean"] for k in ("specific_energy_over_ucs", "force_ratio", "contact_fraction")}
@@ -336,53 +338,80 @@ def _cmd_cases(a: argparse.Namespace) -> dict:
     if a.rock_damping is not None:
         base["rock_damping"] = a.rock_damping[0]
     _apply_line_load(a, base)
-    if a.scheduler is None:
-        return run_cases(a.cases, a.out, base, progress=not a.quiet, seeds=a.seeds, workers=a.workers,
+    with _cluster(a) as ex:
+        return run_cases(a.cases, a.out, base, progress=not a.quiet, seeds=a.seeds, workers=a.workers, executor=ex,
                          checkpoint_every=a.checkpoint_every) | {"out": a.out}
-    from .sweep import executor_for
 
-    ex = executor_for(a.scheduler, a.workers)
+
+@contextlib.contextmanager
+def _cluster(a: argparse.Namespace):
+    """The cluster of ``--scheduler`` or ``--cluster``/``--cluster-config``
+    (None: neither, local processes), connected and checked before any
+    work, closed after it."""
+    if a.cluster_config is not None and a.cluster is None:
+        raise InputError("--cluster-config needs --cluster slurm|pbs")
+    if a.scheduler is None and a.cluster is None:
+        yield None
+        return
+    from .cluster import connect
+
+    ex = connect(a.scheduler, a.cluster, a.cluster_config)
     try:
-        return run_cases(a.cases, a.out, base, progress=not a.quiet, seeds=a.seeds, executor=ex,
-                         checkpoint_every=a.checkpoint_every) | {"out": a.out}
+        yield ex
     finally:
         ex.shutdown(wait=True)
+
+
+def _add_cluster_options(p: argparse.ArgumentParser) -> None:
+    """--scheduler, --cluster and --cluster-config (docs/cluster.md)."""
+    from .cluster import CLUSTER_KINDS
+
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="a Dask scheduler (tcp://HOST:8786) whose workers run the jobs; they need no disk in common with "
+                        "this machine: inputs go to them and results come back as data (docs/cluster.md)")
+    g.add_argument("--cluster", choices=sorted(CLUSTER_KINDS), default=None,
+                   help="start Dask workers as batch jobs (dask-jobqueue), set up by the --cluster-config section of that name")
+    p.add_argument("--cluster-config", default=None, metavar="FILE",
+                   help="TOML with a [slurm] or [pbs] section: cores, memory, walltime, prologue, ... (docs/cluster.md)")
+
+
+def _cmd_cluster_script(a: argparse.Namespace) -> dict | None:
+    from .cluster import job_script
+
+    text = job_script(a.cluster, a.cluster_config)
+    if a.out is None:
+        print(text, end="")
+        return None
+    Path(a.out).write_text(text)
+    return {"cluster": a.cluster, "config": a.cluster_config, "out": a.out}
 
 
 def _cmd_sweep(a: argparse.Namespace) -> dict:
-    from .sweep import executor_for, load_sweep, run_sweep
+    from .sweep import load_sweep, run_sweep
 
     spec = load_sweep(a.spec)  # validates every case before any starts
-    if a.scheduler is None:  # local worker processes, stopped cleanly by a signal
-        return run_sweep(spec, a.out, progress=not a.quiet, workers=a.workers) | {"out": a.out}
-    ex = executor_for(a.scheduler, a.workers)
-    try:
-        s = run_sweep(spec, a.out, executor=ex, progress=not a.quiet)
-    finally:
-        ex.shutdown(wait=True)
-    return s | {"out": a.out}
+    with _cluster(a) as ex:  # None: local worker processes, stopped cleanly by a signal
+        return run_sweep(spec, a.out, executor=ex, progress=not a.quiet, workers=a.workers) | {"out": a.out}
 
 
 def _cmd_optimise(a: argparse.Namespace) -> dict:
-    from .sweep import executor_for, optimise
+    from .sweep import optimise
 
     base = dict(QUICK) if a.quick else {}
     if a.thickness is not None:
         base["thickness"] = a.thickness
-    ex = executor_for(a.scheduler, a.workers) if a.scheduler is not None else None
-    try:
+    with _cluster(a) as ex:
         return optimise(base, a.out, objective=a.objective, budget=a.budget, q_max=a.q_max, executor=ex, seeds=a.seeds,
                         progress=not a.quiet, workers=a.workers) | {"out": a.out}
-    finally:
-        if ex is not None:
-            ex.shutdown(wait=True)
 
 
 def _cmd_paper(a: argparse.Namespace) -> dict:
     from .paper import run_paper
 
-    s = run_paper(a.out, quick=not a.full, progress=not a.quiet, stages=a.stages, cut_workers=a.cut_workers,
-                  checkpoint_every=a.checkpoint_every)
+    with _cluster(a) as ex:
+        s = run_paper(a.out, quick=not a.full, progress=not a.quiet, stages=a.stages, cut_workers=a.cut_workers,
+                      checkpoint_every=a.checkpoint_every, executor=ex)
     return {"report": s["report"], "mode": s["mode"], "wall_seconds": s["wall_seconds"],
             "verdicts": [{k: v[k] for k in ("claim", "verdict")} for v in s["verdicts"]]}
 
@@ -434,6 +463,7 @@ def _parser() -> argparse.ArgumentParser:
     pp.add_argument("--checkpoint-every", type=float, default=None, metavar="S",
                     help="each cut keeps DIR/cutting/<case>/seed-<s>/checkpoint.h5, written every S wall seconds and on "
                          "Ctrl-C or SIGTERM, and resumes from it (default: 300 with --full, none with --quick)")
+    _add_cluster_options(pp)
     pp.add_argument("--quiet", action="store_true")
     pp.set_defaults(func=_cmd_paper)
 
@@ -653,6 +683,7 @@ def _parser() -> argparse.ArgumentParser:
     sc.add_argument("--no-ucs", action="store_true", help="use the target UCS 33.1 MPa instead of measuring it per size")
     sc.add_argument("--quick", action="store_true", help="coarse size, three depths, no UCS runs (about a minute)")
     sc.add_argument("--out", required=True)
+    _add_cluster_options(sc)
     sc.add_argument("--quiet", action="store_true")
     sc.set_defaults(func=_cmd_scratch)
 
@@ -674,7 +705,7 @@ def _parser() -> argparse.ArgumentParser:
     cs.add_argument("--seeds", type=int, nargs="+", default=None,
                     help="rocks to run every case on: seed means in the table, claims judged on intervals (default: seed 1 only)")
     cs.add_argument("--workers", type=int, default=1, help="cuts run in parallel processes, one thread each (default 1)")
-    cs.add_argument("--scheduler", default=None, help="a Dask scheduler (tcp://HOST:8786) to run the cuts on; the --out folder must be shared")
+    _add_cluster_options(cs)
     cs.add_argument("--checkpoint-every", type=float, default=None, metavar="S",
                     help="each cut keeps OUT/<case>/seed-<s>/checkpoint.h5, written every S wall seconds and on Ctrl-C or "
                          "SIGTERM, and a rerun resumes from it (default: no checkpoints)")
@@ -685,8 +716,8 @@ def _parser() -> argparse.ArgumentParser:
     sw = sub.add_parser("sweep", help="grid of cutting (or UCS) cases on local processes or a Dask cluster")
     sw.add_argument("spec", help="sweep TOML (kind, [base], [grid])")
     sw.add_argument("--out", required=True)
-    sw.add_argument("--scheduler", default=None, help="tcp://HOST:PORT of a dask.distributed scheduler")
-    sw.add_argument("--workers", type=int, default=2, help="local processes (without --scheduler)")
+    _add_cluster_options(sw)
+    sw.add_argument("--workers", type=int, default=2, help="local processes (without --scheduler or --cluster)")
     sw.add_argument("--quiet", action="store_true")
     sw.set_defaults(func=_cmd_sweep)
 
@@ -697,11 +728,17 @@ def _parser() -> argparse.ArgumentParser:
     op.add_argument("--q-max", type=float, default=0.6)
     op.add_argument("--quick", action="store_true")
     add_option(op, CutConfig, "thickness", default=None)
-    op.add_argument("--scheduler", default=None)
-    op.add_argument("--workers", type=int, default=2)
+    _add_cluster_options(op)
+    op.add_argument("--workers", type=int, default=2, help="local processes (without --scheduler or --cluster)")
     op.add_argument("--out", required=True)
     op.add_argument("--quiet", action="store_true")
     op.set_defaults(func=_cmd_optimise)
+
+    cj = sub.add_parser("cluster-script", help="the batch script a --cluster worker job submits (nothing is submitted)")
+    cj.add_argument("--cluster", required=True, choices=["pbs", "slurm"])
+    cj.add_argument("--cluster-config", required=True, metavar="FILE", help="TOML with a [slurm] or [pbs] section")
+    cj.add_argument("--out", default=None, help="write the script here (default: print it)")
+    cj.set_defaults(func=_cmd_cluster_script)
 
     pn = sub.add_parser("panel", help="picture of samples at several gravel contents (paper Fig. 7)")
     pn.add_argument("--contents", type=float, nargs="+", default=[5, 15, 25, 35, 45], help="percent")
@@ -737,7 +774,8 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"pebbledem {args.command}: interrupted", file=sys.stderr)
         return 130
-    print(json.dumps(result))
+    if result is not None:  # a command that printed its own output returns None
+        print(json.dumps(result))
     return 0
 
 

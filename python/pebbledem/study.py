@@ -77,12 +77,14 @@ class StudyConfig(Config):
 
 
 def _case(args: tuple) -> dict:
-    """One UCS test, in a worker process (1 thread each)."""
+    """One UCS test, in a worker process (1 thread each): its row, returned
+    as data (the caller records it; a cluster worker needs no disk of the
+    study's)."""
     from .sample import GRAVEL, MATRIX, SampleConfig, make_sample
     from .density_scaling import dt_matching_density_scale
     from .lab import UcsConfig, run_ucs
 
-    cfg_d, content, seed, out = args
+    cfg_d, content, seed = args
     cfg = StudyConfig(**cfg_d)
     sample = make_sample(
         SampleConfig(width=cfg.width, height=cfg.height, gravel=content, matrix=cfg.material, gravel_material=cfg.gravel_material,
@@ -103,8 +105,6 @@ def _case(args: tuple) -> dict:
         "material_ids": res.final["material_ids"].tolist(), "break_x": res.breaks["x"].tolist(),
         "break_y": res.breaks["y"].tolist(), "break_mode": res.breaks["mode"].tolist(),
     } if seed == cfg.seeds[0] else None
-    with atomic_path(Path(out) / "cases" / f"{content:.2f}_{seed}.json") as tmp:
-        tmp.write_text(json.dumps(row))
     return row
 
 
@@ -139,7 +139,7 @@ def run_study(cfg: StudyConfig, out: str | Path, executor: Executor | None = Non
             fp = out / "cases" / f"{c:.2f}_{s}.failed.json"
             if fp.exists() and json.loads(fp.read_text()).get("attempts", 1) > cfg.retries:
                 continue  # gave up on it; listed in `failed`
-            todo.append((dataclasses.asdict(cfg), c, s, str(out)))
+            todo.append((dataclasses.asdict(cfg), c, s))
     bar = Progress(len(todo) or 1, "gravel study", enabled=progress)
     failed = []
     finished = 0
@@ -158,6 +158,8 @@ def run_study(cfg: StudyConfig, out: str | Path, executor: Executor | None = Non
     # keeps every finished case, and a rerun goes on from them.
     jobs = {(a[1], a[2]): (a,) for a in todo}
     for _, row in run_jobs(_case, jobs, min(cfg.workers, os.cpu_count() or 1), executor, on_error=record):
+        with atomic_path(out / "cases" / f"{row['gravel']:.2f}_{row['seed']}.json") as tmp:
+            tmp.write_text(json.dumps(row))
         rows.append(row)
         finished += 1
         bar.update(finished, f"{finished}/{len(todo)} cases")

@@ -1,6 +1,8 @@
 """Parameter sweeps of cutting (or UCS) cases on any ``concurrent.futures``
 executor: local processes by default, a dask.distributed cluster with
-``--scheduler tcp://HOST:PORT``; and an impact optimiser built on top.
+``--scheduler tcp://HOST:PORT`` or ``--cluster slurm|pbs`` (each case's
+inputs and results travel as data: the workers need no shared disk,
+:mod:`pebbledem.cluster`); and an impact optimiser built on top.
 
 A sweep file (TOML)::
 
@@ -147,35 +149,18 @@ def run_case(case: dict) -> dict:
             "case_seconds": time.perf_counter() - t0}
 
 
-def executor_for(scheduler: str | None, workers: int = 2) -> Executor:
-    """A process pool, or the executor of a dask.distributed client (checked
-    reachable before anything starts)."""
-    if scheduler is None:
+def executor_for(scheduler: str | None, workers: int = 2, cluster: str | None = None,
+                 cluster_config: str | Path | None = None) -> Executor:
+    """A process pool of ``workers`` (no ``scheduler`` nor ``cluster``), or a
+    :class:`~pebbledem.cluster.ClusterExecutor` on the Dask scheduler at
+    ``scheduler`` or on a batch-queue cluster (``cluster`` = slurm/pbs, set
+    up from ``cluster_config``), checked reachable and of this pebbledem
+    version before anything starts (:func:`pebbledem.cluster.connect`)."""
+    if scheduler is None and cluster is None:
         return ProcessPoolExecutor(max_workers=workers)
-    try:
-        from distributed import Client
-    except ImportError:
-        raise InputError("--scheduler needs dask.distributed: pip install 'dask[distributed]'") from None
-    try:
-        client = Client(scheduler, timeout=10)
-    except (OSError, TimeoutError) as e:
-        raise InputError(f"scheduler {scheduler} is unreachable: {e}") from None
-    return _ClientExecutor(client)
+    from .cluster import connect
 
-
-class _ClientExecutor(Executor):
-    """A dask client's executor that also closes the client on shutdown."""
-
-    def __init__(self, client) -> None:
-        self.client = client
-        self._ex = client.get_executor()
-
-    def submit(self, fn, /, *args, **kwargs):
-        return self._ex.submit(fn, *args, **kwargs)
-
-    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
-        self._ex.shutdown(wait=wait)
-        self.client.close()
+    return connect(scheduler, cluster, cluster_config)
 
 
 def run_cases_on(cases: list[dict], out: Path, executor: Executor | None, retries: int = 1, progress: bool = True,

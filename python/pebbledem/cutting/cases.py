@@ -50,7 +50,10 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
     (docs/validation.md). ``workers`` > 1 runs the missing cuts in that many
     processes, one thread each (results do not depend on it); ``executor``
     (e.g. :func:`pebbledem.sweep.executor_for` with a Dask scheduler) runs them
-    there instead: the run folders must then be on a disk the workers share.
+    there instead: on a :class:`~pebbledem.cluster.ClusterExecutor` each cut's
+    inputs travel to a worker and its run folder comes back as data, so the
+    workers need no disk in common with this process (:mod:`pebbledem.cluster`);
+    on any other executor the run folders must be on a disk the workers share.
 
     ``checkpoint_every`` (wall seconds): each cut keeps a checkpoint in its
     folder (:data:`CHECKPOINT`), written that often and on SIGINT/SIGTERM; a
@@ -93,8 +96,17 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
     # as often as the cuts checkpoint.
     labels = {d: f"{name} seed {cfg.seed}" for name, runs in plan.items() for d, cfg in runs if d in jobs}
     beat = (float(checkpoint_every), lambda: _report_in_progress(labels)) if progress and parallel and checkpoint_every else None
-    for d, s in run_jobs(_run_one, jobs, workers, executor, heartbeat=beat):
+    traffic = []
+    if _on_cluster(executor):  # workers that share no disk: inputs and results travel as data
+        from ..cluster import run_cuts
+
+        runs = run_cuts(executor, {d: job[0] for d, job in jobs.items()}, checkpoint_every, CHECKPOINT, heartbeat=beat)
+    else:
+        runs = ((d, s, None) for d, s in run_jobs(_run_one, jobs, workers, executor, heartbeat=beat))
+    for d, s, t in runs:
         done[d] = s
+        if t is not None:
+            traffic.append({"folder": d.relative_to(out).as_posix()} | t)
         if progress and parallel:
             print(f"cases: {s['case']} seed {s['seed']} done in {s['wall_seconds']:.0f} s", flush=True)
     by_rock = {name: [done[d] for d, _ in jobs] for name, jobs in plan.items()}
@@ -106,8 +118,17 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
     claims = cutting_claims(by_rock)
     result = {"seeds": seeds, "table": table, "claims": claims, "representative": representative(by_rock),
               "resolution": resolution(by_rock), "impact_vs_static": impact_vs_static(by_rock)}
+    if traffic:
+        result["cluster_traffic"] = traffic
     write_json(out / "cases.json", result)
     return result
+
+
+def _on_cluster(executor) -> bool:
+    """Whether ``executor`` runs on a Dask cluster (:mod:`pebbledem.cluster`)."""
+    from ..cluster import ClusterExecutor
+
+    return isinstance(executor, ClusterExecutor)
 
 
 def check_checkpoint_every(value: float | None) -> None:

@@ -121,9 +121,11 @@ def run_cut(
     checkpoint_every_steps: int = 0,
     checkpoint_every_seconds: float = 60.0,
     resume: bool = False,
+    on_checkpoint=None,
 ) -> dict:
     """Runs one cutting case; writes results into ``out`` when given; returns
-    the summary. Checkpoints and ``resume`` work as in :func:`pebbledem.lab.run_ucs`."""
+    the summary. Checkpoints and ``resume`` work as in :func:`pebbledem.lab.run_ucs`;
+    ``on_checkpoint(path, step)`` is called after each checkpoint written."""
     cfg.validate()
     for w in cfg.warnings():
         print(f"pebbledem cut: warning: {w}", file=sys.stderr)
@@ -170,7 +172,7 @@ def run_cut(
     cutter_rows: list = []  # several cutters: each one's depth, then its force (x, y), per record
     sim.start_energy()
     loop = RunLoop("cut", lp["config"], checkpoint=checkpoint, every_steps=checkpoint_every_steps,
-                   every_seconds=checkpoint_every_seconds, resume=resume, out=out)
+                   every_seconds=checkpoint_every_seconds, resume=resume, out=out, on_write=on_checkpoint)
     wall_before = 0.0  # wall seconds of the run before the checkpoint resumed
     if resume:
         core_sim, lp, series = loop.load()

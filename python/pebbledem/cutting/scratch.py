@@ -118,10 +118,14 @@ def _summary(values: list[float]) -> dict:
     return {"mean": m, "std": statistics.stdev(values) if len(values) > 1 else 0.0, "values": values}
 
 
-def run_scratch_study(cfg: ScratchConfig | None = None, out: str | Path | None = None, progress: bool = True) -> dict:
+def run_scratch_study(cfg: ScratchConfig | None = None, out: str | Path | None = None, progress: bool = True,
+                      executor=None) -> dict:
     """Runs the study; writes ``scratch.json`` and ``fig_scratch.png`` into
     ``out`` when given; returns the result (rows per size, damping and depth,
-    each with the seed mean and spread of ε, ε/UCS and ζ)."""
+    each with the seed mean and spread of ε, ε/UCS and ζ). ``executor``:
+    the scratch runs go there instead of ``cfg.jobs`` local processes (a
+    :class:`~pebbledem.cluster.ClusterExecutor`: a Dask cluster; each run's
+    inputs and results travel as data); the UCS runs stay here."""
     cfg = cfg or ScratchConfig()
     cfg.validate()
     t0 = time.perf_counter()
@@ -139,7 +143,7 @@ def run_scratch_study(cfg: ScratchConfig | None = None, out: str | Path | None =
     for c in cuts:
         c.validate()
     done = {}
-    for name, r in run_jobs(_scratch_run, {c.name: (c,) for c in cuts}, cfg.jobs):
+    for name, r in run_jobs(_scratch_run, {c.name: (c,) for c in cuts}, cfg.jobs, executor):
         done[name] = r
         if progress:
             _say(name, r)

@@ -61,11 +61,11 @@ def _stage_ucs(d: Path, quick: bool, progress: bool = False) -> dict:
     return {"rows": rows, "figures": [f"{r['material']}/curve.png" for r in rows] + [f"{rows[0]['material']}/failure.png"] if rows else []}
 
 
-def _stage_study(d: Path, quick: bool, progress: bool = False) -> dict:
+def _stage_study(d: Path, quick: bool, progress: bool = False, executor=None) -> dict:
     from ..study import StudyConfig, run_study
 
     cfg = StudyConfig(contents=[0.0, 0.1, 0.2, 0.3, 0.4], seeds=[1, 2], **_size(True)) if quick else StudyConfig()
-    s = run_study(cfg, d, progress=progress)
+    s = run_study(cfg, d, executor=executor, progress=progress)
     return {"table": s["table"], "trends": s["trends"], "failed": s["failed"], "interface": cfg.interface,
             "figures": ["fig8_gravel_study.png", "fig9_failure.png", "fig9_break_modes.png"]}
 
@@ -90,13 +90,13 @@ CUT_CHECKPOINT_EVERY = {"quick": None, "full": 300.0}
 
 
 def _stage_cutting(d: Path, quick: bool, progress: bool = False, workers: int | None = None,
-                   checkpoint_every: float | None = None) -> dict:
+                   checkpoint_every: float | None = None, executor=None) -> dict:
     from ..cutting import QUICK, run_cases
 
     mode = "quick" if quick else "full"
     r = run_cases(["T-1", "T-2", "T-3", "T-4"], d, dict(QUICK) if quick else {}, progress=progress,
                   seeds=CUT_SEEDS[mode], workers=workers or CUT_WORKERS[mode],
-                  checkpoint_every=checkpoint_every or CUT_CHECKPOINT_EVERY[mode])
+                  checkpoint_every=checkpoint_every or CUT_CHECKPOINT_EVERY[mode], executor=executor)
     rep = r["representative"]  # the rock nearest each case's median severity
     return r | {"figures": [f"T-1/seed-{rep['T-1']}/fig13_rock.png", f"T-4/seed-{rep['T-4']}/fig14_signals.png",
                             "fig15_velocity.png", "fig16_mse_depth.png"]}
@@ -230,12 +230,15 @@ def render_report(out: str | Path, inline: bool = True) -> Path:
 
 
 def run_paper(out: str | Path, quick: bool = True, progress: bool = True, stages: list[str] | None = None,
-              cut_workers: int | None = None, checkpoint_every: float | None = None) -> dict:
+              cut_workers: int | None = None, checkpoint_every: float | None = None, executor=None) -> dict:
     """Runs (or completes) every stage into ``out`` and writes the report.
     ``cut_workers``: cuts at a time (default :data:`CUT_WORKERS` of the mode;
     results do not depend on it). ``checkpoint_every``: wall seconds between
     checkpoints of each cut in progress, from which a rerun resumes it
-    (default :data:`CUT_CHECKPOINT_EVERY` of the mode)."""
+    (default :data:`CUT_CHECKPOINT_EVERY` of the mode). ``executor``: the
+    gravel study's UCS tests and the cuts run there instead (a
+    :class:`~pebbledem.cluster.ClusterExecutor`: on a Dask cluster, no disk
+    shared); the other stages run here."""
     from .._pool import check_workers
     from ..cutting.cases import check_checkpoint_every
 
@@ -264,10 +267,12 @@ def run_paper(out: str | Path, quick: bool = True, progress: bool = True, stages
         if st == "field":
             r = _stage_field(d, quick, out)
         elif st == "cutting":
-            r = _stage_cutting(d, quick, progress, cut_workers, checkpoint_every)
+            r = _stage_cutting(d, quick, progress, cut_workers, checkpoint_every, executor)
+        elif st == "study":
+            r = _stage_study(d, quick, progress, executor)
         else:
             # Each stage shows its own progress bar under the overall one.
-            r = {"samples": _stage_samples, "ucs": _stage_ucs, "study": _stage_study}[st](d, quick, progress)
+            r = {"samples": _stage_samples, "ucs": _stage_ucs}[st](d, quick, progress)
         r["stage_seconds"] = time.perf_counter() - ts
         write_json(marker, {"mode": mode, "result": r})
         res[st] = r

@@ -171,7 +171,7 @@ pub(crate) fn linear_strain(fn_lin: f64, fs: f64, kn: f64, inv_kratio: f64) -> f
 /// Strain energy of a parallel bond with forces `fb_n`, `fb_s` and moment
 /// `mb` (J): `F̄_n²/(2k̄_nĀ) + F̄_s²/(2k̄_sĀ) + M̄²/(2k̄_nĪ)`; zero for a bond
 /// without stiffness.
-#[inline]
+#[inline(always)]
 pub(crate) fn bond_strain<V: Lane>(c: &BondConst<V>, fb_n: V, fb_s: V, mb: V) -> V {
     let kna = c.kbn * c.area;
     let ksa = kna * c.inv_pb_kratio;

@@ -452,6 +452,23 @@ fn sign0<V: Lane>(x: V) -> V {
     V::keep(x.gt(zero), one) - V::keep(zero.gt(x), one)
 }
 
+/// The damped kick of one degree of freedom, in the order of the scalar
+/// statement `v += (F − α·|F|·sign0(v)) · (1/m) · dtv`. A function, not a
+/// closure: a closure does not take its caller's target features, so in a
+/// build for a CPU without AVX its lane operations would not be inlined into
+/// the AVX2 kernel (every one a call).
+#[inline(always)]
+fn kick<V: Lane>(f: V, v: V, inv: V, alpha: V, dtv: V) -> V {
+    v + (f - alpha * f.abs() * sign0(v)) * inv * dtv
+}
+
+/// The local damping force's work per Δt in one degree of freedom,
+/// `α|F|·sign0(u)·(u + v)/2` (`u`, `v`: the speed before and after the step).
+#[inline(always)]
+fn damping_work<V: Lane>(f: V, u: V, v: V, alpha: V) -> V {
+    alpha * f.abs() * sign0(u) * (V::splat(0.5) * (u + v))
+}
+
 /// What an update reads of particles `o .. o + V::WIDTH` of a chunk, in lanes.
 struct Lanes<V: Lane> {
     fx: V,
@@ -530,11 +547,10 @@ unsafe fn block<V: Lane, const COUNT: bool>(c: &mut Chunk<'_>, o: usize, k: Coef
     let (alpha, dtv, dt) = (V::splat(k.alpha), V::splat(k.dtv), V::splat(k.dt));
     // Damped force and kick, per degree of freedom (the order of the scalar
     // statement `v += (F − α·|F|·sign0(v)) · (1/m) · dtv`).
-    let kick = |f: V, v: V, inv: V| v + (f - alpha * f.abs() * sign0(v)) * inv * dtv;
     let (ux, uy, u0) = (vx, vy, om);
-    let vx = V::select(free, kick(fx, vx, im), vx);
-    let vy = V::select(free, kick(fy, vy, im), vy);
-    let om = V::select(free, kick(m, om, ii), om);
+    let vx = V::select(free, kick(fx, vx, im, alpha, dtv), vx);
+    let vy = V::select(free, kick(fy, vy, im, alpha, dtv), vy);
+    let om = V::select(free, kick(m, om, ii, alpha, dtv), om);
     let (x, y) = (x + vx * dt, y + vy * dt);
     let th = th + om * dt;
     // SAFETY: the caller's promise.
@@ -542,9 +558,7 @@ unsafe fn block<V: Lane, const COUNT: bool>(c: &mut Chunk<'_>, o: usize, k: Coef
     let (dx, dy) = (x - rx, y - ry);
     // The damping forces' work: α|F|·sign0(v)·v̄ per degree of freedom.
     let work = if COUNT {
-        let half = V::splat(0.5);
-        let d = |f: V, u: V, v: V| alpha * f.abs() * sign0(u) * (half * (u + v));
-        V::keep(free, d(fx, ux, vx) + d(fy, uy, vy) + d(m, u0, om))
+        V::keep(free, damping_work(fx, ux, vx, alpha) + damping_work(fy, uy, vy, alpha) + damping_work(m, u0, om, alpha))
     } else {
         V::splat(0.0)
     };
@@ -635,10 +649,9 @@ unsafe fn block_sleep<V: Lane>(c: &mut Chunk<'_>, o: usize, k: Coef, nap: Sleep,
     let rest = !vx.abs().max(vy.abs()).max(om.abs()).gt(zero);
     let stay = rest & vs2.ge(qf) & vs2.ge(qm);
     let moves = free & !stay;
-    let kick = |f: V, v: V, inv: V| v + (f - alpha * f.abs() * sign0(v)) * inv * dtv;
-    let vx = V::select(moves, kick(fx, vx, im), vx);
-    let vy = V::select(moves, kick(fy, vy, im), vy);
-    let om = V::select(moves, kick(m, om, ii), om);
+    let vx = V::select(moves, kick(fx, vx, im, alpha, dtv), vx);
+    let vy = V::select(moves, kick(fy, vy, im, alpha, dtv), vy);
+    let om = V::select(moves, kick(m, om, ii, alpha, dtv), om);
     let (x, y) = (x + vx * dt, y + vy * dt);
     let th = th + om * dt;
     let moved = vx.abs().max(vy.abs()).max(om.abs()).gt(zero);
