@@ -6,7 +6,7 @@ with the machine's load, for comparing builds on a noisy machine.
 
 Builds `examples/quickbench` of each tree with `-C target-cpu=haswell`
 (AVX2, no AVX-512: valgrind 3.19 does not decode EVEX instructions; the
-project's own build uses `target-cpu=native`) into its own target folder,
+project's own build is for x86-64-v2, `.cargo/config.toml`) into its own target folder,
 saves one bonded packing (the engine bench's, about `--particles` disks)
 with the working tree's build, and runs each build under
 `valgrind --tool=callgrind` from that state for two step counts. The

@@ -8,7 +8,7 @@ every round, and the median of the paired ratios as the figure.
         --size 9000:2000 --size 1000000:60:/tmp/s1m.bin                # and the 1M cost ratio
 
 Builds `examples/quickbench` of each tree (the project's own
-`target-cpu=native` build) into `target/quickbench-ab` of that tree. Each
+`.cargo/config.toml` build) into `target/quickbench-ab` of that tree. Each
 `--size N:STEPS[:STATE]` runs STEPS steps from a saved bonded packing of
 about N disks (the engine bench's): STATE when that file exists (both
 builds must read its state format), else one packed

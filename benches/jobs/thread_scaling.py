@@ -9,7 +9,7 @@ ratios within rounds, never ratios of medians taken at different times.
     python benches/jobs/thread_scaling.py                                          # 9,000 disks, 1 and 2 threads
     python benches/jobs/thread_scaling.py --size 9000:2000 --size 1000000:60:/tmp/s1m.bin --rounds 8
 
-Builds `examples/quickbench` of the working tree (`target-cpu=native`, as
+Builds `examples/quickbench` of the working tree (the project's own build, `.cargo/config.toml`, as
 `benches/instruments/quickbench_ab.py` does). `--size N:STEPS[:STATE]` as there: STATE
 when that file exists, else a bonded packing of about N disks packed here
 (kept at STATE when given; a million disks take minutes to pack). Prints

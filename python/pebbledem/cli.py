@@ -735,7 +735,9 @@ def _parser() -> argparse.ArgumentParser:
     op.set_defaults(func=_cmd_optimise)
 
     cj = sub.add_parser("cluster-script", help="the batch script a --cluster worker job submits (nothing is submitted)")
-    cj.add_argument("--cluster", required=True, choices=["pbs", "slurm"])
+    from .cluster import CLUSTER_KINDS
+
+    cj.add_argument("--cluster", required=True, choices=sorted(CLUSTER_KINDS))
     cj.add_argument("--cluster-config", required=True, metavar="FILE", help="TOML with a [slurm] or [pbs] section")
     cj.add_argument("--out", default=None, help="write the script here (default: print it)")
     cj.set_defaults(func=_cmd_cluster_script)

@@ -177,6 +177,13 @@ mod avx {
     //! Four f64 lanes in an AVX register. The intrinsics are inlined only
     //! into code compiled with AVX (the AVX2 build of the pair pass, or a
     //! build for a CPU with AVX); nothing here runs on a CPU without it.
+    //!
+    //! In a build for a baseline without AVX (x86-64-v2, the shipped one)
+    //! code generic over [`Lane`] must reach its `#[target_feature]` kernel
+    //! through `#[inline(always)]` functions only: a closure, or a function
+    //! left to the inliner's judgement, is compiled without AVX, and every
+    //! lane operation in it becomes a call (`objdump -d` of the library then
+    //! shows calls to `core_arch` functions; there are none today).
     use super::Lane;
     use std::arch::x86_64::*;
     use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};

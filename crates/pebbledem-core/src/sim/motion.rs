@@ -558,7 +558,10 @@ unsafe fn block<V: Lane, const COUNT: bool>(c: &mut Chunk<'_>, o: usize, k: Coef
     let (dx, dy) = (x - rx, y - ry);
     // The damping forces' work: α|F|·sign0(v)·v̄ per degree of freedom.
     let work = if COUNT {
-        V::keep(free, damping_work(fx, ux, vx, alpha) + damping_work(fy, uy, vy, alpha) + damping_work(m, u0, om, alpha))
+        V::keep(
+            free,
+            damping_work(fx, ux, vx, alpha) + damping_work(fy, uy, vy, alpha) + damping_work(m, u0, om, alpha),
+        )
     } else {
         V::splat(0.0)
     };
