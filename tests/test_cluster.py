@@ -7,6 +7,7 @@ import json
 import re
 import subprocess
 import sys
+import time
 
 import h5py
 import numpy as np
@@ -136,6 +137,34 @@ def test_a_restarted_client_reuses_finished_cuts_and_resumes_the_others(cluster,
     s = json.loads((out / "T-4" / "summary.json").read_text())
     assert s["resumed"] and physics(s) == physics(ref) and not (out / "T-4" / CHECKPOINT).exists()
     same_bits(out / "T-4" / "cut.h5", tmp_path / "ref" / "cut.h5")
+
+
+def test_a_client_stopped_by_a_signal_keeps_the_checkpoint_and_the_same_command_resumes(cluster, tmp_path):
+    import signal
+
+    case = tmp_path / "tiny.toml"
+    case.write_text('name = "tiny"\nrock_width = 0.03\nrock_height = 0.012\ncut_length = 0.016\ngravel = 0.3\n'
+                    'mass_scaling = 25.0\nq_h = 0.4\nq_v = 0.4\n')
+    out = tmp_path / "cases"
+    cmd = [sys.executable, "-m", "pebbledem.cli", "cases", "--cases", str(case), "--checkpoint-every", "0.5", "--out", str(out),
+           "--scheduler", cluster.address, "--quiet"]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    ck = out / "tiny" / CHECKPOINT
+    t0 = time.perf_counter()
+    while not ck.exists() and p.poll() is None and time.perf_counter() - t0 < 120:
+        time.sleep(0.05)
+    assert p.poll() is None and not (out / "tiny" / "summary.json").exists(), "the cut ended first: make it longer"
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 130 and "the same command again resumes" in err, err
+    assert ck.exists() and not (out / "tiny" / "summary.json").exists()
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    (t,) = json.loads((out / "cases.json").read_text())["cluster_traffic"]
+    assert t["resumed_from_step"] > 0 and not ck.exists()
+    ref = run_cut(CutConfig.from_dict(load_case(str(case)) | {"threads": 1}, "test"), out=tmp_path / "ref", progress=False)
+    assert physics(json.loads((out / "tiny" / "summary.json").read_text())) == physics(ref)
+    same_bits(out / "tiny" / "cut.h5", tmp_path / "ref" / "cut.h5")
 
 
 @pytest.mark.parametrize("fake, needle", [

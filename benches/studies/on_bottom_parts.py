@@ -9,6 +9,11 @@ appended to ``DIR/rows.jsonl`` as they finish and reused on a rerun.
 
     python benches/studies/on_bottom_parts.py --out benches/results/on-bottom-parts
     python benches/studies/on_bottom_parts.py --settings argued argued+hookload --seeds 1 2 3 4 5 --out DIR
+    python benches/studies/on_bottom_parts.py --size full --settings argued+hookload --seeds 1 2 --out DIR
+
+``--size full`` runs the paper's rock and cut (200 × 40 mm, 160 mm of cut)
+instead of the quick one; rows keep their size (rows without one are
+quick), and the table has a row per case, setting and size.
 """
 
 from __future__ import annotations
@@ -46,10 +51,11 @@ def _fields(setting: str) -> dict:
 def _cut(args) -> dict:
     from pebbledem.cutting import CASES, QUICK, CutConfig, run_cut
 
-    setting, seed, case = args
-    cfg = CutConfig(**(QUICK | CASES[case] | _fields(setting) | {"seed": seed, "threads": 1, "name": case}))
+    setting, seed, case, size = args
+    cfg = CutConfig(**((QUICK if size == "quick" else {}) | CASES[case] | _fields(setting)
+                       | {"seed": seed, "threads": 1, "name": case}))
     s = run_cut(cfg, progress=False)
-    return {"setting": setting, "seed": seed, "case": case, "contact_fraction": s["contact_fraction"],
+    return {"setting": setting, "seed": seed, "case": case, "size": size, "contact_fraction": s["contact_fraction"],
             "contact_fraction_least_cutter": s["contact_fraction_least_cutter"], "mean_depth_m": s["mean_depth_m"],
             "mse_pa": s["mse_pa"], "stick_fraction_cutter": s["stick_fraction_cutter"],
             "line_load_n_per_m": s["line_load_n_per_m"], "cutters": s["cutters"], "axial": s["axial"],
@@ -68,6 +74,7 @@ def main() -> None:
     ap.add_argument("--settings", nargs="+", default=list(SETTINGS), choices=list(SETTINGS))
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5])
     ap.add_argument("--cases", nargs="+", default=["T-1"], help="T-1 … T-4 (rows without a case are T-1's)")
+    ap.add_argument("--size", choices=["quick", "full"], default="quick")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
@@ -77,8 +84,10 @@ def main() -> None:
     done = [json.loads(x) for x in rows_path.read_text().splitlines() if x.strip()] if rows_path.exists() else []
     for r in done:
         r.setdefault("case", "T-1")
-    have = {(r["setting"], r["seed"], r["case"]) for r in done}
-    todo = {f"{c}/{s}/{k}": ((s, k, c),) for c in a.cases for s in a.settings for k in a.seeds if (s, k, c) not in have}
+        r.setdefault("size", "quick")
+    have = {(r["setting"], r["seed"], r["case"], r["size"]) for r in done}
+    todo = {f"{c}/{s}/{k}/{a.size}": ((s, k, c, a.size),) for c in a.cases for s in a.settings for k in a.seeds
+            if (s, k, c, a.size) not in have}
     t0 = time.perf_counter()
     for _, r in run_jobs(_cut, todo, a.jobs):
         print(json.dumps(r), flush=True)
@@ -86,20 +95,20 @@ def main() -> None:
             f.write(json.dumps(r) + "\n")
         done.append(r)
     table = []
-    for c, s in itertools.product(("T-1", "T-2", "T-3", "T-4"), SETTINGS):
-        rs = sorted((r for r in done if r["setting"] == s and r["case"] == c and r["seed"] in a.seeds),
+    for size, c, s in itertools.product(("quick", "full"), ("T-1", "T-2", "T-3", "T-4"), SETTINGS):
+        rs = sorted((r for r in done if r["setting"] == s and r["case"] == c and r["size"] == size and r["seed"] in a.seeds),
                     key=lambda r: r["seed"])
         if not rs:
             continue
-        table.append({"case": c, "setting": s, "fields": SETTINGS[s], "seeds": [r["seed"] for r in rs],
+        table.append({"case": c, "setting": s, "size": size, "fields": SETTINGS[s], "seeds": [r["seed"] for r in rs],
                       **{k: _stats([r[k] for r in rs]) for k in ("contact_fraction", "contact_fraction_least_cutter",
                                                                  "mean_depth_m", "mse_pa", "stick_fraction_cutter")},
                       "compute_seconds": sum(r["wall_seconds"] for r in rs)})
-    res = {"study": "on-bottom-parts", "size": "quick, today's defaults", "table": table,
+    res = {"study": "on-bottom-parts", "defaults": "today's", "table": table,
            "wall_seconds_this_run": time.perf_counter() - t0}
     (out / "summary.json").write_text(json.dumps(res, indent=1) + "\n")
     for t in table:
-        print(f"{t['case']} {t['setting']:28s} on rock {t['contact_fraction']['mean']:.2f} ({t['contact_fraction']['min']:.2f}-"
+        print(f"{t['size']:5s} {t['case']} {t['setting']:28s} on rock {t['contact_fraction']['mean']:.2f} ({t['contact_fraction']['min']:.2f}-"
               f"{t['contact_fraction']['max']:.2f})  depth {1e3 * t['mean_depth_m']['mean']:.3f} mm  "
               f"MSE {t['mse_pa']['mean'] / 1e6:.1f} MPa")
 

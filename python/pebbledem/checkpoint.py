@@ -35,17 +35,19 @@ class Interrupted(PebbledemError):
 
     ``signum`` is the signal, ``step`` the last step done (None: stopped
     between runs, before any step of one), ``checkpoint`` the file written
-    (or None); ``exit_code`` is the shell's convention, 128 +
+    (or None), ``at`` where it stopped in words (default: the step, or
+    "between runs"); ``exit_code`` is the shell's convention, 128 +
     signal number (130 for Ctrl-C, 143 for SIGTERM)."""
 
     def __init__(self, signum: int, step: int | None, checkpoint: Path | None = None,
-                 how: str = "rerun the same command with --resume to continue") -> None:
+                 how: str = "rerun the same command with --resume to continue", at: str | None = None) -> None:
         self.signum = int(signum)
         self.step = None if step is None else int(step)
         self.checkpoint = checkpoint
         self.how = how
+        self.at = at
         hint = f"; checkpoint {checkpoint} written: {how}" if checkpoint else ""
-        at = "between runs" if self.step is None else f"at step {self.step}"
+        at = at or ("between runs" if self.step is None else f"at step {self.step}")
         super().__init__(f"interrupted by signal {self.signum} {at}{hint}")
 
     @property
@@ -53,7 +55,7 @@ class Interrupted(PebbledemError):
         return 128 + self.signum
 
     def __reduce__(self):  # picklable across worker processes despite the custom signature
-        return (Interrupted, (self.signum, self.step, self.checkpoint, self.how))
+        return (Interrupted, (self.signum, self.step, self.checkpoint, self.how, self.at))
 
 
 def write_checkpoint(path: str | Path, state: bytes, meta: dict, series: dict[str, np.ndarray]) -> None:

@@ -57,7 +57,7 @@ CLUSTER_KEYS = {
     "queue": "queue or partition [queue]",
     "account": "account or project to charge [account]",
     "prologue": "shell lines run before the worker starts, e.g. activating the environment [job_script_prologue]",
-    "directives": "extra #SBATCH/#PBS directives, e.g. [\"--constraint=avx2\"] [job_extra_directives]",
+    "directives": "extra #SBATCH/#PBS directives, e.g. [\"--exclusive\"] [job_extra_directives]",
     "local_directory": "the worker's scratch folder on the node, e.g. \"$TMPDIR\" [local_directory]",
     "interface": "network interface of the workers, e.g. \"ib0\" [interface]",
     "python": "the worker's python [python]",
@@ -415,8 +415,12 @@ def run_cuts(ex: ClusterExecutor, jobs: dict[Path, object], checkpoint_every: fl
         if caught:
             for f in pending:
                 f.cancel()
-            raise Interrupted(caught[0], None, None, "the same command again resumes each cut from its last "
-                                                     "checkpoint kept in its run folder")
+            kept = [Path(d) / checkpoint_name for d in pending.values() if (Path(d) / checkpoint_name).exists()]
+            more = f" (and {len(kept) - 1} more)" if len(kept) > 1 else ""
+            raise Interrupted(caught[0], None, kept[0] if kept else None,
+                              f"the same command again resumes {'this cut' if len(kept) == 1 else 'each cut'} from the "
+                              f"checkpoint kept in its run folder{more}",
+                              at=f"with {len(pending)} cut{'s' if len(pending) > 1 else ''} on the cluster")
         if errors:
             raise errors[0]
     finally:
