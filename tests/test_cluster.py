@@ -67,6 +67,27 @@ def test_four_cuts_on_a_loopback_cluster_equal_a_local_run(cluster, tmp_path):
         assert not list(wd.rglob("pebbledem-cut-*"))
 
 
+def test_a_material_file_of_the_client_travels_with_the_cut(cluster, tmp_path, monkeypatch):
+    from pebbledem.materials import PRESETS, dump_toml
+
+    # A path relative to the client's folder: a worker (in its own folder)
+    # could not open it there.
+    monkeypatch.chdir(tmp_path)
+    weak = PRESETS["interface"].replace(name="weak", pb_ten=PRESETS["interface"].pb_ten / 4, pb_coh=PRESETS["interface"].pb_coh / 4)
+    (tmp_path / "weak.toml").write_text(dump_toml({"weak": weak}))
+    base = TINY | {"interface": "weak.toml:weak"}
+    ex = connect(cluster.address)
+    try:
+        remote = run_cases(["T-1"], tmp_path / "remote", base, progress=False, executor=ex)
+    finally:
+        ex.shutdown()
+    local = run_cases(["T-1"], tmp_path / "local", base, progress=False)
+    assert remote["table"] == local["table"]
+    same_bits(tmp_path / "remote" / "T-1" / "cut.h5", tmp_path / "local" / "T-1" / "cut.h5")
+    plain = run_cases(["T-1"], tmp_path / "plain", TINY, progress=False)
+    assert plain["table"] != local["table"]  # the file's material was used
+
+
 def test_a_sweep_and_the_scratch_study_on_the_loopback_cluster(cluster, tmp_path):
     from pebbledem.cutting.scratch import ScratchConfig, run_scratch_study
     from pebbledem.sweep import run_sweep, validate_sweep

@@ -112,20 +112,42 @@ def _check_one(where: str, v: str | None) -> None:
                               "every worker (docs/cluster.md)")
 
 
-def _on_worker(fn, want: str, *args):
-    """Runs ``fn(*args)`` on a worker after checking its version."""
+def _on_worker(fn, want: str, files: dict[str, str], *args):
+    """Runs ``fn(*args)`` on a worker after checking its version, with the
+    client's material files ``files`` resolvable by their paths."""
     if __version__ != want:
         from distributed import get_worker
 
         _check_one(get_worker().address, __version__)
-    return fn(*args)
+    from .materials import provided
+
+    with provided(files):
+        return fn(*args)
+
+
+def _strings(x) -> Iterator[str]:
+    """Every string in ``x``: its dicts' values, lists, tuples and configs' fields."""
+    import dataclasses
+
+    if isinstance(x, str):
+        yield x
+    elif isinstance(x, dict):
+        for v in x.values():
+            yield from _strings(v)
+    elif isinstance(x, (list, tuple)):
+        for v in x:
+            yield from _strings(v)
+    elif dataclasses.is_dataclass(x) and not isinstance(x, type):
+        for f in dataclasses.fields(x):
+            yield from _strings(getattr(x, f.name))
 
 
 class ClusterExecutor(Executor):
     """The executor of a dask.distributed client (and the batch-queue
     cluster it started, if any): ``submit`` runs a function on a worker
-    after the version check; ``shutdown`` closes the client and the
-    cluster."""
+    after the version check, with every material file its arguments name
+    (``FILE.toml[:NAME]``) sent along as text; ``shutdown`` closes the
+    client and the cluster."""
 
     def __init__(self, client, cluster=None) -> None:
         self.client = client
@@ -136,7 +158,10 @@ class ClusterExecutor(Executor):
         """A ``concurrent.futures.Future`` of ``fn(*args)`` on a worker."""
         if kwargs:
             raise TypeError("ClusterExecutor.submit takes positional arguments only")
-        return self._ex.submit(_on_worker, fn, __version__, *args)
+        from .materials import material_files
+
+        # A material named by a file of this machine travels with the job.
+        return self._ex.submit(_on_worker, fn, __version__, material_files(_strings(args)), *args)
 
     def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:  # noqa: ARG002
         self._ex.shutdown(wait=False)
