@@ -88,6 +88,25 @@ def test_a_material_file_of_the_client_travels_with_the_cut(cluster, tmp_path, m
     assert plain["table"] != local["table"]  # the file's material was used
 
 
+def test_a_saved_sample_of_the_client_travels_with_a_ucs_case(cluster, tmp_path, monkeypatch):
+    from pebbledem.sample import SampleConfig, make_sample
+    from pebbledem.sweep import run_sweep, validate_sweep
+
+    monkeypatch.chdir(tmp_path)  # a relative path, which a worker could not open
+    make_sample(SampleConfig(width=0.01, height=0.02, gravel=0.0, seed=4, threads=1)).save(tmp_path / "core.h5")
+    spec = validate_sweep({"kind": "ucs", "base": {"sample": "core.h5", "width": 0.01, "height": 0.02},
+                           "grid": {"seed": [4]}})
+    ex = connect(cluster.address)
+    try:
+        remote = run_sweep(spec, tmp_path / "remote", executor=ex, progress=False)
+    finally:
+        ex.shutdown()
+    local = run_sweep(spec, tmp_path / "local", progress=False, workers=1)
+    assert remote["ok"] == local["ok"] == 1, remote["failed"]
+    r, lo = (json.loads(next((tmp_path / side / "cases").glob("*.json")).read_text())["summary"] for side in ("remote", "local"))
+    assert physics(r) == physics(lo) and r["particles"] > 0
+
+
 def test_a_sweep_and_the_scratch_study_on_the_loopback_cluster(cluster, tmp_path):
     from pebbledem.cutting.scratch import ScratchConfig, run_scratch_study
     from pebbledem.sweep import run_sweep, validate_sweep

@@ -112,16 +112,16 @@ def _check_one(where: str, v: str | None) -> None:
                               "every worker (docs/cluster.md)")
 
 
-def _on_worker(fn, want: str, files: dict[str, str], *args):
+def _on_worker(fn, want: str, files: dict[str, bytes], *args):
     """Runs ``fn(*args)`` on a worker after checking its version, with the
-    client's material files ``files`` resolvable by their paths."""
+    client's input files ``files`` readable by their paths as written."""
     if __version__ != want:
         from distributed import get_worker
 
         _check_one(get_worker().address, __version__)
-    from .materials import provided
+    from .io import provided
 
-    with provided(files):
+    with provided(files, _scratch_root()):
         return fn(*args)
 
 
@@ -145,9 +145,9 @@ def _strings(x) -> Iterator[str]:
 class ClusterExecutor(Executor):
     """The executor of a dask.distributed client (and the batch-queue
     cluster it started, if any): ``submit`` runs a function on a worker
-    after the version check, with every material file its arguments name
-    (``FILE.toml[:NAME]``) sent along as text; ``shutdown`` closes the
-    client and the cluster."""
+    after the version check, with every input file its arguments name (a
+    material ``FILE.toml[:NAME]``, a saved sample ``.h5``) sent along as
+    bytes; ``shutdown`` closes the client and the cluster."""
 
     def __init__(self, client, cluster=None) -> None:
         self.client = client
@@ -158,10 +158,10 @@ class ClusterExecutor(Executor):
         """A ``concurrent.futures.Future`` of ``fn(*args)`` on a worker."""
         if kwargs:
             raise TypeError("ClusterExecutor.submit takes positional arguments only")
-        from .materials import material_files
+        from .io import input_files
 
-        # A material named by a file of this machine travels with the job.
-        return self._ex.submit(_on_worker, fn, __version__, material_files(_strings(args)), *args)
+        # The input files the job names (materials, saved samples) travel with it.
+        return self._ex.submit(_on_worker, fn, __version__, input_files(_strings(args)), *args)
 
     def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:  # noqa: ARG002
         self._ex.shutdown(wait=False)

@@ -170,13 +170,71 @@ def check_seal(path: str | Path, what: str) -> None:
             raise InputError(f"{what} {path} is corrupted or truncated (its SHA-256 does not match the seal)")
 
 
+#: Input files a job was given as data (on a cluster worker): the path as the
+#: job's inputs write it → the local copy (:func:`provided`).
+_PROVIDED: dict[str, Path] = {}
+
+#: Suffixes of the input files a job's inputs may name: material TOML files
+#: (``FILE.toml[:NAME]``) and saved samples (``.h5``).
+INPUT_SUFFIXES = (".toml", ".h5")
+
+
+def local_path(path: str | Path) -> Path:
+    """Where to read the input file ``path``: the copy of a file given as
+    data (:func:`provided`), else ``path`` itself."""
+    return _PROVIDED.get(str(Path(path)), Path(path))
+
+
+def input_files(strings) -> dict[str, bytes]:
+    """The bytes of every input file that ``strings`` name and this machine
+    holds: a ``FILE.toml`` or ``FILE.toml:NAME`` (a material), a ``.h5``
+    file (a saved sample), by the path as written. What a cluster job
+    carries so that its worker needs no shared disk (:func:`provided`)."""
+    out = {}
+    for s in strings:
+        if not isinstance(s, str):
+            continue
+        path = s.partition(":")[0] if ".toml:" in s else s
+        if path in out or not path.endswith(INPUT_SUFFIXES):
+            continue
+        p = local_path(path)
+        if p.is_file():
+            out[path] = p.read_bytes()
+    return out
+
+
+@contextmanager
+def provided(files: dict[str, bytes], root: str | Path | None = None):
+    """Within the block, the input files ``files`` (:func:`input_files`)
+    are read from copies written to a temporary folder under ``root``
+    (:func:`local_path`); the folder goes when the block ends."""
+    import shutil
+
+    if not files:
+        yield
+        return
+    tmp = Path(tempfile.mkdtemp(prefix="pebbledem-inputs-", dir=root))
+    old = dict(_PROVIDED)
+    try:
+        for k, (path, data) in enumerate(sorted(files.items())):
+            copy = tmp / f"{k}-{Path(path).name}"
+            copy.write_bytes(data)
+            _PROVIDED[str(Path(path))] = copy
+        yield
+    finally:
+        _PROVIDED.clear()
+        _PROVIDED.update(old)
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
 def open_sealed(path: str | Path, what: str, missing: str = ""):
     """Opens a sealed HDF5 file for reading, after :func:`check_seal`; every
     failure is an InputError naming the file (``missing`` is added to the
-    message for a file that does not exist)."""
+    message for a file that does not exist). A file given as data
+    (:func:`provided`) is read from its copy."""
     from ._core import InputError
 
-    path = Path(path)
+    path = local_path(path)
     if not path.exists():
         raise InputError(f"{what} {path} does not exist{missing}")
     check_seal(path, what)

@@ -24,16 +24,15 @@ A table may name a ``base`` preset and override only some keys.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import json
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ._core import InputError
 from .config import read_toml
+from .io import local_path
 
 __all__ = ["Material", "PRESETS", "preset", "preferred", "load_toml", "dump_toml", "resolve", "check_interface", "describe",
            "macro_moduli"]
@@ -218,58 +217,11 @@ def _check(f: dict, ctx: str) -> None:
         need("pb_gf", f["pb_gf"] >= 0, "must be a fracture energy >= 0 J/m²")
 
 
-#: Material files given as data, by their path as a spec writes it → TOML
-#: text: a cluster worker holds the client's files here (:func:`provided`),
-#: so a spec naming a file of the client's resolves without a shared disk.
-_PROVIDED: dict[str, str] = {}
-
-
-def material_files(specs) -> dict[str, str]:
-    """The text of every material file among ``specs`` (strings
-    ``FILE.toml`` or ``FILE.toml:NAME``; presets and other strings
-    skipped), by the path as written: what a worker needs to resolve them
-    (:func:`provided`). A file that cannot be read is an InputError."""
-    out = {}
-    for spec in specs:
-        if not isinstance(spec, str) or spec in PRESETS:
-            continue
-        path = spec.partition(":")[0]
-        if not path.endswith(".toml") or path in out:
-            continue
-        if path in _PROVIDED:
-            out[path] = _PROVIDED[path]
-            continue
-        try:
-            out[path] = Path(path).read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as e:
-            raise InputError(f"material file {path} cannot be read: {e}") from None
-    return out
-
-
-@contextlib.contextmanager
-def provided(files: dict[str, str]):
-    """Within the block, the material files ``files`` (path as written →
-    TOML text, :func:`material_files`) resolve from that text instead of
-    the disk."""
-    old = dict(_PROVIDED)
-    _PROVIDED.update(files)
-    try:
-        yield
-    finally:
-        _PROVIDED.clear()
-        _PROVIDED.update(old)
-
-
 def load_toml(path: str | Path) -> dict[str, Material]:
     """Reads every material table of a TOML file (convenience units, see
-    module doc); a file given as data (:func:`provided`) is read from it."""
-    if str(path) in _PROVIDED:
-        try:
-            data = tomllib.loads(_PROVIDED[str(path)])
-        except tomllib.TOMLDecodeError as e:
-            raise InputError(f"material file {path} is not valid TOML: {e}") from None
-    else:
-        data = read_toml(Path(path), "material file")
+    module doc); a file a cluster job was given as data is read from its
+    copy (:func:`pebbledem.io.local_path`)."""
+    data = read_toml(local_path(path), "material file")
     path = Path(path)
     if not data:
         raise InputError(f"material file {path} holds no material table")
