@@ -107,6 +107,22 @@ def test_a_saved_sample_of_the_client_travels_with_a_ucs_case(cluster, tmp_path,
     assert physics(r) == physics(lo) and r["particles"] > 0
 
 
+def test_the_gravel_study_on_the_loopback_cluster_records_what_a_local_one_does(cluster, tmp_path):
+    from pebbledem.study import StudyConfig, run_study
+
+    cfg = StudyConfig(contents=[0.0, 0.3], seeds=[1], width=0.012, height=0.024, workers=1)
+    ex = connect(cluster.address)
+    try:
+        remote = run_study(cfg, tmp_path / "remote", executor=ex, progress=False)
+    finally:
+        ex.shutdown()
+    local = run_study(cfg, tmp_path / "local", progress=False)
+    assert remote["table"] == local["table"] and not remote["failed"]
+    for name in ("0.00_1.json", "0.30_1.json"):  # each case's record, written by the client
+        r, lo = (json.loads((tmp_path / side / "cases" / name).read_text()) for side in ("remote", "local"))
+        assert physics(r) == physics(lo)
+
+
 def test_a_sweep_and_the_scratch_study_on_the_loopback_cluster(cluster, tmp_path):
     from pebbledem.cutting.scratch import ScratchConfig, run_scratch_study
     from pebbledem.sweep import run_sweep, validate_sweep
