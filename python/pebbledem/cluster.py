@@ -103,12 +103,13 @@ def _probe_module():
     return importlib.import_module(__name__)
 
 
-def _check_one(where: str, v: str | None) -> None:
+def _check_one(where: str, v: str | None, want: str = __version__) -> None:
+    """Refuses worker ``where`` importing version ``v`` (None: none) when the client runs ``want``."""
     if v is None:
-        raise VersionMismatch(f"worker {where} has no pebbledem: install pebbledem {__version__} there (the same wheel as "
+        raise VersionMismatch(f"worker {where} has no pebbledem: install pebbledem {want} there (the same wheel as "
                               "this client, docs/cluster.md)")
-    if v != __version__:
-        raise VersionMismatch(f"worker {where} runs pebbledem {v}, this client {__version__}: install the same wheel on "
+    if v != want:
+        raise VersionMismatch(f"worker {where} runs pebbledem {v}, this client {want}: install the same wheel on "
                               "every worker (docs/cluster.md)")
 
 
@@ -118,7 +119,7 @@ def _on_worker(fn, want: str, files: dict[str, bytes], *args):
     if __version__ != want:
         from distributed import get_worker
 
-        _check_one(get_worker().address, __version__)
+        _check_one(get_worker().address, __version__, want)
     from .io import provided
 
     with provided(files, _scratch_root()):
