@@ -29,7 +29,7 @@ from __future__ import annotations
 import hashlib
 import json
 import shutil
-import signal
+import sys
 import tempfile
 import time
 from collections.abc import Iterator
@@ -37,7 +37,7 @@ from concurrent.futures import Executor
 from pathlib import Path
 
 from ._core import InputError, __version__
-from .checkpoint import Interrupted, read_meta
+from .checkpoint import Interrupted, Interrupts, read_meta
 from .io import atomic_path
 
 __all__ = ["ClusterExecutor", "connect", "check_versions", "load_cluster_config", "job_script", "remote_cut", "run_cuts", "Loopback",
@@ -87,20 +87,15 @@ def check_versions(client) -> dict[str, str | None]:
     this client's. Workers that join later are checked by each task."""
     import cloudpickle
 
-    cloudpickle.register_pickle_by_value(_probe_module())
+    here = sys.modules[__name__]
+    cloudpickle.register_pickle_by_value(here)
     try:
         found = client.run(_probe)
     finally:
-        cloudpickle.unregister_pickle_by_value(_probe_module())
+        cloudpickle.unregister_pickle_by_value(here)
     for addr, v in sorted(found.items()):
         _check_one(addr, v)
     return found
-
-
-def _probe_module():
-    import importlib
-
-    return importlib.import_module(__name__)
 
 
 def _check_one(where: str, v: str | None, want: str = __version__) -> None:
@@ -333,6 +328,7 @@ def remote_cut(config: dict, key: str, checkpoint_every: float | None, checkpoin
     from .cutting.run import run_cut
 
     cfg = CutConfig.from_dict(config, "cluster cut")
+    keeps = checkpoint_every is not None
     scratch = Path(tempfile.mkdtemp(prefix="pebbledem-cut-", dir=_scratch_root()))
     posted: list[int] = []
     try:
@@ -340,7 +336,7 @@ def remote_cut(config: dict, key: str, checkpoint_every: float | None, checkpoin
         d.mkdir()
         ck = d / CHECKPOINT
         start, start_step = None, 0
-        if checkpoint_every is not None:
+        if keeps:
             for data in (checkpoint, _posted(key)):
                 if data is not None and (step := _step_of(data)) > start_step:
                     start, start_step = data, step
@@ -355,9 +351,9 @@ def remote_cut(config: dict, key: str, checkpoint_every: float | None, checkpoin
             Variable(key + ":step").set(step)  # after the data: the client reads the step first
             posted.append(len(data))
 
-        s = run_cut(cfg, out=d, progress=False, checkpoint=ck if checkpoint_every is not None else None,
+        s = run_cut(cfg, out=d, progress=False, checkpoint=ck if keeps else None,
                     checkpoint_every_seconds=float(checkpoint_every or 60.0), resume=start is not None,
-                    on_checkpoint=post if checkpoint_every is not None else None)
+                    on_checkpoint=post if keeps else None)
         ck.unlink(missing_ok=True)
         files = {p.relative_to(d).as_posix(): p.read_bytes() for p in sorted(d.rglob("*")) if p.is_file()}
         return {"summary": s, "files": files, "resumed_from_step": start_step, "checkpoints_posted": posted}
@@ -405,17 +401,10 @@ def run_cuts(ex: ClusterExecutor, jobs: dict[Path, object], checkpoint_every: fl
         pending[ex.submit(remote_cut, *args)] = d
         keys[d] = key
         sent[d] = len(cloudpickle.dumps(args))
-    caught: list[int] = []
-    old = {}
-    for s in (signal.SIGINT, signal.SIGTERM):
-        try:
-            old[s] = signal.signal(s, lambda signum, frame: caught.append(signum))
-        except ValueError:  # not the main thread
-            pass
     errors: list[BaseException] = []
     beat = time.monotonic()
-    try:
-        while pending and not caught:
+    with Interrupts() as irq:  # SIGINT/SIGTERM stop the loop, not the process
+        while pending and irq.caught is None:
             time.sleep(POLL)
             if heartbeat is not None and time.monotonic() - beat >= heartbeat[0]:
                 beat = time.monotonic()
@@ -438,20 +427,17 @@ def run_cuts(ex: ClusterExecutor, jobs: dict[Path, object], checkpoint_every: fl
                            "result_bytes": int(sum(map(len, r["files"].values()))),
                            "resumed_from_step": r["resumed_from_step"]}
                 yield d, r["summary"], traffic
-        if caught:
+        if irq.caught is not None:
             for f in pending:
                 f.cancel()
             kept = [Path(d) / checkpoint_name for d in pending.values() if (Path(d) / checkpoint_name).exists()]
             more = f" (and {len(kept) - 1} more)" if len(kept) > 1 else ""
-            raise Interrupted(caught[0], None, kept[0] if kept else None,
+            raise Interrupted(irq.caught, None, kept[0] if kept else None,
                               f"the same command again resumes {'this cut' if len(kept) == 1 else 'each cut'} from the "
                               f"checkpoint kept in its run folder{more}",
                               at=f"with {len(pending)} cut{'s' if len(pending) > 1 else ''} on the cluster")
-        if errors:
-            raise errors[0]
-    finally:
-        for s, h in old.items():
-            signal.signal(s, h)
+    if errors:
+        raise errors[0]
 
 
 def _keep_posted(client, key: str, ck: Path, last: dict) -> None:
