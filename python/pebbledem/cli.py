@@ -15,7 +15,7 @@ from pathlib import Path
 
 from ._core import InputError, PebbledemError, __version__
 from .calibrate import calibrate
-from .cutting.config import AXIAL_MODES, BASES, DRIVE_READINGS, DRIVE_STARTS, LINE_LOADS, QUICK, CutConfig
+from .cutting.config import AXIAL_MODES, BASES, DRIVE_READINGS, DRIVE_STARTS, LINE_LOADS, MODELS, QUICK, CutConfig, apply_model
 from .demo import DemoConfig
 from .lab.config import BiaxialConfig, BrazilianConfig, ScbConfig, TensionConfig, UcsConfig
 from .params import JOB_DEFAULTS, EngineParams, add_option
@@ -252,8 +252,18 @@ def _add_rock_options(p: argparse.ArgumentParser) -> None:
                         f"own (default {CutConfig.default('rock_damping')})")
 
 
+def _add_model_option(p: argparse.ArgumentParser) -> None:
+    """`--model`: a named cutting model's settings (`cut`, `cases`, `optimise`)."""
+    p.add_argument("--model", choices=list(MODELS), default=None,
+                   help="a named cutting model: paper (the constant 2 kN/m on one sharp cutter, the paper's; the "
+                        "defaults) or on-bottom (the axial stage's hook holding the argued 7.2 kN/m on one sharp "
+                        "cutter); it sets --axial, --line-load, --cutters and --wear-flat, which may not contradict "
+                        "it; docs/cutting.md")
+
+
 def _add_bit_options(p: argparse.ArgumentParser) -> None:
     """The flags of what holds the cutter down and of its edge (`cut`, `cases`)."""
+    _add_model_option(p)
     p.add_argument("--axial", choices=AXIAL_MODES, default=None,
                    help=f"what holds the cutter down: constant (the paper's F_wob on the cutter; default "
                         f"{CutConfig.default('axial')}), hookload (an axial drill-string stage whose hook holds F_wob) "
@@ -286,6 +296,8 @@ def _cmd_cut(a: argparse.Namespace) -> dict:
     if a.rock_damping is not None:
         fields["rock_damping"] = a.rock_damping[0]
     _apply_line_load(a, fields)
+    if a.model is not None:
+        fields = apply_model(fields, a.model)
     if a.kinematic:
         fields["kinematic"] = True
     if "name" not in fields:
@@ -338,6 +350,8 @@ def _cmd_cases(a: argparse.Namespace) -> dict:
     if a.rock_damping is not None:
         base["rock_damping"] = a.rock_damping[0]
     _apply_line_load(a, base)
+    if a.model is not None:
+        base = apply_model(base, a.model)
     with _cluster(a) as ex:
         return run_cases(a.cases, a.out, base, progress=not a.quiet, seeds=a.seeds, workers=a.workers, executor=ex,
                          checkpoint_every=a.checkpoint_every) | {"out": a.out}
@@ -401,6 +415,8 @@ def _cmd_optimise(a: argparse.Namespace) -> dict:
     base = dict(QUICK) if a.quick else {}
     if a.thickness is not None:
         base["thickness"] = a.thickness
+    if a.model is not None:
+        base = apply_model(base, a.model)
     with _cluster(a) as ex:
         return optimise(base, a.out, objective=a.objective, budget=a.budget, q_max=a.q_max, executor=ex, seeds=a.seeds,
                         progress=not a.quiet, workers=a.workers) | {"out": a.out}
@@ -728,6 +744,7 @@ def _parser() -> argparse.ArgumentParser:
     op.add_argument("--q-max", type=float, default=0.6)
     op.add_argument("--quick", action="store_true")
     add_option(op, CutConfig, "thickness", default=None)
+    _add_model_option(op)
     _add_cluster_options(op)
     op.add_argument("--workers", type=int, default=2, help="local processes (without --scheduler or --cluster)")
     op.add_argument("--out", required=True)

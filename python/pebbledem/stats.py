@@ -37,10 +37,14 @@ class Estimate(dict):
         return self["lo"], self["hi"]
 
 
-def estimate(values, what: str = "values", level: float = LEVEL) -> Estimate:
+def estimate(values, what: str = "values", level: float = LEVEL, fast: bool = False) -> Estimate:
     """Mean, spread and the bootstrap interval of the mean of ``values`` (one
     per rock). Fewer than two finite values cannot make an interval: refused,
-    naming ``what``."""
+    naming ``what``. ``fast``: the same percentile bootstrap (the same
+    resamples of the same generator) computed in one vectorised pass instead
+    of by ``scipy.stats.bootstrap``, about 30 × quicker and equal to it but
+    for the rounding of the resample means (a few ulps; tested), for the
+    thousands of intervals of a null (:func:`pebbledem.cutting.claims.null_rates`)."""
     x = np.asarray([v for v in values if v is not None], dtype=float)
     x = x[np.isfinite(x)]
     if len(x) < 2:
@@ -50,6 +54,10 @@ def estimate(values, what: str = "values", level: float = LEVEL) -> Estimate:
     mean = float(x.mean())
     if np.ptp(x) == 0:
         lo = hi = mean
+    elif fast:
+        idx = np.random.default_rng(SEED).integers(0, len(x), (RESAMPLES, len(x)))
+        a = 50 * (1 - level)
+        lo, hi = (float(v) for v in np.percentile(x[idx].mean(axis=-1), [a, 100 - a]))
     else:
         from scipy.stats import bootstrap
 
@@ -59,12 +67,12 @@ def estimate(values, what: str = "values", level: float = LEVEL) -> Estimate:
     return Estimate(mean=mean, std=float(x.std(ddof=1)), lo=lo, hi=hi, n=int(len(x)), level=level, values=x.tolist())
 
 
-def paired(a: dict, b: dict, what: str = "difference", level: float = LEVEL) -> Estimate:
+def paired(a: dict, b: dict, what: str = "difference", level: float = LEVEL, fast: bool = False) -> Estimate:
     """The difference ``b − a`` over the rocks both ran on (``a``, ``b``: rock
     → value), paired by rock: the rock-to-rock spread common to both cancels."""
     common = sorted(set(a) & set(b))
     d = [b[k] - a[k] for k in common if a[k] is not None and b[k] is not None]
-    e = estimate(d, what, level)
+    e = estimate(d, what, level, fast)
     e["rocks"] = common
     return e
 

@@ -11,6 +11,7 @@ A sweep file (TOML)::
     rock_width = 0.06
     rock_height = 0.02
     cut_length = 0.03
+    model = "on-bottom"          # optional (cut): a cutting model's settings
     [grid]                       # every combination is one case
     q_h = [0.0, 0.2, 0.4]
     q_v = [0.0, 0.2, 0.4]
@@ -77,6 +78,12 @@ def validate_sweep(d: dict, source: str = "sweep") -> dict:
     base, grid = d.get("base", {}), d.get("grid", {})
     if not isinstance(base, dict) or not isinstance(grid, dict):
         raise InputError(f"{source}: `base` and `grid` must be tables")
+    if kind == "cut" and "model" in base:  # a named model stands for its settings
+        from .cutting.config import apply_model
+
+        if any(k in grid for k in ("axial", "f_wob", "cutters", "wear_flat")):
+            raise InputError(f"{source}: base `model` sets axial, f_wob, cutters and wear_flat: the grid may not vary them")
+        base = apply_model({k: v for k, v in base.items() if k != "model"}, base["model"])
     for where, keys in (("base", base), ("grid", grid)):
         bad = sorted(set(keys) - allowed)
         if bad:

@@ -17,7 +17,7 @@ from .._pool import check_workers, run_jobs
 from ..checkpoint import Interrupted, check_belongs, read_meta
 from ..io import write_json
 from ..stats import estimate
-from .claims import cutting_claims
+from .claims import cutting_claims, null_rates
 from .config import EARLIER, CutConfig, load_case
 from .figures import plot_cases
 from .run import run_cut
@@ -113,15 +113,26 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
     dirs = {name: [d for d, _ in jobs] for name, jobs in plan.items()}
     rows = [_seed_mean(by_rock[name]) for name in named]
     plot_cases(out, rows, by_rock, dirs)
-    table = [{k: r[k] for k in ("case", "q_h", "q_v", "seeds") + TABLE_KEYS}
+    models = {name: sorted({model_of(r) for r in by_rock[name]}) for name in named}
+    table = [{k: r[k] for k in ("case", "q_h", "q_v", "seeds") + TABLE_KEYS} | {"model": "/".join(models[r["case"]])}
              | {f"{k}_seed_std": r[f"{k}_seed_std"] for k in TABLE_KEYS if f"{k}_seed_std" in r} for r in rows]
     claims = cutting_claims(by_rock)
-    result = {"seeds": seeds, "table": table, "claims": claims, "representative": representative(by_rock),
-              "resolution": resolution(by_rock), "impact_vs_static": impact_vs_static(by_rock)}
+    null = null_rates(by_rock) if claims else {}
+    result = {"seeds": seeds, "model": "/".join(sorted({m for ms in models.values() for m in ms})), "table": table, "claims": claims, "representative": representative(by_rock),
+              "resolution": resolution(by_rock), "impact_vs_static": impact_vs_static(by_rock), "null": null}
     if traffic:
         result["cluster_traffic"] = traffic
     write_json(out / "cases.json", result)
     return result
+
+
+def model_of(summary: dict) -> str:
+    """The cutting model (:data:`~pebbledem.cutting.config.MODELS`) of a cut's
+    summary; one written before the models were named has none, and its model
+    is read off its stored inputs as a run now would."""
+    if "model" in summary:
+        return summary["model"]
+    return CutConfig.from_dict({k: v for k, v in summary["config"].items() if k in CutConfig.keys()}, "stored cut").model
 
 
 def _on_cluster(executor) -> bool:

@@ -13,7 +13,8 @@ from ..config import Config, read_toml
 from ..materials import macro_moduli, preferred, resolve
 from ..params import param
 
-__all__ = ["CutConfig", "CASES", "QUICK", "BRITTLE_CUT", "EARLIER", "AXIAL_MODES", "MAX_CUTTERS", "LINE_LOADS", "load_case", "DRIVE_READINGS", "DRIVE_STARTS", "BASES"]
+__all__ = ["CutConfig", "CASES", "QUICK", "BRITTLE_CUT", "EARLIER", "AXIAL_MODES", "MAX_CUTTERS", "LINE_LOADS", "load_case",
+           "DRIVE_READINGS", "DRIVE_STARTS", "BASES", "MODELS", "apply_model"]
 
 #: How the drive chain starts (`--start`): `rest`, the driving point set off
 #: at v_t with the mass unit and the cutter at rest and every spring
@@ -55,6 +56,48 @@ AXIAL_MODES = ("constant", "hookload", "feed")
 #: rocks, 7.18 ± 2.99 kN/m; ζ 0.78, ε 9.6 MPa; `benches/studies/line_load.py`,
 #: docs/validation.md, "The line load argued from the scratch").
 LINE_LOADS = {"paper": 2000.0, "argued": 7200.0}
+
+#: The two named cutting models (`--model`), each the settings of what holds
+#: the cutter down over today's rock and drive (Table 3 as read today, the
+#: validated rock and its dissipation, both shared):
+#:
+#: - `paper`: the paper's model as SPEC 7 reads it, its constant weight on
+#:   bit pressing one sharp cutter, 2 kN on its 1 m slice;
+#: - `on-bottom`: the cutter held by the axial drill-string stage whose hook
+#:   holds the argued line load (7.2 kN/m), one sharp cutter. The choice the
+#:   drill-string study supports at a cost of one cut (docs/validation.md,
+#:   "On the rock"): of the parts measured one at a time, the axial stage
+#:   keeps the cutter on the rock most (0.71 of the records alone, 0.76 with
+#:   the argued load, paper 0.17); a 0.5 mm wear flat lowered it (0.72), and
+#:   four cutters raise the bit's share to 0.94 but each cutter's to 0.48, at
+#:   3.93 × the cost.
+#:
+#: Each maps the CutConfig fields it sets to their values; ``line_load``
+#: names a :data:`LINE_LOADS` entry (the run's ``f_wob`` is it × t). A run's
+#: summary records the model whose settings it has (``model``; ``custom``
+#: when it has neither's).
+MODELS = {
+    "paper": {"axial": "constant", "line_load": "paper", "cutters": 1, "wear_flat": 0.0},
+    "on-bottom": {"axial": "hookload", "line_load": "argued", "cutters": 1, "wear_flat": 0.0},
+}
+
+
+def apply_model(fields: dict, model: str) -> dict:
+    """``fields`` (CutConfig fields) with the settings of ``model`` (a
+    :data:`MODELS` name) added; a field given in ``fields`` with another
+    value than the model's is refused, naming both (the model owns it)."""
+    if model not in MODELS:
+        raise InputError(f"invalid input `model` = {model!r}: one of {', '.join(MODELS)}")
+    t = fields.get("thickness", CutConfig.default("thickness"))
+    out = dict(fields)
+    for k, v in MODELS[model].items():
+        key, value = ("f_wob", LINE_LOADS[v] * t) if k == "line_load" else (k, v)
+        if key in fields and not (fields[key] == value or (key == "f_wob" and math.isclose(fields[key], value, rel_tol=1e-9))):
+            raise InputError(f"invalid input `{key}` = {fields[key]!r} beside `model` = {model!r}, which sets it to "
+                             f"{value!r}: give one")
+        out[key] = value
+    return out
+
 
 #: The most cutters one bit may carry (`--cutters`): an 8½-inch PDC bit
 #: carries about 30 to 60.
@@ -288,6 +331,14 @@ class CutConfig(Config):
         w = self.f_wob / self.thickness
         return next((k for k, v in LINE_LOADS.items() if math.isclose(w, v, rel_tol=1e-9)), "custom")
 
+    @property
+    def model(self) -> str:
+        """The name in :data:`MODELS` whose settings this cut has, or
+        ``custom`` (the feed rate and the axial stage's parameters, which
+        neither model names, are free)."""
+        mine = {"axial": self.axial, "line_load": self.line_load_reading, "cutters": self.cutters, "wear_flat": self.wear_flat}
+        return next((k for k, v in MODELS.items() if v == mine), "custom")
+
     def drive_params(self) -> dict[str, float]:
         """The drive chain of paper Table 3 from its ratios on the slice
         (:meth:`slice_params`): ``k_hp = β·k_hb``, ``M_eq = m_pdc/α``,
@@ -399,12 +450,16 @@ class CutConfig(Config):
 
 def load_case(spec: str) -> dict:
     """A named case (T-1 … T-4) or a TOML file of CutConfig fields, as a dict
-    of fields (with ``name``); unknown keys and wrong types are refused."""
+    of fields (with ``name``); unknown keys and wrong types are refused. A
+    file's ``model`` key (a :data:`MODELS` name) stands for that model's
+    settings (:func:`apply_model`)."""
     if spec in CASES:
         return dict(CASES[spec]) | {"name": spec}
     p = Path(spec)
     if p.suffix != ".toml":
         raise InputError(f"unknown case `{spec}`: {sorted(CASES)} or FILE.toml")
     d = read_toml(p, "case file")
+    if "model" in d:
+        d = apply_model({k: v for k, v in d.items() if k != "model"}, d["model"])
     CutConfig.from_dict(d, f"case file {p}")  # keys and types checked here, once
     return d | {"name": d.get("name", p.stem)}

@@ -199,6 +199,7 @@ def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[
         "vertical_mass_kg": cfg.vertical_inertia if not cfg.kinematic else None,
         "line_load_n_per_m": cfg.f_wob / cfg.thickness,
         "line_load_reading": cfg.line_load_reading,
+        "model": cfg.model,
         "bit_f_wob_n": cfg.slice_params()["f_wob"],
         "drive_reading": cfg.drive,
         "drive_start": cfg.start,

@@ -156,7 +156,7 @@ def _img(path: Path, caption: str | None = None, out: Path | None = None) -> str
 def _report(out: Path, res: dict, verdicts: list[dict], quick: bool, inline: bool = True) -> None:
     parts = ["<!doctype html><html><head><meta charset='utf-8'><title>pebbledem: reproduction of Zhang et al. 2023</title>",
              "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:4px 8px;font-size:13px}"
-             ".reproduced{background:#dfd}.partly,.inconclusive{background:#ffd}.not,.contradicted{background:#fdd}</style></head><body>",
+             ".reproduced{background:#dfd}.partly,.inconclusive{background:#ffd}.not,.contradicted{background:#fdd}.too-few-rocks{background:#eee}</style></head><body>",
              f"<h1>pebbledem reproduction of Zhang et al., Processes 2023, 11, 671</h1><p>Mode: {'quick (reduced sizes, see docs/paper.md)' if quick else 'full (paper resolution)'}.</p>"]
     comp = res.get("compute")
     if comp:
@@ -166,7 +166,7 @@ def _report(out: Path, res: dict, verdicts: list[dict], quick: bool, inline: boo
                      f"before its resume included){', ' + st if st else ''}.</p>")
     parts.append("<h2>Verdicts</h2><table><tr><th>claim</th><th>paper</th><th>ours</th><th>verdict</th><th>reason</th></tr>")
     for v in verdicts:
-        parts.append(f"<tr class='{v['verdict']}'><td>{html.escape(v['claim'])}</td><td>{html.escape(v['paper'])}</td><td>{html.escape(v['ours'])}</td>"
+        parts.append(f"<tr class='{v['verdict'].replace(' ', '-')}'><td>{html.escape(v['claim'])}</td><td>{html.escape(v['paper'])}</td><td>{html.escape(v['ours'])}</td>"
                      f"<td>{v['verdict']}</td><td>{html.escape(v['reason'])}</td></tr>")
     parts.append("</table>")
     titles = {"samples": "Samples (Fig. 7)", "ucs": "UCS against Table 1", "study": "Gravel-content study (Fig. 8, 9)",
@@ -189,7 +189,9 @@ def _report(out: Path, res: dict, verdicts: list[dict], quick: bool, inline: boo
                     ("mse_pa", "MSE (MPa)", 1e-6), ("mean_depth_m", "depth (mm)", 1e3),
                     ("contact_fraction", "cutter on the rock (share of records)", 1)]
             seeds = res[st].get("seeds", [])
-            parts.append(f"<p>Mean ± standard deviation over {len(seeds)} rocks (seeds {', '.join(map(str, seeds))}).</p>")
+            model = res[st].get("model", "paper")  # a stage run before the models were named ran the paper's
+            parts.append(f"<p>Model: {html.escape(model)} (docs/cutting.md, \"The two models\"). Mean ± standard "
+                         f"deviation over {len(seeds)} rocks (seeds {', '.join(map(str, seeds))}).</p>")
             parts.append("<table><tr><th>case</th>" + "".join(f"<th>{html.escape(h)}</th>" for _, h, _ in cols) + "</tr>")
             for r in res[st]["table"]:
                 cells = []

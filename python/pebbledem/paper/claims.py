@@ -4,7 +4,7 @@ claims themselves are judged in :mod:`pebbledem.cutting.claims`."""
 
 from __future__ import annotations
 
-from ..cutting.claims import LOW_CONTACT_FRACTION, MSE_CLAIM, cutting_claims, describe
+from ..cutting.claims import LOW_CONTACT_FRACTION, MIN_ROCKS, MSE_CLAIM, TOO_FEW, cutting_claims, describe
 from ..stats import verdict
 
 __all__ = ["cutting_claims", "describe", "verdicts", "PAPER_FIELD", "FIELD_TOLERANCE_PCT", "LOW_CONTACT_FRACTION", "MSE_CLAIM"]
@@ -26,6 +26,31 @@ def _low_contact_note(cuts: list[dict]) -> str:
                      f"{c['mse_pa'] / 1e6:.3g} MPa" for c in cuts)
     return (f". On the rock in under {100 * LOW_CONTACT_FRACTION:.0f}% of the records ({each}): the MSE of such a cut "
             "is the work over a sliver of swept rock, ill-conditioned, and can carry its case's mean")
+
+
+def _too_few_note(c: dict) -> str:
+    """The sentence of a claim judged on fewer than MIN_ROCKS rocks."""
+    if c.get("verdict") != TOO_FEW:
+        return ""
+    return (f". On {c['rocks']} rocks, below the {MIN_ROCKS} a verdict needs: the interval rule alone says "
+            f"{c['rule_verdict']}")
+
+
+def _null_note(null: dict, claim: str) -> str:
+    """The sentence of the rule's false-positive rate on the null for ``claim``."""
+    r = null.get("claims", {}).get(claim)
+    if r is None:
+        return ""
+    return (f". On the null (case labels permuted within the {null['rocks']} rocks, {null['permutations']} "
+            f"permutations) the rule decides this claim {100 * r['decided']:.0f}% of the time")
+
+
+def _contact_note(c: dict) -> str:
+    """Every case's share of records with the cutter on the rock."""
+    cf = c.get("contact_fraction") or {}
+    if not any(x is not None for x in cf.values()):
+        return ""
+    return ". Cutter on the rock: " + ", ".join(f"{k} {100 * x:.0f}%" for k, x in cf.items() if x is not None)
 
 
 def verdicts(res: dict) -> list[dict]:
@@ -55,11 +80,13 @@ def verdicts(res: dict) -> list[dict]:
         v.append({"claim": "peak strength dips then rises (+12.41% at 40%)", "paper": "+12.41%", "ours": f"{tr['peak_change_pct_at_40']:+.1f}%, dips first: {tr['peak_dips_before_rising']}",
                   "verdict": {"reproduced": "reproduced", "partly": "partly"}.get(tr["verdict_peak"], "not"),
                   "reason": "mean of the seeds at each content." + circular})
+    null = res.get("cutting", {}).get("null") or {}
     for c in res.get("cutting", {}).get("claims", []):
         v.append({"claim": c["claim"], "paper": f"holds (section 4): {c['direction']}", "ours": describe(c),
                   "verdict": c["verdict"],
                   "reason": "paired by rock; reproduced when the interval excludes 0 in the paper's direction, "
                             "contradicted when it excludes 0 the other way, else inconclusive (docs/paper.md)"
+                            + _too_few_note(c) + _null_note(null, c["claim"]) + _contact_note(c)
                             + _low_contact_note(c.get("low_contact", []))})
     fl = res.get("field", {})
     if fl.get("reductions"):
@@ -80,7 +107,7 @@ def verdicts(res: dict) -> list[dict]:
                   "paper": f"σ(WOB) {field_std:+.2f}%, mean WOB {field_mean:+.2f}% (field)",
                   "ours": f"σ thrust {e['mean']:+.3g}% [{e['lo']:+.3g}, {e['hi']:+.3g}], mean thrust {m['mean']:+.3g}% "
                           f"[{m['lo']:+.3g}, {m['hi']:+.3g}] (T-4 vs T-1, {100 * e['level']:.0f}% intervals over {e['n']} rocks)",
-                  "verdict": verdict(e, -1),
+                  "verdict": verdict(e, -1) if e["n"] >= MIN_ROCKS else TOO_FEW,
                   "reason": "the sign of the change of σ thrust, paired by rock: reproduced when its interval lies below 0, "
                             "contradicted above 0, else inconclusive"})
     elif fl.get("compare"):
