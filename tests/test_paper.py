@@ -256,3 +256,46 @@ def test_the_banked_full_run_renders_a_report_that_links_its_figures(tmp_path):
     inline = render_report(run).read_text()
     assert inline.count("data:image/png;base64,") == 14 and len(inline) > 10 * len(page)
     assert not list(bank.rglob("cut.h5"))  # series are regenerated, not tracked
+
+
+def test_each_claim_is_judged_on_both_models_side_by_side(tmp_path, monkeypatch):
+    # The cutting stages run T-1 … T-4 on their models; the verdicts carry
+    # the model, and the report sets each claim's two verdicts side by side.
+    import pebbledem.cutting as cutting
+    from pebbledem.cutting import CutConfig
+    from pebbledem.paper import CUT_STAGES, _report, _stage_cutting
+
+    seen = {}
+
+    def fake_run_cases(names, d, base, **kw):
+        seen[CutConfig.from_dict(base, "t").model] = (names, kw["seeds"])
+        return {"representative": {"T-1": 1, "T-4": 1}, "claims": [], "table": []}
+
+    monkeypatch.setattr(cutting, "run_cases", fake_run_cases)
+    for st, model in CUT_STAGES.items():
+        _stage_cutting(tmp_path / st, True, model=model)
+    assert seen == {"paper": (["T-1", "T-2", "T-3", "T-4"], [1, 2, 3, 4, 5]), "on-bottom": (["T-1", "T-2", "T-3", "T-4"], [1, 2, 3, 4, 5])}
+
+    def claim(verdict, n):
+        e = {"mean": 0.1, "lo": 0.05, "hi": 0.2, "n": n, "level": 0.9}
+        return {"claim": "T-4 has the least stick-slip", "verdict": verdict, "rule_verdict": "reproduced", "rocks": n,
+                "direction": "> 0", "estimates": {"T-1 - T-4": e}, "contact_fraction": {"T-1": 0.9, "T-4": 0.95}}
+
+    ens = {"thrust_std_change_pct": {"mean": -20.0, "lo": -30.0, "hi": -10.0, "n": 5, "level": 0.9},
+           "thrust_mean_change_pct": {"mean": -5.0, "lo": -8.0, "hi": -1.0, "n": 5, "level": 0.9}}
+    res = {"cutting": {"claims": [claim("too few rocks", 3)], "null": {}},
+           "on-bottom": {"claims": [claim("reproduced", 5)],
+                         "null": {"rocks": 5, "permutations": 400, "claims": {"T-4 has the least stick-slip": {"decided": 0.27}}}},
+           "field": {"models": {"paper": {"impact_vs_static": {}}, "on-bottom": {"impact_vs_static": ens}}}}
+    v = _verdicts(res)
+    got = {(x["claim"], x.get("model")): x for x in v}
+    assert got[("T-4 has the least stick-slip", "paper")]["verdict"] == "too few rocks"
+    both = got[("T-4 has the least stick-slip", "on-bottom")]
+    assert both["verdict"] == "reproduced" and "decides this claim 27% of the time" in both["reason"]
+    assert "Cutter on the rock: T-1 90%, T-4 95%" in both["reason"]
+    field = got[("simulation: impacts reduce thrust fluctuation as the field reduces σ(WOB)", "on-bottom")]
+    assert field["verdict"] == "reproduced"
+    _report(tmp_path, {}, v, quick=True)
+    page = (tmp_path / "report.html").read_text()
+    assert "Each claim on both models" in page and "<th>paper model</th><th>on-bottom model</th>" in page
+    assert "<td class='too-few-rocks'><b>too few rocks</b>" in page and "<td class='reproduced'><b>reproduced</b>" in page

@@ -44,22 +44,21 @@ from pathlib import Path
 
 from pebbledem.checkpoint import read_meta
 from pebbledem.cutting import CHECKPOINT
-from pebbledem.paper import compute_seconds
+from pebbledem.paper import CUT_STAGES, STAGES, compute_seconds
 
 ROOT = Path(__file__).resolve().parents[2]
 BANK = ROOT / "benches" / "results" / "paper-full"
 CUT_FILES = ("summary.json",)
-STAGES = ("samples", "ucs", "study", "cutting", "field")
 
 
 def finished_cuts(run: Path) -> list[Path]:
     """Run folders (relative to ``run``) of the cuts that finished."""
-    return sorted(p.parent.relative_to(run) for p in (run / "cutting").glob("T-*/seed-*/summary.json"))
+    return sorted(p.parent.relative_to(run) for st in CUT_STAGES for p in (run / st).glob("T-*/seed-*/summary.json"))
 
 
 def cuts_in_progress(run: Path) -> list[Path]:
     """Run folders (relative to ``run``) of the cuts with a checkpoint and no summary."""
-    return sorted(p.parent.relative_to(run) for p in (run / "cutting").glob(f"T-*/seed-*/{CHECKPOINT}")
+    return sorted(p.parent.relative_to(run) for st in CUT_STAGES for p in (run / st).glob(f"T-*/seed-*/{CHECKPOINT}")
                   if not (p.parent / "summary.json").exists())
 
 
@@ -121,7 +120,7 @@ def move(src_root: Path, dst_root: Path, slim: bool = False) -> dict[str, int]:
             if f.exists():
                 counts[_copy(f, dst_root / rel / name)] += 1
     for st, files in finished_stages(src_root).items():
-        if st == "cutting":
+        if st in CUT_STAGES:
             files = files + ["cases.json"]
         for name in files:
             f = src_root / st / name
@@ -156,7 +155,7 @@ def prune(bank: Path) -> list[str]:
     keep = {bank / rel / name for rel in finished_cuts(bank) for name in CUT_FILES}
     keep |= {bank / rel / CHECKPOINT for rel in cuts_in_progress(bank)}
     for st, files in finished_stages(bank).items():
-        keep |= {bank / st / f for f in files} | ({bank / st / "cases.json"} if st == "cutting" else set())
+        keep |= {bank / st / f for f in files} | ({bank / st / "cases.json"} if st in CUT_STAGES else set())
     keep |= {bank / "paper.json", bank / "report.html"}
     removed = []
     for f in sorted(p for p in bank.rglob("*") if p.is_file()):

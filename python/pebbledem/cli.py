@@ -467,11 +467,13 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"pebbledem {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
 
+    from .paper import STAGES as PAPER_STAGES
+
     pp = sub.add_parser("paper", help="reproduce the paper's figures and tables; writes DIR/report.html")
     mode = pp.add_mutually_exclusive_group()
     mode.add_argument("--quick", action="store_true", help="reduced sizes (default)")
     mode.add_argument("--full", action="store_true", help="the paper's resolution (hours)")
-    pp.add_argument("--stages", nargs="+", default=None, choices=["samples", "ucs", "study", "cutting", "field"])
+    pp.add_argument("--stages", nargs="+", default=None, choices=PAPER_STAGES)
     pp.add_argument("--out", default="out/paper")
     pp.add_argument("--cut-workers", type=int, default=None, metavar="N",
                     help="cuts at a time: N worker processes of one thread each, or 1 for one cut at a time on two threads "

@@ -7,8 +7,12 @@ Stages (each in ``DIR/<stage>/``; a stage already done is reused, not rerun):
 1. ``samples``: samples at 5–45% gravel (Fig. 7);
 2. ``ucs``: Table 2 as-is and the calibrated presets against Table 1;
 3. ``study``: the gravel-content study (Fig. 8, 9);
-4. ``cutting``: T-1 … T-4 (Fig. 13–16) and the section-4 claims;
-5. ``field``: Table 6, Fig. 19, and the field reductions beside the simulated.
+4. ``cutting``: T-1 … T-4 (Fig. 13–16) and the section-4 claims on the
+   paper's model;
+5. ``on-bottom``: the same on the on-bottom model (docs/cutting.md, "The two
+   models"), so that each claim is judged on both;
+6. ``field``: Table 6, Fig. 19, and the field reductions beside the simulated
+   ones of both models.
 
 ``--quick`` shrinks every stage (documented in docs/paper.md) to finish in
 minutes; ``--full`` is the paper's resolution.
@@ -27,9 +31,11 @@ from ..io import write_json
 from ..progress import Progress
 from . import claims
 
-__all__ = ["run_paper", "render_report", "compute_seconds", "STAGES"]
+__all__ = ["run_paper", "render_report", "compute_seconds", "STAGES", "CUT_STAGES"]
 
-STAGES = ["samples", "ucs", "study", "cutting", "field"]
+STAGES = ["samples", "ucs", "study", "cutting", "on-bottom", "field"]
+#: The cutting stages and the model each runs (:data:`pebbledem.cutting.MODELS`).
+CUT_STAGES = {"cutting": "paper", "on-bottom": "on-bottom"}
 
 def _size(quick: bool) -> dict:
     return {"width": 0.025, "height": 0.05} if quick else {"width": 0.05, "height": 0.1}
@@ -90,11 +96,12 @@ CUT_CHECKPOINT_EVERY = {"quick": None, "full": 300.0}
 
 
 def _stage_cutting(d: Path, quick: bool, progress: bool = False, workers: int | None = None,
-                   checkpoint_every: float | None = None, executor=None) -> dict:
-    from ..cutting import QUICK, run_cases
+                   checkpoint_every: float | None = None, executor=None, model: str = "paper") -> dict:
+    from ..cutting import QUICK, apply_model, run_cases
 
     mode = "quick" if quick else "full"
-    r = run_cases(["T-1", "T-2", "T-3", "T-4"], d, dict(QUICK) if quick else {}, progress=progress,
+    base = apply_model(dict(QUICK) if quick else {}, model)
+    r = run_cases(["T-1", "T-2", "T-3", "T-4"], d, base, progress=progress,
                   seeds=CUT_SEEDS[mode], workers=workers or CUT_WORKERS[mode],
                   checkpoint_every=checkpoint_every or CUT_CHECKPOINT_EVERY[mode], executor=executor)
     rep = r["representative"]  # the rock nearest each case's median severity
@@ -108,16 +115,20 @@ def _stage_field(d: Path, quick: bool, out: Path) -> dict:
     rows = fd.reference_table()
     fd.write_field(rows, d, None)
     red = [fd.reductions(rows, "composite-impactor", "conventional"), fd.reductions(rows, "composite-impactor", "turbine")]
-    cmp, ensemble = None, {}
-    cases = out / "cutting" / "cases.json"
-    if cases.exists():
+    models = {}
+    for st, model in CUT_STAGES.items():
+        cases = out / st / "cases.json"
+        if not cases.exists():
+            continue
         # The seed means of the ensemble, and the per-rock changes with intervals.
         saved = json.loads(cases.read_text())
         table = {r["case"]: r for r in saved["table"]}
-        if "T-1" in table and "T-4" in table:
-            cmp = fd.compare(rows, "composite-impactor", "conventional", table["T-1"], table["T-4"])
-        ensemble = saved.get("impact_vs_static", {})
-    return {"sections": rows, "reductions": red, "compare": cmp, "impact_vs_static": ensemble, "figures": ["field.png"]}
+        cmp = fd.compare(rows, "composite-impactor", "conventional", table["T-1"], table["T-4"]) \
+            if "T-1" in table and "T-4" in table else None
+        models[model] = {"compare": cmp, "impact_vs_static": saved.get("impact_vs_static", {})}
+    paper = models.get("paper", {})
+    return {"sections": rows, "reductions": red, "compare": paper.get("compare"),
+            "impact_vs_static": paper.get("impact_vs_static", {}), "models": models, "figures": ["field.png"]}
 
 
 def compute_seconds(out: str | Path, mode: str) -> dict:
@@ -128,11 +139,12 @@ def compute_seconds(out: str | Path, mode: str) -> dict:
     cutting stage's, which would count again the cuts it ran (and only those
     of its last invocation). Seconds; ``total_seconds`` is the sum."""
     out = Path(out)
-    walls = [json.loads(p.read_text())["wall_seconds"] for p in sorted((out / "cutting").glob("T-*/seed-*/summary.json"))]
+    walls = [json.loads(p.read_text())["wall_seconds"] for st in CUT_STAGES
+             for p in sorted((out / st).glob("T-*/seed-*/summary.json"))]
     stages = {}
     for st in STAGES:
         marker = out / st / "stage.json"
-        if st != "cutting" and marker.exists():
+        if st not in CUT_STAGES and marker.exists():
             saved = json.loads(marker.read_text())
             if saved.get("mode") == mode:
                 stages[st] = float(saved["result"].get("stage_seconds", 0.0))
@@ -153,6 +165,25 @@ def _img(path: Path, caption: str | None = None, out: Path | None = None) -> str
     return f'<figure><img src="{src}" style="max-width:100%"><figcaption>{html.escape(caption)}</figcaption></figure>'
 
 
+def _side_by_side(verdicts: list[dict]) -> str:
+    """The claims judged on both models, a row each: every model's verdict
+    and numbers side by side ("" when no claim has two models)."""
+    models = list(CUT_STAGES.values())
+    by: dict[str, dict[str, dict]] = {}
+    for v in verdicts:
+        if v.get("model") in models:
+            by.setdefault(v["claim"], {})[v["model"]] = v
+    if not any(len(m) > 1 for m in by.values()):
+        return ""
+    rows = ["<h2>Each claim on both models</h2><table><tr><th>claim</th>"
+            + "".join(f"<th>{html.escape(m)} model</th>" for m in models) + "</tr>"]
+    for claim, got in by.items():
+        cells = "".join(f"<td class='{got[m]['verdict'].replace(' ', '-')}'><b>{html.escape(got[m]['verdict'])}</b><br>"
+                        f"{html.escape(got[m]['ours'])}</td>" if m in got else "<td>–</td>" for m in models)
+        rows.append(f"<tr><td>{html.escape(claim)}</td>{cells}</tr>")
+    return "".join(rows) + "</table>"
+
+
 def _report(out: Path, res: dict, verdicts: list[dict], quick: bool, inline: bool = True) -> None:
     parts = ["<!doctype html><html><head><meta charset='utf-8'><title>pebbledem: reproduction of Zhang et al. 2023</title>",
              "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:4px 8px;font-size:13px}"
@@ -164,13 +195,16 @@ def _report(out: Path, res: dict, verdicts: list[dict], quick: bool, inline: boo
         parts.append(f"<p>Compute: {comp['total_seconds'] / 3600:.2f} h in all: {comp['cuts']} cuts "
                      f"{comp['cut_wall_seconds'] / 3600:.2f} h (each cut's own wall time, a resumed cut's "
                      f"before its resume included){', ' + st if st else ''}.</p>")
-    parts.append("<h2>Verdicts</h2><table><tr><th>claim</th><th>paper</th><th>ours</th><th>verdict</th><th>reason</th></tr>")
+    parts.append(_side_by_side(verdicts))
+    parts.append("<h2>Verdicts</h2><table><tr><th>claim</th><th>model</th><th>paper</th><th>ours</th><th>verdict</th><th>reason</th></tr>")
     for v in verdicts:
-        parts.append(f"<tr class='{v['verdict'].replace(' ', '-')}'><td>{html.escape(v['claim'])}</td><td>{html.escape(v['paper'])}</td><td>{html.escape(v['ours'])}</td>"
+        parts.append(f"<tr class='{v['verdict'].replace(' ', '-')}'><td>{html.escape(v['claim'])}</td><td>{html.escape(v.get('model', ''))}</td>"
+                     f"<td>{html.escape(v['paper'])}</td><td>{html.escape(v['ours'])}</td>"
                      f"<td>{v['verdict']}</td><td>{html.escape(v['reason'])}</td></tr>")
     parts.append("</table>")
     titles = {"samples": "Samples (Fig. 7)", "ucs": "UCS against Table 1", "study": "Gravel-content study (Fig. 8, 9)",
-              "cutting": "PDC cutting T-1 … T-4 (Fig. 13–16)", "field": "Field test (Table 6, Fig. 19)"}
+              "cutting": "PDC cutting T-1 … T-4 (Fig. 13–16), the paper's model",
+              "on-bottom": "PDC cutting T-1 … T-4, the on-bottom model", "field": "Field test (Table 6, Fig. 19)"}
     for st in STAGES:
         if st not in res:
             continue
@@ -182,14 +216,14 @@ def _report(out: Path, res: dict, verdicts: list[dict], quick: bool, inline: boo
                 parts.append(f"<tr><td>{r['material']}</td><td>{r['ucs_pa'] / 1e6:.2f}</td><td>{r['youngs_modulus_pa'] / 1e9:.2f}</td><td>{r['poisson_ratio']:.3f}</td>"
                              f"<td>{t['ucs_pa'] / 1e6:.2f} / {t['youngs_modulus_pa'] / 1e9:.2f} / {t['poisson_ratio']}</td></tr>")
             parts.append("</table>")
-        if st == "cutting":
+        if st in CUT_STAGES:
             # (key, heading, factor to the shown unit)
             cols = [("stick_fraction_cutter", "stick fraction", 1), ("stick_slip_severity", "severity", 1),
                     ("vcx_std", "σ v_cx (m/s)", 1), ("vcy_std", "σ v_cy (m/s)", 1), ("thrust_std", "σ thrust (kN)", 1e-3),
                     ("mse_pa", "MSE (MPa)", 1e-6), ("mean_depth_m", "depth (mm)", 1e3),
                     ("contact_fraction", "cutter on the rock (share of records)", 1)]
             seeds = res[st].get("seeds", [])
-            model = res[st].get("model", "paper")  # a stage run before the models were named ran the paper's
+            model = res[st].get("model", CUT_STAGES[st])  # a stage run before the models were named ran the paper's
             parts.append(f"<p>Model: {html.escape(model)} (docs/cutting.md, \"The two models\"). Mean ± standard "
                          f"deviation over {len(seeds)} rocks (seeds {', '.join(map(str, seeds))}).</p>")
             parts.append("<table><tr><th>case</th>" + "".join(f"<th>{html.escape(h)}</th>" for _, h, _ in cols) + "</tr>")
@@ -268,8 +302,8 @@ def run_paper(out: str | Path, quick: bool = True, progress: bool = True, stages
         ts = time.perf_counter()
         if st == "field":
             r = _stage_field(d, quick, out)
-        elif st == "cutting":
-            r = _stage_cutting(d, quick, progress, cut_workers, checkpoint_every, executor)
+        elif st in CUT_STAGES:
+            r = _stage_cutting(d, quick, progress, cut_workers, checkpoint_every, executor, CUT_STAGES[st])
         elif st == "study":
             r = _stage_study(d, quick, progress, executor)
         else:

@@ -53,6 +53,41 @@ def _contact_note(c: dict) -> str:
     return ". Cutter on the rock: " + ", ".join(f"{k} {100 * x:.0f}%" for k, x in cf.items() if x is not None)
 
 
+def _cutting_verdicts(stage: dict, model: str) -> list[dict]:
+    """The section-4 claims of one cutting stage, each with its model."""
+    null = stage.get("null") or {}
+    return [{"claim": c["claim"], "model": model, "paper": f"holds (section 4): {c['direction']}", "ours": describe(c),
+             "verdict": c["verdict"],
+             "reason": "paired by rock; reproduced when the interval excludes 0 in the paper's direction, "
+                       "contradicted when it excludes 0 the other way, else inconclusive (docs/paper.md)"
+                       + _too_few_note(c) + _null_note(null, c["claim"]) + _contact_note(c)
+                       + _low_contact_note(c.get("low_contact", []))} for c in stage.get("claims", [])]
+
+
+def _field_simulation_verdict(got: dict, model: str) -> list[dict]:
+    """The simulated change of thrust (T-4 against T-1) of one model beside
+    the field's change of WOB: one verdict, or none without T-1 and T-4."""
+    ens = got.get("impact_vs_static") or {}
+    claim = "simulation: impacts reduce thrust fluctuation as the field reduces σ(WOB)"
+    if "thrust_std_change_pct" in ens:
+        e, m = ens["thrust_std_change_pct"], ens["thrust_mean_change_pct"]
+        field_std, field_mean = PAPER_FIELD["wob_std_pct"], PAPER_FIELD["wob_mean_pct"]
+        return [{"claim": claim, "model": model, "paper": f"σ(WOB) {field_std:+.2f}%, mean WOB {field_mean:+.2f}% (field)",
+                 "ours": f"σ thrust {e['mean']:+.3g}% [{e['lo']:+.3g}, {e['hi']:+.3g}], mean thrust {m['mean']:+.3g}% "
+                         f"[{m['lo']:+.3g}, {m['hi']:+.3g}] (T-4 vs T-1, {100 * e['level']:.0f}% intervals over {e['n']} rocks)",
+                 "verdict": verdict(e, -1) if e["n"] >= MIN_ROCKS else TOO_FEW,
+                 "reason": "the sign of the change of σ thrust, paired by rock: reproduced when its interval lies below 0, "
+                           "contradicted above 0, else inconclusive"
+                           + ("" if e["n"] >= MIN_ROCKS else f"; {e['n']} rocks, below the {MIN_ROCKS} a verdict needs")}]
+    if got.get("compare"):
+        row = next(x for x in got["compare"] if x["quantity"].startswith("std WOB"))
+        sim = row["simulated_pct"]
+        return [{"claim": claim, "model": model, "paper": f"{row['field_pct']:+.1f}% (field)",
+                 "ours": "n/a" if sim is None else f"{sim:+.1f}% (T-4 vs T-1, one rock)", "verdict": "inconclusive",
+                 "reason": "one rock per case: a verdict needs an interval over at least two rocks"}]
+    return []
+
+
 def verdicts(res: dict) -> list[dict]:
     """A verdict per claim of the paper (reproduced, partly, not) from the stage results, with the reason."""
     v = []
@@ -80,14 +115,10 @@ def verdicts(res: dict) -> list[dict]:
         v.append({"claim": "peak strength dips then rises (+12.41% at 40%)", "paper": "+12.41%", "ours": f"{tr['peak_change_pct_at_40']:+.1f}%, dips first: {tr['peak_dips_before_rising']}",
                   "verdict": {"reproduced": "reproduced", "partly": "partly"}.get(tr["verdict_peak"], "not"),
                   "reason": "mean of the seeds at each content." + circular})
-    null = res.get("cutting", {}).get("null") or {}
-    for c in res.get("cutting", {}).get("claims", []):
-        v.append({"claim": c["claim"], "paper": f"holds (section 4): {c['direction']}", "ours": describe(c),
-                  "verdict": c["verdict"],
-                  "reason": "paired by rock; reproduced when the interval excludes 0 in the paper's direction, "
-                            "contradicted when it excludes 0 the other way, else inconclusive (docs/paper.md)"
-                            + _too_few_note(c) + _null_note(null, c["claim"]) + _contact_note(c)
-                            + _low_contact_note(c.get("low_contact", []))})
+    from . import CUT_STAGES
+
+    for st, model in CUT_STAGES.items():
+        v.extend(_cutting_verdicts(res.get(st, {}), model))
     fl = res.get("field", {})
     if fl.get("reductions"):
         r = fl["reductions"][0]
@@ -99,22 +130,8 @@ def verdicts(res: dict) -> list[dict]:
                   "verdict": "reproduced" if worst <= FIELD_TOLERANCE_PCT else "partly" if same_sign else "not",
                   "reason": f"reduced from the section values (largest difference from the paper's percentages "
                             f"{worst:.2f} points; {FIELD_TOLERANCE_PCT} allowed for the rounding of Table 6)"})
-    ens = fl.get("impact_vs_static") or {}
-    if "thrust_std_change_pct" in ens:
-        e, m = ens["thrust_std_change_pct"], ens["thrust_mean_change_pct"]
-        field_std, field_mean = PAPER_FIELD["wob_std_pct"], PAPER_FIELD["wob_mean_pct"]
-        v.append({"claim": "simulation: impacts reduce thrust fluctuation as the field reduces σ(WOB)",
-                  "paper": f"σ(WOB) {field_std:+.2f}%, mean WOB {field_mean:+.2f}% (field)",
-                  "ours": f"σ thrust {e['mean']:+.3g}% [{e['lo']:+.3g}, {e['hi']:+.3g}], mean thrust {m['mean']:+.3g}% "
-                          f"[{m['lo']:+.3g}, {m['hi']:+.3g}] (T-4 vs T-1, {100 * e['level']:.0f}% intervals over {e['n']} rocks)",
-                  "verdict": verdict(e, -1) if e["n"] >= MIN_ROCKS else TOO_FEW,
-                  "reason": "the sign of the change of σ thrust, paired by rock: reproduced when its interval lies below 0, "
-                            "contradicted above 0, else inconclusive"})
-    elif fl.get("compare"):
-        row = next(x for x in fl["compare"] if x["quantity"].startswith("std WOB"))
-        sim = row["simulated_pct"]
-        v.append({"claim": "simulation: impacts reduce thrust fluctuation as the field reduces σ(WOB)", "paper": f"{row['field_pct']:+.1f}% (field)",
-                  "ours": "n/a" if sim is None else f"{sim:+.1f}% (T-4 vs T-1, one rock)",
-                  "verdict": "inconclusive",
-                  "reason": "one rock per case: a verdict needs an interval over at least two rocks"})
+    # A field stage run before the models were named holds the paper's model's alone.
+    models = fl.get("models") or {"paper": {"compare": fl.get("compare"), "impact_vs_static": fl.get("impact_vs_static")}}
+    for model, got in models.items():
+        v.extend(_field_simulation_verdict(got, model))
     return v
