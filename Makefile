@@ -61,8 +61,14 @@ presets: $(VENV)/.installed
 	cp out/cal-gravel/history.json python/pebbledem/data/gravel-calibrated.history.json
 	cp out/cal-sandstone/calibration.json python/pebbledem/data/sandstone-calibrated.calibration.json
 	cp out/cal-gravel/calibration.json python/pebbledem/data/gravel-calibrated.calibration.json
-	# The tough sandstone (Table 1 and K_Ic 0.78 MPa sqrt(m), softening bonds) from the calibrated one (about 15 minutes).
-	$(VENV)/bin/pebbledem calibrate --target sandstone-tough --out out/cal-tough
+	# The tough sandstone (Table 1 and K_Ic 0.78 MPa sqrt(m), softening bonds) from the calibrated one, in two
+	# steps: the toughness fit on rock 1 gives G_f (about 20 minutes), then UCS, E and nu are fitted again as
+	# the mean of rocks 1-5 with that G_f held (about 15 minutes).
+	$(VENV)/bin/pebbledem calibrate --target sandstone-tough --out out/cal-tough-k
+	printf '[target]\nname = "sandstone-tough"\nucs_mpa = 33.1\nyoungs_modulus_gpa = 8.25\npoisson_ratio = 0.33\nstart = "out/cal-tough-k/sandstone-tough.toml:sandstone-tough"\ngf_j_per_m2 = %s\n' \
+	  "$$($(VENV)/bin/python -c "import json; print(repr(json.load(open('out/cal-tough-k/calibration.json'))['toughness']['gf_j_per_m2']))")" \
+	  > out/cal-tough-k/mean-target.toml
+	$(VENV)/bin/pebbledem calibrate --target out/cal-tough-k/mean-target.toml --verify-seeds 1 2 3 4 5 --out out/cal-tough
 	cp out/cal-tough/sandstone-tough.toml python/pebbledem/data/
 	cp out/cal-tough/history.json python/pebbledem/data/sandstone-tough.history.json
 	cp out/cal-tough/calibration.json python/pebbledem/data/sandstone-tough.calibration.json
