@@ -282,7 +282,8 @@ def test_each_claim_is_judged_on_both_models_side_by_side(tmp_path, monkeypatch)
                 "direction": "> 0", "estimates": {"T-1 - T-4": e}, "contact_fraction": {"T-1": 0.9, "T-4": 0.95}}
 
     ens = {"thrust_std_change_pct": {"mean": -20.0, "lo": -30.0, "hi": -10.0, "n": 5, "level": 0.9},
-           "thrust_mean_change_pct": {"mean": -5.0, "lo": -8.0, "hi": -1.0, "n": 5, "level": 0.9}}
+           "thrust_mean_change_pct": {"mean": -5.0, "lo": -8.0, "hi": -1.0, "n": 5, "level": 0.9},
+           "mean_depth_m_change_pct": {"mean": -3.0, "lo": -6.0, "hi": -1.0, "n": 5, "level": 0.9}}
     res = {"cutting": {"claims": [claim("too few rocks", 3)], "null": {}},
            "on-bottom": {"claims": [claim("reproduced", 5)],
                          "null": {"rocks": 5, "permutations": 400, "claims": {"T-4 has the least stick-slip": {"decided": 0.27}}}},
@@ -294,7 +295,10 @@ def test_each_claim_is_judged_on_both_models_side_by_side(tmp_path, monkeypatch)
     assert both["verdict"] == "reproduced" and "decides this claim 27% of the time" in both["reason"]
     assert "Cutter on the rock: T-1 90%, T-4 95%" in both["reason"]
     field = got[("simulation: impacts reduce thrust fluctuation as the field reduces σ(WOB)", "on-bottom")]
-    assert field["verdict"] == "reproduced"
+    assert field["verdict"] == "reproduced" and "mean thrust -5% [-8, -1]" in field["ours"]
+    rop = got[("simulation: impacts raise the rate of penetration (mean depth of cut) as the field's ROP", "on-bottom")]
+    assert rop["verdict"] == "contradicted" and rop["paper"] == "+98.31% (field)"
+    assert ("simulation: impacts reduce the WOB fluctuation at the bit as the field reduces σ(WOB)", "on-bottom") not in got
     _report(tmp_path, {}, v, quick=True)
     page = (tmp_path / "report.html").read_text()
     assert "Each claim on both models" in page and "<th>paper model</th><th>on-bottom model</th>" in page

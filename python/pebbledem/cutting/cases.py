@@ -168,18 +168,32 @@ def resolution(by_rock: dict[str, list[dict]]) -> dict:
     return {"rule": "rock_height >= 4 x mean_depth_m", "resolved": not shallow, "shallow_runs": shallow}
 
 
+#: The figures :func:`impact_vs_static` compares, and the field figure each
+#: stands for (docs/field.md, "Which simulated figure stands for which"):
+#: the drive's thrust for the torque-side load, the rock's vertical force on
+#: the cutter (its mean and spread) for the weight on bit at the bit, the
+#: mean depth of cut for the rate of penetration (the cutter's speed is the
+#: drive's in every case, so ROP ∝ depth).
+IMPACT_FIGURES = {"thrust_mean": "mean thrust", "thrust_std": "σ thrust", "mean_force_y_n": "mean WOB at the bit",
+                  "force_y_std_n": "σ WOB at the bit", "mean_depth_m": "ROP (mean depth of cut)"}
+
+
 def impact_vs_static(by_rock: dict[str, list[dict]]) -> dict:
     """T-4 against T-1 as the field compares the composite impactor with the
-    conventional BHA: the per-rock change (%) of the thrust's mean and
-    standard deviation, with the interval over rocks (paired by rock)."""
+    conventional BHA: the per-rock change (%) of each figure of
+    :data:`IMPACT_FIGURES`, with the interval over rocks (paired by rock);
+    a figure some summary lacks (written before it was recorded) is left out."""
     if not all(k in by_rock and len(by_rock[k]) >= 2 for k in ("T-1", "T-4")):
         return {}
     t1, t4 = ({r["seed"]: r for r in by_rock[k]} for k in ("T-1", "T-4"))
     common = sorted(set(t1) & set(t4))
     out = {}
-    for key in ("thrust_mean", "thrust_std"):
+    for key in IMPACT_FIGURES:
+        if not all(t1[s].get(key) is not None and t4[s].get(key) is not None for s in common):
+            continue
         pct = [100.0 * (t4[s][key] / t1[s][key] - 1.0) for s in common if t1[s][key]]
-        out[f"{key}_change_pct"] = estimate(pct, f"T-4 vs T-1 {key} change")
+        if len(pct) >= 2:
+            out[f"{key}_change_pct"] = estimate(pct, f"T-4 vs T-1 {key} change")
     return out
 
 

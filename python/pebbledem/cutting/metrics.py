@@ -179,6 +179,7 @@ def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[
         "thrust_std": float(np.nanstd(ts["thrust"][steady])) if not cfg.kinematic else float(ts["f_x"][steady].std()),
         "mean_force_x_n": float(-ts["f_x"][steady].mean()),
         "mean_force_y_n": float(ts["f_y"][steady].mean()),
+        "force_y_std_n": float(ts["f_y"][steady].std()),
         "contact_fraction": float(np.mean(np.hypot(ts["f_x"][steady], ts["f_y"][steady]) > 0)) if n else 0.0,
         "cutters": n_cut,
         "rock_seeds": cfg.rock_seeds(),

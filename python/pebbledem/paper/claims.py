@@ -64,28 +64,50 @@ def _cutting_verdicts(stage: dict, model: str) -> list[dict]:
                        + _low_contact_note(c.get("low_contact", []))} for c in stage.get("claims", [])]
 
 
+#: The simulated field claims: (claim, the T-4 vs T-1 change it judges, the
+#: paper's direction, the field figure beside it).
+FIELD_SIMULATION = [
+    ("simulation: impacts reduce thrust fluctuation as the field reduces σ(WOB)", "thrust_std", -1, "wob_std_pct"),
+    ("simulation: impacts reduce the WOB fluctuation at the bit as the field reduces σ(WOB)", "force_y_std_n", -1,
+     "wob_std_pct"),
+    ("simulation: impacts raise the rate of penetration (mean depth of cut) as the field's ROP", "mean_depth_m", +1,
+     "rop_mean_pct"),
+]
+
+
+def _pct(e: dict) -> str:
+    return f"{e['mean']:+.3g}% [{e['lo']:+.3g}, {e['hi']:+.3g}]"
+
+
 def _field_simulation_verdict(got: dict, model: str) -> list[dict]:
-    """The simulated change of thrust (T-4 against T-1) of one model beside
-    the field's change of WOB: one verdict, or none without T-1 and T-4."""
+    """The simulated changes (T-4 against T-1) of one model beside the
+    field's: a verdict per claim of :data:`FIELD_SIMULATION` whose change was
+    recorded; none without T-1 and T-4 on two rocks."""
     ens = got.get("impact_vs_static") or {}
-    claim = "simulation: impacts reduce thrust fluctuation as the field reduces σ(WOB)"
-    if "thrust_std_change_pct" in ens:
-        e, m = ens["thrust_std_change_pct"], ens["thrust_mean_change_pct"]
-        field_std, field_mean = PAPER_FIELD["wob_std_pct"], PAPER_FIELD["wob_mean_pct"]
-        return [{"claim": claim, "model": model, "paper": f"σ(WOB) {field_std:+.2f}%, mean WOB {field_mean:+.2f}% (field)",
-                 "ours": f"σ thrust {e['mean']:+.3g}% [{e['lo']:+.3g}, {e['hi']:+.3g}], mean thrust {m['mean']:+.3g}% "
-                         f"[{m['lo']:+.3g}, {m['hi']:+.3g}] (T-4 vs T-1, {100 * e['level']:.0f}% intervals over {e['n']} rocks)",
-                 "verdict": verdict(e, -1) if e["n"] >= MIN_ROCKS else TOO_FEW,
-                 "reason": "the sign of the change of σ thrust, paired by rock: reproduced when its interval lies below 0, "
-                           "contradicted above 0, else inconclusive"
-                           + ("" if e["n"] >= MIN_ROCKS else f"; {e['n']} rocks, below the {MIN_ROCKS} a verdict needs")}]
-    if got.get("compare"):
+    out = []
+    for claim, key, direction, field_key in FIELD_SIMULATION:
+        e = ens.get(f"{key}_change_pct")
+        if e is None:
+            continue
+        extra = (f", mean thrust {_pct(ens['thrust_mean_change_pct'])}" if key == "thrust_std" and "thrust_mean_change_pct" in ens
+                 else f", mean WOB at the bit {_pct(ens['mean_force_y_n_change_pct'])}"
+                 if key == "force_y_std_n" and "mean_force_y_n_change_pct" in ens else "")
+        out.append({"claim": claim, "model": model,
+                    "paper": f"{PAPER_FIELD[field_key]:+.2f}% (field)" + (f", mean WOB {PAPER_FIELD['wob_mean_pct']:+.2f}%"
+                                                                           if field_key == "wob_std_pct" else ""),
+                    "ours": f"{_pct(e)}{extra} (T-4 vs T-1, {100 * e['level']:.0f}% intervals over {e['n']} rocks)",
+                    "verdict": verdict(e, direction) if e["n"] >= MIN_ROCKS else TOO_FEW,
+                    "reason": f"the sign of the change, paired by rock: reproduced when its interval lies "
+                              f"{'below' if direction < 0 else 'above'} 0, contradicted on the other side, else inconclusive"
+                              + ("" if e["n"] >= MIN_ROCKS else f"; {e['n']} rocks, below the {MIN_ROCKS} a verdict needs")
+                              + "; which simulated figure stands for which field one: docs/field.md"})
+    if not out and got.get("compare"):
         row = next(x for x in got["compare"] if x["quantity"].startswith("std WOB"))
         sim = row["simulated_pct"]
-        return [{"claim": claim, "model": model, "paper": f"{row['field_pct']:+.1f}% (field)",
-                 "ours": "n/a" if sim is None else f"{sim:+.1f}% (T-4 vs T-1, one rock)", "verdict": "inconclusive",
-                 "reason": "one rock per case: a verdict needs an interval over at least two rocks"}]
-    return []
+        out.append({"claim": FIELD_SIMULATION[0][0], "model": model, "paper": f"{row['field_pct']:+.1f}% (field)",
+                    "ours": "n/a" if sim is None else f"{sim:+.1f}% (T-4 vs T-1, one rock)", "verdict": "inconclusive",
+                    "reason": "one rock per case: a verdict needs an interval over at least two rocks"})
+    return out
 
 
 def verdicts(res: dict) -> list[dict]:
