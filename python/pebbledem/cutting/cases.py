@@ -118,8 +118,9 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
              | {f"{k}_seed_std": r[f"{k}_seed_std"] for k in TABLE_KEYS if f"{k}_seed_std" in r} for r in rows]
     claims = cutting_claims(by_rock)
     null = null_rates(by_rock) if claims else {}
-    result = {"seeds": seeds, "model": "/".join(sorted({m for ms in models.values() for m in ms})), "table": table, "claims": claims, "representative": representative(by_rock),
-              "resolution": resolution(by_rock), "impact_vs_static": impact_vs_static(by_rock), "null": null}
+    result = {"seeds": seeds, "model": "/".join(sorted({m for ms in models.values() for m in ms})), "table": table,
+              "claims": claims, "representative": representative(by_rock), "resolution": resolution(by_rock),
+              "impact_vs_static": impact_vs_static(by_rock), "null": null}
     if traffic:
         result["cluster_traffic"] = traffic
     write_json(out / "cases.json", result)
