@@ -74,3 +74,21 @@ def test_summaries_and_the_ensemble_record_their_model(tmp_path):
 
     assert model_of({k: v for k, v in s.items() if k != "model"}) == "on-bottom"
     assert model_of({"config": CutConfig().to_dict() | {"retired_field": 1}}) == "paper"
+
+
+def test_a_stored_cut_on_a_material_recalibrated_since_is_not_reused(tmp_path):
+    # The summary records the materials' values; a run whose matrix, named
+    # alike, had other values is refused by name, not reused.
+    from pebbledem.cutting.cases import _reuse, _stored
+
+    cfg = CutConfig(**SMALL, seed=2)
+    stored = {"config": _stored(cfg), "materials": json.loads(json.dumps(cfg.materials()))}
+    (tmp_path / "summary.json").write_text(json.dumps(stored))
+    assert _reuse(tmp_path, cfg)["materials"] == stored["materials"]
+    stored["materials"]["matrix"]["pb_ten"] *= 1.05
+    (tmp_path / "summary.json").write_text(json.dumps(stored))
+    with pytest.raises(pd.InputError, match=r"another matrix `sandstone-tough` \(pb_ten differ"):
+        _reuse(tmp_path, cfg)
+    del stored["materials"]  # stored before the values were recorded: taken by the names
+    (tmp_path / "summary.json").write_text(json.dumps(stored))
+    assert _reuse(tmp_path, cfg)["config"] == stored["config"]

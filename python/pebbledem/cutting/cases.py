@@ -266,6 +266,15 @@ def _reuse(d: Path, cfg: CutConfig) -> dict:
         k = diff[0]
         raise InputError(f"{d} holds a run with other inputs ({len(diff)} differ, e.g. `{k}` = {was.get(k)!r} there, "
                          f"{new.get(k)!r} now): use another --out or remove it")
+    # A material named alike but recalibrated since (runs stored before the
+    # materials were recorded are taken by their names alone).
+    if "materials" in old:
+        now = json.loads(json.dumps(cfg.materials()))
+        for role, params in now.items():
+            moved = sorted(k for k in params if old["materials"].get(role, {}).get(k) != params[k])
+            if moved:
+                raise InputError(f"{d} holds a run on another {role} `{params['name']}` ({', '.join(moved)} differ from "
+                                 f"today's): use another --out or remove it")
     return old
 
 

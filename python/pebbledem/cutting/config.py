@@ -32,7 +32,10 @@ BASES = ("fixed", "quiet")
 
 #: The cut as it ran before its dissipation was chosen: the brittle matrix,
 #: local damping 0.05, no dashpots (docs/validation.md, "The dissipation of a
-#: dynamic cut"); the CutConfig fields that rerun those studies bit for bit.
+#: dynamic cut"); the CutConfig fields that rerun those studies, on today's
+#: brittle matrix (its five-rock calibration). Bit for bit as banked with
+#: ``matrix`` = the rock-1 calibration they ran on,
+#: ``benches/results/recalibration/sandstone-calibrated-rock1.toml:sandstone-calibrated``.
 BRITTLE_CUT = {"matrix": "sandstone-calibrated", "local_damping": 0.05, "rock_damping": None, "contact_damping": 0.0}
 
 #: What a field added later meant in the runs stored before it, where that
@@ -265,6 +268,13 @@ class CutConfig(Config):
     def cutter_mass(self) -> float:
         """m_pdc (kg) of one cutter: density × 16 mm × 8 mm × thickness."""
         return self.cutter_density * self.cutter_height * self.cutter_thickness * self.thickness
+
+    def materials(self) -> dict[str, dict]:
+        """The micro-parameters (SI) of the rock's matrix, gravel and
+        interface as the names resolve today: what a stored run records so
+        that a preset recalibrated since is not taken for the one it ran on."""
+        return {"matrix": resolve(self.matrix).to_core(), "gravel": resolve(self.gravel_material).to_core(),
+                "interface": resolve(self.interface).to_core()}
 
     def rock_seeds(self) -> list[int]:
         """The seed of each cutter's rock: ``seed``, then ``seed + 1000 k``

@@ -212,6 +212,7 @@ def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[
         "rock_damping": cfg.rock_damping,
         "local_damping": cfg.local_damping,
         "matrix": cfg.matrix,
+        "materials": cfg.materials(),
         "cracks_tensile": int(np.sum(brk["mode"] == 0)),
         "cracks_shear": int(np.sum(brk["mode"] == 1)),
         "fragments": int(chips.sum()),
