@@ -131,3 +131,63 @@ def test_optimiser_reports_best_and_the_paper_check(tmp_path):
     assert 0 <= r["best"]["q_h"] <= 0.4 and 0 <= r["best"]["q_v"] <= 0.4
     assert "holds" in r["paper_conclusion"]
     assert json.loads((tmp_path / "opt" / "optimise.json").read_text())["objective"] == "severity"
+
+
+def test_angle_maps_to_the_impact_coefficients_as_a_helical_face_splits_a_blow():
+    import math
+
+    from pebbledem.sweep import angle_to_q
+
+    assert angle_to_q(0, 0.4) == (0.0, 0.4)  # purely axial: T-2
+    assert angle_to_q(90, 0.4) == (0.4, 0.0)  # purely torsional: T-3
+    qh, qv = angle_to_q(70, 0.4)
+    assert math.degrees(math.atan2(qh, qv)) == pytest.approx(70.0, abs=1e-9)
+    assert math.hypot(qh, qv) == pytest.approx(0.4, rel=1e-10)
+    for bad, match in (((-1, 0.4), "angles"), ((91, 0.4), "angles"), ((float("nan"), 0.4), "angles"),
+                       ((70, 0.0), "amplitude"), ((70, -0.1), "amplitude")):
+        with pytest.raises(pd.InputError, match=match):
+            angle_to_q(*bad)
+
+
+def test_verdict_on_the_70_degree_rod():
+    from pebbledem.sweep import choice_verdict
+
+    rocks = range(1, 6)
+    base = {k: 1.0 + 0.1 * k for k in rocks}  # rock-to-rock spread the pairing cancels
+
+    def shifted(d):
+        return {k: v + d + 0.01 * (k % 2) for k, v in base.items()}
+
+    assert choice_verdict({70.0: base, 10.0: shifted(0.5), 50.0: shifted(0.3)})[0] == "reproduced"
+    assert choice_verdict({70.0: base, 10.0: shifted(0.5), 50.0: shifted(-0.3)})[0] == "contradicted"
+    mixed = {k: v + (0.2 if k % 2 else -0.2) for k, v in base.items()}
+    assert choice_verdict({70.0: base, 10.0: shifted(0.5), 50.0: mixed})[0] == "inconclusive"
+    four = {k: base[k] for k in range(1, 5)}
+    assert choice_verdict({70.0: four, 50.0: shifted(0.3)})[0] == "too few rocks"
+    assert choice_verdict({10.0: base, 50.0: base})[0] == "not judged"
+
+
+def test_angle_scan_runs_every_angle_and_no_impact_on_every_rock(tmp_path):
+    from pebbledem.sweep import angle_scan, angle_to_q
+
+    r = angle_scan(TINY, tmp_path / "ang", angles=[50, 70], amplitude=0.4, seeds=[1, 2], progress=False)
+    rows = {s["angle_deg"]: s for s in r["settings"]}
+    assert set(rows) == {None, 50.0, 70.0} and all(s["rocks"] == 2 for s in rows.values())
+    assert (rows[None]["q_h"], rows[None]["q_v"]) == (0.0, 0.0)
+    assert (rows[70.0]["q_h"], rows[70.0]["q_v"]) == angle_to_q(70, 0.4)
+    d = rows[50.0]["difference_from_70"]
+    assert d["mean"] == pytest.approx(rows[50.0]["value"] - rows[70.0]["value"], rel=1e-9, abs=1e-12)
+    assert r["best"]["value"] == min(rows[50.0]["value"], rows[70.0]["value"])
+    assert r["paper_choice"]["verdict"] == "too few rocks"  # two rocks: no verdict
+    assert r["models"] == ["paper"]  # TINY keeps the paper model's defaults
+    for f in ("angles.json", "results.csv", "angles.png"):
+        assert (tmp_path / "ang" / f).exists()
+
+
+def test_angle_scan_bad_input_is_refused_before_any_run(tmp_path):
+    for args, match in ((["--angles", "95"], "angles"), (["--angles", "--budget", "4"], "--budget"),
+                        (["--amplitude", "0.3"], "--amplitude"), (["--angles", "70", "--amplitude", "0"], "amplitude")):
+        r = subprocess.run([sys.executable, "-m", "pebbledem.cli", "optimise", "--quick", *args, "--out", str(tmp_path / "o")],
+                           capture_output=True, text=True, timeout=120)
+        assert r.returncode == 2 and match in r.stderr, (args, r.stderr)
+        assert not (tmp_path / "o").exists()

@@ -417,8 +417,24 @@ def _cmd_optimise(a: argparse.Namespace) -> dict:
         base["thickness"] = a.thickness
     if a.model is not None:
         base = apply_model(base, a.model)
+    if a.angles is not None:
+        from .sweep import DEFAULT_ANGLES, angle_scan, angle_to_q
+
+        for flag, v in (("--budget", a.budget), ("--q-max", a.q_max)):
+            if v is not None:
+                raise InputError(f"invalid input `{flag}` = {v} beside `--angles`: an angle scan runs every angle given "
+                                 "at one `--amplitude`; give one of the two")
+        angles, amplitude = a.angles or list(DEFAULT_ANGLES), 0.4 if a.amplitude is None else a.amplitude
+        for x in angles:  # every angle checked before a cluster starts
+            angle_to_q(x, amplitude)
+        with _cluster(a) as ex:
+            return angle_scan(base, a.out, angles=angles, amplitude=amplitude, objective=a.objective,
+                              seeds=a.seeds, executor=ex, progress=not a.quiet, workers=a.workers) | {"out": a.out}
+    if a.amplitude is not None:
+        raise InputError(f"invalid input `--amplitude` = {a.amplitude}: only with `--angles`")
     with _cluster(a) as ex:
-        return optimise(base, a.out, objective=a.objective, budget=a.budget, q_max=a.q_max, executor=ex, seeds=a.seeds,
+        return optimise(base, a.out, objective=a.objective, budget=16 if a.budget is None else a.budget,
+                        q_max=0.6 if a.q_max is None else a.q_max, executor=ex, seeds=a.seeds,
                         progress=not a.quiet, workers=a.workers) | {"out": a.out}
 
 
@@ -741,9 +757,15 @@ def _parser() -> argparse.ArgumentParser:
 
     op = sub.add_parser("optimise", help="find q_h, q_v minimising stick-slip and/or MSE within a run budget")
     op.add_argument("--objective", default="severity", choices=["severity", "mse", "weighted"])
-    op.add_argument("--budget", type=int, default=16, help="settings (q_h, q_v) to try; each runs on every seed's rock")
+    op.add_argument("--budget", type=int, default=None,
+                    help="settings (q_h, q_v) to try; each runs on every seed's rock (default 16)")
     op.add_argument("--seeds", type=int, nargs="+", default=[1], help="rocks every setting runs on (>= 2: intervals and ties)")
-    op.add_argument("--q-max", type=float, default=0.6)
+    op.add_argument("--q-max", type=float, default=None, help="largest q_h and q_v of the grid (default 0.6)")
+    op.add_argument("--angles", type=float, nargs="*", default=None, metavar="DEG",
+                    help="scan the impactor's angle instead of the (q_h, q_v) grid: q_h = A sin(angle), "
+                         "q_v = A cos(angle), and no impact; no DEG: 0 10 50 70 90 (the tool's rods and the ends)")
+    op.add_argument("--amplitude", type=float, default=None,
+                    help="the impact amplitude coefficient A of --angles (default 0.4: 0 and 90 deg are T-2 and T-3)")
     op.add_argument("--quick", action="store_true")
     add_option(op, CutConfig, "thickness", default=None)
     _add_model_option(op)

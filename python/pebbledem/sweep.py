@@ -394,3 +394,176 @@ def optimise(base: dict, out: str | Path, *, objective: str = "severity", budget
     }
     write_json(out / "optimise.json", result)
     return result
+
+
+#: The helix angles of the composite impactor's load-transmission rods that
+#: the paper's tool offers (Zhang et al. 2023, section 5: 10°, 50° and 70°).
+ROD_ANGLES = (10.0, 50.0, 70.0)
+#: The rod the paper chose for its field test.
+PAPER_ANGLE = 70.0
+#: The angles ``optimise --angles`` scans by default: the three rods and the
+#: two ends (a purely axial and a purely torsional impact).
+DEFAULT_ANGLES = (0.0, 10.0, 50.0, 70.0, 90.0)
+
+
+def angle_to_q(angle_deg: float, amplitude: float) -> tuple[float, float]:
+    """(q_h, q_v) of an impact of amplitude coefficient ``amplitude`` through a
+    rod of helix angle ``angle_deg``.
+
+    The impactor's hammer strikes the rod's helical end face; a blow normal to
+    a face inclined at α to the bit's axis splits into an axial component
+    ∝ cos α and a torsional one ∝ sin α, so the paper's coefficients are
+    q_v = q cos α and q_h = q sin α, and α = atan(q_h / q_v) (the paper pairs
+    its "large torsional impact component" with its largest angle, 70°). The
+    two ends are exact: 0° gives (0, q), 90° gives (q, 0)."""
+    if not (isinstance(angle_deg, (int, float)) and math.isfinite(angle_deg) and 0.0 <= angle_deg <= 90.0):
+        raise InputError(f"invalid input `angles` = {angle_deg!r}: degrees in [0, 90]")
+    if not (isinstance(amplitude, (int, float)) and math.isfinite(amplitude) and amplitude > 0.0):
+        raise InputError(f"invalid input `amplitude` = {amplitude!r}: a coefficient > 0")
+    a = math.radians(angle_deg)
+    return round(amplitude * math.sin(a), 12), round(amplitude * math.cos(a), 12)
+
+
+def choice_verdict(by: dict) -> tuple[str, str]:
+    """The verdict on the paper's 70° rod and its reason, from ``by``:
+    angle (deg) → {rock seed: objective value} (lower is better). Each other
+    rod of :data:`ROD_ANGLES` scanned is compared with 70° by the paired 90%
+    interval of (rod − 70°): *contradicted* when some rod is better (the
+    interval below zero), *reproduced* when every rod is worse (above zero),
+    else *inconclusive*; ``too few rocks`` when a compared angle ran on fewer
+    than :data:`pebbledem.cutting.claims.MIN_ROCKS` rocks, ``not judged``
+    without 70° or without another rod."""
+    from .cutting.claims import MIN_ROCKS, TOO_FEW
+    from .stats import paired
+
+    rods = [a for a in ROD_ANGLES if a != PAPER_ANGLE and by.get(a)]
+    if not by.get(PAPER_ANGLE) or not rods:
+        return "not judged", "the scan lacks 70 degrees or every other rod of the tool (10, 50)"
+    rocks = min(len(set(by[PAPER_ANGLE]) & set(by[a])) for a in rods)
+    if rocks < MIN_ROCKS:
+        return TOO_FEW, f"{rocks} rocks in common; a verdict needs {MIN_ROCKS}"
+    d = {a: paired(by[PAPER_ANGLE], by[a], f"{a} deg minus 70 deg") for a in rods}
+    worse = [a for a in rods if d[a]["lo"] > 0]
+    better = [a for a in rods if d[a]["hi"] < 0]
+    verdict = "contradicted" if better else "reproduced" if len(worse) == len(rods) else "inconclusive"
+    return verdict, (f"rods better than 70 degrees: {better}; worse: {worse}; of {rods} on {rocks} rocks "
+                     "(the paired 90% interval of rod minus 70 degrees excludes zero)")
+
+
+def angle_scan(base: dict, out: str | Path, *, angles=DEFAULT_ANGLES, amplitude: float = 0.4,
+               objective: str = "severity", seeds: list[int] | None = None, executor: Executor | None = None,
+               progress: bool = True, workers: int = 2) -> dict:
+    """The impactor's angle as the tool offers it: every angle of ``angles``
+    (mapped to (q_h, q_v) by :func:`angle_to_q` at one ``amplitude``) and no
+    impact at all, each on every rock of ``seeds``; the objective's mean over
+    rocks with its 90% interval per angle, every angle's paired difference from
+    the paper's 70° and from no impact, and a verdict on the paper's choice of
+    the 70° rod over the tool's other rods (:func:`choice_verdict`). Writes
+    ``angles.json``, ``results.csv`` and ``angles.png`` under ``out``; a case
+    already finished there is reused, as in :func:`run_sweep`."""
+    from .stats import estimate, paired
+
+    if objective not in OBJECTIVES:
+        raise InputError(f"objective `{objective}`: one of {sorted(OBJECTIVES)}")
+    angles = [float(a) if isinstance(a, (int, float)) else a for a in angles]
+    if not angles:
+        raise InputError("invalid input `angles` = []: at least one angle in [0, 90] degrees")
+    qs = {a: angle_to_q(a, amplitude) for a in angles}  # validates every angle and the amplitude
+    if len(set(angles)) != len(angles):
+        raise InputError(f"invalid input `angles` = {angles}: distinct angles")
+    seeds = list(seeds) if seeds else [1]
+    if len(set(seeds)) != len(seeds) or not all(isinstance(k, int) for k in seeds):
+        raise InputError(f"invalid input `seeds` = {seeds}: distinct integers")
+    out = Path(out)
+    f = OBJECTIVES[objective]
+    settings = {"none": (0.0, 0.0)} | {a: qs[a] for a in angles}
+    cases = []
+    for st in _settings(base, sorted({q[0] for q in settings.values()}), sorted({q[1] for q in settings.values()}), seeds):
+        if (st[0]["grid"]["q_h"], st[0]["grid"]["q_v"]) in settings.values():
+            cases += st
+    t0 = time.perf_counter()
+    recs = run_cases_on(cases, out, executor, 1, progress, workers)
+    by_q: dict[tuple, dict[int, float]] = {}
+    runs: dict[tuple, dict[int, dict]] = {}
+    for r in recs:
+        if r["status"] == "ok":
+            k = (r["grid"]["q_h"], r["grid"]["q_v"])
+            by_q.setdefault(k, {})[r["grid"]["seed"]] = float(f(r["summary"]))
+            runs.setdefault(k, {})[r["grid"]["seed"]] = r["summary"]
+    by = {name: by_q.get(q, {}) for name, q in settings.items()}
+    if not any(by.values()):
+        raise InputError("every angle-scan run failed; see the case records")
+    _table(recs, out)
+
+    def interval(v: dict[int, float], what: str):
+        if len(v) < 2:
+            return None
+        e = estimate(list(v.values()), what)
+        return [e["lo"], e["hi"]]
+
+    def diff(a: dict, b: dict, what: str):
+        if len(set(a) & set(b)) < 2:
+            return None
+        d = paired(a, b, what)
+        return {"mean": d["mean"], "interval_90": [d["lo"], d["hi"]], "rocks": d["rocks"]}
+
+    table = []
+    for name, (qh, qv) in settings.items():
+        v = by[name]
+        row = {"angle_deg": None if name == "none" else name, "q_h": qh, "q_v": qv, "rocks": len(v),
+               "value": float(np.mean(list(v.values()))) if v else None,
+               "interval_90": interval(v, f"{objective} at {name}"),
+               "contact_fraction": (float(np.mean([s["contact_fraction"] for s in runs[(qh, qv)].values()]))
+                                    if v else None),
+               "stick_fraction_cutter": (float(np.mean([s["stick_fraction_cutter"] for s in runs[(qh, qv)].values()]))
+                                         if v else None)}
+        if name != "none":
+            row["difference_from_no_impact"] = diff(by["none"], v, f"{objective} at {name} deg minus no impact")
+            if PAPER_ANGLE in by and name != PAPER_ANGLE:
+                row["difference_from_70"] = diff(by[PAPER_ANGLE], v, f"{objective} at {name} deg minus 70 deg")
+        table.append(row)
+    scanned = [r for r in table if r["angle_deg"] is not None and r["value"] is not None]
+    best = min(scanned, key=lambda r: r["value"]) if scanned else None
+    verdict, why = choice_verdict(by)
+    result = {
+        "objective": objective, "models": sorted({s.get("model") for v in runs.values() for s in v.values()} - {None}), "amplitude": amplitude, "angles_deg": angles,
+        "seeds": seeds,
+        "mapping": "q_h = amplitude sin(angle), q_v = amplitude cos(angle); angle = atan(q_h / q_v)",
+        "settings": table,
+        "best": None if best is None else {k: best[k] for k in ("angle_deg", "q_h", "q_v", "value", "interval_90")},
+        "paper_choice": {"angle_deg": PAPER_ANGLE, "rods_deg": list(ROD_ANGLES), "verdict": verdict, "why": why},
+        "wall_seconds": time.perf_counter() - t0,
+        "serial_seconds": float(sum(r.get("case_seconds", 0.0) for r in recs)),
+    }
+    write_json(out / "angles.json", result)
+    _angle_plot(table, objective, out)
+    return result
+
+
+def _angle_plot(table: list[dict], objective: str, out: Path) -> None:
+    pts = [r for r in table if r["angle_deg"] is not None and r["value"] is not None]
+    if not pts:
+        return
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .plots import save
+
+    fig, ax = plt.subplots(figsize=(5.5, 3.6), dpi=150)
+    x = [r["angle_deg"] for r in pts]
+    y = [r["value"] for r in pts]
+    lo = [r["value"] - r["interval_90"][0] if r["interval_90"] else 0.0 for r in pts]
+    hi = [r["interval_90"][1] - r["value"] if r["interval_90"] else 0.0 for r in pts]
+    ax.errorbar(x, y, yerr=[lo, hi], fmt="o-", capsize=3, label="impact (mean, 90% interval)")
+    none = next((r for r in table if r["angle_deg"] is None and r["value"] is not None), None)
+    if none is not None:
+        ax.axhline(none["value"], color="k", ls="--", lw=1, label="no impact")
+    for a in ROD_ANGLES:
+        ax.axvline(a, color="0.8", lw=0.8, zorder=0)
+    ax.set_xlabel("impact angle atan(q_h/q_v) (deg)")
+    ax.set_ylabel(objective)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    save(fig, out / "angles.png")
