@@ -468,3 +468,24 @@ def test_a_worn_cutter_cuts_at_its_flat_and_says_so():
     assert worn["wear_flat_m"] == 1e-3
     assert abs(worn["mean_depth_m"] - 0.5e-3) < 0.4e-3, worn["mean_depth_m"]
     assert worn["mean_force_x_n"] > 0 and worn["mean_force_y_n"] > 0
+
+
+def test_medium_size_lasts_five_periods_of_the_chain_and_the_quick_one_does_not():
+    import math
+
+    from pebbledem.cutting import MEDIUM, QUICK, SIZES
+
+    for size, at_least_five in ((MEDIUM, True), (QUICK, False), (SIZES["full"], True)):
+        cfg = CutConfig(**size)
+        p = cfg.drive_params()
+        period = 2 * math.pi * math.sqrt(p["m_eq"] / p["k_hp"])  # the horizontal chain's free period
+        assert (cfg.cut_length / cfg.v_t >= 5 * period) == at_least_five
+    assert MEDIUM["cut_length"] < MEDIUM["rock_width"] and MEDIUM["rock_height"] > QUICK["rock_height"]
+
+
+def test_cli_sizes_are_exclusive(tmp_path):
+    for cmd in ("cut", "cases"):
+        r = subprocess.run([sys.executable, "-m", "pebbledem.cli", cmd, "--quick", "--medium", "--out", str(tmp_path / "o")],
+                           capture_output=True, text=True, timeout=120)
+        assert r.returncode == 2 and "not allowed with" in r.stderr
+        assert not (tmp_path / "o").exists()

@@ -15,7 +15,8 @@ from pathlib import Path
 
 from ._core import InputError, PebbledemError, __version__
 from .calibrate import calibrate
-from .cutting.config import AXIAL_MODES, BASES, DRIVE_READINGS, DRIVE_STARTS, LINE_LOADS, MODELS, QUICK, CutConfig, apply_model
+from .cutting.config import (AXIAL_MODES, BASES, DRIVE_READINGS, DRIVE_STARTS, LINE_LOADS, MEDIUM, MODELS, QUICK, SIZES,
+                             CutConfig, apply_model)
 from .demo import DemoConfig
 from .lab.config import BiaxialConfig, BrazilianConfig, ScbConfig, TensionConfig, UcsConfig
 from .params import JOB_DEFAULTS, EngineParams, add_option
@@ -285,8 +286,8 @@ def _cmd_cut(a: argparse.Namespace) -> dict:
     fields: dict = {}
     if a.case:
         fields |= load_case(a.case)
-    if a.quick:
-        fields |= QUICK
+    if a.quick or a.medium:
+        fields |= SIZES["quick" if a.quick else "medium"]
     for key in ("q_h", "q_v", "freq", "f_wob", "cut_length", "thickness", "mass_scaling", "gravel", "seed", "threads",
                 "depth_of_cut", "vertical_mass", "contact_damping", "drive", "start", "critical_step", "interface",
                 "sleep_speed", "base", "matrix", "local_damping", "axial", "feed_rate", "wear_flat", "cutters"):
@@ -330,7 +331,7 @@ def _cmd_scratch(a: argparse.Namespace) -> dict:
 def _cmd_cases(a: argparse.Namespace) -> dict:
     from .cutting import run_cases
 
-    base = dict(QUICK) if a.quick else {}
+    base = dict(QUICK) if a.quick else dict(MEDIUM) if a.medium else {}
     if a.mass_scaling is not None:
         base["mass_scaling"] = a.mass_scaling
     if a.thickness is not None:
@@ -469,8 +470,12 @@ def _field_default(name: str) -> float:
 
 
 def _quick_help() -> str:
-    mm = {k: round(1e3 * v) for k, v in QUICK.items()}
-    return f"{mm['rock_width']} x {mm['rock_height']} mm rock, {mm['cut_length']} mm of cut (1.5–3 minutes on one thread)"
+    return _size_help("quick") + " (1.5–3 minutes on one thread)"
+
+
+def _size_help(name: str) -> str:
+    mm = {k: round(1e3 * v) for k, v in SIZES[name].items()}
+    return f"{mm['rock_width']} x {mm['rock_height']} mm rock, {mm['cut_length']} mm of cut"
 
 
 def _start_help() -> str:
@@ -677,7 +682,9 @@ def _parser() -> argparse.ArgumentParser:
 
     ct = sub.add_parser("cut", help="PDC cutting under a spring-mass drive and composite impact (paper Fig. 13-16)")
     ct.add_argument("--case", default=None, help="T-1|T-2|T-3|T-4 or FILE.toml of CutConfig fields")
-    ct.add_argument("--quick", action="store_true", help=_quick_help())
+    size = ct.add_mutually_exclusive_group()
+    size.add_argument("--quick", action="store_true", help=_quick_help())
+    size.add_argument("--medium", action="store_true", help=_size_help("medium"))
     for key in ("q_h", "q_v", "freq", "f_wob"):  # --q-h, --q-v, --freq, --wob
         add_option(ct, CutConfig, key, default=None)
     ct.add_argument("--cut-length", type=float, default=None, help=_h(CutConfig, "cut_length", "m"))
@@ -723,7 +730,9 @@ def _parser() -> argparse.ArgumentParser:
 
     cs = sub.add_parser("cases", help="run T-1..T-4 and compare them (paper Fig. 15, 16; claims of section 4)")
     cs.add_argument("--cases", nargs="+", default=["T-1", "T-2", "T-3", "T-4"])
-    cs.add_argument("--quick", action="store_true")
+    size = cs.add_mutually_exclusive_group()
+    size.add_argument("--quick", action="store_true", help=_quick_help())
+    size.add_argument("--medium", action="store_true", help=_size_help("medium"))
     add_option(cs, CutConfig, "mass_scaling", default=None, help="rock density factor")
     add_option(cs, CutConfig, "thickness", default=None)
     cs.add_argument("--drive", choices=DRIVE_READINGS, default=None, help="reading of Table 3's damper")

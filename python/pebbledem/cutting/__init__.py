@@ -29,7 +29,8 @@ from .._lazy import lazy_exports
 
 #: Public names and the submodule that defines each (imported on first use).
 _EXPORTS = {
-    "CutConfig": ".config", "CASES": ".config", "QUICK": ".config", "BRITTLE_CUT": ".config", "load_case": ".config",
+    "CutConfig": ".config", "CASES": ".config", "QUICK": ".config", "MEDIUM": ".config", "SIZES": ".config",
+    "BRITTLE_CUT": ".config", "load_case": ".config",
     "LINE_LOADS": ".config", "MAX_CUTTERS": ".config", "MODELS": ".config", "apply_model": ".config", "bit_rocks": ".run",
     "run_cut": ".run", "with_dashpots": ".run",
     "cutter_vertices": ".run", "SurfaceProfile": ".metrics",

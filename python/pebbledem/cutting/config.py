@@ -13,7 +13,7 @@ from ..config import Config, read_toml
 from ..materials import macro_moduli, preferred, resolve
 from ..params import param
 
-__all__ = ["CutConfig", "CASES", "QUICK", "BRITTLE_CUT", "EARLIER", "AXIAL_MODES", "MAX_CUTTERS", "LINE_LOADS", "load_case",
+__all__ = ["CutConfig", "CASES", "QUICK", "MEDIUM", "SIZES", "BRITTLE_CUT", "EARLIER", "AXIAL_MODES", "MAX_CUTTERS", "LINE_LOADS", "load_case",
            "DRIVE_READINGS", "DRIVE_STARTS", "BASES", "MODELS", "apply_model"]
 
 #: How the drive chain starts (`--start`): `rest`, the driving point set off
@@ -121,6 +121,15 @@ CASES = {
 #: The quick size of `cut --quick`, `cases --quick` and `paper --quick`: a
 #: 60 x 20 mm rock and 30 mm of cut (about 1.5–3 minutes a case on one thread on the defaults).
 QUICK = {"rock_width": 0.06, "rock_height": 0.02, "cut_length": 0.03}
+
+#: The medium size of `cut --medium` and `cases --medium`: a 140 x 30 mm rock
+#: and 100 mm of cut, which at v_t = 1 m/s lasts 5.6 periods of the
+#: horizontal chain (18 ms; the quick cut 1.7, the full one 9) for about a
+#: third of the full cut's work (docs/validation.md, "A medium size").
+MEDIUM = {"rock_width": 0.14, "rock_height": 0.03, "cut_length": 0.10}
+
+#: The named sizes: the fields each sets (`full`: the defaults, the paper's).
+SIZES = {"quick": QUICK, "medium": MEDIUM, "full": {}}
 
 
 @dataclass
