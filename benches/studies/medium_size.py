@@ -1,0 +1,96 @@
+"""Does the medium size (``--medium``: 140 x 30 mm, 100 mm of cut, 5.6
+periods of the horizontal chain) give the full size's figures? Compares the
+cuts of a medium ``cases`` run with a full-size ``cases`` run of the same
+cases and inputs (the full-size ones banked, e.g. ``paper-full``), figure by
+figure: each size's mean and rock-to-rock standard deviation over its rocks,
+the difference of the means, and whether it lies within the full size's
+rock-to-rock spread (|medium mean - full mean| <= the full size's standard
+deviation). The rocks of the two sizes are different samples (a seed draws a
+rock of its size), so the comparison is of the two ensembles, not paired.
+Also the per-cut cost of each size (wall seconds, steps, disks).
+
+    python benches/studies/medium_size.py --medium DIR --full benches/results/paper-full/cutting \
+        --out benches/results/medium-size.json
+
+Prints the comparison as JSON and writes it to ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+from pathlib import Path
+
+#: The figures compared (summary keys) and their units for the table.
+FIGURES = {
+    "contact_fraction": "",
+    "mean_depth_m": "m",
+    "stick_fraction_cutter": "",
+    "stick_slip_severity": "",
+    "vcx_std": "m/s",
+    "vcy_std": "m/s",
+    "thrust_mean": "N",
+    "thrust_std": "N",
+    "mse_pa": "Pa",
+    "mean_force_y_n": "N",
+}
+#: Inputs that may differ between the two runs (the size, and how the run was made).
+SIZE_KEYS = {"rock_width", "rock_height", "cut_length", "threads", "matrix", "name"}
+
+
+def summaries(root: Path) -> dict[str, dict[int, dict]]:
+    """case -> seed -> summary of a ``cases`` run's folder."""
+    out: dict[str, dict[int, dict]] = {}
+    for f in sorted(root.glob("*/seed-*/summary.json")):
+        s = json.loads(f.read_text())
+        out.setdefault(s["case"], {})[int(s["seed"])] = s
+    return out
+
+
+def spread(values: list[float]) -> dict:
+    return {"mean": statistics.fmean(values), "std": statistics.stdev(values) if len(values) > 1 else 0.0,
+            "values": values}
+
+
+def compare(medium: dict[str, dict[int, dict]], full: dict[str, dict[int, dict]]) -> dict:
+    rows = []
+    for case in sorted(set(medium) & set(full)):
+        m, f = medium[case], full[case]
+        a, b = next(iter(m.values()))["config"], next(iter(f.values()))["config"]
+        differ = sorted(k for k in set(a) | set(b) if k not in SIZE_KEYS and a.get(k) != b.get(k))
+        for key, unit in FIGURES.items():
+            mv = [s[key] for s in m.values() if s.get(key) is not None]
+            fv = [s[key] for s in f.values() if s.get(key) is not None]
+            if len(mv) < 2 or len(fv) < 2:
+                continue
+            ms, fs = spread(mv), spread(fv)
+            d = ms["mean"] - fs["mean"]
+            rows.append({"case": case, "figure": key, "unit": unit, "medium": ms, "full": fs, "difference": d,
+                         "difference_in_full_std": d / fs["std"] if fs["std"] > 0 else None,
+                         "within_full_spread": abs(d) <= fs["std"], "inputs_that_differ": differ})
+    cost = {}
+    for name, runs in (("medium", medium), ("full", full)):
+        cuts = [s for by in runs.values() for s in by.values()]
+        cost[name] = {"cuts": len(cuts), "disks": statistics.fmean(s["particles"] for s in cuts),
+                      "steps": statistics.fmean(s["steps"] for s in cuts),
+                      "wall_seconds_median": statistics.median(s["wall_seconds"] for s in cuts),
+                      "simulated_time_s": statistics.fmean(s["simulated_time_s"] for s in cuts)}
+    return {"rows": rows, "within": sum(r["within_full_spread"] for r in rows), "figures": len(rows), "cost": cost}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--medium", required=True, type=Path, help="a `cases --medium` folder")
+    ap.add_argument("--full", required=True, type=Path, help="a full-size `cases` folder of the same cases and inputs")
+    ap.add_argument("--out", type=Path, default=None)
+    a = ap.parse_args()
+    r = compare(summaries(a.medium), summaries(a.full)) | {"medium": str(a.medium), "full": str(a.full)}
+    if a.out:
+        a.out.parent.mkdir(parents=True, exist_ok=True)
+        a.out.write_text(json.dumps(r, indent=1) + "\n")
+    print(json.dumps(r))
+
+
+if __name__ == "__main__":
+    main()
