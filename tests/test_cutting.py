@@ -258,6 +258,15 @@ def test_cases_on_several_rocks_use_the_seed_means(tmp_path):
     stamp = (tmp_path / "T-1" / "seed-1" / "summary.json").stat().st_mtime_ns
     run_cases(["T-1", "T-4"], tmp_path, base, progress=False, seeds=[1, 2])
     assert (tmp_path / "T-1" / "seed-1" / "summary.json").stat().st_mtime_ns == stamp
+    # Runs kept as their summaries alone (as banked): reused, judged alike,
+    # and the figures drawn from what is kept.
+    (tmp_path / "T-1" / "seed-1" / "cut.h5").unlink()
+    for s in (1, 2):
+        (tmp_path / "T-4" / f"seed-{s}" / "cut.h5").unlink()
+    (tmp_path / "fig15_velocity.png").unlink()
+    again = run_cases(["T-1", "T-4"], tmp_path, base, progress=False, seeds=[1, 2])
+    assert again["table"] == r["table"] and (tmp_path / "fig15_velocity.png").exists()
+    assert (tmp_path / "T-1" / "seed-1" / "summary.json").stat().st_mtime_ns == stamp
     with pytest.raises(pd.InputError, match="seeds"):
         run_cases(["T-1"], tmp_path, base, progress=False, seeds=[1, 1])
     # A changed option never reuses a stale run: refused, naming the field.

@@ -112,7 +112,6 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
     by_rock = {name: [done[d] for d, _ in jobs] for name, jobs in plan.items()}
     dirs = {name: [d for d, _ in jobs] for name, jobs in plan.items()}
     rows = [_seed_mean(by_rock[name]) for name in named]
-    plot_cases(out, rows, by_rock, dirs)
     models = {name: sorted({model_of(r) for r in by_rock[name]}) for name in named}
     table = [{k: r[k] for k in ("case", "q_h", "q_v", "seeds") + TABLE_KEYS} | {"model": "/".join(models[r["case"]])}
              | {f"{k}_seed_std": r[f"{k}_seed_std"] for k in TABLE_KEYS if f"{k}_seed_std" in r} for r in rows]
@@ -123,7 +122,8 @@ def run_cases(names: list[str], out: str | Path, base: dict | None = None, progr
               "impact_vs_static": impact_vs_static(by_rock), "null": null}
     if traffic:
         result["cluster_traffic"] = traffic
-    write_json(out / "cases.json", result)
+    write_json(out / "cases.json", result)  # before the figures: a figure that fails loses no result
+    plot_cases(out, rows, by_rock, dirs)
     return result
 
 

@@ -71,9 +71,10 @@ def plot_cases(out: Path, rows: list[dict], by_rock: dict[str, list[dict]] | Non
 
     With the runs of every rock (``by_rock``, ``dirs``: case → summaries and
     run directories), Fig. 15's boxes pool every sample of every rock's
-    measuring window, and Fig. 16's bars are the means over rocks with their
-    90% bootstrap intervals and each rock as a dot; with one rock per case, the
-    boxes are that run's quartiles and the bars its values."""
+    measuring window (of the runs whose cut.h5 is kept), and Fig. 16's bars
+    are the means over rocks with their 90% bootstrap intervals and each rock
+    as a dot; with one rock per case, or no series kept for a case, the boxes
+    are the quartiles of the table's rows and the bars their values."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -87,12 +88,16 @@ def plot_cases(out: Path, rows: list[dict], by_rock: dict[str, list[dict]] | Non
     names = [r["case"] for r in rows]
     several = by_rock is not None and dirs is not None and all(len(by_rock.get(n, [])) >= 2 for n in names)
     fig, axes = plt.subplots(1, 3, figsize=(11, 3.5), dpi=150)
-    if several:
-        pooled = {n: [_steady_series(d) for d in dirs[n]] for n in names}
+    # A run kept as its summary alone (a banked one, reused) has no series to pool.
+    kept = {n: [d for d in dirs[n] if (d / "cut.h5").exists()] for n in names} if several else {}
+    if several and all(kept[n] for n in names):
+        pooled = {n: [_steady_series(d) for d in kept[n]] for n in names}
         for ax, key in ((axes[0], "v_cx"), (axes[1], "v_cy")):
             ax.boxplot([np.concatenate([x[key] for x in pooled[n]]) for n in names], showfliers=False, whis=(5, 95))
             ax.set_xticks(range(1, len(names) + 1), names)
-        axes[0].set_title(f"every sample of {len(dirs[names[0]])} rocks, whiskers 5-95%", fontsize=7)
+        k = min(len(kept[n]) for n in names)
+        rocks = f"{k} rocks" if all(len(kept[n]) == len(dirs[n]) for n in names) else f"the {k}+ rocks whose series are kept"
+        axes[0].set_title(f"every sample of {rocks}, whiskers 5-95%", fontsize=7)
     else:
         def boxes(key: str) -> list[dict]:
             return [dict(label=r["case"], whislo=r[key][0], q1=r[key][1], med=r[key][2], q3=r[key][3], whishi=r[key][4],
