@@ -498,3 +498,20 @@ def test_cli_sizes_are_exclusive(tmp_path):
                            capture_output=True, text=True, timeout=120)
         assert r.returncode == 2 and "not allowed with" in r.stderr
         assert not (tmp_path / "o").exists()
+
+
+def test_window_figures_from_the_stored_series_equal_the_summary(tmp_path):
+    import h5py
+
+    from pebbledem.cutting.metrics import WINDOW_KEYS, window_figures
+
+    cfg = CutConfig(**(TINY | {"q_h": 0.4}))
+    s = run_cut(cfg, out=tmp_path, progress=False)
+    with h5py.File(tmp_path / "cut.h5", "r") as f:
+        ts = {k: f["series"][k][:] for k in f["series"]}
+    steady = ts["x_c"] >= 0.1 * min(cfg.cut_length, ts["x_c"].max())
+    w = window_figures(cfg, ts, steady)
+    assert {k: w[k] for k in WINDOW_KEYS} == {k: s[k] for k in WINDOW_KEYS}  # bit for bit
+    later = window_figures(cfg, ts, ts["x_c"] >= 0.5 * cfg.cut_length)
+    assert later["measuring_window_s"][0] > w["measuring_window_s"][0]
+    assert 0 <= later["removed_volume_swept_m3"] <= w["removed_volume_swept_m3"]  # a part of the same groove

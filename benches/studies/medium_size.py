@@ -9,8 +9,16 @@ deviation). The rocks of the two sizes are different samples (a seed draws a
 rock of its size), so the comparison is of the two ensembles, not paired.
 Also the per-cut cost of each size (wall seconds, steps, disks).
 
+The summaries' measuring window starts at 10% of the cut's length, so it
+starts at another distance at each size (10 mm of a medium cut, 16 mm of a
+full one). ``--window-from X`` recomputes the medium cuts' figures from
+their stored series (``cut.h5``, :func:`pebbledem.cutting.metrics.window_figures`)
+over the records with the cutter past X metres, so that both sizes are
+measured from the same place (X = 0.016: the full cut's window).
+
     python benches/studies/medium_size.py --medium DIR --full benches/results/paper-full/cutting \
         --out benches/results/medium-size.json
+    python benches/studies/medium_size.py --medium DIR --full benches/results/paper-full/cutting --window-from 0.016
 
 Prints the comparison as JSON and writes it to ``--out``.
 """
@@ -39,13 +47,29 @@ FIGURES = {
 SIZE_KEYS = {"rock_width", "rock_height", "cut_length", "threads", "matrix", "name"}
 
 
-def summaries(root: Path) -> dict[str, dict[int, dict]]:
-    """case -> seed -> summary of a ``cases`` run's folder."""
+def summaries(root: Path, window_from: float | None = None) -> dict[str, dict[int, dict]]:
+    """case -> seed -> summary of a ``cases`` run's folder; with
+    ``window_from`` (m) its series figures recomputed over the records with
+    the cutter past that distance."""
     out: dict[str, dict[int, dict]] = {}
     for f in sorted(root.glob("*/seed-*/summary.json")):
         s = json.loads(f.read_text())
+        if window_from is not None:
+            s = s | rewindowed(f.parent, s, window_from)
         out.setdefault(s["case"], {})[int(s["seed"])] = s
     return out
+
+
+def rewindowed(run: Path, s: dict, window_from: float) -> dict:
+    import h5py
+
+    from pebbledem.cutting.config import CutConfig
+    from pebbledem.cutting.metrics import window_figures
+
+    cfg = CutConfig.from_dict(s["config"], f"{run}")
+    with h5py.File(run / "cut.h5", "r") as f:
+        ts = {k: f["series"][k][:] for k in f["series"]}
+    return window_figures(cfg, ts, ts["x_c"] >= window_from)
 
 
 def spread(values: list[float]) -> dict:
@@ -58,7 +82,8 @@ def compare(medium: dict[str, dict[int, dict]], full: dict[str, dict[int, dict]]
     for case in sorted(set(medium) & set(full)):
         m, f = medium[case], full[case]
         a, b = next(iter(m.values()))["config"], next(iter(f.values()))["config"]
-        differ = sorted(k for k in set(a) | set(b) if k not in SIZE_KEYS and a.get(k) != b.get(k))
+        # A field one run predates is not compared (it was added with the default that kept the behaviour).
+        differ = sorted(k for k in set(a) & set(b) if k not in SIZE_KEYS and a[k] != b[k])
         for key, unit in FIGURES.items():
             mv = [s[key] for s in m.values() if s.get(key) is not None]
             fv = [s[key] for s in f.values() if s.get(key) is not None]
@@ -83,9 +108,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--medium", required=True, type=Path, help="a `cases --medium` folder")
     ap.add_argument("--full", required=True, type=Path, help="a full-size `cases` folder of the same cases and inputs")
+    ap.add_argument("--window-from", type=float, default=None, metavar="X",
+                    help="recompute the medium cuts' figures over the cutter past X m (from their cut.h5)")
     ap.add_argument("--out", type=Path, default=None)
     a = ap.parse_args()
-    r = compare(summaries(a.medium), summaries(a.full)) | {"medium": str(a.medium), "full": str(a.full)}
+    r = compare(summaries(a.medium, a.window_from), summaries(a.full)) | {
+        "medium": str(a.medium), "full": str(a.full), "medium_window_from_m": a.window_from}
     if a.out:
         a.out.parent.mkdir(parents=True, exist_ok=True)
         a.out.write_text(json.dumps(r, indent=1) + "\n")

@@ -11,7 +11,7 @@ from ..fragments import fragments
 from ..materials import describe
 from .config import CutConfig
 
-__all__ = ["SERIES", "flight_stats", "stick_stats", "summarise"]
+__all__ = ["SERIES", "WINDOW_KEYS", "flight_stats", "stick_stats", "summarise", "window_figures"]
 
 #: Columns of the recorded time series, in order (SI): time, driving point,
 #: mass position and velocity, cutter position, velocities, drive thrust, the
@@ -89,28 +89,23 @@ def flight_stats(ts: dict, f_down: float, vertical_mass: float) -> dict:
     return out
 
 
-def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[float, float] | None = None,
-              surface: SurfaceProfile | None = None, rocks: list[range] | None = None) -> dict:
-    """The summary of a finished cut (SI; the keys of summary.json).
+#: The figures :func:`window_figures` gives, in the summary's order.
+WINDOW_KEYS = ("stick_fraction_cutter", "stick_fraction_mass", "stick_episodes", "stick_slip_severity", "vcx_mean",
+               "vcx_std", "vcy_std", "vcx_quartiles", "vcy_quartiles", "thrust_mean", "thrust_std", "mean_force_x_n",
+               "mean_force_y_n", "force_y_std_n", "contact_fraction", "contact_fraction_cutters",
+               "contact_fraction_least_cutter", "mean_depth_cutters_m", "work_j", "mse_pa", "removed_volume_swept_m3",
+               "mean_depth_m", "measuring_window_s")
 
-    The measuring window is the steady part of the cut (the cutter past 10%
-    of its travel). Over that one window: the work done on the rock (the
-    core's every-step integral, its increase over the window), the depth of
-    the cutting edge below the original surface at the edge's position, and
-    the swept volume ``t·∫ max(depth, 0) dx_edge``; MSE = work / swept volume.
-    Chips are counted against the bonded clusters at t = 0: a particle is
-    detached when it belonged to the main rock then and not to the main rock
-    at the end.
 
-    With several cutters (``rocks``: each one's particles; ``ts`` with
-    ``cutter_depth`` and ``cutter_force``), the forces, work and velocities
-    are the bit's; each cutter's depth, swept volume and contact fraction are
-    its own, the swept volume is their sum and the mean depth their mean;
-    the main rock is each rock's own largest cluster."""
+def window_figures(cfg: CutConfig, ts: dict, steady: np.ndarray) -> dict:
+    """The figures of a cut that its recorded series give over the records
+    ``steady`` (a boolean mask; the summary's measuring window is the cutter
+    past 10% of its travel): stick–slip, velocity and force statistics, the
+    contact fractions, the work on the rock, each cutter's depth, the swept
+    volume and MSE = work / swept volume (SI; the keys of
+    :data:`WINDOW_KEYS`, as in summary.json). Another window (a fixed
+    distance past the start, to compare sizes) is another mask."""
     n = len(ts["time"])
-    steady = ts["x_c"] >= 0.1 * min(cfg.cut_length, ts["x_c"].max()) if n else np.zeros(0, bool)
-    if steady.sum() < 3:
-        steady = np.ones(n, bool)
     vcx, vm = ts["v_cx"][steady], ts["v_m"][steady]
     frac_c, episodes = stick_stats(vcx, cfg.v_t, cfg.stick_threshold)
     frac_m, _ = stick_stats(vm, cfg.v_t, cfg.stick_threshold)
@@ -133,6 +128,58 @@ def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[
     else:
         fk = ts["cutter_force"][steady]
         on_rock = [float(np.mean(np.hypot(fk[:, k, 0], fk[:, k, 1]) > 0)) if n else 0.0 for k in range(n_cut)]
+    removed = swept if swept > 0 else float("nan")
+    return {
+        "stick_fraction_cutter": frac_c,
+        "stick_fraction_mass": frac_m,
+        "stick_episodes": episodes,
+        "stick_slip_severity": float((vcx.max() - vcx.min()) / (2 * vmean)) if vmean > 0 else float("inf"),
+        "vcx_mean": vmean,
+        "vcx_std": float(vcx.std()),
+        "vcy_std": float(ts["v_cy"][steady].std()),
+        "vcx_quartiles": [float(q) for q in np.percentile(vcx, [0, 25, 50, 75, 100])],
+        "vcy_quartiles": [float(q) for q in np.percentile(ts["v_cy"][steady], [0, 25, 50, 75, 100])],
+        "thrust_mean": float(np.nanmean(ts["thrust"][steady])) if not cfg.kinematic else float(-ts["f_x"][steady].mean()),
+        "thrust_std": float(np.nanstd(ts["thrust"][steady])) if not cfg.kinematic else float(ts["f_x"][steady].std()),
+        "mean_force_x_n": float(-ts["f_x"][steady].mean()),
+        "mean_force_y_n": float(ts["f_y"][steady].mean()),
+        "force_y_std_n": float(ts["f_y"][steady].std()),
+        "contact_fraction": float(np.mean(np.hypot(ts["f_x"][steady], ts["f_y"][steady]) > 0)) if n else 0.0,
+        "contact_fraction_cutters": on_rock,
+        "contact_fraction_least_cutter": min(on_rock),
+        "mean_depth_cutters_m": depths,
+        "work_j": work,
+        "mse_pa": work / removed if removed == removed and removed > 0 else None,
+        "removed_volume_swept_m3": swept,
+        "mean_depth_m": mean_depth,
+        "measuring_window_s": [float(ts["time"][i0]), float(ts["time"][-1])] if n else None,
+    }
+
+
+def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[float, float] | None = None,
+              surface: SurfaceProfile | None = None, rocks: list[range] | None = None) -> dict:
+    """The summary of a finished cut (SI; the keys of summary.json).
+
+    The measuring window is the steady part of the cut (the cutter past 10%
+    of its travel). Over that one window: the work done on the rock (the
+    core's every-step integral, its increase over the window), the depth of
+    the cutting edge below the original surface at the edge's position, and
+    the swept volume ``t·∫ max(depth, 0) dx_edge``; MSE = work / swept volume.
+    Chips are counted against the bonded clusters at t = 0: a particle is
+    detached when it belonged to the main rock then and not to the main rock
+    at the end.
+
+    With several cutters (``rocks``: each one's particles; ``ts`` with
+    ``cutter_depth`` and ``cutter_force``), the forces, work and velocities
+    are the bit's; each cutter's depth, swept volume and contact fraction are
+    its own, the swept volume is their sum and the mean depth their mean;
+    the main rock is each rock's own largest cluster."""
+    n = len(ts["time"])
+    steady = ts["x_c"] >= 0.1 * min(cfg.cut_length, ts["x_c"].max()) if n else np.zeros(0, bool)
+    if steady.sum() < 3:
+        steady = np.ones(n, bool)
+    w = window_figures(cfg, ts, steady)
+    swept, work = w["removed_volume_swept_m3"], w["work_j"]
     b = sim.bonds()
     ok = b["state"] == 1
     frag = fragments(sim.particles, b["i"][ok], b["j"][ok])
@@ -161,39 +208,20 @@ def summarise(cfg: CutConfig, sim, sample, ts: dict, body: int, *, edge0: tuple[
             members = np.flatnonzero(inside == k)
             if len(members) >= 3 and detached[members].all() and len(set(frag[members])) == 1:
                 stripped += 1
-    removed = swept if swept > 0 else float("nan")
     return {
         "case": cfg.name,
         "q_h": cfg.q_h, "q_v": cfg.q_v, "freq_hz": cfg.freq, "f_wob_n": cfg.f_wob, "v_t": cfg.v_t,
         "stick_threshold_m_per_s": cfg.stick_threshold * cfg.v_t,
-        "stick_fraction_cutter": frac_c,
-        "stick_fraction_mass": frac_m,
-        "stick_episodes": episodes,
-        "stick_slip_severity": float((vcx.max() - vcx.min()) / (2 * vmean)) if vmean > 0 else float("inf"),
-        "vcx_mean": vmean,
-        "vcx_std": float(vcx.std()),
-        "vcy_std": float(ts["v_cy"][steady].std()),
-        "vcx_quartiles": [float(q) for q in np.percentile(vcx, [0, 25, 50, 75, 100])],
-        "vcy_quartiles": [float(q) for q in np.percentile(ts["v_cy"][steady], [0, 25, 50, 75, 100])],
-        "thrust_mean": float(np.nanmean(ts["thrust"][steady])) if not cfg.kinematic else float(-ts["f_x"][steady].mean()),
-        "thrust_std": float(np.nanstd(ts["thrust"][steady])) if not cfg.kinematic else float(ts["f_x"][steady].std()),
-        "mean_force_x_n": float(-ts["f_x"][steady].mean()),
-        "mean_force_y_n": float(ts["f_y"][steady].mean()),
-        "force_y_std_n": float(ts["f_y"][steady].std()),
-        "contact_fraction": float(np.mean(np.hypot(ts["f_x"][steady], ts["f_y"][steady]) > 0)) if n else 0.0,
-        "cutters": n_cut,
+        **{k: w[k] for k in WINDOW_KEYS[:15]},  # through contact_fraction
+        "cutters": cfg.cutters,
         "rock_seeds": cfg.rock_seeds(),
-        "contact_fraction_cutters": on_rock,
-        "contact_fraction_least_cutter": min(on_rock),
-        "mean_depth_cutters_m": depths,
-        "work_j": work,
-        "mse_pa": work / removed if removed == removed and removed > 0 else None,
+        **{k: w[k] for k in WINDOW_KEYS[15:20]},  # each cutter's contact and depth, the work, MSE
         "mse_detached_pa": work / detached_volume if detached_volume > 0 else None,
         "removed_volume_swept_m3": swept,
         "removed_volume_detached_m3": detached_volume,
-        "mean_depth_m": mean_depth,
+        "mean_depth_m": w["mean_depth_m"],
         "depth_definition": "cutting edge below the original surface at the edge's x, over the measuring window",
-        "measuring_window_s": [float(ts["time"][i0]), float(ts["time"][-1])] if n else None,
+        "measuring_window_s": w["measuring_window_s"],
         "back_rake_deg": cfg.back_rake_deg,
         "wear_flat_m": cfg.wear_flat,
         "cutter_mass_kg": cfg.cutter_mass,
