@@ -410,9 +410,10 @@ def angle_to_q(angle_deg: float, amplitude: float) -> tuple[float, float]:
     """(q_h, q_v) of an impact of amplitude coefficient ``amplitude`` through a
     rod of helix angle ``angle_deg``.
 
-    The impactor's hammer strikes the rod's helical end face; a blow normal to
-    a face inclined at α to the bit's axis splits into an axial component
-    ∝ cos α and a torsional one ∝ sin α, so the paper's coefficients are
+    The impactor's hammer strikes the rod's helical end face, inclined at α to
+    the plane normal to the bit's axis; a blow along the face's normal (tilted
+    by α from the axis) splits into an axial component ∝ cos α and a
+    torsional one ∝ sin α, so the paper's coefficients are
     q_v = q cos α and q_h = q sin α, and α = atan(q_h / q_v) (the paper pairs
     its "large torsional impact component" with its largest angle, 70°). The
     two ends are exact: 0° gives (0, q), 90° gives (q, 0)."""
