@@ -124,8 +124,8 @@ QUICK = {"rock_width": 0.06, "rock_height": 0.02, "cut_length": 0.03}
 
 #: The medium size of `cut --medium` and `cases --medium`: a 140 x 30 mm rock
 #: and 100 mm of cut, which at v_t = 1 m/s lasts 5.6 periods of the
-#: horizontal chain (18 ms; the quick cut 1.7, the full one 9) for about a
-#: third of the full cut's work (docs/validation.md, "A medium size").
+#: horizontal chain (18 ms; the quick cut 1.7, the full one 9) at about a
+#: fifth of a full cut's wall time (docs/validation.md, "A medium size").
 MEDIUM = {"rock_width": 0.14, "rock_height": 0.03, "cut_length": 0.10}
 
 #: The named sizes: the fields each sets (`full`: the defaults, the paper's).
