@@ -17,7 +17,7 @@ over the records with the cutter past X metres, so that both sizes are
 measured from the same place (X = 0.016: the full cut's window).
 
     python benches/studies/medium_size.py --medium DIR --full benches/results/paper-full/cutting \
-        --out benches/results/medium-size.json
+        --out benches/results/medium-size/comparison-summary-windows.json
     python benches/studies/medium_size.py --medium DIR --full benches/results/paper-full/cutting --window-from 0.016
 
 Prints the comparison as JSON and writes it to ``--out``.
@@ -116,7 +116,7 @@ def main() -> None:
         "medium": str(a.medium), "full": str(a.full), "medium_window_from_m": a.window_from}
     if a.out:
         a.out.parent.mkdir(parents=True, exist_ok=True)
-        a.out.write_text(json.dumps(r, indent=1) + "\n")
+        a.out.write_text(json.dumps(r) + "\n")
     print(json.dumps(r))
 
 
