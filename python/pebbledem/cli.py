@@ -15,7 +15,7 @@ from pathlib import Path
 
 from ._core import InputError, PebbledemError, __version__
 from .calibrate import calibrate
-from .cutting.config import (AXIAL_MODES, BASES, DRIVE_READINGS, DRIVE_STARTS, LINE_LOADS, MEDIUM, MODELS, QUICK, SIZES,
+from .cutting.config import (AXIAL_MODES, BASES, DRIVE_READINGS, DRIVE_STARTS, LINE_LOADS, MODELS, QUICK, SIZES,
                              CutConfig, apply_model)
 from .demo import DemoConfig
 from .lab.config import BiaxialConfig, BrazilianConfig, ScbConfig, TensionConfig, UcsConfig
@@ -286,8 +286,7 @@ def _cmd_cut(a: argparse.Namespace) -> dict:
     fields: dict = {}
     if a.case:
         fields |= load_case(a.case)
-    if a.quick or a.medium:
-        fields |= SIZES["quick" if a.quick else "medium"]
+    fields |= _size_fields(a)
     for key in ("q_h", "q_v", "freq", "f_wob", "cut_length", "thickness", "mass_scaling", "gravel", "seed", "threads",
                 "depth_of_cut", "vertical_mass", "contact_damping", "drive", "start", "critical_step", "interface",
                 "sleep_speed", "base", "matrix", "local_damping", "axial", "feed_rate", "wear_flat", "cutters"):
@@ -331,7 +330,7 @@ def _cmd_scratch(a: argparse.Namespace) -> dict:
 def _cmd_cases(a: argparse.Namespace) -> dict:
     from .cutting import run_cases
 
-    base = dict(QUICK) if a.quick else dict(MEDIUM) if a.medium else {}
+    base = _size_fields(a)
     if a.mass_scaling is not None:
         base["mass_scaling"] = a.mass_scaling
     if a.thickness is not None:
@@ -471,6 +470,11 @@ def _field_default(name: str) -> float:
 
 def _quick_help() -> str:
     return _size_help("quick") + " (1.5–3 minutes on one thread)"
+
+
+def _size_fields(a: argparse.Namespace) -> dict:
+    """The CutConfig fields of the size a command's `--quick` or `--medium` names (none: the full size)."""
+    return dict(SIZES["quick" if a.quick else "medium" if a.medium else "full"])
 
 
 def _size_help(name: str) -> str:

@@ -295,6 +295,23 @@ def _settings(base: dict, qh: list[float], qv: list[float], seeds: list[int]) ->
     return [expand("cut", base, {"q_h": [h], "q_v": [v], "seed": seeds}) for h in qh for v in qv]
 
 
+def _check_seeds(seeds: list[int]) -> list[int]:
+    """The rocks of an optimiser run, refused unless distinct integers."""
+    seeds = list(seeds)
+    if len(set(seeds)) != len(seeds) or not all(isinstance(k, int) for k in seeds):
+        raise InputError(f"invalid input `seeds` = {seeds}: distinct integers")
+    return seeds
+
+
+def _by_setting(recs: list[dict], f) -> dict[tuple, dict[int, float]]:
+    """(q_h, q_v) → {seed: objective ``f`` of its summary} of the finished runs."""
+    by: dict[tuple, dict[int, float]] = {}
+    for r in recs:
+        if r["status"] == "ok":
+            by.setdefault((r["grid"]["q_h"], r["grid"]["q_v"]), {})[r["grid"]["seed"]] = float(f(r["summary"]))
+    return by
+
+
 def optimise(base: dict, out: str | Path, *, objective: str = "severity", budget: int = 16, q_max: float = 0.6,
              executor: Executor | None = None, seed: int = 1, seeds: list[int] | None = None, progress: bool = True,
              workers: int = 2) -> dict:
@@ -317,28 +334,19 @@ def optimise(base: dict, out: str | Path, *, objective: str = "severity", budget
         raise InputError(f"objective `{objective}`: one of {sorted(OBJECTIVES)}")
     if budget < 4:
         raise InputError(f"budget = {budget}: at least 4 runs")
-    seeds = list(seeds) if seeds else [seed]
-    if len(set(seeds)) != len(seeds) or not all(isinstance(k, int) for k in seeds):
-        raise InputError(f"invalid input `seeds` = {seeds}: distinct integers")
+    seeds = _check_seeds(seeds or [seed])
     out = Path(out)
     f = OBJECTIVES[objective]
     n1 = max(2, int(math.isqrt(budget // 2)))
     grid1 = [float(x) for x in np.linspace(0.0, q_max, n1)]
     ex = executor  # None: local worker processes
 
-    def values(recs: list[dict]) -> dict[tuple, dict[int, float]]:
-        by: dict[tuple, dict[int, float]] = {}
-        for r in recs:
-            if r["status"] == "ok":
-                by.setdefault((r["grid"]["q_h"], r["grid"]["q_v"]), {})[r["grid"]["seed"]] = float(f(r["summary"]))
-        return by
-
     def mean(v: dict[int, float]) -> float:
         return float(np.mean(list(v.values())))
 
     cases = [c for st in _settings(base, grid1, grid1, seeds) for c in st]
     recs = run_cases_on(cases, out, ex, 1, progress, workers)
-    by = values(recs)
+    by = _by_setting(recs, f)
     if not by:
         raise InputError("every optimiser run failed; see the case records")
     bh, bv = min(by, key=lambda k: mean(by[k]))
@@ -349,7 +357,7 @@ def optimise(base: dict, out: str | Path, *, objective: str = "severity", budget
     qv = sorted({float(x) for x in np.clip(np.linspace(bv - h / 2, bv + h / 2, n2), 0, q_max)})
     second = _settings(base, qh, qv, seeds)[: max(left, 0)]
     recs += run_cases_on([c for st in second for c in st], out, ex, 1, progress, workers)
-    by = values(recs)
+    by = _by_setting(recs, f)
     bh, bv = best_key = min(by, key=lambda k: mean(by[k]))
     rows = _table(recs, out)
     _heatmaps(rows, out)
@@ -472,25 +480,18 @@ def angle_scan(base: dict, out: str | Path, *, angles=DEFAULT_ANGLES, amplitude:
     qs = {a: angle_to_q(a, amplitude) for a in angles}  # validates every angle and the amplitude
     if len(set(angles)) != len(angles):
         raise InputError(f"invalid input `angles` = {angles}: distinct angles")
-    seeds = list(seeds) if seeds else [1]
-    if len(set(seeds)) != len(seeds) or not all(isinstance(k, int) for k in seeds):
-        raise InputError(f"invalid input `seeds` = {seeds}: distinct integers")
+    seeds = _check_seeds(seeds or [1])
     out = Path(out)
     f = OBJECTIVES[objective]
-    settings = {"none": (0.0, 0.0)} | {a: qs[a] for a in angles}
-    cases = []
-    for st in _settings(base, sorted({q[0] for q in settings.values()}), sorted({q[1] for q in settings.values()}), seeds):
-        if (st[0]["grid"]["q_h"], st[0]["grid"]["q_v"]) in settings.values():
-            cases += st
+    settings = {"none": (0.0, 0.0)} | qs
+    cases = [c for qh, qv in settings.values() for c in _settings(base, [qh], [qv], seeds)[0]]
     t0 = time.perf_counter()
     recs = run_cases_on(cases, out, executor, 1, progress, workers)
-    by_q: dict[tuple, dict[int, float]] = {}
+    by_q = _by_setting(recs, f)
     runs: dict[tuple, dict[int, dict]] = {}
     for r in recs:
         if r["status"] == "ok":
-            k = (r["grid"]["q_h"], r["grid"]["q_v"])
-            by_q.setdefault(k, {})[r["grid"]["seed"]] = float(f(r["summary"]))
-            runs.setdefault(k, {})[r["grid"]["seed"]] = r["summary"]
+            runs.setdefault((r["grid"]["q_h"], r["grid"]["q_v"]), {})[r["grid"]["seed"]] = r["summary"]
     by = {name: by_q.get(q, {}) for name, q in settings.items()}
     if not any(by.values()):
         raise InputError("every angle-scan run failed; see the case records")
