@@ -80,6 +80,32 @@ def test_a_cut_on_the_hookload_stage_runs_and_says_so():
     assert s["energy"]["closure_error"] < 0.025 and s["contact_fraction"] > 0
 
 
+def test_the_assembly_on_the_hookload_rises_by_the_impulse_of_the_rocks_push(tmp_path):
+    # benches/studies/axial_bounce.py's law: the cutter and the axial mass
+    # together feel only the rock's push and the hook, so from rest the mass
+    # rises by the double integral of (f_y - F_hook)/m over the records. A
+    # light mass (500 kg a metre) makes the rise large against the bit
+    # stage's compression; the records sample f_y every 20 us: 2%.
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "benches" / "studies" / "axial_bounce.py"
+    spec = importlib.util.spec_from_file_location("axial_bounce_study", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    from pebbledem.cutting import CASES, QUICK
+
+    # The quick rock at its own density (a heavy rock's push moves slower
+    # than the records follow), 8 mm of T-1.
+    cfg = CutConfig(**(QUICK | CASES["T-1"] | dict(cut_length=0.008, seed=1, threads=2, axial="hookload",
+                                                   f_wob=7200.0, m_axial=500.0)))
+    run_cut(cfg, out=tmp_path / "cut", progress=False)
+    r = mod.one(tmp_path / "cut")
+    assert r["on_rock_share"] > 0.05
+    assert abs(r["rise_predicted_m"]) > 5e-5
+    assert r["rise_measured_m"] == pytest.approx(r["rise_predicted_m"], rel=0.02)
+
+
 @pytest.mark.parametrize(
     "kw, needle",
     [

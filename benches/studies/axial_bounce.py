@@ -10,11 +10,12 @@ assembly starting at rest rises by
     y_a(T) = integral over t < T of I(t) / (m_axial + m_cutter) dt,   I(t) = integral of (f_y - F_hook),
 
 a conservation law the recorded series must keep. The rise measured is the
-cutter's less the bit stage's compression f_y / k_bit (both averaged over
-the last millisecond: the cutter rings on the stiff stage with a period of
-a few records); the two differ by the sampling of f_y at the records. No
+cutter's less the bit stage's compression f_y / k_bit (the cutter rings on
+the stiff stage with a period of a few records); the two differ by the
+sampling of f_y at the records. No
 balance is drawn for a cut with a vertical impact (q_v > 0), a third force
-the series do not hold. Where the rock pushes up harder than the hook holds,
+the series do not hold. Both rises are averaged over the last millisecond.
+Where the rock pushes up harder than the hook holds,
 on average over the cut, the assembly is launched: the study reports the
 mean push against the hook's force, the impulse and the assembly's speed up
 at the end it gives, the predicted and measured rises and their relative
@@ -56,12 +57,13 @@ def one(d: Path) -> dict:
     # mass's rise it predicts (the cut starts at rest): the law in
     # displacement form, which the records' sampling disturbs least.
     cum = np.concatenate(([0.0], np.cumsum((fy[1:] - hook) * np.diff(t))))
-    rise_pred = float(np.sum(cum[1:] / mass * np.diff(t)))
+    pred = np.concatenate(([0.0], np.cumsum(cum[1:] / mass * np.diff(t))))
     # The mass's rise measured: the cutter's, less the bit stage's compression
     # (f_y / k_bit, quasi-static: the cutter's 0.4 kg rings on it with a
-    # period of a few records), both averaged over the last millisecond.
+    # period of a few records); both rises averaged over the last millisecond.
     k_bit = float(s["axial_on_slice"]["k_bit_axial"])
     last = t >= t[-1] - 1e-3
+    rise_pred = float(pred[last].mean())
     rise_meas = float(ts["y_c"][last].mean() - ts["y_c"][0]) - float(fy[last].mean() - fy[0]) / k_bit
     # A vertical impact (q_v > 0) is a third force on the cutter that the
     # series do not hold: no balance is drawn for it.
