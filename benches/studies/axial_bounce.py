@@ -39,6 +39,8 @@ import math
 import statistics
 from pathlib import Path
 
+from pebbledem.io import write_json
+
 
 def one(d: Path) -> dict:
     import h5py
@@ -111,8 +113,7 @@ def main() -> None:
              for (f, k), g in groups.items()]
     r = {"cuts": cuts, "means": means}
     if a.out:
-        a.out.parent.mkdir(parents=True, exist_ok=True)
-        a.out.write_text(json.dumps(r) + "\n")
+        write_json(a.out, r, indent=None)
     print(json.dumps(r))
 
 

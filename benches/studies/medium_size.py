@@ -30,6 +30,8 @@ import json
 import statistics
 from pathlib import Path
 
+from pebbledem.io import write_json
+
 #: The figures compared (summary keys) and their units for the table.
 FIGURES = {
     "contact_fraction": "",
@@ -115,8 +117,7 @@ def main() -> None:
     r = compare(summaries(a.medium, a.window_from), summaries(a.full)) | {
         "medium": str(a.medium), "full": str(a.full), "medium_window_from_m": a.window_from}
     if a.out:
-        a.out.parent.mkdir(parents=True, exist_ok=True)
-        a.out.write_text(json.dumps(r) + "\n")
+        write_json(a.out, r, indent=None)
     print(json.dumps(r))
 
 

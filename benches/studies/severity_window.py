@@ -23,6 +23,8 @@ import json
 import statistics
 from pathlib import Path
 
+from pebbledem.io import write_json
+
 #: The figures tabulated (``window_figures`` keys).
 FIGURES = ("stick_slip_severity", "stick_fraction_cutter", "vcx_std", "vcx_mean")
 
@@ -72,8 +74,7 @@ def main() -> None:
         raise SystemExit("--lengths: at least one length > 0 m")
     r = {"runs": str(a.runs), "rows": window_rows(a.runs, a.start, a.lengths)}
     if a.out:
-        a.out.parent.mkdir(parents=True, exist_ok=True)
-        a.out.write_text(json.dumps(r) + "\n")
+        write_json(a.out, r, indent=None)
     print(json.dumps(r))
 
 

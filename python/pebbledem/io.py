@@ -80,10 +80,11 @@ def _jsonable(x: Any) -> Any:
     return x
 
 
-def write_json(path: str | Path, data: Mapping[str, Any]) -> None:
-    """Writes ``data`` as indented JSON, atomically."""
+def write_json(path: str | Path, data: Mapping[str, Any], indent: int | None = 2) -> None:
+    """Writes ``data`` as JSON, atomically (``indent`` as :func:`json.dumps`'s;
+    None: one line)."""
     with atomic_path(path) as tmp:
-        tmp.write_text(json.dumps(_jsonable(dict(data)), indent=2, sort_keys=False) + "\n", encoding="utf-8")
+        tmp.write_text(json.dumps(_jsonable(dict(data)), indent=indent, sort_keys=False) + "\n", encoding="utf-8")
 
 
 def _write_group(g: h5py.Group, data: Mapping[str, Any], units: Mapping[str, str]) -> None:
